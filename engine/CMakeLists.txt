@@ -1,0 +1,11 @@
+# The engine: materials, theory, scenes, solver and diagnostics. No gRPC, protobuf or SQLite.
+file(GLOB_RECURSE MESOSHOCK_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(mesoshock_engine STATIC ${MESOSHOCK_ENGINE_SOURCES})
+target_include_directories(mesoshock_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(mesoshock_engine
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+  PRIVATE mesoshock_warnings ${HDF5_C_LIBRARIES} PNG::PNG)
+target_include_directories(mesoshock_engine PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_options(mesoshock_engine PRIVATE $<$<CONFIG:Release>:-O3>)
+set_target_properties(mesoshock_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

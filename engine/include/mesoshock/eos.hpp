@@ -1,0 +1,67 @@
+#pragma once
+// Equation of state contract (after the small-contract style of simple hydro EOS modules):
+// pressure and sound speed from density and specific internal energy, evaluated over arrays
+// so that a material's cells are dispatched once per step.
+//
+// Energy convention: the solver carries specific internal energy e (J/kg) with e = 0 at
+// T = 300 K and rho = rho0. Eqs (19)-(29) of the seed paper use E, energy per unit initial
+// volume: E = rho0 * e. Conversions live inside the EOS.
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "mesoshock/material.hpp"
+
+namespace mesoshock {
+
+class Eos {
+ public:
+  virtual ~Eos() = default;
+  // p[i], cs[i] (sound speed, m/s) for rho[i] (kg/m^3), e[i] (J/kg), i < n.
+  virtual void pressure_soundspeed(std::size_t n, const double* rho, const double* e, double* p,
+                                   double* cs) const = 0;
+  double pressure(double rho, double e) const;
+  double sound_speed(double rho, double e) const;
+  // Temperature (K) from eq (25) for Mie-Grueneisen; ideal gas returns e / cv with cv = 1.
+  virtual double temperature(double rho, double e) const = 0;
+};
+
+// Mie-Grueneisen of eqs (27)-(29): compression uses eq (28) with the squared denominator of
+// the Us-up-referenced form (the square is lost in the printed equation), tension eq (29).
+class MieGruneisenEos final : public Eos {
+ public:
+  explicit MieGruneisenEos(const MaterialParams& m);
+  void pressure_soundspeed(std::size_t n, const double* rho, const double* e, double* p,
+                           double* cs) const override;
+  double temperature(double rho, double e) const override;
+  // Cold energy E_c(eta) of eq (27) per unit initial volume (Pa = J/m^3); E_c(1) = -300 c_p.
+  double cold_energy_volumetric(double eta) const;
+  // Lindemann melt temperature of eq (23), K.
+  double melt_temperature(double eta) const;
+  // Melt energy E_m = E_c + c_p T_m of eq (22), per unit initial volume (Pa).
+  double melt_energy_volumetric(double eta) const;
+  const MaterialParams& params() const { return m_; }
+
+ private:
+  MaterialParams m_;
+  // Principal 300 K isentrope energy E_s(eta), tabulated on a uniform eta grid at construction
+  // (eq 27's integral); E_c = E_s - 300 c_p exp(a(1-1/eta)) eta^(gamma0-a).
+  double eta_min_ = 0.5, eta_max_ = 3.0, deta_ = 0;
+  std::vector<double> isentrope_energy_;
+};
+
+class IdealGasEos final : public Eos {
+ public:
+  explicit IdealGasEos(double gamma) : gamma_(gamma) {}
+  void pressure_soundspeed(std::size_t n, const double* rho, const double* e, double* p,
+                           double* cs) const override;
+  double temperature(double, double e) const override { return e; }
+  double gamma() const { return gamma_; }
+
+ private:
+  double gamma_;
+};
+
+std::unique_ptr<Eos> make_eos(const MaterialParams& m);
+
+}  // namespace mesoshock

@@ -1,0 +1,103 @@
+#pragma once
+// The engine's entry points for a whole run: a plain configuration in, an observer for progress
+// and profile frames, a cancel token checked every step, a result out. No gRPC, protobuf or
+// SQLite here: the server and the CLI convert their messages to these structs once.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mesoshock/material.hpp"
+#include "mesoshock/scene.hpp"
+#include "mesoshock/theory.hpp"
+
+namespace mesoshock {
+
+class CancelToken {
+ public:
+  void cancel() { cancelled_.store(true, std::memory_order_relaxed); }
+  bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<bool> cancelled_{false};
+};
+
+struct Progress {
+  double fraction = 0;  // 0..1 of the end condition
+  double time_s = 0;
+  std::int64_t steps = 0;
+  double cell_updates = 0;
+  double cell_updates_per_s = 0;
+  double eta_s = 0;
+};
+
+// Profiles along the shock direction, averaged across it (eq 31), at one time. Energies are per
+// unit volume of the mesh (J/m^3), as eqs (32)-(36) define them per element.
+struct ProfileFrame {
+  double time_s = 0;
+  std::vector<double> y_m;
+  std::vector<double> e_tkin, e_int, e_mkin, e_macro;  // J/m^3, eqs (32), (33), (36)
+  std::vector<double> pressure_pa, density_kg_m3;     // eq (34)
+  std::vector<double> spin_1_s;                       // eq (37), mean |omega|
+  std::vector<double> porosity, velocity_m_s;          // void fraction, mean u_y
+};
+
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  virtual void on_progress(const Progress&) {}
+  virtual void on_frame(const ProfileFrame&) {}
+};
+
+enum class Fidelity { kFast, kStandard, kFine };
+
+struct PowderRunConfig {
+  MaterialParams material;
+  double porosity = 0.4;
+  std::vector<SizeInterval> sizes;  // m
+  double piston_velocity = 0;       // m/s
+  int particles_across = 10;
+  int particles_along = 5;
+  double cells_per_diameter = 0;    // 0: from the fidelity preset
+  Fidelity fidelity = Fidelity::kStandard;
+  std::uint64_t seed = 1;
+  double end_time = 0;  // s; 0: until the shock has crossed the bed (automatic)
+  int frames = 0;       // profile frames over the run; 0: from the preset
+  int threads = 1;
+};
+
+struct RunStats {
+  double wall_s = 0;
+  std::int64_t steps = 0;
+  std::int64_t cells = 0;          // cells in the mesh
+  double cell_updates = 0;         // cells advanced, summed over steps
+  double cell_updates_per_s = 0;
+  double cells_advanced_fraction = 0;  // cell_updates / (cells * steps)
+  double mass_error = 0;           // relative, after boundary fluxes
+  double energy_error = 0;         // relative to the work done by the boundaries
+  int material_slots = 0;
+};
+
+struct FieldSummary {
+  double volume = 0, mass = 0;            // m^3 per m depth, kg per m depth
+  double density = 0, pressure = 0;       // means (kg/m^3, Pa)
+  double internal_energy = 0, kinetic_energy = 0, total_energy = 0;  // J per m depth
+};
+
+struct PowderRunResult {
+  bool cancelled = false;
+  Regime regime = Regime::kQuasistatic;
+  double rho_final = 0;         // kg/m^3
+  double p_st = 0, p_cal = 0;   // Pa
+  double e_int = 0, e_mkin = 0; // J/kg of fully dense material
+  double e_d = 0;               // geometrically necessary energy, J/kg
+  double shock_width_over_d = 0;
+  double achieved_porosity = 0;
+  double us = 0;                // measured compaction-front speed, m/s
+  RunStats stats;
+  FieldSummary field_summary;
+  std::vector<ProfileFrame> frames;
+};
+
+}  // namespace mesoshock

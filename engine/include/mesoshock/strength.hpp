@@ -1,0 +1,46 @@
+#pragma once
+// Steinberg-Guinan shear modulus and yield, eqs (19)-(22), and J2 radial return, eqs (16)-(18).
+#include "mesoshock/eos.hpp"
+#include "mesoshock/material.hpp"
+
+namespace mesoshock {
+
+// Plane-strain deviatoric stress (xx, yy, xy, zz), Pa. The deviator is traceless:
+// sxx + syy + szz = 0 is kept by the update.
+struct Deviator {
+  double xx = 0, yy = 0, xy = 0, zz = 0;
+  double j2() const { return 0.5 * (xx * xx + yy * yy + zz * zz) + xy * xy; }
+  // von Mises equivalent stress, eq (18): sqrt(3/2 s:s) = sqrt(3 J2).
+  double von_mises() const;
+};
+
+struct StrengthState {
+  double shear_modulus = 0;  // Pa
+  double yield = 0;          // Pa
+};
+
+class SteinbergGuinan {
+ public:
+  explicit SteinbergGuinan(const MaterialParams& m);
+  // G and Y at density rho, specific energy e (J/kg), pressure p and equivalent plastic strain
+  // eps_p; both zero at or above the melt energy (eq 22). Work hardening capped at Y_max (21).
+  StrengthState evaluate(double rho, double e, double p, double eps_p) const;
+  const MaterialParams& params() const { return m_; }
+
+ private:
+  MaterialParams m_;
+  MieGruneisenEos eos_;
+};
+
+struct ReturnResult {
+  Deviator s;               // returned deviator
+  double d_eps_p = 0;       // equivalent plastic strain increment
+  bool plastic = false;
+};
+
+// Radial return (Krieg and Key): if sqrt(3 J2(trial)) > yield, scale the deviator back onto
+// the yield surface; the equivalent plastic strain increment is (sigma_vm - Y)/(3 G).
+// Pure function. With yield <= 0 the deviator returns to zero (fluid / melted).
+ReturnResult radial_return(const Deviator& trial, double yield, double shear_modulus);
+
+}  // namespace mesoshock
