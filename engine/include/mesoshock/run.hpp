@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "mesoshock/material.hpp"
 #include "mesoshock/scene.hpp"
 #include "mesoshock/theory.hpp"
@@ -99,5 +101,23 @@ struct PowderRunResult {
   FieldSummary field_summary;
   std::vector<ProfileFrame> frames;
 };
+
+}  // namespace mesoshock
+
+namespace mesoshock {
+
+// Checks every field against the supported envelope; throws std::invalid_argument whose message
+// names the field and its allowed range. Called before anything is queued or run.
+void validate_powder_config(const PowderRunConfig& c);
+
+// Runs one powder scene: packing, rasterisation, solver, diagnostics, regime label.
+// observer and cancel may be null. A cancelled run returns with result.cancelled = true.
+PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
+                           const CancelToken* cancel);
+
+// The result as the protobuf JSON mapping with snake_case keys: regime, rho_final_g_cc,
+// p_st_gpa, p_cal_gpa, e_int_kj_kg, e_mkin_kj_kg, e_d_kj_kg, shock_width_over_d,
+// achieved_porosity, us_km_s, stats{...}, field_summary{...}.
+nlohmann::json result_to_json(const PowderRunResult& r);
 
 }  // namespace mesoshock

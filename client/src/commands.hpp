@@ -1,0 +1,17 @@
+#pragma once
+// The mesoshock CLI is a set of subcommand groups, each in its own file, registered on one
+// CLI11 app by main.cpp. A command sets ctx.exit_code: 0 success, 1 job failed, 2 bad usage or
+// input, 3 server unreachable.
+#include <CLI/CLI.hpp>
+
+namespace mesoshock::cli {
+
+struct CliContext {
+  int exit_code = 0;
+};
+
+void add_theory_commands(CLI::App& app, CliContext& ctx);  // materials, predict, hugoniot
+void add_run_command(CLI::App& app, CliContext& ctx);      // run (local, in-process)
+void add_remote_commands(CLI::App& app, CliContext& ctx);  // submit, watch, list, ... (gRPC)
+
+}  // namespace mesoshock::cli

@@ -1,0 +1,24 @@
+// mesoshock: the command-line client. Local theory and runs in-process; remote jobs over gRPC.
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mesoshock: shock compaction of metal powders at the particle scale"};
+  app.require_subcommand(1);
+  mesoshock::cli::CliContext ctx;
+  mesoshock::cli::add_theory_commands(app, ctx);
+  mesoshock::cli::add_run_command(app, ctx);
+  mesoshock::cli::add_remote_commands(app, ctx);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;  // bad usage is exit code 2
+  } catch (const std::exception& e) {
+    std::cerr << "mesoshock: error: " << e.what() << "\n";
+    return ctx.exit_code != 0 ? ctx.exit_code : 2;
+  }
+  return ctx.exit_code;
+}

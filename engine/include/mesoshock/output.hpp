@@ -1,0 +1,34 @@
+#pragma once
+// Output files: HDF5 fields and profiles with an XDMF index beside them (ParaView, VisIt),
+// and PNG figures (particle material map as Fig. 5a, energy profiles as Fig. 5b).
+#include <string>
+#include <vector>
+
+#include "mesoshock/run.hpp"
+
+namespace mesoshock {
+
+// Cell-centred fields of a uniform nx x ny mesh at one time; each field has nx*ny values,
+// index j*nx + i, j along the shock direction.
+struct FieldSnapshot {
+  double time_s = 0;
+  int nx = 0, ny = 0;
+  double dx = 0, dy = 0;  // m
+  std::vector<std::string> names;           // e.g. density, pressure, material, velocity_y
+  std::vector<std::vector<float>> values;   // one per name
+};
+
+// Writes PATH (HDF5: /fields/NNNN/<name>, /profiles/NNNN/<quantity>, attributes with units and
+// times) and PATH with extension .xdmf beside it. Writes to a temporary name and renames, so a
+// half-written file is never presented as whole. Throws std::runtime_error on failure.
+void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snapshots,
+                const std::vector<ProfileFrame>& frames);
+
+// PNG of a material map: one colour per value of the field named "material" (0 = void, black).
+void write_material_png(const std::string& path, const FieldSnapshot& snapshot);
+// PNG line plot of a profile frame's e_tkin, e_int, e_mkin (kJ/kg of dense material) against
+// y/d, with axes, ticks and a legend.
+void write_profiles_png(const std::string& path, const ProfileFrame& frame, double rho_solid,
+                        double mean_diameter);
+
+}  // namespace mesoshock
