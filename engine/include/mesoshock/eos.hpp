@@ -48,6 +48,12 @@ class MieGruneisenEos final : public Eos {
   // (eq 27's integral); E_c = E_s - 300 c_p exp(a(1-1/eta)) eta^(gamma0-a).
   double eta_min_ = 0.5, eta_max_ = 3.0, deta_ = 0;
   std::vector<double> isentrope_energy_;
+  std::vector<double> isentrope_slope_;  // dE_s/deta = P(eta, E_s)/eta^2 at the nodes
+  // Beyond mu_cap_ (where the eq-28 denominator has fallen to 1/4) the reference curve is
+  // continued linearly from its value and slope there, so P stays finite near mu = 1/(S1-1).
+  double mu_cap_ = 0, ref_cap_ = 0, dref_cap_ = 0;
+  // E_s(eta) by cubic Hermite interpolation of the table (linear outside [eta_min, eta_max]).
+  double isentrope_energy(double eta) const;
 };
 
 class IdealGasEos final : public Eos {

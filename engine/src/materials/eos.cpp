@@ -1,0 +1,254 @@
+// Equations of state: the ideal gas (verification scenes) and the Mie-Grueneisen form of the
+// seed paper, eqs (24)-(29), with its principal-isentrope cold energy (27) and Lindemann melt (23).
+#include "mesoshock/eos.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace mesoshock {
+
+double Eos::pressure(double rho, double e) const {
+  double p = 0, cs = 0;
+  pressure_soundspeed(1, &rho, &e, &p, &cs);
+  return p;
+}
+
+double Eos::sound_speed(double rho, double e) const {
+  double p = 0, cs = 0;
+  pressure_soundspeed(1, &rho, &e, &p, &cs);
+  return cs;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Ideal gas: p = (gamma - 1) rho e, c^2 = gamma p / rho = gamma (gamma - 1) e.
+void IdealGasEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e,
+                                      double* p, double* cs) const {
+  const double gm1 = gamma_ - 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    p[i] = gm1 * rho[i] * e[i];
+    cs[i] = std::sqrt(std::max(gamma_ * gm1 * e[i], 0.0));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Mie-Grueneisen.
+//
+// With mu = eta - 1 and E = rho0 e (energy per unit initial volume), both branches read
+//   P(mu, E) = R(mu) + g(mu) E,
+// compression (mu > 0), eq (28) with the squared denominator:
+//   R = rho0 C0^2 mu [2 + (2 - gamma0) mu - (gamma0 - a) mu^2] / (2 D^2),
+//   D = 1 - (S1 - 1) mu - S2 mu^2/(mu + 1) - S3 mu^3/(mu + 1)^2,
+//   g = gamma0 + (gamma0 - a) mu.
+// This is P_H - (gamma eta) E_H + (gamma eta) E with the Us-up Hugoniot
+//   P_H = rho0 C0^2 mu (1 + mu) / D^2,  E_H = P_H mu / (2 (1 + mu)),
+// and gamma eta = gamma0 + (gamma0 - a) mu from eq (24); the printed eq (28) lost the square
+// on D, and only the squared form puts (rho0 Us up, up^2/2) on the EOS surface (tested).
+// Tension (mu < 0), eq (29): R = rho0 C0^2 mu, g = gamma0.
+namespace {
+
+constexpr double kDenominatorCap = 0.25;  // D at which R is continued linearly (see header)
+constexpr double kSoundFloorFraction = 0.1;  // c >= 0.1 C0 (strong tension gives c^2 < 0)
+
+struct MgCoeffs {
+  double rho0, k, s1, s2, s3, gamma0, a, mu_cap, ref_cap, dref_cap, c2_floor;
+};
+
+double denominator(const MgCoeffs& c, double mu) {
+  const double mp1 = mu + 1.0;
+  return 1.0 - (c.s1 - 1.0) * mu - c.s2 * mu * mu / mp1 - c.s3 * mu * mu * mu / (mp1 * mp1);
+}
+
+// Reference curve R(mu) and its derivative for the compression branch, uncapped.
+void reference_compression(const MgCoeffs& c, double mu, double& r, double& dr) {
+  const double mp1 = mu + 1.0;
+  const double num = mu * (2.0 + (2.0 - c.gamma0) * mu - (c.gamma0 - c.a) * mu * mu);
+  const double dnum = 2.0 + 2.0 * (2.0 - c.gamma0) * mu - 3.0 * (c.gamma0 - c.a) * mu * mu;
+  const double d = denominator(c, mu);
+  const double dd = -(c.s1 - 1.0) - c.s2 * mu * (mu + 2.0) / (mp1 * mp1) -
+                    c.s3 * mu * mu * (mu + 3.0) / (mp1 * mp1 * mp1);
+  const double d2 = d * d;
+  r = 0.5 * c.k * num / d2;
+  dr = 0.5 * c.k * (dnum / d2 - 2.0 * num * dd / (d2 * d));
+}
+
+// P, dP/dmu at fixed E, and g = (dP/dE) at fixed mu.
+inline void mg_state(const MgCoeffs& c, double mu, double E, double& p, double& dp_dmu,
+                     double& g) {
+  double r, dr, dg;
+  if (mu < 0.0) {
+    r = c.k * mu;
+    dr = c.k;
+    g = c.gamma0;
+    dg = 0.0;
+  } else {
+    if (mu <= c.mu_cap) {
+      reference_compression(c, mu, r, dr);
+    } else {
+      r = c.ref_cap + c.dref_cap * (mu - c.mu_cap);
+      dr = c.dref_cap;
+    }
+    g = c.gamma0 + (c.gamma0 - c.a) * mu;
+    dg = c.gamma0 - c.a;
+  }
+  p = r + g * E;
+  dp_dmu = dr + dg * E;
+}
+
+MgCoeffs coeffs_of(const MaterialParams& m, double mu_cap, double ref_cap, double dref_cap) {
+  const double floor = kSoundFloorFraction * m.c0;
+  return {m.rho0, m.rho0 * m.c0 * m.c0, m.s1,    m.s2,     m.s3,        m.gamma0,
+          m.a,    mu_cap,             ref_cap, dref_cap, floor * floor};
+}
+
+// Smallest mu > 0 with D(mu) = kDenominatorCap, or +inf if D stays above it up to mu = 10
+// (eta = 11, far beyond any state of the paper).
+double find_mu_cap(const MgCoeffs& c) {
+  const double step = 1.0e-3;
+  double lo = 0.0;
+  for (double mu = step; mu <= 10.0; mu += step) {
+    if (denominator(c, mu) <= kDenominatorCap) {
+      double hi = mu;
+      for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (denominator(c, mid) <= kDenominatorCap ? hi : lo) = mid;
+      }
+      return hi;
+    }
+    lo = mu;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+// Isentrope temperature factor T/T_ref = exp[a (1 - 1/eta)] eta^(gamma0 - a): dT/T = -gamma dV/V
+// with gamma of eq (24).
+double isentrope_theta(const MaterialParams& m, double eta) {
+  return std::exp(m.a * (1.0 - 1.0 / eta)) * std::pow(eta, m.gamma0 - m.a);
+}
+
+}  // namespace
+
+MieGruneisenEos::MieGruneisenEos(const MaterialParams& m) : m_(m) {
+  if (m.eos != EosKind::kMieGruneisen) {
+    throw std::invalid_argument("MieGruneisenEos: material '" + m.name +
+                                "' is not a Mie-Grueneisen material");
+  }
+  validate_material(m);
+  MgCoeffs c = coeffs_of(m_, std::numeric_limits<double>::infinity(), 0, 0);
+  mu_cap_ = find_mu_cap(c);
+  if (std::isfinite(mu_cap_)) reference_compression(c, mu_cap_, ref_cap_, dref_cap_);
+  c = coeffs_of(m_, mu_cap_, ref_cap_, dref_cap_);
+
+  // Principal isentrope through (eta = 1, E = 0), eq (27): dE_s/deta = P(eta, E_s)/eta^2
+  // (dE = -P dV per unit initial volume). RK4 on a uniform grid with eta = 1 a node,
+  // integrated outwards from it in both directions.
+  const int intervals = 2500;
+  deta_ = (eta_max_ - eta_min_) / intervals;
+  const int i1 = static_cast<int>(std::lround((1.0 - eta_min_) / deta_));
+  auto rhs = [&](double eta, double E) {
+    double p, dp, g;
+    mg_state(c, eta - 1.0, E, p, dp, g);
+    return p / (eta * eta);
+  };
+  isentrope_energy_.assign(intervals + 1, 0.0);
+  isentrope_slope_.assign(intervals + 1, 0.0);
+  auto sweep = [&](int dir) {
+    const double h = dir * deta_;
+    double E = 0.0;
+    for (int i = i1; i != (dir > 0 ? intervals : 0); i += dir) {
+      const double eta = 1.0 + (i - i1) * deta_;
+      const double k1 = rhs(eta, E);
+      const double k2 = rhs(eta + 0.5 * h, E + 0.5 * h * k1);
+      const double k3 = rhs(eta + 0.5 * h, E + 0.5 * h * k2);
+      const double k4 = rhs(eta + h, E + h * k3);
+      E += h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
+      isentrope_energy_[i + dir] = E;
+    }
+  };
+  sweep(+1);
+  sweep(-1);
+  for (int i = 0; i <= intervals; ++i) {
+    isentrope_slope_[i] = rhs(1.0 + (i - i1) * deta_, isentrope_energy_[i]);
+  }
+}
+
+double MieGruneisenEos::isentrope_energy(double eta) const {
+  const int last = static_cast<int>(isentrope_energy_.size()) - 1;
+  // Outside the table the isentrope is continued along its end tangent: such states (eta < 0.5
+  // is a failed/void cell, eta > 3 beyond 10 TPa) only feed the temperature estimate.
+  if (eta <= eta_min_) {
+    return isentrope_energy_[0] + isentrope_slope_[0] * (eta - eta_min_);
+  }
+  if (eta >= eta_max_) {
+    return isentrope_energy_[last] + isentrope_slope_[last] * (eta - eta_max_);
+  }
+  const double x = (eta - eta_min_) / deta_;
+  const int i = std::min(static_cast<int>(x), last - 1);
+  const double t = x - i;
+  // Cubic Hermite with the ODE slopes at both nodes: O(deta^4) like the RK4 table itself.
+  const double t2 = t * t, t3 = t2 * t;
+  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t;
+  const double h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+  return h00 * isentrope_energy_[i] + h10 * deta_ * isentrope_slope_[i] +
+         h01 * isentrope_energy_[i + 1] + h11 * deta_ * isentrope_slope_[i + 1];
+}
+
+void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e,
+                                          double* p, double* cs) const {
+  const MgCoeffs c = coeffs_of(m_, mu_cap_, ref_cap_, dref_cap_);
+  const double inv_rho0 = 1.0 / c.rho0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double mu = rho[i] * inv_rho0 - 1.0;
+    const double E = c.rho0 * e[i];
+    double pi, dp_dmu, g;
+    mg_state(c, mu, E, pi, dp_dmu, g);
+    p[i] = pi;
+    // c^2 = dP/drho|_e + (P / rho^2) dP/de|_rho, with dP/drho|_e = (dP/dmu|_E) / rho0 and
+    // dP/de|_rho = rho0 g. Floored at (0.1 C0)^2: strong tension makes it negative.
+    double c2 = c.c2_floor;
+    if (rho[i] > 0.0) {
+      c2 = dp_dmu * inv_rho0 + pi * c.rho0 * g / (rho[i] * rho[i]);
+    }
+    cs[i] = std::sqrt(std::max(c2, c.c2_floor));
+  }
+}
+
+double MieGruneisenEos::cold_energy_volumetric(double eta) const {
+  return isentrope_energy(eta) - m_.t_ref * m_.cp_volumetric * isentrope_theta(m_, eta);
+}
+
+double MieGruneisenEos::temperature(double rho, double e) const {
+  // Eq (25), T = (E - E_c)/c_p, written as (E - E_s)/c_p + T_ref theta so that the reference
+  // state (rho0, e = 0) gives T_ref exactly. The paper's 300 K is T_ref (300 K by default).
+  const double eta = rho / m_.rho0;
+  const double E = m_.rho0 * e;
+  return (E - isentrope_energy(eta)) / m_.cp_volumetric + m_.t_ref * isentrope_theta(m_, eta);
+}
+
+double MieGruneisenEos::melt_temperature(double eta) const {
+  // Eq (23), Lindemann's law with gamma of eq (24).
+  return m_.t_m0 * std::exp(2.0 * m_.a * (1.0 - 1.0 / eta)) *
+         std::pow(eta, 2.0 * (m_.gamma0 - m_.a - 1.0 / 3.0));
+}
+
+double MieGruneisenEos::melt_energy_volumetric(double eta) const {
+  return cold_energy_volumetric(eta) + m_.cp_volumetric * melt_temperature(eta);  // eq (22)
+}
+
+std::unique_ptr<Eos> make_eos(const MaterialParams& m) {
+  switch (m.eos) {
+    case EosKind::kMieGruneisen:
+      return std::make_unique<MieGruneisenEos>(m);
+    case EosKind::kIdealGas:
+      if (!(m.ideal_gamma > 1.0)) {
+        throw std::invalid_argument("ideal gas '" + m.name + "': gamma must be > 1");
+      }
+      return std::make_unique<IdealGasEos>(m.ideal_gamma);
+  }
+  throw std::invalid_argument("make_eos: unknown EOS kind for material '" + m.name + "'");
+}
+
+}  // namespace mesoshock
