@@ -1,0 +1,741 @@
+// SQLite store of jobs. See store.hpp.
+#include "store.hpp"
+
+#include <google/protobuf/util/time_util.h>
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "spec.hpp"
+
+namespace mesoshock::service {
+
+// ---------------------------------------------------------------------------------------------
+// Schema. Append a migration to add v2; never edit one that has shipped: a database created by
+// an older server is brought forward by running the migrations it has not seen, in order.
+const std::vector<const char*>& schema_migrations() {
+  static const std::vector<const char*> m = {
+      // v0 -> v1
+      R"sql(
+CREATE TABLE jobs (
+  id TEXT PRIMARY KEY,
+  seq INTEGER NOT NULL UNIQUE,
+  created_at TEXT NOT NULL,
+  started_at TEXT,
+  finished_at TEXT,
+  state TEXT NOT NULL
+    CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+  priority INTEGER NOT NULL DEFAULT 0,
+  kind TEXT NOT NULL DEFAULT 'powder' CHECK (kind IN ('powder', 'scene', 'slab')),
+  material TEXT,
+  porosity REAL,
+  d_min_um REAL,
+  d_max_um REAL,
+  velocity_km_s REAL,
+  particles_across INTEGER,
+  particles_along INTEGER,
+  cells_per_diameter REAL,
+  seed INTEGER,
+  fidelity TEXT,
+  labels TEXT NOT NULL DEFAULT '{}',
+  spec_json TEXT NOT NULL,
+  spec_hash TEXT NOT NULL,
+  error TEXT,
+  progress REAL NOT NULL DEFAULT 0,
+  progress_json TEXT,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  from_cache INTEGER NOT NULL DEFAULT 0,
+  cached_from TEXT REFERENCES jobs(id),
+  regime TEXT,
+  p_st_gpa REAL,
+  p_cal_gpa REAL,
+  rho_final_g_cc REAL,
+  e_int_kj_kg REAL,
+  e_mkin_kj_kg REAL,
+  e_d_kj_kg REAL,
+  shock_width_over_d REAL,
+  achieved_porosity REAL,
+  us_km_s REAL,
+  wall_s REAL,
+  cell_updates REAL,
+  result_json TEXT,
+  hdf5_path TEXT
+);
+CREATE INDEX jobs_by_state ON jobs(state, priority DESC, seq);
+CREATE INDEX jobs_by_hash ON jobs(spec_hash, state);
+CREATE INDEX jobs_by_material ON jobs(material);
+CREATE TABLE job_labels (
+  job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  key TEXT NOT NULL,
+  value TEXT NOT NULL,
+  PRIMARY KEY (job_id, key)
+);
+CREATE INDEX job_labels_by_kv ON job_labels(key, value);
+CREATE TABLE job_events (
+  id INTEGER PRIMARY KEY,
+  job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  at TEXT NOT NULL,
+  state TEXT NOT NULL,
+  message TEXT NOT NULL DEFAULT ''
+);
+CREATE INDEX job_events_by_job ON job_events(job_id, id);
+CREATE TABLE profile_frames (
+  job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  time_us REAL NOT NULL,
+  frame_blob BLOB NOT NULL,
+  PRIMARY KEY (job_id, seq)
+);
+)sql",
+  };
+  return m;
+}
+
+// ---------------------------------------------------------------------------------------------
+const char* state_name(JobState s) {
+  switch (s) {
+    case JobState::kQueued:
+      return "queued";
+    case JobState::kRunning:
+      return "running";
+    case JobState::kSucceeded:
+      return "succeeded";
+    case JobState::kFailed:
+      return "failed";
+    case JobState::kCancelled:
+      return "cancelled";
+  }
+  return "queued";
+}
+
+std::optional<JobState> state_from_name(const std::string& s) {
+  for (JobState st : {JobState::kQueued, JobState::kRunning, JobState::kSucceeded,
+                      JobState::kFailed, JobState::kCancelled}) {
+    if (s == state_name(st)) return st;
+  }
+  return std::nullopt;
+}
+
+v1::JobState state_to_proto(JobState s) {
+  switch (s) {
+    case JobState::kQueued:
+      return v1::JOB_STATE_QUEUED;
+    case JobState::kRunning:
+      return v1::JOB_STATE_RUNNING;
+    case JobState::kSucceeded:
+      return v1::JOB_STATE_SUCCEEDED;
+    case JobState::kFailed:
+      return v1::JOB_STATE_FAILED;
+    case JobState::kCancelled:
+      return v1::JOB_STATE_CANCELLED;
+  }
+  return v1::JOB_STATE_UNSPECIFIED;
+}
+
+std::optional<JobState> state_from_proto(v1::JobState s) {
+  switch (s) {
+    case v1::JOB_STATE_QUEUED:
+      return JobState::kQueued;
+    case v1::JOB_STATE_RUNNING:
+      return JobState::kRunning;
+    case v1::JOB_STATE_SUCCEEDED:
+      return JobState::kSucceeded;
+    case v1::JOB_STATE_FAILED:
+      return JobState::kFailed;
+    case v1::JOB_STATE_CANCELLED:
+      return JobState::kCancelled;
+    default:
+      return std::nullopt;
+  }
+}
+
+namespace {
+
+bool set_timestamp(const std::string& iso, google::protobuf::Timestamp* ts) {
+  return !iso.empty() && google::protobuf::util::TimeUtil::FromString(iso, ts);
+}
+
+// A prepared statement with bound parameters; finalised on scope exit.
+class Stmt {
+ public:
+  Stmt(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &st_, nullptr) != SQLITE_OK) {
+      throw StoreError(std::string("sqlite prepare: ") + sqlite3_errmsg(db) + " in: " + sql);
+    }
+  }
+  ~Stmt() { sqlite3_finalize(st_); }
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+
+  Stmt& bind(int i, const std::string& v) {
+    check(sqlite3_bind_text(st_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+    return *this;
+  }
+  Stmt& bind(int i, const char* v) { return bind(i, std::string(v)); }
+  Stmt& bind(int i, double v) {
+    check(sqlite3_bind_double(st_, i, v));
+    return *this;
+  }
+  Stmt& bind(int i, std::int64_t v) {
+    check(sqlite3_bind_int64(st_, i, v));
+    return *this;
+  }
+  Stmt& bind(int i, int v) { return bind(i, static_cast<std::int64_t>(v)); }
+  Stmt& bind_blob(int i, const std::string& v) {
+    check(sqlite3_bind_blob(st_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+    return *this;
+  }
+  Stmt& bind_null(int i) {
+    check(sqlite3_bind_null(st_, i));
+    return *this;
+  }
+  Stmt& bind_opt(int i, const std::string& v) { return v.empty() ? bind_null(i) : bind(i, v); }
+
+  // True while a row is available.
+  bool step() {
+    const int rc = sqlite3_step(st_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw StoreError(std::string("sqlite step: ") + sqlite3_errmsg(db_));
+  }
+  void run() {
+    while (step()) {
+    }
+  }
+  int changes() const { return sqlite3_changes(db_); }
+
+  std::string text(int c) const {
+    const auto* p = sqlite3_column_text(st_, c);
+    return p ? std::string(reinterpret_cast<const char*>(p),
+                           static_cast<size_t>(sqlite3_column_bytes(st_, c)))
+             : std::string();
+  }
+  std::string blob(int c) const {
+    const void* p = sqlite3_column_blob(st_, c);
+    return p ? std::string(static_cast<const char*>(p),
+                           static_cast<size_t>(sqlite3_column_bytes(st_, c)))
+             : std::string();
+  }
+  double real(int c) const { return sqlite3_column_double(st_, c); }
+  std::int64_t integer(int c) const { return sqlite3_column_int64(st_, c); }
+
+ private:
+  void check(int rc) {
+    if (rc != SQLITE_OK) throw StoreError(std::string("sqlite bind: ") + sqlite3_errmsg(db_));
+  }
+  sqlite3* db_;
+  sqlite3_stmt* st_ = nullptr;
+};
+
+const char* kind_name(const v1::JobSpec& s) {
+  if (s.has_scene()) return "scene";
+  if (s.slab()) return "slab";
+  return "powder";
+}
+
+const char* fidelity_name(v1::Fidelity f) {
+  switch (f) {
+    case v1::FIDELITY_FAST:
+      return "fast";
+    case v1::FIDELITY_FINE:
+      return "fine";
+    default:
+      return "standard";
+  }
+}
+
+std::string material_label(const v1::MaterialRef& m) {
+  if (m.has_params()) return m.params().name().empty() ? "custom" : m.params().name();
+  return m.name();
+}
+
+constexpr const char* kJobColumns =
+    "id, seq, spec_json, spec_hash, state, created_at, started_at, finished_at, error, "
+    "progress_json, result_json, hdf5_path, from_cache, cached_from, attempts, progress";
+
+JobRecord read_job(const Stmt& s) {
+  JobRecord r;
+  r.id = s.text(0);
+  r.seq = s.integer(1);
+  message_from_json(s.text(2), &r.spec, "stored spec_json");
+  r.spec_hash = s.text(3);
+  r.state = state_from_name(s.text(4)).value_or(JobState::kQueued);
+  r.created_at = s.text(5);
+  r.started_at = s.text(6);
+  r.finished_at = s.text(7);
+  r.error = s.text(8);
+  const std::string pj = s.text(9);
+  if (!pj.empty()) message_from_json(pj, &r.progress, "stored progress_json");
+  r.progress.set_fraction(s.real(15));
+  const std::string rj = s.text(10);
+  if (!rj.empty()) {
+    message_from_json(rj, &r.result, "stored result_json");
+    r.has_result = true;
+  }
+  r.hdf5_path = s.text(11);
+  r.from_cache = s.integer(12) != 0;
+  r.cached_from = s.text(13);
+  r.attempts = static_cast<int>(s.integer(14));
+  return r;
+}
+
+}  // namespace
+
+v1::Job job_to_proto(const JobRecord& r) {
+  v1::Job j;
+  j.set_id(r.id);
+  *j.mutable_spec() = r.spec;
+  j.set_state(state_to_proto(r.state));
+  set_timestamp(r.created_at, j.mutable_created());
+  if (!r.started_at.empty()) set_timestamp(r.started_at, j.mutable_started());
+  if (!r.finished_at.empty()) set_timestamp(r.finished_at, j.mutable_finished());
+  *j.mutable_progress() = r.progress;
+  j.set_error(r.error);
+  if (r.has_result) {
+    *j.mutable_result() = r.result;
+    j.mutable_result()->set_hdf5_path(r.hdf5_path);
+    j.mutable_result()->set_from_cache(r.from_cache);
+  }
+  j.set_spec_hash(r.spec_hash);
+  j.set_cached_from(r.cached_from);
+  return j;
+}
+
+// BEGIN IMMEDIATE ... COMMIT; rolled back when left by an exception.
+class Store::Tx {
+ public:
+  explicit Tx(Store& s) : s_(s) { s_.exec("BEGIN IMMEDIATE"); }
+  ~Tx() {
+    if (!done_) sqlite3_exec(s_.db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  }
+  void commit() {
+    s_.exec("COMMIT");
+    done_ = true;
+  }
+
+ private:
+  Store& s_;
+  bool done_ = false;
+};
+
+Store::Store(const std::string& path) {
+  const int rc =
+      sqlite3_open_v2(path.c_str(), &db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+  if (rc != SQLITE_OK) {
+    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw StoreError("cannot open database " + path + ": " + msg);
+  }
+  try {
+    sqlite3_busy_timeout(db_, 10000);
+    exec("PRAGMA journal_mode = WAL");
+    // FULL: a commit is on disk before the job is acknowledged, even across a power loss.
+    exec("PRAGMA synchronous = FULL");
+    exec("PRAGMA foreign_keys = ON");
+    migrate();
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+Store::~Store() {
+  if (db_) sqlite3_close(db_);
+}
+
+void Store::exec(const char* sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    std::string msg = err ? err : sqlite3_errmsg(db_);
+    sqlite3_free(err);
+    throw StoreError("sqlite: " + msg);
+  }
+}
+
+int Store::schema_version() {
+  std::lock_guard lock(mu_);
+  Stmt s(db_, "PRAGMA user_version");
+  return s.step() ? static_cast<int>(s.integer(0)) : 0;
+}
+
+void Store::migrate() {
+  std::lock_guard lock(mu_);
+  const auto& migrations = schema_migrations();
+  Tx tx(*this);
+  int version = 0;
+  {
+    Stmt s(db_, "PRAGMA user_version");
+    if (s.step()) version = static_cast<int>(s.integer(0));
+  }
+  if (version > static_cast<int>(migrations.size())) {
+    throw StoreError("database schema v" + std::to_string(version) +
+                     " is newer than this server understands (v" +
+                     std::to_string(migrations.size()) + ")");
+  }
+  for (int v = version; v < static_cast<int>(migrations.size()); ++v) {
+    exec(migrations[static_cast<size_t>(v)]);
+    // PRAGMA takes no bound parameters; the version is our own integer.
+    exec(("PRAGMA user_version = " + std::to_string(v + 1)).c_str());
+  }
+  tx.commit();
+}
+
+void Store::add_event(const std::string& id, JobState s, const std::string& message,
+                      const std::string& now) {
+  Stmt(db_, "INSERT INTO job_events (job_id, at, state, message) VALUES (?, ?, ?, ?)")
+      .bind(1, id)
+      .bind(2, now)
+      .bind(3, state_name(s))
+      .bind(4, message)
+      .run();
+}
+
+JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
+                               const std::string& spec_hash, JobState state,
+                               const std::string& now) {
+  std::int64_t seq = 1;
+  {
+    Stmt s(db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM jobs");
+    if (s.step()) seq = s.integer(0);
+  }
+  double dmin = 0, dmax = 0;
+  for (int i = 0; i < spec.sizes_size(); ++i) {
+    dmin = i == 0 ? spec.sizes(i).d_min_um() : std::min(dmin, spec.sizes(i).d_min_um());
+    dmax = std::max(dmax, spec.sizes(i).d_max_um());
+  }
+  nlohmann::json labels = nlohmann::json::object();
+  for (const auto& [k, v] : spec.labels()) labels[k] = v;
+  const bool powder = !spec.has_scene() && !spec.slab();
+
+  Stmt ins(db_,
+           "INSERT INTO jobs (id, seq, created_at, state, priority, kind, material, porosity, "
+           "d_min_um, d_max_um, velocity_km_s, particles_across, particles_along, "
+           "cells_per_diameter, seed, fidelity, labels, spec_json, spec_hash) "
+           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  ins.bind(1, id).bind(2, seq).bind(3, now).bind(4, state_name(state));
+  ins.bind(5, spec.priority()).bind(6, kind_name(spec));
+  if (spec.has_scene()) {
+    ins.bind_null(7);
+  } else {
+    ins.bind(7, material_label(spec.material()));
+  }
+  if (powder) {
+    ins.bind(8, spec.porosity());
+    if (spec.sizes_size() > 0) {
+      ins.bind(9, dmin).bind(10, dmax);
+    } else {
+      ins.bind_null(9).bind_null(10);
+    }
+    ins.bind(11, spec.velocity_km_s());
+    ins.bind(12, spec.particles_across() == 0 ? 10 : spec.particles_across());
+    ins.bind(13, spec.particles_along() == 0 ? 5 : spec.particles_along());
+    ins.bind(14, spec.cells_per_diameter());
+    // SQLite integers are signed 64-bit: seeds above 2^63 read back negative here (the exact
+    // seed is always in spec_json).
+    ins.bind(15, static_cast<std::int64_t>(spec.seed() == 0 ? 1 : spec.seed()));
+    ins.bind(16, fidelity_name(spec.fidelity()));
+  } else {
+    for (int i = 8; i <= 16; ++i) ins.bind_null(i);
+    if (spec.slab()) ins.bind(11, spec.velocity_km_s());
+  }
+  ins.bind(17, labels.dump()).bind(18, spec_to_json(spec, false)).bind(19, spec_hash);
+  ins.run();
+  for (const auto& [k, v] : spec.labels()) {
+    Stmt(db_, "INSERT INTO job_labels (job_id, key, value) VALUES (?, ?, ?)")
+        .bind(1, id)
+        .bind(2, k)
+        .bind(3, v)
+        .run();
+  }
+  add_event(id, JobState::kQueued, "submitted", now);
+  JobRecord r;
+  r.id = id;
+  r.seq = seq;
+  r.spec = spec;
+  r.spec_hash = spec_hash;
+  r.state = state;
+  r.created_at = now;
+  return r;
+}
+
+JobRecord Store::insert_job(const std::string& id, const v1::JobSpec& spec,
+                            const std::string& spec_hash, const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  JobRecord r = insert_locked(id, spec, spec_hash, JobState::kQueued, now);
+  tx.commit();
+  return r;
+}
+
+JobRecord Store::insert_cached_job(const std::string& id, const v1::JobSpec& spec,
+                                   const std::string& spec_hash, const JobRecord& source,
+                                   const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  insert_locked(id, spec, spec_hash, JobState::kQueued, now);
+  // The result columns, copied from the source row, and the state change in one statement.
+  Stmt(db_,
+       "UPDATE jobs SET (state, started_at, finished_at, progress, progress_json, from_cache, "
+       "cached_from, regime, p_st_gpa, p_cal_gpa, rho_final_g_cc, e_int_kj_kg, e_mkin_kj_kg, "
+       "e_d_kj_kg, shock_width_over_d, achieved_porosity, us_km_s, wall_s, cell_updates, "
+       "result_json, hdf5_path) = (SELECT 'succeeded', ?1, ?1, 1.0, s.progress_json, 1, s.id, "
+       "s.regime, s.p_st_gpa, s.p_cal_gpa, s.rho_final_g_cc, s.e_int_kj_kg, s.e_mkin_kj_kg, "
+       "s.e_d_kj_kg, s.shock_width_over_d, s.achieved_porosity, s.us_km_s, s.wall_s, "
+       "s.cell_updates, s.result_json, s.hdf5_path FROM jobs s WHERE s.id = ?2) WHERE id = ?3")
+      .bind(1, now)
+      .bind(2, source.id)
+      .bind(3, id)
+      .run();
+  Stmt(db_,
+       "INSERT INTO profile_frames (job_id, seq, time_us, frame_blob) "
+       "SELECT ?1, seq, time_us, frame_blob FROM profile_frames WHERE job_id = ?2")
+      .bind(1, id)
+      .bind(2, source.id)
+      .run();
+  add_event(id, JobState::kSucceeded, "answered from the stored result of " + source.id, now);
+  auto r = get_locked(id);
+  tx.commit();
+  return *r;
+}
+
+bool Store::transition(const std::string& id, JobState from, JobState to,
+                       const std::string& message, const std::string& now) {
+  Stmt s(db_, "UPDATE jobs SET state = ? WHERE id = ? AND state = ?");
+  s.bind(1, state_name(to)).bind(2, id).bind(3, state_name(from)).run();
+  if (s.changes() == 0) return false;
+  add_event(id, to, message, now);
+  return true;
+}
+
+bool Store::mark_running(const std::string& id, const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  if (!transition(id, JobState::kQueued, JobState::kRunning, "started", now)) return false;
+  Stmt(db_,
+       "UPDATE jobs SET started_at = ?, attempts = attempts + 1, progress = 0, "
+       "progress_json = NULL, error = NULL WHERE id = ?")
+      .bind(1, now)
+      .bind(2, id)
+      .run();
+  tx.commit();
+  return true;
+}
+
+void Store::update_progress(const std::string& id, const v1::Progress& p) {
+  std::lock_guard lock(mu_);
+  Stmt(db_, "UPDATE jobs SET progress = ?, progress_json = ? WHERE id = ? AND state = 'running'")
+      .bind(1, p.fraction())
+      .bind(2, message_to_json(p))
+      .bind(3, id)
+      .run();
+}
+
+void Store::add_frame(const std::string& id, int seq, const v1::ProfileFrame& f) {
+  std::lock_guard lock(mu_);
+  std::string blob;
+  f.SerializeToString(&blob);
+  Stmt(db_,
+       "INSERT OR REPLACE INTO profile_frames (job_id, seq, time_us, frame_blob) "
+       "VALUES (?, ?, ?, ?)")
+      .bind(1, id)
+      .bind(2, seq)
+      .bind(3, f.time_us())
+      .bind_blob(4, blob)
+      .run();
+}
+
+bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
+                             const std::string& hdf5_path, const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  if (!transition(id, JobState::kRunning, JobState::kSucceeded, "succeeded", now)) return false;
+  const v1::Regime regime = result.regime();
+  Stmt s(db_,
+         "UPDATE jobs SET finished_at = ?, progress = 1.0, regime = ?, p_st_gpa = ?, "
+         "p_cal_gpa = ?, rho_final_g_cc = ?, e_int_kj_kg = ?, e_mkin_kj_kg = ?, e_d_kj_kg = ?, "
+         "shock_width_over_d = ?, achieved_porosity = ?, us_km_s = ?, wall_s = ?, "
+         "cell_updates = ?, result_json = ?, hdf5_path = ? WHERE id = ?");
+  s.bind(1, now);
+  if (regime == v1::REGIME_UNSPECIFIED) {
+    s.bind_null(2);
+  } else {
+    s.bind(2, v1::Regime_Name(regime));
+  }
+  s.bind(3, result.p_st_gpa()).bind(4, result.p_cal_gpa()).bind(5, result.rho_final_g_cc());
+  s.bind(6, result.e_int_kj_kg()).bind(7, result.e_mkin_kj_kg()).bind(8, result.e_d_kj_kg());
+  s.bind(9, result.shock_width_over_d()).bind(10, result.achieved_porosity());
+  s.bind(11, result.us_km_s()).bind(12, result.stats().wall_s());
+  s.bind(13, result.stats().cell_updates());
+  s.bind(14, message_to_json(result)).bind_opt(15, hdf5_path).bind(16, id);
+  s.run();
+  tx.commit();
+  return true;
+}
+
+bool Store::finish_failed(const std::string& id, const std::string& error, const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  if (!transition(id, JobState::kRunning, JobState::kFailed, error, now)) return false;
+  Stmt(db_, "UPDATE jobs SET finished_at = ?, error = ? WHERE id = ?")
+      .bind(1, now)
+      .bind(2, error)
+      .bind(3, id)
+      .run();
+  tx.commit();
+  return true;
+}
+
+bool Store::finish_cancelled(const std::string& id, const std::string& message,
+                             const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  if (!transition(id, JobState::kQueued, JobState::kCancelled, message, now) &&
+      !transition(id, JobState::kRunning, JobState::kCancelled, message, now)) {
+    return false;
+  }
+  Stmt(db_, "UPDATE jobs SET finished_at = ? WHERE id = ?").bind(1, now).bind(2, id).run();
+  tx.commit();
+  return true;
+}
+
+bool Store::requeue(const std::string& id, const std::string& message, const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  if (!transition(id, JobState::kRunning, JobState::kQueued, message, now)) return false;
+  Stmt(db_, "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL WHERE id = ?")
+      .bind(1, id)
+      .run();
+  Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
+  tx.commit();
+  return true;
+}
+
+std::vector<std::string> Store::requeue_interrupted(const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  std::vector<std::string> ids;
+  {
+    Stmt s(db_, "SELECT id FROM jobs WHERE state = 'running' ORDER BY seq");
+    while (s.step()) ids.push_back(s.text(0));
+  }
+  for (const auto& id : ids) {
+    transition(id, JobState::kRunning, JobState::kQueued,
+               "requeued: the server stopped during the run", now);
+    Stmt(db_, "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL WHERE id = ?")
+        .bind(1, id)
+        .run();
+    Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
+  }
+  tx.commit();
+  return ids;
+}
+
+std::optional<JobRecord> Store::get_locked(const std::string& id) {
+  Stmt s(db_, (std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?").c_str());
+  s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  return read_job(s);
+}
+
+std::optional<JobRecord> Store::get(const std::string& id) {
+  std::lock_guard lock(mu_);
+  return get_locked(id);
+}
+
+std::vector<JobRecord> Store::list(const JobFilter& f) {
+  std::lock_guard lock(mu_);
+  // Fixed SQL fragments only; every value the user gave is a bound parameter.
+  std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE 1";
+  if (f.state) sql += " AND state = ?";
+  if (!f.material.empty()) sql += " AND material = ?";
+  if (f.before_seq > 0) sql += " AND seq < ?";
+  for (size_t i = 0; i < f.labels.size(); ++i) {
+    sql +=
+        " AND EXISTS (SELECT 1 FROM job_labels l WHERE l.job_id = jobs.id AND l.key = ? AND "
+        "l.value = ?)";
+  }
+  sql += " ORDER BY seq DESC LIMIT ?";
+  Stmt s(db_, sql.c_str());
+  int i = 1;
+  if (f.state) s.bind(i++, state_name(*f.state));
+  if (!f.material.empty()) s.bind(i++, f.material);
+  if (f.before_seq > 0) s.bind(i++, f.before_seq);
+  for (const auto& [k, v] : f.labels) {
+    s.bind(i++, k);
+    s.bind(i++, v);
+  }
+  s.bind(i++, std::max(1, f.limit));
+  std::vector<JobRecord> out;
+  while (s.step()) out.push_back(read_job(s));
+  return out;
+}
+
+std::optional<JobRecord> Store::find_succeeded(const std::string& spec_hash) {
+  std::lock_guard lock(mu_);
+  Stmt s(db_, (std::string("SELECT ") + kJobColumns +
+               " FROM jobs WHERE spec_hash = ? AND state = 'succeeded' AND from_cache = 0 "
+               "ORDER BY seq DESC LIMIT 1")
+                  .c_str());
+  s.bind(1, spec_hash);
+  if (!s.step()) return std::nullopt;
+  return read_job(s);
+}
+
+std::vector<JobRecord> Store::queued_in_order() {
+  std::lock_guard lock(mu_);
+  Stmt s(db_, (std::string("SELECT ") + kJobColumns +
+               " FROM jobs WHERE state = 'queued' ORDER BY priority DESC, seq ASC")
+                  .c_str());
+  std::vector<JobRecord> out;
+  while (s.step()) out.push_back(read_job(s));
+  return out;
+}
+
+std::vector<StoredFrame> Store::frames(const std::string& id, int after_seq) {
+  std::lock_guard lock(mu_);
+  Stmt s(db_,
+         "SELECT seq, time_us, frame_blob FROM profile_frames WHERE job_id = ? AND seq > ? "
+         "ORDER BY seq");
+  s.bind(1, id).bind(2, after_seq);
+  std::vector<StoredFrame> out;
+  while (s.step()) {
+    StoredFrame f;
+    f.seq = static_cast<int>(s.integer(0));
+    f.time_us = s.real(1);
+    if (!f.frame.ParseFromString(s.blob(2))) throw StoreError("corrupt frame blob of job " + id);
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<JobEvent> Store::events(const std::string& id) {
+  std::lock_guard lock(mu_);
+  Stmt s(db_, "SELECT at, state, message FROM job_events WHERE job_id = ? ORDER BY id");
+  s.bind(1, id);
+  std::vector<JobEvent> out;
+  while (s.step()) {
+    out.push_back({s.text(0), state_from_name(s.text(1)).value_or(JobState::kQueued), s.text(2)});
+  }
+  return out;
+}
+
+std::map<JobState, std::int64_t> Store::count_by_state() {
+  std::lock_guard lock(mu_);
+  std::map<JobState, std::int64_t> out;
+  for (JobState st : {JobState::kQueued, JobState::kRunning, JobState::kSucceeded,
+                      JobState::kFailed, JobState::kCancelled}) {
+    out[st] = 0;
+  }
+  Stmt s(db_, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  while (s.step()) {
+    if (auto st = state_from_name(s.text(0))) out[*st] = s.integer(1);
+  }
+  return out;
+}
+
+}  // namespace mesoshock::service

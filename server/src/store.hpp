@@ -1,0 +1,142 @@
+#pragma once
+// The SQLite store of the server: jobs, their labels, their state history and their profile
+// frames, behind this one module. WAL journal, busy timeout, foreign keys on; the schema is
+// versioned with PRAGMA user_version and brought up to date by ordered migrations when the file
+// is opened. Every write is one transaction; a job is acknowledged only after its commit.
+// Every statement is prepared with bound parameters. Thread-safe (one connection, one mutex).
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mesoshock/v1/mesoshock.pb.h"
+
+struct sqlite3;
+
+namespace mesoshock::service {
+
+enum class JobState { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
+// 'queued', 'running', 'succeeded', 'failed', 'cancelled': the text in jobs.state.
+const char* state_name(JobState s);
+std::optional<JobState> state_from_name(const std::string& s);
+v1::JobState state_to_proto(JobState s);
+std::optional<JobState> state_from_proto(v1::JobState s);
+inline bool is_terminal(JobState s) {
+  return s == JobState::kSucceeded || s == JobState::kFailed || s == JobState::kCancelled;
+}
+
+struct JobRecord {
+  std::string id;
+  std::int64_t seq = 0;  // submission order
+  v1::JobSpec spec;
+  std::string spec_hash;
+  JobState state = JobState::kQueued;
+  std::string created_at, started_at, finished_at;  // ISO-8601 UTC; empty when not yet
+  std::string error;
+  v1::Progress progress;
+  bool has_result = false;
+  v1::JobResult result;
+  std::string hdf5_path;
+  bool from_cache = false;
+  std::string cached_from;
+  int attempts = 0;  // times the job was started (a restart after a crash starts it again)
+};
+v1::Job job_to_proto(const JobRecord& r);
+
+struct JobEvent {
+  std::string at;
+  JobState state;
+  std::string message;
+};
+
+struct StoredFrame {
+  int seq = 0;
+  double time_us = 0;
+  v1::ProfileFrame frame;
+};
+
+struct JobFilter {
+  std::optional<JobState> state;
+  std::map<std::string, std::string> labels;  // every one must match
+  std::string material;                       // empty: any
+  int limit = 50;
+  std::int64_t before_seq = 0;  // paging: only jobs submitted before this one (0: none)
+};
+
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Store {
+ public:
+  static constexpr int kSchemaVersion = 1;
+
+  // Opens (creating if needed) and migrates the database at path. Throws StoreError.
+  explicit Store(const std::string& path);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  int schema_version();
+
+  // A new queued job, its labels and its first event, in one transaction.
+  JobRecord insert_job(const std::string& id, const v1::JobSpec& spec, const std::string& spec_hash,
+                       const std::string& now);
+  // A new job answered from the stored result of `source` (state succeeded, from_cache): its
+  // result and its frames are copied in the same transaction.
+  JobRecord insert_cached_job(const std::string& id, const v1::JobSpec& spec,
+                              const std::string& spec_hash, const JobRecord& source,
+                              const std::string& now);
+
+  // queued -> running (attempts + 1). False when the job is no longer queued (cancelled).
+  bool mark_running(const std::string& id, const std::string& now);
+  void update_progress(const std::string& id, const v1::Progress& p);
+  void add_frame(const std::string& id, int seq, const v1::ProfileFrame& f);
+  // running -> succeeded with the result, in one transaction. False if not running.
+  bool finish_succeeded(const std::string& id, const v1::JobResult& result,
+                        const std::string& hdf5_path, const std::string& now);
+  bool finish_failed(const std::string& id, const std::string& error, const std::string& now);
+  // queued or running -> cancelled. False if already finished.
+  bool finish_cancelled(const std::string& id, const std::string& message, const std::string& now);
+  // running -> queued (shutdown with --on-shutdown=requeue); its frames so far are dropped, as
+  // the job runs again from the start.
+  bool requeue(const std::string& id, const std::string& message, const std::string& now);
+  // Every job left running by a server that was killed goes back to queued. Returns their ids.
+  std::vector<std::string> requeue_interrupted(const std::string& now);
+
+  std::optional<JobRecord> get(const std::string& id);
+  std::vector<JobRecord> list(const JobFilter& f);
+  // The most recent succeeded job of this spec hash that ran (not itself a cache answer).
+  std::optional<JobRecord> find_succeeded(const std::string& spec_hash);
+  // Queued jobs in run order: priority descending, then submission order.
+  std::vector<JobRecord> queued_in_order();
+  std::vector<StoredFrame> frames(const std::string& id, int after_seq = -1);
+  std::vector<JobEvent> events(const std::string& id);
+  std::map<JobState, std::int64_t> count_by_state();
+
+ private:
+  class Tx;
+  friend class Tx;
+  void exec(const char* sql);
+  void migrate();
+  void add_event(const std::string& id, JobState s, const std::string& message,
+                 const std::string& now);
+  bool transition(const std::string& id, JobState from, JobState to, const std::string& message,
+                  const std::string& now);
+  std::optional<JobRecord> get_locked(const std::string& id);
+  JobRecord insert_locked(const std::string& id, const v1::JobSpec& spec,
+                          const std::string& spec_hash, JobState state, const std::string& now);
+
+  sqlite3* db_ = nullptr;
+  std::recursive_mutex mu_;
+};
+
+// The ordered schema migrations: migration i takes user_version i to i + 1. Exposed for the
+// tests that build an old database by hand.
+const std::vector<const char*>& schema_migrations();
+
+}  // namespace mesoshock::service
