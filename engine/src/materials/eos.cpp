@@ -25,8 +25,8 @@ double Eos::sound_speed(double rho, double e) const {
 
 // ---------------------------------------------------------------------------------------------
 // Ideal gas: p = (gamma - 1) rho e, c^2 = gamma p / rho = gamma (gamma - 1) e.
-void IdealGasEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e,
-                                      double* p, double* cs) const {
+void IdealGasEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e, double* p,
+                                      double* cs) const {
   const double gm1 = gamma_ - 1.0;
   for (std::size_t i = 0; i < n; ++i) {
     p[i] = gm1 * rho[i] * e[i];
@@ -50,7 +50,7 @@ void IdealGasEos::pressure_soundspeed(std::size_t n, const double* rho, const do
 // Tension (mu < 0), eq (29): R = rho0 C0^2 mu, g = gamma0.
 namespace {
 
-constexpr double kDenominatorCap = 0.25;  // D at which R is continued linearly (see header)
+constexpr double kDenominatorCap = 0.25;     // D at which R is continued linearly (see header)
 constexpr double kSoundFloorFraction = 0.1;  // c >= 0.1 C0 (strong tension gives c^2 < 0)
 
 struct MgCoeffs {
@@ -76,8 +76,7 @@ void reference_compression(const MgCoeffs& c, double mu, double& r, double& dr) 
 }
 
 // P, dP/dmu at fixed E, and g = (dP/dE) at fixed mu.
-inline void mg_state(const MgCoeffs& c, double mu, double E, double& p, double& dp_dmu,
-                     double& g) {
+inline void mg_state(const MgCoeffs& c, double mu, double E, double& p, double& dp_dmu, double& g) {
   double r, dr, dg;
   if (mu < 0.0) {
     r = c.k * mu;
@@ -100,8 +99,8 @@ inline void mg_state(const MgCoeffs& c, double mu, double E, double& p, double& 
 
 MgCoeffs coeffs_of(const MaterialParams& m, double mu_cap, double ref_cap, double dref_cap) {
   const double floor = kSoundFloorFraction * m.c0;
-  return {m.rho0, m.rho0 * m.c0 * m.c0, m.s1,    m.s2,     m.s3,        m.gamma0,
-          m.a,    mu_cap,             ref_cap, dref_cap, floor * floor};
+  return {m.rho0,   m.rho0 * m.c0 * m.c0, m.s1, m.s2, m.s3, m.gamma0, m.a, mu_cap, ref_cap,
+          dref_cap, floor * floor};
 }
 
 // Smallest mu > 0 with D(mu) = kDenominatorCap, or +inf if D stays above it up to mu = 10

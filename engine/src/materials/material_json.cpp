@@ -4,12 +4,11 @@
 // checks them, in the manner of ECOGEN's EOS input).
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "mesoshock/material.hpp"
 #include "mesoshock/units.hpp"
@@ -182,8 +181,7 @@ MaterialParams material_from_json(const nlohmann::json& j) {
   }
   if (!j.contains("name")) throw std::invalid_argument("material.name is required");
   if (!j.at("name").is_string()) {
-    throw std::invalid_argument("material.name must be a string (got " + j.at("name").dump() +
-                                ")");
+    throw std::invalid_argument("material.name must be a string (got " + j.at("name").dump() + ")");
   }
   m.name = j.at("name").get<std::string>();
   if (ideal) {

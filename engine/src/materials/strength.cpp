@@ -7,7 +7,9 @@
 
 namespace mesoshock {
 
-double Deviator::von_mises() const { return std::sqrt(3.0 * j2()); }
+double Deviator::von_mises() const {
+  return std::sqrt(3.0 * j2());
+}
 
 namespace {
 // The strength model reads temperature and melt energy from a Mie-Grueneisen EOS. A material
@@ -43,8 +45,7 @@ StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double e
   s.shear_modulus = std::max(0.0, m_.g0 * (1.0 + m_.a_g * p / eta13 - thermal) * soft);  // (19)
   // Work hardening, eq (21), capped at Y_max.
   const double hardening =
-      std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + std::max(eps_p, 0.0)), m_.n),
-               m_.y_max);
+      std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + std::max(eps_p, 0.0)), m_.n), m_.y_max);
   s.yield = std::max(0.0, hardening * (1.0 + m_.a_y * p / eta13 - thermal) * soft);  // (20)
   return s;
 }
