@@ -1,0 +1,175 @@
+// generate_packing(): the geometry of section 3.1 of the seed paper.
+//
+// 1. Diameters are drawn by Monte Carlo from the requested distribution (uniform on an interval,
+//    or a weighted mixture of intervals).
+// 2. They are packed by pseudo-gravity deposition (deposition.cpp) into a box of width
+//    W0 = particles_across * E[d], until the packing is complete above H0 = particles_along * E[d]
+//    plus one mean diameter (so no later disk could still reach below H0). The bed is the
+//    rectangle [0, W0] x [0, H0]: disks entirely above H0 are dropped, disks crossing it are
+//    clipped by it (the deposited disks stay inside the side walls).
+// 3. The paper packs the distribution scaled by S and rescales the packed diameters by 1/S with
+//    the centres fixed; S is chosen so that the bed has the requested porosity. Equivalently (and
+//    so the final particles have exactly the drawn diameters, as the paper keeps "the original
+//    size distribution"): with the packing done at the drawn diameters, find S by bisection such
+//    that the disks shrunk by 1/S about their centres give the porosity, then magnify the whole
+//    bed by S. Final bed: width S W0, height S H0, diameters as drawn.
+// 4. Porosity is exact: sum of disk-rectangle intersection areas when S >= 1 (disks do not
+//    overlap). Below the packing's own porosity (~0.2) S < 1 and disks overlap (sintered necks);
+//    then the exact area of the union (Green's theorem) is used. Porosity 0 exactly is a solid
+//    block (Packing::solid_bed) with no disks.
+// 5. Touching disks are coloured into material slots (colouring.cpp); "touching" means closer
+//    than contact_gap in the final bed or in the deposited packing, since at porosity >= 0.3
+//    the rescale has opened every contact wider than the default gap.
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "scene/scene_internal.hpp"
+
+namespace mesoshock {
+namespace {
+
+template <class T>
+[[noreturn]] void reject(const std::string& field, const std::string& allowed, T got) {
+  std::ostringstream os;
+  os << field << " must be " << allowed << " (got " << got << ")";
+  throw std::invalid_argument(os.str());
+}
+
+void validate(const PackingRequest& req) {
+  if (req.sizes.empty()) throw std::invalid_argument("sizes must list at least one interval");
+  for (size_t k = 0; k < req.sizes.size(); ++k) {
+    const SizeInterval& s = req.sizes[k];
+    const std::string name = "sizes[" + std::to_string(k) + "].";
+    if (!(s.d_min > 0) || !std::isfinite(s.d_min)) reject(name + "d_min", "> 0", s.d_min);
+    if (!(s.d_max >= s.d_min) || !std::isfinite(s.d_max))
+      reject(name + "d_max", ">= d_min = " + std::to_string(s.d_min), s.d_max);
+    if (!(s.weight > 0) || !std::isfinite(s.weight)) reject(name + "weight", "> 0", s.weight);
+  }
+  // The negated comparisons also reject NaN.
+  if (!(req.porosity >= 0 && req.porosity <= 0.7)) reject("porosity", "in [0, 0.7]", req.porosity);
+  if (req.particles_across < 2 || req.particles_across > 100)
+    reject("particles_across", "in [2, 100]", req.particles_across);
+  if (req.particles_along < 1 || req.particles_along > 100)
+    reject("particles_along", "in [1, 100]", req.particles_along);
+  if (!(req.contact_gap >= 0) || !std::isfinite(req.contact_gap))
+    reject("contact_gap", ">= 0", req.contact_gap);
+}
+
+struct SizeSampler {
+  const std::vector<SizeInterval>& sizes;
+  double total_weight = 0;
+  double mean = 0;  // expected diameter of the distribution
+  double d_max = 0;
+
+  explicit SizeSampler(const std::vector<SizeInterval>& s) : sizes(s) {
+    for (const SizeInterval& i : s) {
+      total_weight += i.weight;
+      mean += i.weight * 0.5 * (i.d_min + i.d_max);
+      d_max = std::max(d_max, i.d_max);
+    }
+    mean /= total_weight;
+  }
+  // Interval by weight, then uniform inside it.
+  double draw(scene::Rng& rng) const {
+    double u = rng.uniform() * total_weight;
+    size_t k = 0;
+    while (k + 1 < sizes.size() && u >= sizes[k].weight) u -= sizes[k++].weight;
+    return rng.uniform(sizes[k].d_min, sizes[k].d_max);
+  }
+};
+
+// Exact porosity of the bed [0, w] x [0, h]. Disjoint disks: sum of clipped areas; overlapping
+// ones (S < 1): area of the union.
+double bed_porosity(const std::vector<Disk>& d, double w, double h, bool overlapping) {
+  double area = 0;
+  if (overlapping) {
+    area = disk_union_area(d, w, h);
+  } else {
+    for (const Disk& k : d) area += disk_rectangle_area(k.x, k.y, k.r, 0, 0, w, h);
+  }
+  return 1.0 - area / (w * h);
+}
+
+// Porosity with every radius divided by s, centres fixed.
+double porosity_at(const std::vector<Disk>& packed, double w, double h, double s) {
+  std::vector<Disk> d = packed;
+  for (Disk& k : d) k.r /= s;
+  return bed_porosity(d, w, h, s < 1);
+}
+
+}  // namespace
+
+Packing generate_packing(const PackingRequest& req) {
+  validate(req);
+  const SizeSampler sizes(req.sizes);
+  const double w0 = req.particles_across * sizes.mean;
+  const double h0 = req.particles_along * sizes.mean;
+  if (sizes.d_max > w0) {
+    std::ostringstream os;
+    os << "particles_across must be at least " << std::ceil(sizes.d_max / sizes.mean)
+       << " for this size distribution: the largest diameter exceeds the bed width (got "
+       << req.particles_across << ")";
+    throw std::invalid_argument(os.str());
+  }
+
+  Packing out;
+  if (req.porosity == 0) {
+    // A dense block: no finite set of disks fills a rectangle, so the bed is one solid piece.
+    out.width = w0;
+    out.height = h0;
+    out.mean_diameter = sizes.mean;
+    out.scale_factor = 1;
+    out.achieved_porosity = 0;
+    out.n_slots = 1;
+    out.solid_bed = true;
+    return out;
+  }
+
+  scene::Rng rng(req.seed);
+  // ~1.3 area-equivalents of the bed: the bed itself (~across * along disks at 80% area
+  // fraction) plus the layers above H0; the cap only stops a runaway for extreme spreads.
+  const int max_disks = 4 * req.particles_across * (req.particles_along + 3) + 100;
+  std::vector<Disk> packed =
+      scene::deposit_disks(w0, h0 + sizes.mean, sizes.mean, max_disks, 0.5 * sizes.d_max,
+                           sizes.mean, rng, [&] { return 0.5 * sizes.draw(rng); });
+
+  // Bisection on S: porosity grows monotonically with S (the disks shrink).
+  const double target = req.porosity;
+  const double phi1 = porosity_at(packed, w0, h0, 1.0);
+  double lo = 1, hi = 1;
+  if (target > phi1) {
+    while (porosity_at(packed, w0, h0, hi) < target && hi < 64) lo = hi, hi *= 1.25;
+  } else {
+    while (porosity_at(packed, w0, h0, lo) > target && lo > 0.05) hi = lo, lo *= 0.8;
+  }
+  for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (porosity_at(packed, w0, h0, mid) < target ? lo : hi) = mid;
+  }
+  const double s = 0.5 * (lo + hi);
+
+  // Disks that end up entirely above the bed are dropped (those crossing it are clipped by it;
+  // they never changed the porosity, which counts only the inside of the rectangle).
+  std::erase_if(packed, [&](const Disk& d) { return d.y - d.r / s >= h0; });
+  // Magnify the bed by S: the drawn diameters stay, the gaps open (or close for S < 1).
+  double dsum = 0;
+  for (Disk& d : packed) {
+    d.x *= s;
+    d.y *= s;
+    dsum += 2 * d.r;
+  }
+  out.width = s * w0;
+  out.height = s * h0;
+  out.scale_factor = s;
+  out.packing_porosity = phi1;
+  out.mean_diameter = packed.empty() ? sizes.mean : dsum / static_cast<double>(packed.size());
+  out.achieved_porosity = bed_porosity(packed, out.width, out.height, s < 1);
+  const double gap = req.contact_gap > 0 ? req.contact_gap : 0.05 * out.mean_diameter;
+  out.n_slots = scene::colour_disks(packed, gap, s);
+  out.disks = std::move(packed);
+  return out;
+}
+
+}  // namespace mesoshock
