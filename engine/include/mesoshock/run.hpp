@@ -119,5 +119,7 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
 // p_st_gpa, p_cal_gpa, e_int_kj_kg, e_mkin_kj_kg, e_d_kj_kg, shock_width_over_d,
 // achieved_porosity, us_km_s, stats{...}, field_summary{...}.
 nlohmann::json result_to_json(const PowderRunResult& r);
+nlohmann::json stats_to_json(const RunStats& s);
+nlohmann::json field_summary_to_json(const FieldSummary& f);
 
 }  // namespace mesoshock

@@ -1,0 +1,71 @@
+#include "run/run_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "solver/diagnostics.hpp"
+
+namespace mesoshock::run {
+
+LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* observer,
+                     const CancelToken* cancel) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  auto last_progress = t0;
+  LoopOutcome out;
+  const double frame_dt = lim.frames > 0 ? lim.end_time / lim.frames : 0;
+  double next_frame = frame_dt;
+  auto emit_frame = [&] {
+    out.frames.push_back(solver::compute_profiles(s));
+    if (observer) observer->on_frame(out.frames.back());
+  };
+  while (s.time() < lim.end_time * (1 - 1e-12)) {
+    if (lim.max_steps > 0 && s.steps() >= lim.max_steps) break;
+    if (cancel && cancel->cancelled()) {
+      out.cancelled = true;
+      break;
+    }
+    double dt_max = lim.end_time - s.time();
+    if (frame_dt > 0) dt_max = std::min(dt_max, next_frame - s.time());
+    const double dt = s.step(std::max(dt_max, 1e-300));
+    if (!std::isfinite(dt) || dt <= 0) throw std::runtime_error("solver produced a non-finite time step");
+    if (frame_dt > 0 && s.time() >= next_frame * (1 - 1e-9)) {
+      emit_frame();
+      next_frame += frame_dt;
+    }
+    const auto now = clock::now();
+    if (observer && now - last_progress > std::chrono::milliseconds(250)) {
+      last_progress = now;
+      Progress p;
+      p.time_s = s.time();
+      p.steps = s.steps();
+      p.fraction = std::min(1.0, s.time() / lim.end_time);
+      p.cell_updates = s.cell_updates();
+      const double wall = std::chrono::duration<double>(now - t0).count();
+      p.cell_updates_per_s = wall > 0 ? s.cell_updates() / wall : 0;
+      p.eta_s = p.fraction > 0 ? wall * (1 - p.fraction) / p.fraction : 0;
+      observer->on_progress(p);
+    }
+    if (lim.done && lim.done(s)) break;
+  }
+  if (frame_dt <= 0 || out.frames.empty() || out.frames.back().time_s < s.time()) emit_frame();
+  out.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  return out;
+}
+
+RunStats make_stats(const solver::Solver& s, const LoopOutcome& o) {
+  RunStats st;
+  st.wall_s = o.wall_s;
+  st.steps = s.steps();
+  st.cells = static_cast<std::int64_t>(s.grid().nx) * s.grid().ny;
+  st.cell_updates = s.cell_updates();
+  st.cell_updates_per_s = o.wall_s > 0 ? s.cell_updates() / o.wall_s : 0;
+  st.cells_advanced_fraction =
+      st.steps > 0 ? s.cell_updates() / (static_cast<double>(st.cells) * st.steps) : 0;
+  solver::balance_errors(s, st.mass_error, st.energy_error);
+  st.material_slots = static_cast<int>(s.slots().size());
+  return st;
+}
+
+}  // namespace mesoshock::run

@@ -1,0 +1,31 @@
+#pragma once
+// The time loop shared by every kind of run: steps the solver to an end time or step count,
+// checks the cancel token every step, reports progress and profile frames to the observer.
+#include <functional>
+
+#include "mesoshock/run.hpp"
+#include "solver/solver.hpp"
+
+namespace mesoshock::run {
+
+struct LoopLimits {
+  double end_time = 0;          // s
+  std::int64_t max_steps = 0;   // 0: no limit
+  int frames = 0;               // profile frames spread evenly over end_time
+  // Optional early stop, asked after every step (e.g. the shock has crossed the bed).
+  std::function<bool(const solver::Solver&)> done;
+};
+
+struct LoopOutcome {
+  bool cancelled = false;
+  double wall_s = 0;
+  std::vector<ProfileFrame> frames;
+};
+
+LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* observer,
+                     const CancelToken* cancel);
+
+// Fills the stats common to every run from the solver and the loop outcome.
+RunStats make_stats(const solver::Solver& s, const LoopOutcome& o);
+
+}  // namespace mesoshock::run

@@ -1,0 +1,61 @@
+#pragma once
+// Structure-of-arrays storage of the solver state. Cell arrays include the ghost layers
+// (Grid::c), node arrays likewise (Grid::n). Each material slot keeps its own volume, density,
+// specific internal energy and, only if it has strength, deviatoric stress and equivalent
+// plastic strain. Void is the material with no mass: its volume is what the solid slots leave.
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "mesoshock/eos.hpp"
+#include "mesoshock/material.hpp"
+#include "mesoshock/strength.hpp"
+#include "solver/grid.hpp"
+
+namespace mesoshock::solver {
+
+struct MaterialSlot {
+  MaterialParams params;
+  std::unique_ptr<Eos> eos;
+  std::optional<SteinbergGuinan> strength;  // absent for fluids: no strength update at all
+  bool diagnostic = true;  // counted in powder diagnostics (false for the piston slot)
+
+  // Per cell (with ghosts). vol is the material's volume in the cell (m^2 per unit depth).
+  std::vector<double> vol, rho, e, p, cs;
+  // Deviatoric stress and equivalent plastic strain: allocated only for slots with strength.
+  std::vector<double> sxx, syy, sxy, szz, eps;
+  // Scratch of the Lagrange predictor: half-step pressure.
+  std::vector<double> p_half;
+  // Scratch of one remap sweep: fluxes through the low face of each cell (volume, mass,
+  // internal energy, stress x volume, plastic strain x mass).
+  std::vector<double> f_vol, f_mass, f_energy, f_sxx, f_syy, f_sxy, f_szz, f_eps;
+
+  bool has_strength() const { return strength.has_value(); }
+};
+
+struct CellFields {
+  // Mixture state per cell, recomputed from the slots each step.
+  std::vector<double> mass;      // kg per unit depth
+  std::vector<double> pressure;  // Pa, volume-fraction weighted (eq 34)
+  std::vector<double> p_force;   // Pa, pressure used by the nodal forces this step
+  std::vector<double> q;         // artificial viscosity, Pa
+  std::vector<double> cs;        // max sound speed of the materials present, m/s
+  std::vector<double> sxx, syy, sxy;  // volume-fraction weighted deviator (eq 34 style)
+  std::vector<double> shear_speed2;   // 4G/(3 rho) of the stiffest material present, m^2/s^2
+  std::vector<double> vol_lag;   // cell volume after the Lagrange step / during the remap
+  std::vector<double> vfx, vfy;  // volume fluxes through the left / bottom face of each cell
+  std::vector<double> mfx, mfy;  // mass fluxes through the same faces
+  std::vector<double> void_vol;  // void volume per cell
+  std::vector<double> f_void;    // void volume flux of the current sweep
+  std::vector<double> mass_post; // cell mass after the current sweep
+};
+
+struct NodeFields {
+  std::vector<double> u, v;    // velocity at the end of the step, m/s
+  std::vector<double> u0, v0;  // velocity at the start of the step
+  std::vector<double> mass;    // nodal mass (quarter of the surrounding cells)
+  std::vector<double> mass_pre, flux;  // momentum remap scratch
+  std::vector<double> mom_flux;
+};
+
+}  // namespace mesoshock::solver

@@ -1,0 +1,388 @@
+// The Lagrange step on the staggered grid: artificial viscosity, time step, a predictor for
+// the half-step pressure, nodal acceleration from the cell stresses, and the corrector that
+// updates volumes and energies with the time-centred velocities. The nodal forces and the
+// cell work use the same discrete gradients, so the step conserves total energy exactly.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "solver/solver.hpp"
+
+namespace mesoshock::solver {
+namespace {
+// Artificial viscosity coefficients (quadratic von Neumann-Richtmyer and linear Landshoff
+// terms, the usual hydrocode defaults).
+constexpr double kQuadraticQ = 1.5;
+constexpr double kLinearQ = 0.06;
+// Nodes whose mass is below this fraction of a full solid node carry no velocity of their own:
+// they sit in void and are reset to rest.
+constexpr double kVoidNodeMassFraction = 1e-6;
+}  // namespace
+
+void Solver::compute_viscosity() {
+  const auto& g = grid_;
+  auto& cf = cells_;
+  const auto& u = nodes_.u;
+  const auto& v = nodes_.v;
+  const double vcell = g.cell_volume();
+  const double len = std::sqrt(g.dx * g.dy);
+  const int j_end = std::min(g.ny, active_rows_);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j < j_end; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      const double dudx = (u[g.n(i + 1, j)] + u[g.n(i + 1, j + 1)] - u[g.n(i, j)] -
+                           u[g.n(i, j + 1)]) / (2 * g.dx);
+      const double dvdy = (v[g.n(i, j + 1)] + v[g.n(i + 1, j + 1)] - v[g.n(i, j)] -
+                           v[g.n(i + 1, j)]) / (2 * g.dy);
+      const double div = dudx + dvdy;
+      const double rho = cf.mass[c] / vcell;
+      if (div < 0 && rho > 0) {
+        const double dl = len * div;
+        cf.q[c] = rho * (kQuadraticQ * dl * dl - kLinearQ * cf.cs[c] * dl);
+      } else {
+        cf.q[c] = 0;
+      }
+    }
+  }
+}
+
+double Solver::compute_timestep() const {
+  const auto& g = grid_;
+  const auto& cf = cells_;
+  const double vcell = g.cell_volume();
+  const double h = std::min(g.dx, g.dy);
+  double dt = std::numeric_limits<double>::max();
+  const int j_end = std::min(g.ny, active_rows_);
+#pragma omp parallel for reduction(min : dt) schedule(static) num_threads(threads_)
+  for (int j = 0; j < j_end; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      if (cf.mass[c] <= 0) continue;
+      const double rho = cf.mass[c] / vcell;
+      // Signal speed: sound, elastic shear stiffening (4G/3 rho) and viscosity (2q/rho).
+      const double c2 = cf.cs[c] * cf.cs[c] + cf.shear_speed2[c] + 2.0 * cf.q[c] / rho;
+      double uc, vc;
+      cell_velocity(i, j, uc, vc);
+      const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
+      if (speed > 0) dt = std::min(dt, h / speed);
+    }
+  }
+  return cfl_ * dt;
+}
+
+void Solver::nodal_mass() {
+  const auto& g = grid_;
+  auto& nm = nodes_.mass;
+  const auto& cm = cells_.mass;
+  const int j_end = std::min(g.ny, active_rows_);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j <= j_end; ++j)
+    for (int i = 0; i <= g.nx; ++i)
+      nm[g.n(i, j)] = 0.25 * (cm[g.c(i - 1, j - 1)] + cm[g.c(i, j - 1)] + cm[g.c(i - 1, j)] +
+                              cm[g.c(i, j)]);
+}
+
+void Solver::face_volume_fluxes(double dt) {
+  // Volume swept by each face during the step, with the time-centred nodal velocities.
+  const auto& g = grid_;
+  auto& cf = cells_;
+  const auto& u0 = nodes_.u0;
+  const auto& v0 = nodes_.v0;
+  const auto& u1 = nodes_.u;
+  const auto& v1 = nodes_.v;
+  const int j_end = std::min(g.ny, active_rows_);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j <= j_end; ++j) {
+    for (int i = 0; i <= g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      if (j < j_end) {
+        const std::size_t a = g.n(i, j), b = g.n(i, j + 1);
+        cf.vfx[c] = 0.25 * dt * g.dy * (u0[a] + u1[a] + u0[b] + u1[b]);
+      }
+      if (i < g.nx) {
+        const std::size_t a = g.n(i, j), b = g.n(i + 1, j);
+        cf.vfy[c] = 0.25 * dt * g.dx * (v0[a] + v1[a] + v0[b] + v1[b]);
+      }
+    }
+  }
+}
+
+// Mixed-cell closure: how a cell's volume change is shared among its materials. Void takes
+// compression first (a pore closes before the solid around it is compressed) and takes all
+// expansion while present (a solid does not go into tension next to open pore space); what is
+// left is shared by the solids in proportion to their volumes (equal volumetric strain, which
+// keeps sum p_m dV_m = p dV in void-free cells so each material does its own PdV work).
+void Solver::partition_volume_change(std::size_t c, double d_vol, double* d_vol_m,
+                                     double& d_void) const {
+  const double vvoid = cells_.void_vol[c];
+  const double vcell = grid_.cell_volume();
+  double rest = d_vol;
+  d_void = 0;
+  if (vvoid > 1e-12 * vcell) {
+    d_void = d_vol < 0 ? std::max(d_vol, -vvoid) : d_vol;
+    rest = d_vol - d_void;
+  }
+  double vs = 0;
+  for (const auto& s : slots_) vs += s.vol[c];
+  for (std::size_t m = 0; m < slots_.size(); ++m)
+    d_vol_m[m] = vs > 0 ? rest * slots_[m].vol[c] / vs : 0.0;
+  if (vs <= 0) d_void = d_vol;
+}
+
+void Solver::lagrange_step(double dt) {
+  const auto& g = grid_;
+  auto& cf = cells_;
+  auto& nf = nodes_;
+  const double vcell = g.cell_volume();
+  const int j_end = std::min(g.ny, active_rows_);
+  const std::size_t nslot = slots_.size();
+
+  // 1. Predictor: half-step material states with the start-of-step velocities, to centre the
+  //    pressure that accelerates the nodes.
+  nf.u0 = nf.u;
+  nf.v0 = nf.v;
+  face_volume_fluxes(0.5 * dt);
+  // One row beyond the active region too: its (resting) pressure loads the top active nodes.
+  const int j_pred = std::min(g.ny, j_end + 1);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j < j_pred; ++j) {
+    std::vector<double> dvm(nslot);
+    std::vector<double> rho_h(1), e_h(1), p_h(1), c_h(1);
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
+      double dvoid;
+      partition_volume_change(c, dv, dvm.data(), dvoid);
+      double p = 0;
+      for (std::size_t m = 0; m < nslot; ++m) {
+        auto& s = slots_[m];
+        if (s.vol[c] <= 0) {
+          s.p_half[c] = 0;
+          continue;
+        }
+        const double mass = s.rho[c] * s.vol[c];
+        const double vol = std::max(s.vol[c] + dvm[m], 1e-3 * s.vol[c]);
+        rho_h[0] = mass / vol;
+        e_h[0] = s.e[c] - (s.p[c] + cf.q[c]) * dvm[m] / std::max(mass, 1e-300);
+        s.eos->pressure_soundspeed(1, rho_h.data(), e_h.data(), p_h.data(), c_h.data());
+        s.p_half[c] = p_h[0];
+        p += p_h[0] * s.vol[c];
+      }
+      cf.p_force[c] = p / vcell;
+    }
+  }
+  // Ghost rows and columns take the half-step pressure of the cells they copy; a transmitting
+  // top is closed by the impedance pressure of the outgoing wave (non-reflecting for normal
+  // incidence): p = p0 + rho c v.
+  for (int j = 0; j < j_pred; ++j)
+    for (int k = 1; k <= Grid::kGhost; ++k) {
+      cf.p_force[g.c(-k, j)] = cf.p_force[g.c(left_ == Boundary::kSymmetry ? k - 1 : 0, j)];
+      cf.p_force[g.c(g.nx - 1 + k, j)] =
+          cf.p_force[g.c(right_ == Boundary::kSymmetry ? g.nx - k : g.nx - 1, j)];
+      cf.q[g.c(-k, j)] = cf.q[g.c(left_ == Boundary::kSymmetry ? k - 1 : 0, j)];
+      cf.q[g.c(g.nx - 1 + k, j)] =
+          cf.q[g.c(right_ == Boundary::kSymmetry ? g.nx - k : g.nx - 1, j)];
+    }
+  for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
+    for (int k = 1; k <= Grid::kGhost; ++k) {
+      const int src = bottom_ == Boundary::kSymmetry ? k - 1 : 0;
+      cf.p_force[g.c(i, -k)] = cf.p_force[g.c(i, src)];
+      cf.q[g.c(i, -k)] = cf.q[g.c(i, src)];
+    }
+    if (j_end == g.ny) {
+      const std::size_t top = g.c(std::clamp(i, 0, g.nx - 1), g.ny - 1);
+      for (int k = 1; k <= Grid::kGhost; ++k) {
+        const std::size_t gc = g.c(i, g.ny - 1 + k);
+        if (top_ == Boundary::kSymmetry) {
+          cf.p_force[gc] = cf.p_force[g.c(i, g.ny - k)];
+          cf.q[gc] = cf.q[g.c(i, g.ny - k)];
+        } else {
+          const int ii = std::clamp(i, 0, g.nx - 1);
+          const double vn = 0.5 * (nf.v[g.n(ii, g.ny)] + nf.v[g.n(ii + 1, g.ny)]);
+          const double rho = cf.mass[top] / vcell;
+          cf.p_force[gc] = top_p0_ + rho * cf.cs[top] * vn;
+          cf.q[gc] = 0;
+          cf.sxx[gc] = cf.syy[gc] = cf.sxy[gc] = 0;
+        }
+      }
+    }
+  }
+
+  // 2. Accelerate: nodal forces from the stress of the four surrounding cells, F = -int sigma
+  //    grad N dA for bilinear N; sigma = -(p + q) I + s.
+  nodal_mass();
+  double full_node_mass = 0;
+  for (const auto& s : slots_) full_node_mass = std::max(full_node_mass, s.params.rho0);
+  full_node_mass *= vcell;
+  const double m_floor = kVoidNodeMassFraction * full_node_mass;
+  double injected = 0;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : injected)
+  for (int j = 0; j <= j_end; ++j) {
+    for (int i = 0; i <= g.nx; ++i) {
+      double fx = 0, fy = 0, fx_in = 0, fy_in = 0;
+      // Cells around node (i, j): (ci, cj) with the node at corner signs (sx, sy).
+      const int cis[4] = {i - 1, i, i - 1, i};
+      const int cjs[4] = {j - 1, j - 1, j, j};
+      const double sxs[4] = {+1, -1, +1, -1};
+      const double sys[4] = {+1, +1, -1, -1};
+      for (int k = 0; k < 4; ++k) {
+        const std::size_t c = g.c(cis[k], cjs[k]);
+        const double pq = cf.p_force[c] + cf.q[c];
+        const double sxx = cf.sxx[c] - pq, syy = cf.syy[c] - pq, sxy = cf.sxy[c];
+        const double ax = sxs[k] * 0.5 * g.dy, ay = sys[k] * 0.5 * g.dx;
+        const double ffx = -(sxx * ax + sxy * ay), ffy = -(sxy * ax + syy * ay);
+        fx += ffx;
+        fy += ffy;
+        const bool interior = cis[k] >= 0 && cjs[k] >= 0 && cis[k] < g.nx && cjs[k] < g.ny;
+        if (interior) {
+          fx_in += ffx;
+          fy_in += ffy;
+        }
+      }
+      const std::size_t n = g.n(i, j);
+      const double m = nf.mass[n];
+      if (m > m_floor) {
+        nf.u[n] = nf.u0[n] + dt * fx / m;
+        nf.v[n] = nf.v0[n] + dt * fy / m;
+      } else {
+        nf.u[n] = 0;
+        nf.v[n] = 0;
+      }
+      (void)fx_in;
+      (void)fy_in;
+    }
+  }
+  apply_node_boundaries(nf.u, nf.v);
+  // Energy put in by the boundaries during the Lagrange step: the change of nodal kinetic
+  // energy not paid for by the interior cells' forces (prescribed and externally loaded nodes).
+  for (int j = 0; j <= j_end; ++j) {
+    for (int i = 0; i <= g.nx; ++i) {
+      const bool boundary = i == 0 || j == 0 || i == g.nx || j == g.ny;
+      if (!boundary) continue;
+      double m_in = 0, fx_in = 0, fy_in = 0;
+      const int cis[4] = {i - 1, i, i - 1, i};
+      const int cjs[4] = {j - 1, j - 1, j, j};
+      const double sxs[4] = {+1, -1, +1, -1};
+      const double sys[4] = {+1, +1, -1, -1};
+      for (int k = 0; k < 4; ++k) {
+        if (cis[k] < 0 || cjs[k] < 0 || cis[k] >= g.nx || cjs[k] >= g.ny) continue;
+        const std::size_t c = g.c(cis[k], cjs[k]);
+        m_in += 0.25 * cf.mass[c];
+        const double pq = cf.p_force[c] + cf.q[c];
+        const double sxx = cf.sxx[c] - pq, syy = cf.syy[c] - pq, sxy = cf.sxy[c];
+        const double ax = sxs[k] * 0.5 * g.dy, ay = sys[k] * 0.5 * g.dx;
+        fx_in += -(sxx * ax + sxy * ay);
+        fy_in += -(sxy * ax + syy * ay);
+      }
+      const std::size_t n = g.n(i, j);
+      const double ub = 0.5 * (nf.u0[n] + nf.u[n]), vb = 0.5 * (nf.v0[n] + nf.v[n]);
+      const double dke = 0.5 * m_in *
+                         (nf.u[n] * nf.u[n] + nf.v[n] * nf.v[n] - nf.u0[n] * nf.u0[n] -
+                          nf.v0[n] * nf.v0[n]);
+      injected += dke - dt * (fx_in * ub + fy_in * vb);
+    }
+  }
+  energy_in_ += injected;
+  work_done_ += std::abs(injected);
+
+  // 3. Corrector: volumes and energies with the time-centred velocities.
+  face_volume_fluxes(dt);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j < j_end; ++j) {
+    std::vector<double> dvm(nslot);
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
+      cf.vol_lag[c] = vcell + dv;
+      const double mass = cf.mass[c];
+      if (mass <= 0) {
+        cf.void_vol[c] += dv;
+        continue;
+      }
+      // Time-centred strain rate, the same discrete gradient as the nodal forces.
+      const auto& u0 = nf.u0;
+      const auto& u1 = nf.u;
+      const auto& v0 = nf.v0;
+      const auto& v1 = nf.v;
+      auto ub = [&](int a, int b) { return 0.5 * (u0[g.n(a, b)] + u1[g.n(a, b)]); };
+      auto vb = [&](int a, int b) { return 0.5 * (v0[g.n(a, b)] + v1[g.n(a, b)]); };
+      const double dudx = (ub(i + 1, j) + ub(i + 1, j + 1) - ub(i, j) - ub(i, j + 1)) / (2 * g.dx);
+      const double dvdy = (vb(i, j + 1) + vb(i + 1, j + 1) - vb(i, j) - vb(i + 1, j)) / (2 * g.dy);
+      const double dudy = (ub(i, j + 1) + ub(i + 1, j + 1) - ub(i, j) - ub(i + 1, j)) / (2 * g.dy);
+      const double dvdx = (vb(i + 1, j) + vb(i + 1, j + 1) - vb(i, j) - vb(i, j + 1)) / (2 * g.dx);
+      const double dxy = 0.5 * (dudy + dvdx);
+      // Cell work: -(p + q) dV + s:d V dt, exactly what the nodal forces did.
+      const double w_cell = -(cf.p_force[c] + cf.q[c]) * dv +
+                            (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
+      double dvoid;
+      partition_volume_change(c, dv, dvm.data(), dvoid);
+      double w_own = 0;
+      for (std::size_t m = 0; m < nslot; ++m) {
+        auto& s = slots_[m];
+        if (s.vol[c] <= 0) continue;
+        double w = -s.p_half[c] * dvm[m];
+        if (s.has_strength())
+          w += (s.sxx[c] * dudx + s.syy[c] * dvdy + 2 * s.sxy[c] * dxy) * s.vol[c] * dt;
+        dvm[m] = std::max(dvm[m], -0.999 * s.vol[c]);
+        const double mm = s.rho[c] * s.vol[c];
+        s.vol[c] += dvm[m];
+        s.rho[c] = mm / s.vol[c];
+        s.e[c] += w / mm;
+        w_own += w;
+      }
+      // What the materials' own PdV work does not account for (viscous heating, and the work
+      // of closing void, which is how pore collapse dissipates) is shared by mass.
+      const double rest = (w_cell - w_own) / mass;
+      for (auto& s : slots_)
+        if (s.vol[c] > 0) s.e[c] += rest;
+      cf.void_vol[c] += dvoid;
+    }
+  }
+}
+
+void Solver::update_strength(double dt) {
+  const auto& g = grid_;
+  const auto& nf = nodes_;
+  const int j_end = std::min(g.ny, active_rows_);
+  for (auto& s : slots_) {
+    if (!s.has_strength()) continue;  // fluids: no strength update at all
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int j = 0; j < j_end; ++j) {
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t c = g.c(i, j);
+        if (s.vol[c] <= 0) continue;
+        auto ub = [&](int a, int b) { return 0.5 * (nf.u0[g.n(a, b)] + nf.u[g.n(a, b)]); };
+        auto vb = [&](int a, int b) { return 0.5 * (nf.v0[g.n(a, b)] + nf.v[g.n(a, b)]); };
+        const double dudx = (ub(i + 1, j) + ub(i + 1, j + 1) - ub(i, j) - ub(i, j + 1)) / (2 * g.dx);
+        const double dvdy = (vb(i, j + 1) + vb(i + 1, j + 1) - vb(i, j) - vb(i + 1, j)) / (2 * g.dy);
+        const double dudy = (ub(i, j + 1) + ub(i + 1, j + 1) - ub(i, j) - ub(i + 1, j)) / (2 * g.dy);
+        const double dvdx = (vb(i + 1, j) + vb(i + 1, j + 1) - vb(i, j) - vb(i, j + 1)) / (2 * g.dx);
+        const double tr = (dudx + dvdy) / 3.0;  // plane strain: d_zz = 0
+        const double dxx = dudx - tr, dyy = dvdy - tr, dzz = -tr, dxy = 0.5 * (dudy + dvdx);
+        const double w = 0.5 * (dvdx - dudy);  // spin, eq (37)
+        const StrengthState st = s.strength->evaluate(s.rho[c], s.e[c], s.p_half[c], s.eps[c]);
+        const double g2 = 2.0 * st.shear_modulus;
+        // Hypoelastic update with the Jaumann (objective) rate, eq (16).
+        Deviator trial;
+        trial.xx = s.sxx[c] + dt * (g2 * dxx - 2.0 * w * s.sxy[c]);
+        trial.yy = s.syy[c] + dt * (g2 * dyy + 2.0 * w * s.sxy[c]);
+        trial.zz = s.szz[c] + dt * g2 * dzz;
+        trial.xy = s.sxy[c] + dt * (g2 * dxy + w * (s.sxx[c] - s.syy[c]));
+        // Keep the deviator traceless against round-off.
+        const double mean = (trial.xx + trial.yy + trial.zz) / 3.0;
+        trial.xx -= mean;
+        trial.yy -= mean;
+        trial.zz -= mean;
+        const ReturnResult r = radial_return(trial, st.yield, st.shear_modulus);
+        s.sxx[c] = r.s.xx;
+        s.syy[c] = r.s.yy;
+        s.szz[c] = r.s.zz;
+        s.sxy[c] = r.s.xy;
+        s.eps[c] += r.d_eps_p;
+      }
+    }
+  }
+}
+
+}  // namespace mesoshock::solver

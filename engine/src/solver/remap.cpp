@@ -1,0 +1,346 @@
+// The remap back to the fixed mesh, dimensionally split with alternating sweep order. Each
+// sweep moves, through every face, the volume the face swept in the Lagrange step: the share
+// of each material comes from Youngs' PLIC reconstruction in the donor cell, and the density,
+// energy, stress and plastic strain it carries from van Leer's (1977) monotonic MUSCL
+// reconstruction. Nodal momentum is remapped conservatively on the dual mesh.
+#include <algorithm>
+#include <cmath>
+
+#include "solver/plic.hpp"
+#include "solver/solver.hpp"
+
+namespace mesoshock::solver {
+namespace {
+
+constexpr double kPure = 1.0 - 1e-9;
+constexpr double kSliver = 1e-12;  // volume fraction below which a material is removed
+
+// van Leer's harmonic slope, zero at extrema: the monotonic limiter of MUSCL.
+inline double van_leer_slope(double up, double mid, double down) {
+  const double a = mid - up, b = down - mid;
+  if (a * b <= 0) return 0;
+  return 2 * a * b / (a + b);
+}
+
+}  // namespace
+
+void Solver::remap(bool x_first) {
+  const auto& g = grid_;
+  const double vcell = g.cell_volume();
+  // Ghost cells keep the Eulerian volume; interior cells start from their Lagrangian volume.
+  for (int j = -Grid::kGhost; j < g.ny + Grid::kGhost; ++j)
+    for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
+      const bool interior = i >= 0 && j >= 0 && i < g.nx && j < std::min(g.ny, active_rows_);
+      if (!interior) cells_.vol_lag[g.c(i, j)] = vcell;
+    }
+  sweep(x_first);
+  remap_momentum(x_first);
+  sweep(!x_first);
+  remap_momentum(!x_first);
+  // The two sweeps return every cell to the mesh volume; remove the round-off.
+  const int j_end = std::min(g.ny, active_rows_);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j < j_end; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      double total = cells_.void_vol[c];
+      for (const auto& s : slots_) total += s.vol[c];
+      if (total <= 0) continue;
+      const double scale = vcell / total;
+      for (auto& s : slots_) {
+        if (s.vol[c] <= 0) continue;
+        const double m = s.rho[c] * s.vol[c];
+        s.vol[c] *= scale;
+        s.rho[c] = m / s.vol[c];
+      }
+      cells_.void_vol[c] *= scale;
+      cells_.vol_lag[c] = vcell;
+    }
+}
+
+void Solver::sweep(bool along_x) {
+  const auto& g = grid_;
+  auto& cf = cells_;
+  const int j_end = std::min(g.ny, active_rows_);
+  const std::size_t nslot = slots_.size();
+  // Face index ranges: x faces i in [0, nx] of rows [0, j_end); y faces j in [0, j_end] of
+  // columns [0, nx).
+  const int fi_end = along_x ? g.nx + 1 : g.nx;
+  const int fj_end = along_x ? j_end : j_end + 1;
+  const double h_face = along_x ? g.dy : g.dx;  // face length
+  (void)h_face;
+
+  auto vf_of = [&](const MaterialSlot& s, std::size_t c) {
+    const double v = cf.vol_lag[c];
+    return v > 0 ? s.vol[c] / v : 0.0;
+  };
+  auto void_vf = [&](std::size_t c) {
+    const double v = cf.vol_lag[c];
+    return v > 0 ? cf.void_vol[c] / v : 0.0;
+  };
+
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int fj = 0; fj < fj_end; ++fj) {
+    std::vector<double> frac(nslot + 1);
+    for (int fi = 0; fi < fi_end; ++fi) {
+      const std::size_t cface = g.c(fi, fj);  // the face is the low face of this cell
+      const double flux = along_x ? cf.vfx[cface] : cf.vfy[cface];
+      // Neighbours along the sweep: offset k cells from the face's high-side cell.
+      auto cell_at = [&](int k) {
+        return along_x ? g.c(fi + k, fj) : g.c(fi, fj + k);
+      };
+      if (flux == 0) {
+        for (auto& s : slots_) {
+          s.f_vol[cface] = s.f_mass[cface] = s.f_energy[cface] = 0;
+          if (s.has_strength())
+            s.f_sxx[cface] = s.f_syy[cface] = s.f_sxy[cface] = s.f_szz[cface] = s.f_eps[cface] = 0;
+        }
+        cf.f_void[cface] = 0;
+        (along_x ? cf.mfx : cf.mfy)[cface] = 0;
+        continue;
+      }
+      const bool positive = flux > 0;
+      const int kd = positive ? -1 : 0, ka = positive ? 0 : -1, ku = positive ? -2 : 1;
+      const std::size_t d = cell_at(kd), a = cell_at(ka), up = cell_at(ku);
+      const double vd = cf.vol_lag[d];
+      const double w = std::min(std::abs(flux) / vd, 1.0);  // swept fraction of the donor
+      // Youngs' normal from the 3x3 volume-fraction stencil around the donor.
+      const int di = along_x ? fi + kd : fi, dj = along_x ? fj : fj + kd;
+      auto strip = [&](auto&& vf_at) {
+        const double f = vf_at(g.c(di, dj));
+        if (f <= 0) return 0.0;
+        if (f >= kPure) return 1.0;
+        const double gx = (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di + 1, dj)) +
+                           vf_at(g.c(di + 1, dj - 1)) - vf_at(g.c(di - 1, dj + 1)) -
+                           2 * vf_at(g.c(di - 1, dj)) - vf_at(g.c(di - 1, dj - 1))) /
+                          (8 * g.dx);
+        const double gy = (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di, dj + 1)) +
+                           vf_at(g.c(di - 1, dj + 1)) - vf_at(g.c(di + 1, dj - 1)) -
+                           2 * vf_at(g.c(di, dj - 1)) - vf_at(g.c(di - 1, dj - 1))) /
+                          (8 * g.dy);
+        // Outward normal (towards less material) in unit-cell coordinates.
+        const double nx = -gx * g.dx, ny = -gy * g.dy;
+        return along_x ? plic_strip_fraction(f, nx, ny, w, positive)
+                       : plic_strip_fraction(f, ny, nx, w, positive);
+      };
+      double total = 0;
+      for (std::size_t m = 0; m < nslot; ++m) {
+        const auto& s = slots_[m];
+        frac[m] = s.vol[d] > 0 ? strip([&](std::size_t c) { return vf_of(s, c); }) : 0.0;
+        total += frac[m];
+      }
+      frac[nslot] = cf.void_vol[d] > 0 ? strip(void_vf) : 0.0;
+      total += frac[nslot];
+      const double aflux = std::abs(flux), sgn = positive ? 1.0 : -1.0;
+      double mass_flux = 0;
+      double void_flux = 0;
+      if (total <= 0) {
+        // Degenerate donor: share by volume fractions.
+        total = 0;
+        for (std::size_t m = 0; m < nslot; ++m) total += (frac[m] = vf_of(slots_[m], d));
+        total += (frac[nslot] = void_vf(d));
+      }
+      for (std::size_t m = 0; m <= nslot; ++m) frac[m] /= total;
+      for (std::size_t m = 0; m < nslot; ++m) {
+        auto& s = slots_[m];
+        const double fv = std::min(aflux * frac[m], s.vol[d]);
+        if (fv <= 0) {
+          s.f_vol[cface] = s.f_mass[cface] = s.f_energy[cface] = 0;
+          if (s.has_strength())
+            s.f_sxx[cface] = s.f_syy[cface] = s.f_sxy[cface] = s.f_szz[cface] = s.f_eps[cface] = 0;
+          continue;
+        }
+        // MUSCL face values where the three-cell stencil is pure in this material; the donor
+        // value in mixed regions (a slope across an interface would mix unrelated states).
+        const bool smooth = vf_of(s, up) >= kPure && vf_of(s, d) >= kPure && vf_of(s, a) >= kPure;
+        auto face = [&](const std::vector<double>& q) {
+          if (!smooth) return q[d];
+          const double slope = positive ? van_leer_slope(q[up], q[d], q[a])
+                                        : van_leer_slope(q[a], q[d], q[up]);
+          return q[d] + 0.5 * (1.0 - w) * slope;
+        };
+        const double rho_f = face(s.rho);
+        const double fm = fv * rho_f;
+        s.f_vol[cface] = sgn * fv;
+        s.f_mass[cface] = sgn * fm;
+        s.f_energy[cface] = sgn * fm * face(s.e);
+        if (s.has_strength()) {
+          s.f_sxx[cface] = sgn * fv * face(s.sxx);
+          s.f_syy[cface] = sgn * fv * face(s.syy);
+          s.f_sxy[cface] = sgn * fv * face(s.sxy);
+          s.f_szz[cface] = sgn * fv * face(s.szz);
+          s.f_eps[cface] = sgn * fm * face(s.eps);
+        }
+        mass_flux += sgn * fm;
+        void_flux += fv;
+      }
+      // Void fills what the materials leave of the swept volume.
+      cf.f_void[cface] = sgn * std::max(0.0, aflux - void_flux);
+      (along_x ? cf.mfx : cf.mfy)[cface] = mass_flux;
+    }
+  }
+
+  // Boundary bookkeeping: mass and energy carried in through the mesh edges.
+  double m_in = 0, e_in = 0;
+  const double vp = piston_velocity_now();
+  if (along_x) {
+    for (int j = 0; j < j_end; ++j) {
+      for (const auto& s : slots_) {
+        m_in += s.f_mass[g.c(0, j)] - s.f_mass[g.c(g.nx, j)];
+        e_in += s.f_energy[g.c(0, j)] - s.f_energy[g.c(g.nx, j)];
+      }
+    }
+  } else {
+    for (int i = 0; i < g.nx; ++i) {
+      for (const auto& s : slots_) {
+        const double mb = s.f_mass[g.c(i, 0)];
+        m_in += mb;
+        e_in += s.f_energy[g.c(i, 0)] + 0.5 * mb * vp * vp * (bottom_ == Boundary::kPiston);
+        if (j_end == g.ny) {
+          const double mt = s.f_mass[g.c(i, g.ny)];
+          const double vt = 0.5 * (nodes_.v[g.n(i, g.ny)] + nodes_.v[g.n(i + 1, g.ny)]);
+          m_in -= mt;
+          e_in -= s.f_energy[g.c(i, g.ny)] + 0.5 * mt * vt * vt;
+        }
+      }
+    }
+  }
+  mass_in_ += m_in;
+  energy_in_ += e_in;
+
+  // Apply the fluxes to the interior cells.
+  const double vcell = g.cell_volume();
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j < j_end; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      const std::size_t hi = along_x ? g.c(i + 1, j) : g.c(i, j + 1);
+      double mass_post = 0;
+      for (auto& s : slots_) {
+        const double dvol = s.f_vol[c] - s.f_vol[hi];
+        const double dmass = s.f_mass[c] - s.f_mass[hi];
+        if (s.vol[c] <= 0 && dvol <= 0) continue;
+        const double m_old = s.rho[c] * s.vol[c];
+        const double vol_new = s.vol[c] + dvol;
+        const double m_new = m_old + dmass;
+        if (vol_new <= kSliver * vcell || m_new <= 0) {
+          // A sliver below round-off: removed (its mass is accounted as leaving).
+          mass_in_ -= std::max(m_new, 0.0);
+          s.vol[c] = 0;
+          continue;
+        }
+        const double e_new = (m_old * s.e[c] + s.f_energy[c] - s.f_energy[hi]) / m_new;
+        if (s.has_strength()) {
+          const double v_old = s.vol[c];
+          s.sxx[c] = (s.sxx[c] * v_old + s.f_sxx[c] - s.f_sxx[hi]) / vol_new;
+          s.syy[c] = (s.syy[c] * v_old + s.f_syy[c] - s.f_syy[hi]) / vol_new;
+          s.sxy[c] = (s.sxy[c] * v_old + s.f_sxy[c] - s.f_sxy[hi]) / vol_new;
+          s.szz[c] = (s.szz[c] * v_old + s.f_szz[c] - s.f_szz[hi]) / vol_new;
+          s.eps[c] = (s.eps[c] * m_old + s.f_eps[c] - s.f_eps[hi]) / m_new;
+        }
+        s.vol[c] = vol_new;
+        s.rho[c] = m_new / vol_new;
+        s.e[c] = e_new;
+        mass_post += m_new;
+      }
+      cf.void_vol[c] = std::max(0.0, cf.void_vol[c] + cf.f_void[c] - cf.f_void[hi]);
+      cf.vol_lag[c] += (along_x ? cf.vfx[c] - cf.vfx[hi] : cf.vfy[c] - cf.vfy[hi]);
+      cf.mass_post[c] = mass_post;
+    }
+  }
+}
+
+void Solver::remap_momentum(bool along_x) {
+  const auto& g = grid_;
+  auto& cf = cells_;
+  auto& nf = nodes_;
+  const int j_end = std::min(g.ny, active_rows_);
+  const auto& mflux = along_x ? cf.mfx : cf.mfy;
+  // Ghost cells keep their mass; their post mass equals it.
+  for (int j = -Grid::kGhost; j < g.ny + Grid::kGhost; ++j)
+    for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
+      const bool interior = i >= 0 && j >= 0 && i < g.nx && j < j_end;
+      if (!interior) cf.mass_post[g.c(i, j)] = cf.mass[g.c(i, j)];
+    }
+  // Mass flux through a face, with zero-gradient values outside the computed range.
+  auto face_flux = [&](int i, int j) {
+    if (along_x) {
+      i = std::clamp(i, 0, g.nx);
+      j = std::clamp(j, 0, j_end - 1);
+    } else {
+      i = std::clamp(i, 0, g.nx - 1);
+      j = std::clamp(j, 0, j_end);
+    }
+    return mflux[g.c(i, j)];
+  };
+  // Dual-mesh flux between node k and node k+1 along the sweep (through cell centre k).
+  auto node_flux = [&](int i, int j) {
+    if (along_x)
+      return 0.25 * (face_flux(i, j - 1) + face_flux(i, j) + face_flux(i + 1, j - 1) +
+                     face_flux(i + 1, j));
+    return 0.25 * (face_flux(i - 1, j) + face_flux(i, j) + face_flux(i - 1, j + 1) +
+                   face_flux(i, j + 1));
+  };
+  auto node_mass_post = [&](int i, int j) {
+    return 0.25 * (cf.mass_post[g.c(i - 1, j - 1)] + cf.mass_post[g.c(i, j - 1)] +
+                   cf.mass_post[g.c(i - 1, j)] + cf.mass_post[g.c(i, j)]);
+  };
+  const int ni_lo = along_x ? -1 : 0, ni_hi = along_x ? g.nx + 1 : g.nx + 1;
+  const int nj_lo = along_x ? 0 : -1, nj_hi = along_x ? j_end + 1 : j_end + 1;
+  // Node fluxes and pre-sweep node masses.
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = nj_lo; j < nj_hi; ++j)
+    for (int i = ni_lo; i < ni_hi; ++i) nf.flux[g.n(i, j)] = node_flux(i, j);
+  double full = 0;
+  for (const auto& s : slots_) full = std::max(full, s.params.rho0);
+  const double m_floor = 1e-6 * full * g.cell_volume();
+  for (auto* vel : {&nf.u, &nf.v}) {
+    auto& q = *vel;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int j = nj_lo; j < nj_hi; ++j) {
+      for (int i = ni_lo; i < ni_hi; ++i) {
+        const std::size_t n = g.n(i, j);
+        const double f = nf.flux[n];
+        // Along the sweep: node offsets from node (i, j).
+        auto at = [&](int k) { return along_x ? g.n(i + k, j) : g.n(i, j + k); };
+        const int kd = f >= 0 ? 0 : 1, ku = f >= 0 ? -1 : 2, kw = f >= 0 ? 1 : 0;
+        const std::size_t dn = at(kd);
+        const int di = along_x ? i + kd : i, dj = along_x ? j : j + kd;
+        const double m_donor_post = node_mass_post(di, dj);
+        const std::size_t dn_prev = along_x ? g.n(di - 1, dj) : g.n(di, dj - 1);
+        const double m_donor_pre = m_donor_post - nf.flux[dn_prev] + nf.flux[dn];
+        const double sigma = m_donor_pre > 0 ? std::min(std::abs(f) / m_donor_pre, 1.0) : 0.0;
+        const double duw = q[dn] - q[at(ku)], ddw = q[at(kw)] - q[dn];
+        double limiter = 0;
+        if (duw * ddw > 0) {
+          const double auw = std::abs(duw), adw = std::abs(ddw);
+          const double wind = ddw > 0 ? 1.0 : -1.0;
+          limiter = wind * std::min({((2 - sigma) * adw + (1 + sigma) * auw) / 6, auw, adw});
+        }
+        nf.mom_flux[n] = f * (q[dn] + (1 - sigma) * limiter);
+      }
+    }
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int j = 0; j <= j_end; ++j) {
+      for (int i = 0; i <= g.nx; ++i) {
+        const std::size_t n = g.n(i, j);
+        const std::size_t prev = along_x ? g.n(i - 1, j) : g.n(i, j - 1);
+        const double m_post = node_mass_post(i, j);
+        const double m_pre = m_post - nf.flux[prev] + nf.flux[n];
+        nf.mass_pre[n] = m_pre;
+        if (m_post > m_floor)
+          nf.mass[n] = (q[n] * m_pre + nf.mom_flux[prev] - nf.mom_flux[n]) / m_post;
+        else
+          nf.mass[n] = 0;
+      }
+    }
+    // nf.mass holds the new velocity temporarily; copy it back.
+    for (int j = 0; j <= j_end; ++j)
+      for (int i = 0; i <= g.nx; ++i) q[g.n(i, j)] = nf.mass[g.n(i, j)];
+  }
+  for (int j = 0; j < j_end; ++j)
+    for (int i = 0; i < g.nx; ++i) cf.mass[g.c(i, j)] = cf.mass_post[g.c(i, j)];
+  apply_node_boundaries(nf.u, nf.v);
+}
+
+}  // namespace mesoshock::solver

@@ -1,0 +1,95 @@
+#pragma once
+// The multi-material Eulerian solver of section 3.2 of the seed paper: a Lagrange step with
+// artificial viscosity on a staggered grid, then a remap back to the fixed mesh with Youngs'
+// PLIC volume-fraction fluxes and van Leer (1977) MUSCL transport of everything else,
+// dimensionally split with alternating sweep order. One step reads as the phases below.
+#include <cstdint>
+#include <vector>
+
+#include "mesoshock/general_scene.hpp"
+#include "solver/fields.hpp"
+
+namespace mesoshock::solver {
+
+struct Balance {
+  double mass = 0;             // kg per unit depth inside the mesh
+  double internal = 0;         // J per unit depth
+  double kinetic = 0;          // J per unit depth (nodal)
+  double mass_in = 0;          // mass that entered through the boundaries
+  double energy_in = 0;        // energy that entered (boundary work + advected energy)
+  double work_done = 0;        // |work| done by driven boundaries
+};
+
+class Solver {
+ public:
+  // materials: slot parameters; vf[slot][cell] initial volume fractions on the nx x ny
+  // interior (index j*nx+i); state per slot: density, energy; vx, vy per slot initial velocity.
+  struct SlotInit {
+    MaterialParams params;
+    std::vector<float> vf;      // nx*ny
+    std::vector<float> density; // nx*ny, kg/m^3 (0: rho0)
+    std::vector<float> energy;  // nx*ny, J/kg
+    bool diagnostic = true;
+  };
+  Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<float>& vx,
+         const std::vector<float>& vy, Boundary left, Boundary right, Boundary bottom,
+         Boundary top, double piston_velocity, double ramp_time, double cfl);
+
+  // Advances one step; returns the step size taken.
+  double step(double dt_max);
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  double cell_updates() const { return cell_updates_; }
+  const Grid& grid() const { return grid_; }
+  const std::vector<MaterialSlot>& slots() const { return slots_; }
+  const CellFields& cells() const { return cells_; }
+  const NodeFields& nodes() const { return nodes_; }
+  Balance balance() const;
+  const Balance& initial_balance() const { return initial_; }
+  double boundary_mass_in() const { return mass_in_; }
+  double boundary_energy_in() const { return energy_in_; }
+  double piston_velocity_now() const;
+  // Cell-centred velocity (mean of the four nodes).
+  void cell_velocity(int i, int j, double& u, double& v) const;
+  // Rows [0, active_rows) are advanced; the rest have not been reached by any wave yet.
+  int active_rows() const { return active_rows_; }
+  void set_threads(int n) { threads_ = n; }
+
+ private:
+  // Phases of one step, in order.
+  void update_eos();
+  void compute_viscosity();
+  double compute_timestep() const;
+  void lagrange_step(double dt);
+  void update_strength(double dt);
+  void remap(bool x_first);
+  void sweep(bool along_x);
+  void remap_momentum(bool along_x);
+  void apply_cell_boundaries();
+  void apply_node_boundaries(std::vector<double>& u, std::vector<double>& v) const;
+  void update_active_rows();
+  void update_active_rows_initial();
+  double cell_mass(std::size_t c) const;
+
+  // Helpers.
+  void nodal_mass();
+  void face_volume_fluxes(double dt);
+  void partition_volume_change(std::size_t c, double d_vol, double* d_vol_m, double& d_void) const;
+
+  Grid grid_;
+  std::vector<MaterialSlot> slots_;
+  CellFields cells_;
+  NodeFields nodes_;
+  Boundary left_, right_, bottom_, top_;
+  double piston_velocity_, ramp_time_, cfl_;
+  double time_ = 0, dt_prev_ = 0;
+  std::int64_t steps_ = 0;
+  double cell_updates_ = 0;
+  double mass_in_ = 0, energy_in_ = 0, work_done_ = 0;
+  int active_rows_ = 0;
+  int threads_ = 1;
+  double top_p0_ = 0;  // ambient pressure outside a transmitting top boundary
+  Balance initial_;
+};
+
+}  // namespace mesoshock::solver

@@ -1,0 +1,302 @@
+// Solver construction, equation-of-state update, boundary conditions and balances.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "solver/solver.hpp"
+
+namespace mesoshock::solver {
+
+Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<float>& vx,
+               const std::vector<float>& vy, Boundary left, Boundary right, Boundary bottom,
+               Boundary top, double piston_velocity, double ramp_time, double cfl)
+    : grid_(grid),
+      left_(left),
+      right_(right),
+      bottom_(bottom),
+      top_(top),
+      piston_velocity_(piston_velocity),
+      ramp_time_(ramp_time),
+      cfl_(cfl) {
+  const std::size_t nc = grid_.cell_count(), nn = grid_.node_count();
+  const double vcell = grid_.cell_volume();
+  for (auto& init : slots) {
+    MaterialSlot s;
+    s.params = init.params;
+    s.eos = make_eos(init.params);
+    if (init.params.has_strength()) s.strength.emplace(init.params);
+    s.diagnostic = init.diagnostic;
+    s.vol.assign(nc, 0.0);
+    s.rho.assign(nc, 0.0);
+    s.e.assign(nc, 0.0);
+    s.p.assign(nc, 0.0);
+    s.cs.assign(nc, 0.0);
+    s.p_half.assign(nc, 0.0);
+    for (auto* f : {&s.f_vol, &s.f_mass, &s.f_energy}) f->assign(nc, 0.0);
+    if (s.has_strength()) {
+      for (auto* f : {&s.sxx, &s.syy, &s.sxy, &s.szz, &s.eps, &s.f_sxx, &s.f_syy, &s.f_sxy,
+                      &s.f_szz, &s.f_eps})
+        f->assign(nc, 0.0);
+    }
+    for (int j = 0; j < grid_.ny; ++j) {
+      for (int i = 0; i < grid_.nx; ++i) {
+        const std::size_t k = static_cast<std::size_t>(j) * grid_.nx + i;
+        const std::size_t c = grid_.c(i, j);
+        const double f = std::clamp(static_cast<double>(init.vf[k]), 0.0, 1.0);
+        s.vol[c] = f * vcell;
+        const double rho = init.density.empty() ? 0.0 : init.density[k];
+        s.rho[c] = rho > 0 ? rho : init.params.rho0;
+        s.e[c] = init.energy.empty() ? 0.0 : init.energy[k];
+      }
+    }
+    slots_.push_back(std::move(s));
+  }
+  auto& cf = cells_;
+  for (auto* f : {&cf.mass, &cf.pressure, &cf.p_force, &cf.q, &cf.cs, &cf.sxx, &cf.syy, &cf.sxy,
+                  &cf.shear_speed2, &cf.vol_lag, &cf.vfx, &cf.vfy, &cf.mfx, &cf.mfy,
+                  &cf.void_vol, &cf.f_void, &cf.mass_post})
+    f->assign(nc, 0.0);
+  auto& nf = nodes_;
+  for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.mass, &nf.mass_pre, &nf.flux, &nf.mom_flux})
+    f->assign(nn, 0.0);
+  // Initial nodal velocity: mean of the adjacent interior cells' velocities.
+  for (int j = 0; j <= grid_.ny; ++j) {
+    for (int i = 0; i <= grid_.nx; ++i) {
+      double su = 0, sv = 0;
+      int cnt = 0;
+      for (int dj = -1; dj <= 0; ++dj)
+        for (int di = -1; di <= 0; ++di) {
+          const int ci = i + di, cj = j + dj;
+          if (ci < 0 || cj < 0 || ci >= grid_.nx || cj >= grid_.ny) continue;
+          const std::size_t k = static_cast<std::size_t>(cj) * grid_.nx + ci;
+          su += vx.empty() ? 0.0 : vx[k];
+          sv += vy.empty() ? 0.0 : vy[k];
+          ++cnt;
+        }
+      nodes_.u[grid_.n(i, j)] = cnt ? su / cnt : 0.0;
+      nodes_.v[grid_.n(i, j)] = cnt ? sv / cnt : 0.0;
+    }
+  }
+  active_rows_ = grid_.ny;
+  apply_cell_boundaries();
+  apply_node_boundaries(nodes_.u, nodes_.v);
+  update_eos();
+  top_p0_ = 0;
+  if (top_ == Boundary::kTransmitting) top_p0_ = cells_.pressure[grid_.c(0, grid_.ny - 1)];
+  update_active_rows_initial();
+  initial_ = balance();
+}
+
+double Solver::piston_velocity_now() const {
+  // Eq (14): u(t) = u min(1, (t/t_blend)^2).
+  if (ramp_time_ <= 0) return piston_velocity_;
+  const double s = time_ / ramp_time_;
+  return piston_velocity_ * std::min(1.0, s * s);
+}
+
+void Solver::cell_velocity(int i, int j, double& u, double& v) const {
+  const auto& g = grid_;
+  u = 0.25 * (nodes_.u[g.n(i, j)] + nodes_.u[g.n(i + 1, j)] + nodes_.u[g.n(i, j + 1)] +
+              nodes_.u[g.n(i + 1, j + 1)]);
+  v = 0.25 * (nodes_.v[g.n(i, j)] + nodes_.v[g.n(i + 1, j)] + nodes_.v[g.n(i, j + 1)] +
+              nodes_.v[g.n(i + 1, j + 1)]);
+}
+
+void Solver::update_eos() {
+  const auto& g = grid_;
+  const double vcell = g.cell_volume();
+  const int j_end = std::min(g.ny + Grid::kGhost, active_rows_ + Grid::kGhost);
+  for (auto& s : slots_) {
+    // Batched over each row: one EOS dispatch per material and row.
+    for (int j = -Grid::kGhost; j < j_end; ++j) {
+      const std::size_t c0 = g.c(-Grid::kGhost, j);
+      const std::size_t n = static_cast<std::size_t>(g.cell_stride());
+      s.eos->pressure_soundspeed(n, &s.rho[c0], &s.e[c0], &s.p[c0], &s.cs[c0]);
+      for (std::size_t k = c0; k < c0 + n; ++k) {
+        if (s.vol[k] <= 0) {
+          s.p[k] = 0;
+          s.cs[k] = 0;
+        }
+      }
+    }
+  }
+  auto& cf = cells_;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = -Grid::kGhost; j < j_end; ++j) {
+    for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
+      const std::size_t c = g.c(i, j);
+      double mass = 0, p = 0, cs = 0, sxx = 0, syy = 0, sxy = 0, shear2 = 0, vs = 0;
+      for (const auto& s : slots_) {
+        const double vol = s.vol[c];
+        if (vol <= 0) continue;
+        vs += vol;
+        mass += s.rho[c] * vol;
+        p += s.p[c] * vol;
+        cs = std::max(cs, s.cs[c]);
+        if (s.has_strength()) {
+          sxx += s.sxx[c] * vol;
+          syy += s.syy[c] * vol;
+          sxy += s.sxy[c] * vol;
+          const double g0 = s.params.g0;
+          shear2 = std::max(shear2, 4.0 * g0 / (3.0 * std::max(s.rho[c], 1e-30)));
+        }
+      }
+      // Eq (34): volume-fraction weighted pressure; void contributes nothing.
+      cf.mass[c] = mass;
+      cf.pressure[c] = p / vcell;
+      cf.cs[c] = cs;
+      cf.sxx[c] = sxx / vcell;
+      cf.syy[c] = syy / vcell;
+      cf.sxy[c] = sxy / vcell;
+      cf.shear_speed2[c] = shear2;
+      cf.void_vol[c] = std::max(0.0, vcell - vs);
+    }
+  }
+}
+
+// Ghost cells: mirror images at symmetry planes (shear flips sign so the wall carries no shear
+// traction, eq 15), zero-gradient copies at transmitting and driven (inflow) boundaries.
+void Solver::apply_cell_boundaries() {
+  const auto& g = grid_;
+  auto copy_cell = [&](std::size_t dst, std::size_t src, bool flip_xy) {
+    for (auto& s : slots_) {
+      s.vol[dst] = s.vol[src];
+      s.rho[dst] = s.rho[src];
+      s.e[dst] = s.e[src];
+      s.p[dst] = s.p[src];
+      s.cs[dst] = s.cs[src];
+      if (s.has_strength()) {
+        s.sxx[dst] = s.sxx[src];
+        s.syy[dst] = s.syy[src];
+        s.sxy[dst] = flip_xy ? -s.sxy[src] : s.sxy[src];
+        s.szz[dst] = s.szz[src];
+        s.eps[dst] = s.eps[src];
+      }
+    }
+  };
+  const int j_top = std::min(active_rows_, g.ny);
+  for (int j = 0; j < j_top; ++j) {
+    for (int k = 1; k <= Grid::kGhost; ++k) {
+      const bool ls = left_ == Boundary::kSymmetry, rs = right_ == Boundary::kSymmetry;
+      copy_cell(g.c(-k, j), g.c(ls ? k - 1 : 0, j), ls);
+      copy_cell(g.c(g.nx - 1 + k, j), g.c(rs ? g.nx - k : g.nx - 1, j), rs);
+    }
+  }
+  for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
+    for (int k = 1; k <= Grid::kGhost; ++k) {
+      const bool bs = bottom_ == Boundary::kSymmetry;
+      copy_cell(g.c(i, -k), g.c(i, bs ? k - 1 : 0), bs);
+      if (j_top == g.ny) {
+        const bool ts = top_ == Boundary::kSymmetry;
+        copy_cell(g.c(i, g.ny - 1 + k), g.c(i, ts ? g.ny - k : g.ny - 1), ts);
+      }
+    }
+  }
+}
+
+void Solver::apply_node_boundaries(std::vector<double>& u, std::vector<double>& v) const {
+  const auto& g = grid_;
+  const int j_top = std::min(active_rows_, g.ny);
+  const double vp = piston_velocity_now();
+  for (int j = -Grid::kGhost; j <= j_top + Grid::kGhost && j <= g.ny + Grid::kGhost; ++j) {
+    if (left_ == Boundary::kSymmetry) {
+      u[g.n(0, j)] = 0;
+      for (int k = 1; k <= Grid::kGhost; ++k) {
+        u[g.n(-k, j)] = -u[g.n(k, j)];
+        v[g.n(-k, j)] = v[g.n(k, j)];
+      }
+    } else {
+      for (int k = 1; k <= Grid::kGhost; ++k) {
+        u[g.n(-k, j)] = u[g.n(0, j)];
+        v[g.n(-k, j)] = v[g.n(0, j)];
+      }
+    }
+    if (right_ == Boundary::kSymmetry) {
+      u[g.n(g.nx, j)] = 0;
+      for (int k = 1; k <= Grid::kGhost; ++k) {
+        u[g.n(g.nx + k, j)] = -u[g.n(g.nx - k, j)];
+        v[g.n(g.nx + k, j)] = v[g.n(g.nx - k, j)];
+      }
+    } else {
+      for (int k = 1; k <= Grid::kGhost; ++k) {
+        u[g.n(g.nx + k, j)] = u[g.n(g.nx, j)];
+        v[g.n(g.nx + k, j)] = v[g.n(g.nx, j)];
+      }
+    }
+  }
+  for (int i = -Grid::kGhost; i <= g.nx + Grid::kGhost; ++i) {
+    switch (bottom_) {
+      case Boundary::kSymmetry:
+        v[g.n(i, 0)] = 0;
+        for (int k = 1; k <= Grid::kGhost; ++k) {
+          u[g.n(i, -k)] = u[g.n(i, k)];
+          v[g.n(i, -k)] = -v[g.n(i, k)];
+        }
+        break;
+      case Boundary::kPiston:
+        for (int k = 0; k <= Grid::kGhost; ++k) {
+          u[g.n(i, -k)] = 0;
+          v[g.n(i, -k)] = vp;
+        }
+        break;
+      case Boundary::kTransmitting:
+        for (int k = 1; k <= Grid::kGhost; ++k) {
+          u[g.n(i, -k)] = u[g.n(i, 0)];
+          v[g.n(i, -k)] = v[g.n(i, 0)];
+        }
+        break;
+    }
+    if (j_top < g.ny) continue;
+    if (top_ == Boundary::kSymmetry) {
+      v[g.n(i, g.ny)] = 0;
+      for (int k = 1; k <= Grid::kGhost; ++k) {
+        u[g.n(i, g.ny + k)] = u[g.n(i, g.ny - k)];
+        v[g.n(i, g.ny + k)] = -v[g.n(i, g.ny - k)];
+      }
+    } else {
+      for (int k = 1; k <= Grid::kGhost; ++k) {
+        u[g.n(i, g.ny + k)] = u[g.n(i, g.ny)];
+        v[g.n(i, g.ny + k)] = v[g.n(i, g.ny)];
+      }
+    }
+  }
+}
+
+double Solver::cell_mass(std::size_t c) const {
+  double m = 0;
+  for (const auto& s : slots_) m += s.rho[c] * s.vol[c];
+  return m;
+}
+
+Balance Solver::balance() const {
+  const auto& g = grid_;
+  Balance b;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      for (const auto& s : slots_) {
+        const double m = s.rho[c] * s.vol[c];
+        b.mass += m;
+        b.internal += m * s.e[c];
+      }
+    }
+  // Kinetic energy on the nodes, each carrying a quarter of its interior cells' mass.
+  for (int j = 0; j <= g.ny; ++j)
+    for (int i = 0; i <= g.nx; ++i) {
+      double m = 0;
+      for (int dj = -1; dj <= 0; ++dj)
+        for (int di = -1; di <= 0; ++di) {
+          const int ci = i + di, cj = j + dj;
+          if (ci < 0 || cj < 0 || ci >= g.nx || cj >= g.ny) continue;
+          m += 0.25 * cell_mass(g.c(ci, cj));
+        }
+      const std::size_t n = g.n(i, j);
+      b.kinetic += 0.5 * m * (nodes_.u[n] * nodes_.u[n] + nodes_.v[n] * nodes_.v[n]);
+    }
+  b.mass_in = mass_in_;
+  b.energy_in = energy_in_;
+  b.work_done = work_done_;
+  return b;
+}
+
+}  // namespace mesoshock::solver

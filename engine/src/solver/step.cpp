@@ -1,0 +1,89 @@
+// One step of the solver, read top to bottom as its phases (after CloverLeaf's hydro cycle):
+// equation of state -> viscosity -> time step -> Lagrange step (predict, accelerate, correct)
+// -> strength -> remap (alternating sweep order) -> boundaries.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+#include "solver/solver.hpp"
+
+namespace mesoshock::solver {
+namespace {
+// Rows of margin kept active above the highest disturbed row. A signal crosses at most one
+// cell per step at the CFL numbers used, so two rows suffice; four leave room.
+constexpr int kActiveMargin = 4;
+}  // namespace
+
+double Solver::step(double dt_max) {
+  apply_cell_boundaries();
+  update_eos();
+  compute_viscosity();
+  double dt = compute_timestep();
+  // Let the step grow by at most 10% a step, and not past the caller's limit.
+  if (dt_prev_ > 0) dt = std::min(dt, 1.1 * dt_prev_);
+  dt = std::min(dt, dt_max);
+  lagrange_step(dt);
+  update_strength(dt);
+  apply_cell_boundaries();
+  remap(steps_ % 2 == 0);
+  time_ += dt;
+  dt_prev_ = dt;
+  ++steps_;
+  cell_updates_ += static_cast<double>(grid_.nx) * std::min(active_rows_, grid_.ny);
+  update_active_rows();
+  apply_cell_boundaries();
+  update_eos();
+  return dt;
+}
+
+// Cells the first wave has not reached are at rest in a uniform state: they need no update.
+// The active region is every row up to the highest row with a moving node, plus a margin.
+void Solver::update_active_rows() {
+  if (active_rows_ >= grid_.ny) return;
+  const auto& g = grid_;
+  int highest = -1;
+  for (int j = active_rows_; j >= 0; --j) {
+    bool moving = false;
+    for (int i = 0; i <= g.nx && !moving; ++i)
+      moving = nodes_.u[g.n(i, j)] != 0 || nodes_.v[g.n(i, j)] != 0;
+    if (moving) {
+      highest = j;
+      break;
+    }
+  }
+  active_rows_ = std::min(g.ny, std::max(active_rows_, highest + kActiveMargin));
+}
+
+void Solver::update_active_rows_initial() {
+  const auto& g = grid_;
+  const auto& cf = cells_;
+  // A cell is quiet when nothing can accelerate its nodes: no pressure or stress at all (a
+  // powder bed at ambient), or the same pressure as each neighbour (a uniform gas).
+  auto cell_quiet = [&](int i, int j) {
+    const std::size_t c = g.c(i, j);
+    if (cf.pressure[c] == 0 && cf.sxx[c] == 0 && cf.syy[c] == 0 && cf.sxy[c] == 0) return true;
+    for (const std::size_t o : {g.c(std::max(i - 1, 0), j), g.c(std::min(i + 1, g.nx - 1), j),
+                                g.c(i, std::max(j - 1, 0)), g.c(i, std::min(j + 1, g.ny - 1))})
+      if (cf.pressure[o] != cf.pressure[c] || cf.sxx[o] != cf.sxx[c] || cf.syy[o] != cf.syy[c] ||
+          cf.sxy[o] != cf.sxy[c])
+        return false;
+    return true;
+  };
+  auto row_quiet = [&](int j) {
+    for (int i = 0; i <= g.nx; ++i)
+      if (nodes_.u[g.n(i, j)] != 0 || nodes_.v[g.n(i, j)] != 0 || nodes_.u[g.n(i, j + 1)] != 0 ||
+          nodes_.v[g.n(i, j + 1)] != 0)
+        return false;
+    for (int i = 0; i < g.nx; ++i)
+      if (!cell_quiet(i, j)) return false;
+    return true;
+  };
+  int j = g.ny - 1;
+  while (j >= 0 && row_quiet(j)) --j;
+  // Rows above j are quiet; a driven bottom boundary disturbs row 0 from the first step.
+  const int disturbed = std::max(j, bottom_ == Boundary::kPiston ? 0 : -1);
+  active_rows_ = std::min(g.ny, disturbed + 1 + kActiveMargin);
+  if (std::getenv("MESOSHOCK_NO_SKIP")) active_rows_ = g.ny;
+}
+
+}  // namespace mesoshock::solver
