@@ -23,25 +23,11 @@ namespace u = units;
 using Kind = SpecError::Kind;
 
 std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
+  return format_number(v);
 }
 
 [[noreturn]] void fail(const std::string& field, const std::string& what) {
   throw SpecError(Kind::kInvalid, field, field + " " + what);
-}
-
-// "porosity must be in [0, 0.7] (got 0.9)"; NaN and infinities are named as such.
-void check_range(double v, double lo, double hi, const std::string& field) {
-  if (!std::isfinite(v)) {
-    fail(field,
-         "must be a finite number in [" + num(lo) + ", " + num(hi) + "] (got " + num(v) + ")");
-  }
-  if (v < lo || v > hi) {
-    fail(field, "must be in [" + num(lo) + ", " + num(hi) + "] (got " + num(v) + ")");
-  }
 }
 
 void check_int_range(long long v, long long lo, long long hi, const std::string& field) {
@@ -400,6 +386,24 @@ nlohmann::json params_to_engine_json(const v1::MaterialParams& p) {
 }
 
 }  // namespace
+
+std::string format_number(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+// "porosity must be in [0, 0.7] (got 0.9)"; NaN and infinities are named as such.
+void check_range(double v, double lo, double hi, const std::string& field) {
+  if (!std::isfinite(v)) {
+    fail(field,
+         "must be a finite number in [" + num(lo) + ", " + num(hi) + "] (got " + num(v) + ")");
+  }
+  if (v < lo || v > hi) {
+    fail(field, "must be in [" + num(lo) + ", " + num(hi) + "] (got " + num(v) + ")");
+  }
+}
 
 double preset_cells_per_diameter(v1::Fidelity fidelity) {
   switch (fidelity) {

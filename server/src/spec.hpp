@@ -53,6 +53,11 @@ inline constexpr int kLabelsMax = 32;
 inline constexpr int kPriorityMin = -1000, kPriorityMax = 1000;
 }  // namespace envelope
 
+// Throws SpecError "FIELD must be in [lo, hi] (got v)"; NaN and infinities are named as such.
+void check_range(double v, double lo, double hi, const std::string& field);
+// Shortest readable form of a number for messages: 0.9, 4e+06, nan, inf.
+std::string format_number(double v);
+
 // A solid slab driven from below (JobSpec.slab).
 struct SlabJob {
   MaterialParams material;

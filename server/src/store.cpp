@@ -603,6 +603,16 @@ bool Store::finish_cancelled(const std::string& id, const std::string& message,
   return true;
 }
 
+bool Store::cancel_queued(const std::string& id, const std::string& message,
+                          const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  if (!transition(id, JobState::kQueued, JobState::kCancelled, message, now)) return false;
+  Stmt(db_, "UPDATE jobs SET finished_at = ? WHERE id = ?").bind(1, now).bind(2, id).run();
+  tx.commit();
+  return true;
+}
+
 bool Store::requeue(const std::string& id, const std::string& message, const std::string& now) {
   std::lock_guard lock(mu_);
   Tx tx(*this);

@@ -102,6 +102,8 @@ class Store {
   bool finish_failed(const std::string& id, const std::string& error, const std::string& now);
   // queued or running -> cancelled. False if already finished.
   bool finish_cancelled(const std::string& id, const std::string& message, const std::string& now);
+  // queued -> cancelled only. False if the job is not queued.
+  bool cancel_queued(const std::string& id, const std::string& message, const std::string& now);
   // running -> queued (shutdown with --on-shutdown=requeue); its frames so far are dropped, as
   // the job runs again from the start.
   bool requeue(const std::string& id, const std::string& message, const std::string& now);

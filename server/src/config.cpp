@@ -1,0 +1,294 @@
+// Server configuration layers. See config.hpp.
+#include "config.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace mesoshock::service {
+
+const std::vector<ConfigKey>& config_keys() {
+  static const std::vector<ConfigKey> keys = {
+      {"listen", "address to listen on, HOST:PORT (port 0: any free port, printed)", false},
+      {"data-dir", "directory of the database and the per-job HDF5 files", false},
+      {"db", "SQLite database file (default: DATA_DIR/mesoshock.db)", false},
+      {"workers", "jobs run at once (0: one per hardware thread)", false},
+      {"token-file", "file holding the bearer token every call must present", false},
+      {"tls-cert", "PEM certificate chain for TLS", false},
+      {"tls-key", "PEM private key for TLS", false},
+      {"insecure-allow-remote", "allow a non-loopback address without TLS and a token", true},
+      {"on-shutdown",
+       "on SIGTERM/SIGINT: requeue (cancel running jobs, run them after restart) "
+       "or finish (let them finish)",
+       false},
+      {"max-queued", "queued jobs above which submissions are refused", false},
+      {"max-cells", "estimated mesh cells above which a job is refused", false},
+      {"rate-limit", "submissions per second per client address (0: unlimited)", false},
+      {"rate-burst", "submissions a client may make at once before the rate applies", false},
+      {"max-message-bytes", "largest request or response message", false},
+      {"stats-interval", "seconds between statistics log lines (0: none)", false},
+      {"progress-interval", "seconds between progress writes to the database per job", false},
+      {"paused", "accept and store jobs but start none", true},
+  };
+  return keys;
+}
+
+namespace {
+
+std::string normalise_key(std::string k) {
+  std::replace(k.begin(), k.end(), '_', '-');
+  std::transform(k.begin(), k.end(), k.begin(), [](unsigned char c) { return std::tolower(c); });
+  return k;
+}
+
+bool known_key(const std::string& k) {
+  for (const auto& c : config_keys()) {
+    if (k == c.key) return true;
+  }
+  return false;
+}
+
+std::string known_keys_text() {
+  std::string out;
+  for (const auto& c : config_keys()) {
+    if (!out.empty()) out += ", ";
+    out += c.key;
+  }
+  return out;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+}  // namespace
+
+std::map<std::string, std::string> parse_config_text(const std::string& text,
+                                                     const std::string& origin) {
+  std::map<std::string, std::string> out;
+  const std::string t = trim(text);
+  if (!t.empty() && t.front() == '{') {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(t);
+    } catch (const std::exception& e) {
+      throw ConfigError(origin + ": not valid JSON: " + e.what());
+    }
+    for (const auto& [k, v] : j.items()) {
+      const std::string key = normalise_key(k);
+      if (!known_key(key)) {
+        throw ConfigError(origin + ": unknown key '" + k + "' (known: " + known_keys_text() + ")");
+      }
+      if (v.is_string()) {
+        out[key] = v.get<std::string>();
+      } else if (v.is_boolean()) {
+        out[key] = v.get<bool>() ? "true" : "false";
+      } else if (v.is_number()) {
+        out[key] = v.dump();
+      } else {
+        throw ConfigError(origin + ": key '" + k + "' must be a string, number or boolean");
+      }
+    }
+    return out;
+  }
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::string l = trim(line);
+    if (l.empty() || l.front() == '#') continue;
+    const auto eq = l.find('=');
+    if (eq == std::string::npos) {
+      throw ConfigError(origin + ":" + std::to_string(n) + ": expected key=value (got '" + l +
+                        "')");
+    }
+    const std::string key = normalise_key(trim(l.substr(0, eq)));
+    if (!known_key(key)) {
+      throw ConfigError(origin + ":" + std::to_string(n) + ": unknown key '" + key +
+                        "' (known: " + known_keys_text() + ")");
+    }
+    std::string value = trim(l.substr(eq + 1));
+    if (value.size() >= 2 && value.front() == '"' && value.back() == '"') {
+      value = value.substr(1, value.size() - 2);
+    }
+    out[key] = value;
+  }
+  return out;
+}
+
+std::map<std::string, std::string> read_config_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError("cannot read config file " + path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_config_text(ss.str(), path);
+}
+
+std::map<std::string, std::string> env_layer(
+    const std::function<const char*(const char*)>& getenv_fn) {
+  std::map<std::string, std::string> out;
+  for (const auto& c : config_keys()) {
+    std::string name = std::string("MESOSHOCK_") + c.key;
+    std::replace(name.begin(), name.end(), '-', '_');
+    std::transform(name.begin(), name.end(), name.begin(),
+                   [](unsigned char ch) { return std::toupper(ch); });
+    if (const char* v = getenv_fn(name.c_str()); v != nullptr && *v != '\0') out[c.key] = v;
+  }
+  return out;
+}
+
+namespace {
+
+struct Layered {
+  const std::map<std::string, std::string>& flags;
+  const std::map<std::string, std::string>& env;
+  const std::map<std::string, std::string>& file;
+
+  // The value and where it came from, or nullptr when no layer sets the key.
+  const std::string* get(const std::string& key, std::string* source) const {
+    if (auto it = flags.find(key); it != flags.end()) {
+      *source = "--" + key;
+      return &it->second;
+    }
+    if (auto it = env.find(key); it != env.end()) {
+      std::string name = "MESOSHOCK_" + key;
+      std::replace(name.begin(), name.end(), '-', '_');
+      std::transform(name.begin(), name.end(), name.begin(),
+                     [](unsigned char ch) { return std::toupper(ch); });
+      *source = name;
+      return &it->second;
+    }
+    if (auto it = file.find(key); it != file.end()) {
+      *source = "config key " + key;
+      return &it->second;
+    }
+    return nullptr;
+  }
+
+  void str(const std::string& key, std::string* out) const {
+    std::string src;
+    if (const auto* v = get(key, &src)) *out = *v;
+  }
+
+  void boolean(const std::string& key, bool* out) const {
+    std::string src;
+    const auto* v = get(key, &src);
+    if (!v) return;
+    std::string s = *v;
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (s == "true" || s == "1" || s == "yes" || s == "on") {
+      *out = true;
+    } else if (s == "false" || s == "0" || s == "no" || s == "off") {
+      *out = false;
+    } else {
+      throw ConfigError(src + " must be true or false (got '" + *v + "')");
+    }
+  }
+
+  void number(const std::string& key, double lo, double hi, double* out) const {
+    std::string src;
+    const auto* v = get(key, &src);
+    if (!v) return;
+    double d = 0;
+    size_t used = 0;
+    try {
+      d = std::stod(*v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != v->size() || !std::isfinite(d) || d < lo || d > hi) {
+      std::ostringstream os;
+      os << src << " must be a number in [" << lo << ", " << hi << "] (got '" << *v << "')";
+      throw ConfigError(os.str());
+    }
+    *out = d;
+  }
+
+  void integer(const std::string& key, long long lo, long long hi, long long* out) const {
+    std::string src;
+    const auto* v = get(key, &src);
+    if (!v) return;
+    long long n = 0;
+    size_t used = 0;
+    try {
+      n = std::stoll(*v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != v->size() || n < lo || n > hi) {
+      throw ConfigError(src + " must be an integer in [" + std::to_string(lo) + ", " +
+                        std::to_string(hi) + "] (got '" + *v + "')");
+    }
+    *out = n;
+  }
+};
+
+}  // namespace
+
+ServerConfig resolve_config(const std::map<std::string, std::string>& flags,
+                            const std::map<std::string, std::string>& env,
+                            const std::map<std::string, std::string>& file) {
+  const Layered L{flags, env, file};
+  ServerConfig c;
+  L.str("listen", &c.listen);
+  L.str("data-dir", &c.data_dir);
+  L.str("db", &c.db);
+  long long workers = c.workers;
+  L.integer("workers", 0, 1024, &workers);
+  c.workers = static_cast<int>(workers);
+  L.str("token-file", &c.token_file);
+  L.str("tls-cert", &c.tls_cert);
+  L.str("tls-key", &c.tls_key);
+  L.boolean("insecure-allow-remote", &c.insecure_allow_remote);
+  L.str("on-shutdown", &c.on_shutdown);
+  if (c.on_shutdown != "requeue" && c.on_shutdown != "finish") {
+    std::string src;
+    L.get("on-shutdown", &src);
+    throw ConfigError(src + " must be requeue or finish (got '" + c.on_shutdown + "')");
+  }
+  L.integer("max-queued", 1, 100000000, &c.max_queued);
+  L.number("max-cells", 1, 1e12, &c.max_cells);
+  L.number("rate-limit", 0, 1e9, &c.rate_limit);
+  L.number("rate-burst", 1, 1e9, &c.rate_burst);
+  L.integer("max-message-bytes", 1024, 1LL << 30, &c.max_message_bytes);
+  L.number("stats-interval", 0, 86400, &c.stats_interval_s);
+  L.number("progress-interval", 0, 3600, &c.progress_interval_s);
+  L.boolean("paused", &c.paused);
+  if (c.listen.empty()) throw ConfigError("listen must not be empty");
+  if (c.data_dir.empty()) throw ConfigError("data-dir must not be empty");
+  if (c.db.empty()) c.db = c.data_dir + "/mesoshock.db";
+  if (c.tls_cert.empty() != c.tls_key.empty()) {
+    throw ConfigError("tls-cert and tls-key go together: give both or neither");
+  }
+  return c;
+}
+
+bool is_loopback_address(const std::string& listen) {
+  if (listen.rfind("unix:", 0) == 0 || listen.rfind("unix-abstract:", 0) == 0) return true;
+  std::string hostport = listen;
+  for (const char* scheme : {"ipv4:", "ipv6:", "dns:///", "dns:"}) {
+    if (hostport.rfind(scheme, 0) == 0) {
+      hostport = hostport.substr(std::string(scheme).size());
+      break;
+    }
+  }
+  std::string host;
+  if (!hostport.empty() && hostport.front() == '[') {
+    const auto close = hostport.find(']');
+    if (close == std::string::npos) return false;
+    host = hostport.substr(1, close - 1);
+  } else {
+    const auto colon = hostport.rfind(':');
+    host = colon == std::string::npos ? hostport : hostport.substr(0, colon);
+  }
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+}  // namespace mesoshock::service

@@ -1,0 +1,204 @@
+// mesoshock-server: store + scheduler + gRPC service, signal-driven shutdown.
+#include "server.hpp"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <signal.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "log.hpp"
+#include "queue.hpp"
+#include "service.hpp"
+#include "store.hpp"
+
+namespace mesoshock::service {
+namespace {
+
+std::string read_file(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(std::string("cannot read ") + what + " " + path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string read_token(const std::string& path) {
+  std::string t = read_file(path, "token file");
+  while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
+  if (t.empty()) throw ConfigError("token file " + path + " is empty");
+  if (t.find_first_of(" \t\r\n") != std::string::npos) {
+    throw ConfigError("token file " + path + " must hold one token without white space");
+  }
+  return t;
+}
+
+// The host part of the listen address with the port the server actually got.
+std::string bound_address(const std::string& listen, int port) {
+  if (listen.rfind("unix:", 0) == 0) return listen;
+  const auto colon = listen.rfind(':');
+  const std::string host = colon == std::string::npos ? listen : listen.substr(0, colon);
+  return host + ":" + std::to_string(port);
+}
+
+void log_stats(Scheduler& s) {
+  const SchedulerStats st = s.stats();
+  auto n = [&](JobState k) {
+    auto it = st.jobs.find(k);
+    return std::to_string(it == st.jobs.end() ? 0 : it->second);
+  };
+  std::ostringstream rate;
+  rate.precision(4);
+  rate << st.cell_updates_per_s;
+  log_info("stats", {{"queued", n(JobState::kQueued)},
+                     {"running", n(JobState::kRunning)},
+                     {"succeeded", n(JobState::kSucceeded)},
+                     {"failed", n(JobState::kFailed)},
+                     {"cancelled", n(JobState::kCancelled)},
+                     {"cell_updates_per_s", rate.str()}});
+}
+
+}  // namespace
+
+int run_server(const ServerConfig& cfg) {
+  // Signals are taken by sigtimedwait below: block them before any thread starts, so that no
+  // gRPC or worker thread receives them.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  std::string token;
+  std::shared_ptr<grpc::ServerCredentials> creds;
+  try {
+    if (!cfg.token_file.empty()) token = read_token(cfg.token_file);
+    const bool tls = !cfg.tls_cert.empty();
+    if (!is_loopback_address(cfg.listen) && !(tls && !token.empty()) &&
+        !cfg.insecure_allow_remote) {
+      throw ConfigError("refusing to listen on non-loopback address " + cfg.listen +
+                        " without both TLS (--tls-cert, --tls-key) and a token (--token-file); "
+                        "pass --insecure-allow-remote to do it anyway");
+    }
+    if (tls) {
+      grpc::SslServerCredentialsOptions ssl;
+      ssl.pem_key_cert_pairs.push_back(
+          {read_file(cfg.tls_key, "TLS key"), read_file(cfg.tls_cert, "TLS certificate")});
+      creds = grpc::SslServerCredentials(ssl);
+    } else {
+      creds = grpc::InsecureServerCredentials();
+    }
+    std::filesystem::create_directories(cfg.data_dir);
+    const auto db_parent = std::filesystem::path(cfg.db).parent_path();
+    if (!db_parent.empty()) std::filesystem::create_directories(db_parent);
+  } catch (const std::exception& e) {
+    std::cerr << "mesoshock-server: " << e.what() << "\n";
+    return 2;
+  }
+
+  std::unique_ptr<Store> store;
+  try {
+    store = std::make_unique<Store>(cfg.db);
+  } catch (const std::exception& e) {
+    std::cerr << "mesoshock-server: " << e.what() << "\n";
+    return 2;
+  }
+
+  SchedulerOptions sopt;
+  sopt.workers = cfg.workers;
+  sopt.data_dir = cfg.data_dir;
+  sopt.limits.max_cells = cfg.max_cells;
+  sopt.max_queued = static_cast<std::size_t>(cfg.max_queued);
+  sopt.progress_interval_s = cfg.progress_interval_s;
+  sopt.paused = cfg.paused;
+  Scheduler scheduler(*store, sopt);
+
+  ServiceOptions vopt;
+  vopt.token = token;
+  vopt.submit_rate_per_s = cfg.rate_limit;
+  vopt.submit_burst = cfg.rate_burst;
+  MesoshockService service(*store, scheduler, vopt);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(cfg.listen, creds, &port);
+  builder.RegisterService(&service);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(cfg.max_message_bytes));
+  builder.SetMaxSendMessageSize(static_cast<int>(cfg.max_message_bytes));
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || (port == 0 && cfg.listen.rfind("unix:", 0) != 0)) {
+    std::cerr << "mesoshock-server: cannot listen on " << cfg.listen
+              << " (address in use or not valid)\n";
+    return 2;
+  }
+  try {
+    scheduler.start();
+  } catch (const std::exception& e) {
+    std::cerr << "mesoshock-server: " << e.what() << "\n";
+    server->Shutdown();
+    return 1;
+  }
+
+  const std::string addr = bound_address(cfg.listen, port);
+  log_info("server_started", {{"listen", addr},
+                              {"db", cfg.db},
+                              {"data_dir", cfg.data_dir},
+                              {"workers", std::to_string(scheduler.workers())},
+                              {"tls", cfg.tls_cert.empty() ? "off" : "on"},
+                              {"auth", token.empty() ? "off" : "token"}});
+  std::printf("listening on %s\n", addr.c_str());
+  std::fflush(stdout);
+
+  // Serve until a signal; log statistics meanwhile.
+  using Clock = std::chrono::steady_clock;
+  auto next_stats = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(cfg.stats_interval_s));
+  int sig = 0;
+  for (;;) {
+    timespec ts{0, 200 * 1000 * 1000};
+    sig = sigtimedwait(&signals, nullptr, &ts);
+    if (sig == SIGTERM || sig == SIGINT) break;
+    if (cfg.stats_interval_s > 0 && Clock::now() >= next_stats) {
+      log_stats(scheduler);
+      next_stats = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(cfg.stats_interval_s));
+    }
+  }
+
+  ShutdownMode mode = cfg.on_shutdown == "finish" ? ShutdownMode::kFinish : ShutdownMode::kRequeue;
+  log_info("shutdown",
+           {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}, {"on_shutdown", cfg.on_shutdown}});
+  server->GetHealthCheckService()->SetServingStatus(false);
+  service.begin_shutdown();
+  // The scheduler stops in its own thread so that a second signal can turn "finish" into
+  // "requeue" while running jobs are being waited for.
+  std::atomic<bool> done{false};
+  std::thread stopper([&] {
+    scheduler.shutdown(mode);
+    done = true;
+  });
+  while (!done) {
+    timespec ts{0, 100 * 1000 * 1000};
+    const int again = sigtimedwait(&signals, nullptr, &ts);
+    if ((again == SIGTERM || again == SIGINT) && mode == ShutdownMode::kFinish) {
+      log_info("shutdown", {{"signal", "again"}, {"on_shutdown", "requeue"}});
+      mode = ShutdownMode::kRequeue;
+      scheduler.shutdown(ShutdownMode::kRequeue);  // cancels the running jobs, they requeue
+    }
+  }
+  stopper.join();
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  log_stats(scheduler);
+  log_info("server_stopped", {});
+  return 0;
+}
+
+}  // namespace mesoshock::service

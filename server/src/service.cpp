@@ -1,0 +1,312 @@
+// gRPC service. See service.hpp.
+#include "service.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "log.hpp"
+#include "mesoshock/theory.hpp"
+#include "mesoshock/units.hpp"
+
+namespace mesoshock::service {
+
+using grpc::Status;
+using grpc::StatusCode;
+using Clock = std::chrono::steady_clock;
+
+bool RateLimiter::allow(const std::string& key) {
+  return allow(key, Clock::now());
+}
+
+bool RateLimiter::allow(const std::string& key, Clock::time_point now) {
+  if (rate_ <= 0) return true;
+  std::lock_guard lock(mu_);
+  auto [it, fresh] = buckets_.try_emplace(key, Bucket{burst_, now});
+  Bucket& b = it->second;
+  if (!fresh) {
+    const double dt = std::chrono::duration<double>(now - b.last).count();
+    b.tokens = std::min(burst_, b.tokens + dt * rate_);
+    b.last = now;
+  }
+  if (b.tokens < 1.0) return false;
+  b.tokens -= 1.0;
+  return true;
+}
+
+std::string peer_host(const std::string& peer) {
+  if (peer.rfind("ipv4:", 0) == 0 || peer.rfind("ipv6:", 0) == 0) {
+    const auto colon = peer.rfind(':');
+    if (colon != std::string::npos && colon > 4) return peer.substr(0, colon);
+  }
+  return peer;
+}
+
+bool constant_time_equal(const std::string& a, const std::string& b) {
+  // Runs over the longer string whatever the contents; the length difference is folded in.
+  const size_t n = std::max(a.size(), b.size());
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff |= static_cast<unsigned char>(x ^ y);
+  }
+  return diff == 0;
+}
+
+namespace {
+
+Status spec_status(const SpecError& e) {
+  return Status(e.kind() == SpecError::Kind::kTooLarge ? StatusCode::RESOURCE_EXHAUSTED
+                                                       : StatusCode::INVALID_ARGUMENT,
+                e.what());
+}
+
+// Runs a handler body, mapping the exceptions of the lower layers to status codes.
+template <class F>
+Status guarded(const char* rpc, F&& body) {
+  try {
+    return body();
+  } catch (const SpecError& e) {
+    return spec_status(e);
+  } catch (const QueueFull& e) {
+    return Status(StatusCode::RESOURCE_EXHAUSTED, e.what());
+  } catch (const ShuttingDown& e) {
+    return Status(StatusCode::UNAVAILABLE, e.what());
+  } catch (const std::exception& e) {
+    log_error("rpc_error", {{"rpc", rpc}, {"error", e.what()}});
+    return Status(StatusCode::INTERNAL, std::string(rpc) + ": internal error: " + e.what());
+  }
+}
+
+}  // namespace
+
+MesoshockService::MesoshockService(Store& store, Scheduler& scheduler, ServiceOptions options)
+    : store_(store),
+      scheduler_(scheduler),
+      opt_(std::move(options)),
+      limiter_(opt_.submit_rate_per_s, opt_.submit_burst) {}
+
+Status MesoshockService::authorize(grpc::ServerContext* ctx) const {
+  if (opt_.token.empty()) return Status::OK;
+  const auto& md = ctx->client_metadata();
+  auto it = md.find("authorization");
+  if (it == md.end()) {
+    return Status(StatusCode::UNAUTHENTICATED,
+                  "this server requires a token: send 'authorization: Bearer <token>' "
+                  "(mesoshock --token-file FILE)");
+  }
+  const std::string given(it->second.data(), it->second.size());
+  if (!constant_time_equal(given, "Bearer " + opt_.token)) {
+    return Status(StatusCode::UNAUTHENTICATED, "the token is not valid for this server");
+  }
+  return Status::OK;
+}
+
+Status MesoshockService::find(const std::string& id, JobRecord* out) {
+  if (id.empty()) return Status(StatusCode::INVALID_ARGUMENT, "id is required");
+  auto r = store_.get(id);
+  if (!r) return Status(StatusCode::NOT_FOUND, "job '" + id + "' not found");
+  *out = scheduler_.with_live_progress(std::move(*r));
+  return Status::OK;
+}
+
+Status MesoshockService::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req,
+                                   v1::Job* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("SubmitJob", [&]() -> Status {
+    if (shutting_down_ || !scheduler_.accepting()) {
+      return Status(StatusCode::UNAVAILABLE,
+                    "the server is shutting down; submit again after restart");
+    }
+    const std::string peer = peer_host(ctx->peer());
+    if (!limiter_.allow(peer)) {
+      return Status(StatusCode::RESOURCE_EXHAUSTED,
+                    "submission rate limit exceeded for " + peer + " (" +
+                        std::to_string(static_cast<int>(opt_.submit_rate_per_s)) +
+                        "/s); slow down and retry");
+    }
+    if (!req->has_spec()) {
+      return Status(StatusCode::INVALID_ARGUMENT, "spec is required (SubmitJobRequest.spec)");
+    }
+    *out = job_to_proto(scheduler_.submit(req->spec()));
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
+                                v1::Job* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("GetJob", [&]() -> Status {
+    JobRecord r;
+    if (auto st = find(req->id(), &r); !st.ok()) return st;
+    *out = job_to_proto(r);
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req,
+                                  v1::ListJobsResponse* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("ListJobs", [&]() -> Status {
+    JobFilter f;
+    if (req->state() != v1::JOB_STATE_UNSPECIFIED) {
+      f.state = state_from_proto(req->state());
+      if (!f.state) {
+        return Status(StatusCode::INVALID_ARGUMENT,
+                      "state must be one of JOB_STATE_QUEUED, JOB_STATE_RUNNING, "
+                      "JOB_STATE_SUCCEEDED, JOB_STATE_FAILED, JOB_STATE_CANCELLED (got " +
+                          std::to_string(req->state()) + ")");
+      }
+    }
+    for (const auto& [k, v] : req->labels()) f.labels[k] = v;
+    f.material = req->material();
+    if (req->page_size() < 0 || req->page_size() > 1000) {
+      return Status(StatusCode::INVALID_ARGUMENT, "page_size must be in [0, 1000] (got " +
+                                                      std::to_string(req->page_size()) + ")");
+    }
+    const int page = req->page_size() == 0 ? 50 : req->page_size();
+    if (!req->page_token().empty()) {
+      try {
+        size_t used = 0;
+        f.before_seq = std::stoll(req->page_token(), &used);
+        if (used != req->page_token().size() || f.before_seq <= 0) throw std::invalid_argument("");
+      } catch (const std::exception&) {
+        return Status(
+            StatusCode::INVALID_ARGUMENT,
+            "page_token is not one this server returned (got '" + req->page_token() + "')");
+      }
+    }
+    f.limit = page + 1;  // one more tells whether there is a next page
+    auto rows = store_.list(f);
+    const bool more = static_cast<int>(rows.size()) > page;
+    if (more) rows.resize(static_cast<size_t>(page));
+    for (auto& r : rows)
+      *out->add_jobs() = job_to_proto(scheduler_.with_live_progress(std::move(r)));
+    if (more) out->set_next_page_token(std::to_string(rows.back().seq));
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req,
+                                   v1::Job* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("CancelJob", [&]() -> Status {
+    if (req->id().empty()) return Status(StatusCode::INVALID_ARGUMENT, "id is required");
+    auto r = scheduler_.cancel(req->id());
+    if (!r) return Status(StatusCode::NOT_FOUND, "job '" + req->id() + "' not found");
+    *out = job_to_proto(scheduler_.with_live_progress(std::move(*r)));
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
+                                  grpc::ServerWriter<v1::WatchEvent>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("WatchJob", [&]() -> Status {
+    // The version is read before the job, so no change between the two is missed.
+    std::uint64_t seen = scheduler_.version(req->id());
+    JobRecord r;
+    if (auto st = find(req->id(), &r); !st.ok()) return st;
+    const Status gone(StatusCode::CANCELLED, "the client went away");
+    int last_frame = -1;
+    auto send_frames = [&]() -> bool {
+      for (auto& f : store_.frames(r.id, last_frame)) {
+        v1::WatchEvent ev;
+        *ev.mutable_frame() = std::move(f.frame);
+        if (!writer->Write(ev)) return false;
+        last_frame = f.seq;
+      }
+      return true;
+    };
+    auto send_job = [&]() -> bool {
+      v1::WatchEvent ev;
+      *ev.mutable_job() = job_to_proto(r);
+      return writer->Write(ev);
+    };
+    // First what is stored so far, then the job as it stands.
+    if (!send_frames() || !send_job()) return gone;
+    JobState last_state = r.state;
+    std::int64_t last_steps = r.progress.steps();
+    double last_fraction = r.progress.fraction();
+    while (!is_terminal(r.state)) {
+      if (ctx->IsCancelled()) return gone;
+      if (shutting_down_ || scheduler_.stopped()) {
+        return Status(StatusCode::UNAVAILABLE,
+                      "the server is shutting down; watch again after restart");
+      }
+      const std::uint64_t v = scheduler_.wait_change(r.id, seen, opt_.watch_poll);
+      if (v == seen) continue;
+      seen = v;
+      auto fresh = store_.get(r.id);
+      if (!fresh) return Status(StatusCode::NOT_FOUND, "job '" + r.id + "' disappeared");
+      r = scheduler_.with_live_progress(std::move(*fresh));
+      if (r.state == JobState::kQueued && last_state == JobState::kRunning) {
+        last_frame = -1;  // requeued: its frames were dropped and will come again
+      }
+      if (!send_frames()) return gone;
+      if (r.state == JobState::kRunning &&
+          (r.progress.steps() != last_steps || r.progress.fraction() != last_fraction)) {
+        v1::WatchEvent ev;
+        *ev.mutable_progress() = r.progress;
+        if (!writer->Write(ev)) return gone;
+        last_steps = r.progress.steps();
+        last_fraction = r.progress.fraction();
+      }
+      if (r.state != last_state) {
+        if (!send_job()) return gone;
+        last_state = r.state;
+      }
+    }
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::GetProfiles(grpc::ServerContext* ctx, const v1::GetProfilesRequest* req,
+                                     grpc::ServerWriter<v1::ProfileFrame>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("GetProfiles", [&]() -> Status {
+    JobRecord r;
+    if (auto st = find(req->id(), &r); !st.ok()) return st;
+    for (const auto& f : store_.frames(r.id)) {
+      if (ctx->IsCancelled() || !writer->Write(f.frame)) {
+        return Status(StatusCode::CANCELLED, "the client went away");
+      }
+    }
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::ListMaterials(grpc::ServerContext* ctx, const v1::ListMaterialsRequest*,
+                                       v1::ListMaterialsResponse* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("ListMaterials", [&]() -> Status {
+    for (const auto& m : material_library()) *out->add_materials() = material_to_proto(m);
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::Predict(grpc::ServerContext* ctx, const v1::PredictRequest* req,
+                                 v1::PredictResponse* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("Predict", [&]() -> Status {
+    const MaterialParams m = material_from_ref(req->material(), "material");
+    const double phi = req->porosity();
+    check_range(phi, envelope::kPorosityMin, envelope::kPorosityMax, "porosity");
+    const double u = req->velocity_km_s();
+    if (u != 0) check_range(u, envelope::kVelocityMin, envelope::kVelocityMax, "velocity_km_s");
+    const Prediction p =
+        predict(m, phi, u > 0 ? units::km_s_to_m_s(u) : std::numeric_limits<double>::quiet_NaN());
+    out->set_e_ds_kj_kg(units::j_kg_to_kj_kg(p.e_ds));
+    out->set_e_dc_kj_kg(units::j_kg_to_kj_kg(p.e_dc));
+    out->set_p_c1_gpa(units::pa_to_gpa(p.p_c1));
+    out->set_p_c2_gpa(units::pa_to_gpa(p.p_c2));
+    if (p.has_velocity) {
+      out->set_p_st_gpa(units::pa_to_gpa(p.p_st));
+      out->set_e_int_kj_kg(units::j_kg_to_kj_kg(p.e_int));
+      out->set_regime(regime_to_proto(p.regime));
+    }
+    return Status::OK;
+  });
+}
+
+}  // namespace mesoshock::service
