@@ -124,6 +124,7 @@ TEST(TheoryCli, MaterialFromJsonFile) {
   auto mat = run_json("materials --output json")["materials"][0];
   mat["name"] = "my-alloy";
   mat["y0_gpa"] = 1.4272;  // twice IN718's Y0: E_ds and P_c double
+  mat["y_max_gpa"] = 2.0;  // must stay >= y0
   std::ofstream(path) << mat.dump();
   const auto j = run_json("predict --material " + path.string() + " --porosity 0.4 --output json");
   EXPECT_NEAR(j["p_c1_gpa"].get<double>(), 2.0 * 3.201740837185369, 1e-9);
