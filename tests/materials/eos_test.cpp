@@ -52,7 +52,7 @@ const std::vector<std::string> kTable1 = {"ni-alloy-1", "stainless-steel"};
 
 // Required: the Us = C0 + S1 up Hugoniot lies on the EOS surface. With the squared denominator
 // of eq (28) this holds identically; 1e-9 relative leaves room only for rounding (the terms are
-// O(P) and cancel to ~1e-15), so the unsquared printed form (off by tens of percent) fails.
+// O(P) and cancel to ~1e-15), so the unsquared printed form (off by 1-50% here) fails.
 TEST(MieGruneisen, HugoniotConsistency) {
   for (const auto& name : kTable1) {
     const auto m = get(name);
