@@ -135,20 +135,36 @@ Packing generate_packing(const PackingRequest& req) {
       scene::deposit_disks(w0, h0 + sizes.mean, sizes.mean, max_disks, 0.5 * sizes.d_max,
                            sizes.mean, rng, [&] { return 0.5 * sizes.draw(rng); });
 
-  // Bisection on S: porosity grows monotonically with S (the disks shrink).
+  // Root of porosity(S) = target. Porosity grows monotonically with S (the disks shrink), so a
+  // bracket is found by stepping out from S = 1, then narrowed by the Illinois variant of false
+  // position: bracketing like bisection, but ~10 area evaluations instead of ~45 (each one is a
+  // union over all disks when S < 1).
   const double target = req.porosity;
   const double phi1 = porosity_at(packed, w0, h0, 1.0);
-  double lo = 1, hi = 1;
-  if (target > phi1) {
-    while (porosity_at(packed, w0, h0, hi) < target && hi < 64) lo = hi, hi *= 1.25;
+  auto f = [&](double s) { return porosity_at(packed, w0, h0, s) - target; };
+  double lo = 1, hi = 1, flo = phi1 - target, fhi = flo;
+  if (flo < 0) {
+    while (fhi < 0 && hi < 64) lo = hi, flo = fhi, hi *= 1.25, fhi = f(hi);
   } else {
-    while (porosity_at(packed, w0, h0, lo) > target && lo > 0.05) hi = lo, lo *= 0.8;
+    while (flo > 0 && lo > 0.05) hi = lo, fhi = flo, lo *= 0.8, flo = f(lo);
   }
-  for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (porosity_at(packed, w0, h0, mid) < target ? lo : hi) = mid;
+  double s = flo == 0 ? lo : hi;
+  int side = 0;
+  for (int it = 0; it < 200 && flo < 0 && fhi > 0 && hi - lo > 1e-13 * hi; ++it) {
+    s = (lo * fhi - hi * flo) / (fhi - flo);
+    if (!(s > lo && s < hi)) s = 0.5 * (lo + hi);  // rounding at a tiny bracket
+    const double fs = f(s);
+    if (std::abs(fs) < 1e-12) break;
+    if (fs < 0) {
+      lo = s, flo = fs;
+      if (side == -1) fhi *= 0.5;  // Illinois: halve the stale end's weight
+      side = -1;
+    } else {
+      hi = s, fhi = fs;
+      if (side == 1) flo *= 0.5;
+      side = 1;
+    }
   }
-  const double s = 0.5 * (lo + hi);
 
   // Disks that end up entirely above the bed are dropped (those crossing it are clipped by it;
   // they never changed the porosity, which counts only the inside of the rectangle).

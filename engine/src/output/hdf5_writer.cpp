@@ -1,0 +1,247 @@
+// HDF5 output of a run (C API, HDF5 1.10):
+//   /fields/NNNN/      one group per snapshot; attributes time_s, nx, ny, dx_m, dy_m;
+//                      one float32 dataset [ny][nx] per field
+//   /profiles/NNNN/    one group per profile frame; attribute time_s; float64 datasets y_m,
+//                      e_tkin, e_int, e_mkin, e_macro, pressure_pa, density_kg_m3, spin_1_s,
+//                      porosity, velocity_m_s
+// Every dataset carries a "units" string attribute. The file is written under a temporary name
+// and renamed when closed; the XDMF index is written beside it the same way.
+#include <hdf5.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "output/output_internal.hpp"
+
+namespace mesoshock {
+namespace {
+
+// Owns one HDF5 identifier and closes it with the matching H5?close.
+class Hid {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Hid(hid_t id, Closer close) : id_(id), close_(close) {}
+  Hid(const Hid&) = delete;
+  Hid& operator=(const Hid&) = delete;
+  ~Hid() {
+    if (id_ >= 0) close_(id_);
+  }
+  hid_t get() const { return id_; }
+
+ private:
+  hid_t id_;
+  Closer close_;
+};
+
+// The library's global state (error stack, free lists) is not safe to drive from two threads
+// unless it was built thread-safe; the server writes from a worker pool, so serialise here.
+std::mutex& hdf5_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+struct Writer {
+  std::string path;  // for messages
+
+  hid_t check(hid_t id, const std::string& what) const {
+    if (id < 0) throw std::runtime_error("write_hdf5: " + path + ": cannot " + what);
+    return id;
+  }
+  void check(herr_t status, const char* what, const std::string& name) const {
+    if (status < 0)
+      throw std::runtime_error("write_hdf5: " + path + ": cannot " + what + " " + name);
+  }
+
+  Hid group(hid_t parent, const std::string& name) const {
+    return {check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                  "create group " + name),
+            H5Gclose};
+  }
+
+  void attribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type,
+                 const void* value) const {
+    Hid space(check(H5Screate(H5S_SCALAR), "create dataspace"), H5Sclose);
+    Hid attr(check(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   std::string("create attribute ") + name),
+             H5Aclose);
+    check(H5Awrite(attr.get(), mem_type, value), "write attribute", name);
+  }
+  void attribute(hid_t obj, const char* name, double v) const {
+    attribute(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v);
+  }
+  void attribute(hid_t obj, const char* name, int v) const {
+    attribute(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT, &v);
+  }
+  // Fixed-length, null-terminated ASCII string.
+  void attribute(hid_t obj, const char* name, const std::string& v) const {
+    Hid type(check(H5Tcopy(H5T_C_S1), "copy string type"), H5Tclose);
+    check(H5Tset_size(type.get(), v.size() + 1), "size string type", name);
+    check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), "pad string type", name);
+    attribute(obj, name, type.get(), type.get(), v.c_str());
+  }
+
+  void dataset(hid_t parent, const std::string& name, int rank, const hsize_t* dims,
+               hid_t file_type, hid_t mem_type, const void* data, const std::string& units) const {
+    Hid space(check(H5Screate_simple(rank, dims, nullptr), "create dataspace for " + name),
+              H5Sclose);
+    Hid set(check(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                             H5P_DEFAULT),
+                  "create dataset " + name),
+            H5Dclose);
+    hsize_t n = 1;
+    for (int k = 0; k < rank; ++k) n *= dims[k];
+    if (n > 0)
+      check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write", name);
+    attribute(set.get(), "units", units);
+  }
+};
+
+std::string index_name(size_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%04zu", k);
+  return buf;
+}
+
+void check_inputs(const std::string& path, const std::vector<FieldSnapshot>& snapshots,
+                  const std::vector<ProfileFrame>& frames) {
+  auto fail = [&](const std::string& m) {
+    throw std::runtime_error("write_hdf5: " + path + ": " + m);
+  };
+  for (size_t k = 0; k < snapshots.size(); ++k) {
+    const FieldSnapshot& s = snapshots[k];
+    const std::string at = "snapshot " + std::to_string(k) + ": ";
+    if (s.nx <= 0 || s.ny <= 0) fail(at + "nx and ny must be > 0");
+    if (s.names.size() != s.values.size()) fail(at + "names and values differ in count");
+    for (size_t f = 0; f < s.names.size(); ++f) {
+      const std::string& n = s.names[f];
+      if (n.empty() || n.find('/') != std::string::npos || n == ".")
+        fail(at + "bad field name '" + n + "'");
+      if (s.values[f].size() != static_cast<size_t>(s.nx) * s.ny)
+        fail(at + "field " + n + " has " + std::to_string(s.values[f].size()) +
+             " values, expected nx*ny = " + std::to_string(static_cast<size_t>(s.nx) * s.ny));
+    }
+  }
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const ProfileFrame& f = frames[k];
+    const size_t n = f.y_m.size();
+    for (const std::vector<double>* v :
+         {&f.e_tkin, &f.e_int, &f.e_mkin, &f.e_macro, &f.pressure_pa, &f.density_kg_m3, &f.spin_1_s,
+          &f.porosity, &f.velocity_m_s})
+      if (!v->empty() && v->size() != n)
+        fail("profile " + std::to_string(k) + ": a quantity has " + std::to_string(v->size()) +
+             " values, y_m has " + std::to_string(n));
+  }
+}
+
+void write_contents(const Writer& w, hid_t file, const std::vector<FieldSnapshot>& snapshots,
+                    const std::vector<ProfileFrame>& frames) {
+  w.attribute(file, "format", std::string("mesoshock fields and profiles, version 1"));
+  Hid fields = w.group(file, "fields");
+  for (size_t k = 0; k < snapshots.size(); ++k) {
+    const FieldSnapshot& s = snapshots[k];
+    Hid g = w.group(fields.get(), index_name(k));
+    w.attribute(g.get(), "time_s", s.time_s);
+    w.attribute(g.get(), "nx", s.nx);
+    w.attribute(g.get(), "ny", s.ny);
+    w.attribute(g.get(), "dx_m", s.dx);
+    w.attribute(g.get(), "dy_m", s.dy);
+    const hsize_t dims[2] = {static_cast<hsize_t>(s.ny), static_cast<hsize_t>(s.nx)};
+    for (size_t f = 0; f < s.names.size(); ++f)
+      w.dataset(g.get(), s.names[f], 2, dims, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, s.values[f].data(),
+                output::field_units(s.names[f]));
+  }
+  Hid profiles = w.group(file, "profiles");
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const ProfileFrame& f = frames[k];
+    Hid g = w.group(profiles.get(), index_name(k));
+    w.attribute(g.get(), "time_s", f.time_s);
+    const struct {
+      const char* name;
+      const std::vector<double>& v;
+      const char* units;
+    } quantities[] = {{"y_m", f.y_m, "m"},
+                      {"e_tkin", f.e_tkin, "J/m^3"},
+                      {"e_int", f.e_int, "J/m^3"},
+                      {"e_mkin", f.e_mkin, "J/m^3"},
+                      {"e_macro", f.e_macro, "J/m^3"},
+                      {"pressure_pa", f.pressure_pa, "Pa"},
+                      {"density_kg_m3", f.density_kg_m3, "kg/m^3"},
+                      {"spin_1_s", f.spin_1_s, "1/s"},
+                      {"porosity", f.porosity, "1"},
+                      {"velocity_m_s", f.velocity_m_s, "m/s"}};
+    for (const auto& q : quantities) {
+      const hsize_t dims[1] = {q.v.size()};
+      w.dataset(g.get(), q.name, 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, q.v.data(), q.units);
+    }
+  }
+}
+
+}  // namespace
+
+namespace output {
+
+std::string field_units(std::string_view name) {
+  if (name == "density") return "kg/m^3";
+  if (name == "pressure") return "Pa";
+  if (name == "internal_energy") return "J/kg";
+  if (name == "velocity_x" || name == "velocity_y") return "m/s";
+  if (name == "material") return "1";  // dominant material slot + 1, 0 = void
+  if (name == "void_fraction" || name == "plastic_strain" || name == "porosity") return "1";
+  if (name == "temperature") return "K";
+  return "";
+}
+
+}  // namespace output
+
+void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snapshots,
+                const std::vector<ProfileFrame>& frames) {
+  check_inputs(path, snapshots, frames);
+  const std::string xdmf = output::xdmf_path_for(path);
+  if (xdmf == path) throw std::runtime_error("write_hdf5: " + path + ": must not end in .xdmf");
+  const std::string tmp = output::temporary_path(path);
+  {
+    std::lock_guard lock(hdf5_mutex());
+    // Errors are reported by exception; keep the library from printing its own stack.
+    H5E_auto2_t old_func = nullptr;
+    void* old_data = nullptr;
+    H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    struct Restore {
+      H5E_auto2_t f;
+      void* d;
+      ~Restore() { H5Eset_auto2(H5E_DEFAULT, f, d); }
+    } restore{old_func, old_data};
+
+    const Writer w{path};
+    try {
+      const hid_t fid = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+      if (fid < 0) throw std::runtime_error("write_hdf5: cannot create " + tmp);
+      Hid file(fid, H5Fclose);
+      write_contents(w, file.get(), snapshots, frames);
+      if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0)
+        throw std::runtime_error("write_hdf5: " + path + ": cannot flush");
+    } catch (...) {
+      std::remove(tmp.c_str());
+      throw;
+    }
+  }
+  output::publish(tmp, path);
+
+  const std::string xtmp = output::temporary_path(xdmf);
+  {
+    std::ofstream out(xtmp, std::ios::binary | std::ios::trunc);
+    out << output::xdmf_document(std::filesystem::path(path).filename().string(), snapshots);
+    out.close();
+    if (!out) {
+      std::remove(xtmp.c_str());
+      throw std::runtime_error("write_hdf5: cannot write " + xdmf);
+    }
+  }
+  output::publish(xtmp, xdmf);
+}
+
+}  // namespace mesoshock

@@ -1,0 +1,5 @@
+# Output files: HDF5 + XDMF written and read back with the HDF5 C API; PNGs read back with libpng.
+mesoshock_add_test(output_hdf5_test SOURCES hdf5_test.cpp LIBS mesoshock_engine LABELS unit)
+target_include_directories(output_hdf5_test PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(output_hdf5_test PRIVATE ${HDF5_C_LIBRARIES})
+mesoshock_add_test(output_png_test SOURCES png_test.cpp LIBS mesoshock_engine PNG::PNG LABELS unit)
