@@ -516,28 +516,6 @@ std::string spec_hash(const v1::JobSpec& spec) {
   return sha256_hex(bytes);
 }
 
-std::string message_to_json(const google::protobuf::Message& m, bool pretty) {
-  google::protobuf::util::JsonPrintOptions opts;
-  opts.preserve_proto_field_names = true;
-  opts.add_whitespace = pretty;
-  std::string out;
-  const auto st = google::protobuf::util::MessageToJsonString(m, &out, opts);
-  if (!st.ok()) throw std::runtime_error("cannot print " + m.GetTypeName() + ": " + st.ToString());
-  return out;
-}
-
-void message_from_json(const std::string& json, google::protobuf::Message* m,
-                       const std::string& what) {
-  google::protobuf::util::JsonParseOptions opts;
-  opts.ignore_unknown_fields = false;  // a misspelt key is an error, not a silent default
-  const auto st = google::protobuf::util::JsonStringToMessage(json, m, opts);
-  if (!st.ok()) {
-    throw SpecError(Kind::kInvalid, what,
-                    what + " is not valid JSON for " + m->GetDescriptor()->name() + ": " +
-                        std::string(st.message()));
-  }
-}
-
 std::string spec_to_json(const v1::JobSpec& spec, bool pretty) {
   return message_to_json(spec, pretty);
 }

@@ -12,6 +12,7 @@
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/run.hpp"
 #include "mesoshock/v1/mesoshock.pb.h"
+#include "proto_json.hpp"
 
 namespace mesoshock::service {
 
@@ -48,7 +49,7 @@ inline constexpr int kFramesMax = 1000;
 inline constexpr double kEndTimeMaxUs = 1.0e6;
 inline constexpr int kThreadsMax = 64;
 inline constexpr int kSizeIntervalsMax = 16;
-inline constexpr int kSlabCellsMin = 4, kSlabCellsMax = 100000;
+inline constexpr int kSlabCellsMin = 20, kSlabCellsMax = 100000;
 inline constexpr int kLabelsMax = 32;
 inline constexpr int kPriorityMin = -1000, kPriorityMax = 1000;
 }  // namespace envelope
@@ -105,11 +106,6 @@ std::string spec_hash(const v1::JobSpec& spec);
 // The spec with defaults made explicit and non-result fields cleared (what spec_hash hashes).
 v1::JobSpec canonical_spec(const v1::JobSpec& spec);
 
-// Protobuf JSON mapping, snake_case names. Throws SpecError (field "spec") on bad JSON or
-// unknown keys.
-std::string message_to_json(const google::protobuf::Message& m, bool pretty = false);
-void message_from_json(const std::string& json, google::protobuf::Message* m,
-                       const std::string& what = "spec");
 std::string spec_to_json(const v1::JobSpec& spec, bool pretty = true);
 v1::JobSpec spec_from_json(const std::string& json);
 v1::JobSpec spec_from_json_file(const std::string& path);

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "spec.hpp"
+#include "proto_json.hpp"
 
 namespace mesoshock::service {
 
@@ -443,7 +443,7 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
     for (int i = 8; i <= 16; ++i) ins.bind_null(i);
     if (spec.slab()) ins.bind(11, spec.velocity_km_s());
   }
-  ins.bind(17, labels.dump()).bind(18, spec_to_json(spec, false)).bind(19, spec_hash);
+  ins.bind(17, labels.dump()).bind(18, message_to_json(spec)).bind(19, spec_hash);
   ins.run();
   for (const auto& [k, v] : spec.labels()) {
     Stmt(db_, "INSERT INTO job_labels (job_id, key, value) VALUES (?, ?, ?)")
@@ -571,7 +571,7 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
   s.bind(9, result.shock_width_over_d()).bind(10, result.achieved_porosity());
   s.bind(11, result.us_km_s()).bind(12, result.stats().wall_s());
   s.bind(13, result.stats().cell_updates());
-  s.bind(14, message_to_json(result)).bind_opt(15, hdf5_path).bind(16, id);
+  s.bind(14, message_to_json(result, false, true)).bind_opt(15, hdf5_path).bind(16, id);
   s.run();
   tx.commit();
   return true;

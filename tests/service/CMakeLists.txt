@@ -1,0 +1,9 @@
+# The service: spec validation and conversion, the SQLite store (no server), and the server and
+# CLI as processes on a loopback port with a real database in a temporary directory.
+if(NOT TARGET mesoshock_service)
+  return()
+endif()
+mesoshock_add_test(service_store_test SOURCES store_test.cpp LIBS mesoshock_service
+                   LABELS service)
+mesoshock_add_test(service_config_test SOURCES config_test.cpp LIBS mesoshock_service
+                   LABELS service)

@@ -1,0 +1,366 @@
+// The SQLite job store without a server: schema and migrations, transitions, ordering,
+// filtering, the crash-recovery requeue, the cache copy, and opening a database made by v1.
+#include "store.hpp"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <string>
+#include <vector>
+
+#include "log.hpp"
+#include "temp_dir.hpp"
+
+namespace mesoshock::service {
+namespace {
+
+using test::TempDir;
+
+// Raw SQL against the file, to check what the store wrote independently of its own readers.
+class RawDb {
+ public:
+  explicit RawDb(const std::string& path) {
+    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) throw std::runtime_error("open");
+  }
+  ~RawDb() { sqlite3_close(db_); }
+  void exec(const std::string& sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+      std::string m = err ? err : "?";
+      sqlite3_free(err);
+      throw std::runtime_error(m);
+    }
+  }
+  std::string scalar(const std::string& sql) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
+      throw std::runtime_error(sqlite3_errmsg(db_));
+    }
+    std::string out = "<none>";
+    if (sqlite3_step(st) == SQLITE_ROW) {
+      const auto* t = sqlite3_column_text(st, 0);
+      out = t ? reinterpret_cast<const char*>(t) : "<null>";
+    }
+    sqlite3_finalize(st);
+    return out;
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+v1::JobSpec powder_spec(double velocity, const std::string& material = "ni-alloy-1") {
+  v1::JobSpec s;
+  s.mutable_material()->set_name(material);
+  s.set_porosity(0.4);
+  auto* size = s.add_sizes();
+  size->set_d_min_um(0.74);
+  size->set_d_max_um(0.88);
+  s.set_velocity_km_s(velocity);
+  return s;
+}
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override { set_log_enabled(false); }
+  TempDir dir;
+  std::string db = dir.file("jobs.db");
+};
+
+TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
+  Store store(db);
+  // One migration exists today, so a new file ends at user_version 1.
+  EXPECT_EQ(store.schema_version(), 1);
+  EXPECT_EQ(Store::kSchemaVersion, 1);
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
+                       "('jobs', 'job_labels', 'job_events', 'profile_frames')"),
+            "4");
+}
+
+TEST_F(StoreTest, InsertedJobReadsBackWithLabelsAndHumanColumns) {
+  Store store(db);
+  auto spec = powder_spec(0.75);
+  (*spec.mutable_labels())["campaign"] = "table10";
+  spec.set_priority(3);
+  const JobRecord r = store.insert_job("j-1", spec, "hash-1", "2026-01-01T00:00:00.000Z");
+  EXPECT_EQ(r.seq, 1);  // first job of the database
+  auto got = store.get("j-1");
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->state, JobState::kQueued);
+  EXPECT_EQ(got->spec.velocity_km_s(), 0.75);
+  EXPECT_EQ(got->spec.labels().at("campaign"), "table10");
+  EXPECT_EQ(got->spec_hash, "hash-1");
+  EXPECT_EQ(got->created_at, "2026-01-01T00:00:00.000Z");
+  RawDb raw(db);
+  // The columns meant for people's SQL hold the spec's values in user units.
+  EXPECT_EQ(raw.scalar("SELECT material || ' ' || porosity || ' ' || velocity_km_s || ' ' || "
+                       "d_min_um || ' ' || d_max_um || ' ' || priority FROM jobs"),
+            "ni-alloy-1 0.4 0.75 0.74 0.88 3");
+  // Defaults the spec leaves at 0 are stored as the values the engine will use.
+  EXPECT_EQ(raw.scalar("SELECT particles_across || ' ' || particles_along || ' ' || seed || ' ' "
+                       "|| fidelity FROM jobs"),
+            "10 5 1 standard");
+  EXPECT_EQ(raw.scalar("SELECT key || '=' || value FROM job_labels WHERE job_id = 'j-1'"),
+            "campaign=table10");
+  EXPECT_EQ(raw.scalar("SELECT labels FROM jobs"), R"({"campaign":"table10"})");
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM job_events WHERE job_id = 'j-1'"), "1");
+  EXPECT_FALSE(store.get("j-unknown"));
+}
+
+TEST_F(StoreTest, QueuedOrderIsPriorityThenSubmission) {
+  Store store(db);
+  auto low = powder_spec(0.2);
+  auto high = powder_spec(0.3);
+  high.set_priority(5);
+  store.insert_job("a", low, "h", "t1");
+  store.insert_job("b", high, "h", "t2");
+  store.insert_job("c", low, "h", "t3");
+  const auto q = store.queued_in_order();
+  ASSERT_EQ(q.size(), 3u);
+  // b has the higher priority; a was submitted before c at the same priority.
+  EXPECT_EQ(q[0].id, "b");
+  EXPECT_EQ(q[1].id, "a");
+  EXPECT_EQ(q[2].id, "c");
+}
+
+TEST_F(StoreTest, TransitionsHappenOnlyFromTheExpectedState) {
+  Store store(db);
+  store.insert_job("j", powder_spec(0.5), "h", "t0");
+  EXPECT_TRUE(store.mark_running("j", "t1"));
+  EXPECT_FALSE(store.mark_running("j", "t2"));  // already running: a second worker must not
+  v1::JobResult res;
+  res.set_regime(v1::REGIME_DYNAMIC);
+  res.set_p_st_gpa(6.9);
+  res.set_e_mkin_kj_kg(12.5);
+  res.mutable_stats()->set_steps(1234);
+  EXPECT_TRUE(store.finish_succeeded("j", res, "/data/jobs/j.h5", "t3"));
+  EXPECT_FALSE(store.finish_failed("j", "late failure", "t4"));  // a finished job stays so
+  EXPECT_FALSE(store.finish_cancelled("j", "late cancel", "t4"));
+  auto got = store.get("j");
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->state, JobState::kSucceeded);
+  EXPECT_TRUE(got->has_result);
+  EXPECT_EQ(got->result.stats().steps(), 1234);
+  EXPECT_EQ(got->attempts, 1);
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("SELECT regime || ' ' || p_st_gpa || ' ' || e_mkin_kj_kg || ' ' || "
+                       "hdf5_path || ' ' || progress FROM jobs"),
+            "REGIME_DYNAMIC 6.9 12.5 /data/jobs/j.h5 1.0");
+  // The stored result JSON prints zeros too, so json_extract finds every field.
+  EXPECT_EQ(raw.scalar("SELECT json_extract(result_json, '$.achieved_porosity') FROM jobs"), "0");
+  EXPECT_EQ(raw.scalar("SELECT group_concat(state, ',') FROM (SELECT state FROM job_events "
+                       "ORDER BY id)"),
+            "queued,running,succeeded");
+}
+
+TEST_F(StoreTest, CancelQueuedOnlyCancelsQueuedJobs) {
+  Store store(db);
+  store.insert_job("q", powder_spec(0.5), "h", "t0");
+  store.insert_job("r", powder_spec(0.6), "h", "t0");
+  ASSERT_TRUE(store.mark_running("r", "t1"));
+  EXPECT_TRUE(store.cancel_queued("q", "by request", "t2"));
+  EXPECT_FALSE(store.cancel_queued("r", "by request", "t2"));  // running: the worker decides
+  EXPECT_TRUE(store.finish_cancelled("r", "by request", "t3"));
+  EXPECT_EQ(store.get("q")->state, JobState::kCancelled);
+  EXPECT_EQ(store.get("r")->state, JobState::kCancelled);
+  EXPECT_EQ(store.get("q")->finished_at, "t2");
+}
+
+TEST_F(StoreTest, InterruptedJobsGoBackToQueuedWithoutTheirFrames) {
+  {
+    Store store(db);
+    store.insert_job("j", powder_spec(0.5), "h", "t0");
+    store.insert_job("k", powder_spec(0.6), "h", "t0");
+    ASSERT_TRUE(store.mark_running("j", "t1"));
+    v1::ProfileFrame f;
+    f.set_time_us(0.01);
+    f.add_y_um(1.0);
+    store.add_frame("j", 0, f);
+    store.add_frame("j", 1, f);
+    EXPECT_EQ(store.frames("j").size(), 2u);
+    // The store is closed here as if the server were killed mid-run.
+  }
+  Store store(db);
+  const auto ids = store.requeue_interrupted("t2");
+  ASSERT_EQ(ids.size(), 1u);  // only j was running; k never started
+  EXPECT_EQ(ids[0], "j");
+  EXPECT_EQ(store.get("j")->state, JobState::kQueued);
+  EXPECT_TRUE(store.frames("j").empty());  // it runs again from the start
+  EXPECT_EQ(store.queued_in_order().size(), 2u);
+  ASSERT_TRUE(store.mark_running("j", "t3"));
+  EXPECT_EQ(store.get("j")->attempts, 2);  // started twice, finished once at most
+  const auto ev = store.events("j");
+  ASSERT_EQ(ev.size(), 4u);
+  EXPECT_EQ(ev[2].state, JobState::kQueued);
+  EXPECT_NE(ev[2].message.find("server stopped"), std::string::npos);
+}
+
+TEST_F(StoreTest, CachedJobCopiesTheResultAndFrames) {
+  Store store(db);
+  store.insert_job("src", powder_spec(0.5), "same", "t0");
+  ASSERT_TRUE(store.mark_running("src", "t1"));
+  v1::ProfileFrame f;
+  f.set_time_us(0.02);
+  f.add_e_mkin_kj_kg(3.5);
+  store.add_frame("src", 0, f);
+  v1::JobResult res;
+  res.set_p_cal_gpa(1.25);
+  ASSERT_TRUE(store.finish_succeeded("src", res, "/h5/src.h5", "t2"));
+
+  auto found = store.find_succeeded("same");
+  ASSERT_TRUE(found);
+  EXPECT_EQ(found->id, "src");
+  EXPECT_FALSE(store.find_succeeded("other"));
+  const JobRecord c = store.insert_cached_job("copy", powder_spec(0.5), "same", *found, "t3");
+  EXPECT_EQ(c.state, JobState::kSucceeded);
+  EXPECT_TRUE(c.from_cache);
+  EXPECT_EQ(c.cached_from, "src");
+  EXPECT_EQ(c.result.p_cal_gpa(), 1.25);
+  EXPECT_EQ(c.hdf5_path, "/h5/src.h5");
+  const auto frames = store.frames("copy");
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].frame.e_mkin_kj_kg(0), 3.5);
+  // A cache answer is never itself the source of the next one: the original stays.
+  EXPECT_EQ(store.find_succeeded("same")->id, "src");
+}
+
+TEST_F(StoreTest, ListFiltersByStateLabelsMaterialAndPages) {
+  Store store(db);
+  const std::vector<std::string> ids = {"j0", "j1", "j2", "j3", "j4"};
+  const std::vector<std::string> campaigns = {"a", "a", "a", "b", "b"};
+  for (int i = 0; i < 5; ++i) {
+    auto s = powder_spec(0.2 + 0.1 * i, i % 2 ? "stainless-steel" : "ni-alloy-1");
+    s.mutable_labels()->insert({"campaign", campaigns[i]});
+    store.insert_job(ids[i], s, "h", "t");
+  }
+  ASSERT_TRUE(store.mark_running("j4", "t"));
+  JobFilter f;
+  f.labels["campaign"] = "a";
+  EXPECT_EQ(store.list(f).size(), 3u);  // j0, j1, j2
+  f.material = "stainless-steel";
+  ASSERT_EQ(store.list(f).size(), 1u);  // j1 only: odd index and campaign a
+  EXPECT_EQ(store.list(f)[0].id, "j1");
+  JobFilter running;
+  running.state = JobState::kRunning;
+  ASSERT_EQ(store.list(running).size(), 1u);
+  EXPECT_EQ(store.list(running)[0].id, "j4");
+  // Newest first, two per page: j4 j3 | j2 j1 | j0.
+  JobFilter page;
+  page.limit = 2;
+  auto p1 = store.list(page);
+  ASSERT_EQ(p1.size(), 2u);
+  EXPECT_EQ(p1[0].id, "j4");
+  page.before_seq = p1.back().seq;
+  auto p2 = store.list(page);
+  ASSERT_EQ(p2.size(), 2u);
+  EXPECT_EQ(p2[0].id, "j2");
+  EXPECT_EQ(p2[1].id, "j1");
+}
+
+TEST_F(StoreTest, ValuesWithQuotesAreDataNotSql) {
+  Store store(db);
+  auto s = powder_spec(0.5);
+  const std::string evil = "x'); DROP TABLE jobs; --";
+  (*s.mutable_labels())["note"] = evil;
+  store.insert_job("j'1", s, "h", "t");
+  JobFilter f;
+  f.labels["note"] = evil;
+  const auto rows = store.list(f);
+  ASSERT_EQ(rows.size(), 1u);  // bound parameters: the value matched literally
+  EXPECT_EQ(rows[0].id, "j'1");
+  EXPECT_TRUE(store.get("j'1"));
+}
+
+TEST_F(StoreTest, CountsByState) {
+  Store store(db);
+  store.insert_job("a", powder_spec(0.5), "h", "t");
+  store.insert_job("b", powder_spec(0.5), "h", "t");
+  store.insert_job("c", powder_spec(0.5), "h", "t");
+  store.mark_running("a", "t");
+  store.finish_failed("a", "boom", "t");
+  store.cancel_queued("b", "x", "t");
+  const auto n = store.count_by_state();
+  EXPECT_EQ(n.at(JobState::kFailed), 1);
+  EXPECT_EQ(n.at(JobState::kCancelled), 1);
+  EXPECT_EQ(n.at(JobState::kQueued), 1);
+  EXPECT_EQ(n.at(JobState::kRunning), 0);  // listed even when empty
+}
+
+// The v1 schema as it shipped, frozen here: whatever later migrations do, a database created
+// by a v1 server must open and read.
+constexpr const char* kV1Schema = R"sql(
+CREATE TABLE jobs (
+  id TEXT PRIMARY KEY, seq INTEGER NOT NULL UNIQUE, created_at TEXT NOT NULL, started_at TEXT,
+  finished_at TEXT,
+  state TEXT NOT NULL CHECK (state IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+  priority INTEGER NOT NULL DEFAULT 0,
+  kind TEXT NOT NULL DEFAULT 'powder' CHECK (kind IN ('powder', 'scene', 'slab')),
+  material TEXT, porosity REAL, d_min_um REAL, d_max_um REAL, velocity_km_s REAL,
+  particles_across INTEGER, particles_along INTEGER, cells_per_diameter REAL, seed INTEGER,
+  fidelity TEXT, labels TEXT NOT NULL DEFAULT '{}', spec_json TEXT NOT NULL,
+  spec_hash TEXT NOT NULL, error TEXT, progress REAL NOT NULL DEFAULT 0, progress_json TEXT,
+  attempts INTEGER NOT NULL DEFAULT 0, from_cache INTEGER NOT NULL DEFAULT 0,
+  cached_from TEXT REFERENCES jobs(id), regime TEXT, p_st_gpa REAL, p_cal_gpa REAL,
+  rho_final_g_cc REAL, e_int_kj_kg REAL, e_mkin_kj_kg REAL, e_d_kj_kg REAL,
+  shock_width_over_d REAL, achieved_porosity REAL, us_km_s REAL, wall_s REAL,
+  cell_updates REAL, result_json TEXT, hdf5_path TEXT);
+CREATE INDEX jobs_by_state ON jobs(state, priority DESC, seq);
+CREATE INDEX jobs_by_hash ON jobs(spec_hash, state);
+CREATE INDEX jobs_by_material ON jobs(material);
+CREATE TABLE job_labels (job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  key TEXT NOT NULL, value TEXT NOT NULL, PRIMARY KEY (job_id, key));
+CREATE INDEX job_labels_by_kv ON job_labels(key, value);
+CREATE TABLE job_events (id INTEGER PRIMARY KEY,
+  job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE, at TEXT NOT NULL,
+  state TEXT NOT NULL, message TEXT NOT NULL DEFAULT '');
+CREATE INDEX job_events_by_job ON job_events(job_id, id);
+CREATE TABLE profile_frames (job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL, time_us REAL NOT NULL, frame_blob BLOB NOT NULL,
+  PRIMARY KEY (job_id, seq));
+PRAGMA user_version = 1;
+INSERT INTO jobs (id, seq, created_at, finished_at, state, material, porosity, velocity_km_s,
+  spec_json, spec_hash, regime, p_st_gpa, result_json, labels)
+VALUES ('j-old', 1, '2026-01-01T00:00:00.000Z', '2026-01-01T00:01:00.000Z', 'succeeded',
+  'ni-alloy-1', 0.4, 0.75,
+  '{"material":{"name":"ni-alloy-1"},"porosity":0.4,"velocity_km_s":0.75}', 'abc',
+  'REGIME_DYNAMIC', 6.9, '{"regime":"REGIME_DYNAMIC","p_st_gpa":6.9}', '{"campaign":"old"}');
+INSERT INTO job_labels VALUES ('j-old', 'campaign', 'old');
+)sql";
+
+TEST_F(StoreTest, OpensADatabaseCreatedByV1) {
+  {
+    RawDb raw(db);
+    raw.exec(kV1Schema);
+  }
+  Store store(db);
+  EXPECT_EQ(store.schema_version(), Store::kSchemaVersion);
+  auto old = store.get("j-old");
+  ASSERT_TRUE(old);
+  EXPECT_EQ(old->state, JobState::kSucceeded);
+  EXPECT_EQ(old->spec.velocity_km_s(), 0.75);
+  EXPECT_EQ(old->result.regime(), v1::REGIME_DYNAMIC);
+  EXPECT_EQ(old->result.p_st_gpa(), 6.9);
+  JobFilter f;
+  f.labels["campaign"] = "old";
+  EXPECT_EQ(store.list(f).size(), 1u);
+  // New jobs continue the old sequence.
+  EXPECT_EQ(store.insert_job("j-new", powder_spec(0.2), "h", "t").seq, 2);
+}
+
+TEST_F(StoreTest, RefusesADatabaseFromANewerServer) {
+  {
+    RawDb raw(db);
+    raw.exec("PRAGMA user_version = 99");
+  }
+  try {
+    Store store(db);
+    FAIL() << "a v99 database must not be opened by a v1 server";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("v99"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mesoshock::service
