@@ -43,6 +43,7 @@ struct ProfileFrame {
   std::vector<double> pressure_pa, density_kg_m3;     // eq (34)
   std::vector<double> spin_1_s;                       // eq (37), mean |omega|
   std::vector<double> porosity, velocity_m_s;          // void fraction, mean u_y
+  std::vector<double> stress_yy_pa;  // longitudinal stress p - s_yy (compression positive)
 };
 
 class RunObserver {

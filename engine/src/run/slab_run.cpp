@@ -13,19 +13,24 @@ namespace {
 
 constexpr double kSlabLength = 1e-3;  // m; the answer is scale-free, any length would do
 
-// Highest cell centre where the longitudinal stress exceeds the threshold.
-double front_position(const ProfileFrame& f, double threshold) {
-  for (std::size_t k = f.y_m.size(); k-- > 0;)
-    if (f.pressure_pa[k] > threshold) {
-      if (k + 1 < f.y_m.size()) {
-        // Interpolate between the last cell above and the first below the threshold.
-        const double p0 = f.pressure_pa[k], p1 = f.pressure_pa[k + 1];
-        const double t = (p0 - threshold) / (p0 - p1);
-        return f.y_m[k] + t * (f.y_m[k + 1] - f.y_m[k]);
+// Highest position where the profile exceeds the threshold, interpolated between cells.
+double front_position(const std::vector<double>& q, const std::vector<double>& y,
+                      double threshold) {
+  for (std::size_t k = q.size(); k-- > 0;)
+    if (q[k] > threshold) {
+      if (k + 1 < q.size()) {
+        const double t = (q[k] - threshold) / (q[k] - q[k + 1]);
+        return y[k] + t * (y[k + 1] - y[k]);
       }
-      return f.y_m[k];
+      return y[k];
     }
   return 0;
+}
+
+double max_of(const std::vector<double>& q) {
+  double m = 0;
+  for (double v : q) m = std::max(m, v);
+  return m;
 }
 
 }  // namespace
@@ -65,30 +70,47 @@ SlabRunResult run_slab(const MaterialParams& m, double velocity, int cells, RunO
   if (r.run.cancelled || r.run.frames.size() < 2) return r;
   const ProfileFrame& late = r.run.frames.back();
   const ProfileFrame& early = r.run.frames[r.run.frames.size() / 2];
-  // Plateau behind the shock: mean pressure over the middle of the shocked region.
+  // The shocked state next to the piston sets the plateau; fronts are found by thresholds on
+  // the longitudinal stress, measured, not assumed.
   auto plateau = [&](const ProfileFrame& f, double y_front) {
     double sum = 0;
     int n = 0;
     for (std::size_t k = 0; k < f.y_m.size(); ++k)
       if (f.y_m[k] > 0.25 * y_front && f.y_m[k] < 0.75 * y_front) {
-        sum += f.pressure_pa[k];
+        sum += f.stress_yy_pa[k];
         ++n;
       }
     return n ? sum / n : 0.0;
   };
-  double p_est = h.p;
-  if (m.has_strength()) {
-    // Elastic precursor: the stress jump at the fastest front (longitudinal stress is the
-    // pressure minus s_yy; the profile carries the mean pressure, the field the deviator).
-    const double k_bulk = m.rho0 * m.c0 * m.c0;
-    const double hel_theory = (k_bulk + 4.0 * m.g0 / 3.0) * m.y0 / (2.0 * m.g0);
-    p_est = std::max(p_est, 2 * hel_theory);
-  }
-  const double y_late = front_position(late, 0.5 * plateau(late, front_position(late, 0.5 * p_est)));
-  const double y_early =
-      front_position(early, 0.5 * plateau(early, front_position(early, 0.5 * p_est)));
-  r.p_cal = plateau(late, y_late);
+  auto plastic_front = [&](const ProfileFrame& f) {
+    // Iterate: front at half the plateau, plateau behind the front.
+    double y = front_position(f.stress_yy_pa, f.y_m, 0.01 * max_of(f.stress_yy_pa));
+    for (int it = 0; it < 4; ++it) y = front_position(f.stress_yy_pa, f.y_m, 0.5 * plateau(f, y));
+    return y;
+  };
+  const double y_late = plastic_front(late), y_early = plastic_front(early);
+  double psum = 0;
+  int pn = 0;
+  for (std::size_t k = 0; k < late.y_m.size(); ++k)
+    if (late.y_m[k] > 0.25 * y_late && late.y_m[k] < 0.75 * y_late) {
+      psum += late.pressure_pa[k];
+      ++pn;
+    }
+  r.p_cal = pn ? psum / pn : 0.0;
   r.us = (y_late - y_early) / (late.time_s - early.time_s);
+  if (m.has_strength()) {
+    // Elastic precursor: the stress plateau between the plastic front and the elastic front.
+    const double y_elastic = front_position(late.stress_yy_pa, late.y_m, 0.01 * max_of(late.stress_yy_pa));
+    const double gap = y_elastic - y_late;
+    std::vector<double> between;
+    for (std::size_t k = 0; k < late.y_m.size(); ++k)
+      if (late.y_m[k] > y_late + 0.3 * gap && late.y_m[k] < y_elastic - 0.3 * gap)
+        between.push_back(late.stress_yy_pa[k]);
+    if (!between.empty()) {
+      std::nth_element(between.begin(), between.begin() + between.size() / 2, between.end());
+      r.hel = between[between.size() / 2];
+    }
+  }
   return r;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace mesoshock::solver {
 namespace {
@@ -33,10 +34,10 @@ ProfileFrame compute_profiles(const Solver& s) {
   f.time_s = s.time();
   const auto ny = static_cast<std::size_t>(g.ny);
   for (auto* q : {&f.y_m, &f.e_tkin, &f.e_int, &f.e_mkin, &f.e_macro, &f.pressure_pa,
-                  &f.density_kg_m3, &f.spin_1_s, &f.porosity, &f.velocity_m_s})
+                  &f.density_kg_m3, &f.spin_1_s, &f.porosity, &f.velocity_m_s, &f.stress_yy_pa})
     q->assign(ny, 0.0);
   for (int j = 0; j < g.ny; ++j) {
-    double mass = 0, mom = 0, ke = 0, ie = 0, p = 0, spin = 0, voidf = 0;
+    double mass = 0, mom = 0, ke = 0, ie = 0, p = 0, syy = 0, spin = 0, voidf = 0;
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
       double m_cell = 0, vs = 0;
@@ -46,6 +47,7 @@ ProfileFrame compute_profiles(const Solver& s) {
         m_cell += sl.rho[c] * vol;
         ie += sl.rho[c] * vol * sl.e[c];  // eq (33) per element: rho_i e_i V_i
         p += sl.p[c] * vol;               // eq (34)
+        syy += (sl.p[c] - (sl.has_strength() ? sl.syy[c] : 0.0)) * vol;
         vs += vol;
       }
       const CellKinematics k = kinematics(s, i, j);
@@ -60,6 +62,7 @@ ProfileFrame compute_profiles(const Solver& s) {
     f.y_m[jj] = g.y_centre(j);
     f.density_kg_m3[jj] = mass / row_vol;
     f.pressure_pa[jj] = p / row_vol;
+    f.stress_yy_pa[jj] = syy / row_vol;
     f.e_tkin[jj] = ke / row_vol;
     f.e_int[jj] = ie / row_vol;
     // Eq (36): the macrokinetic energy uses the mean velocity across the row. The mean is
@@ -85,6 +88,9 @@ FieldSnapshot snapshot(const Solver& s) {
   snap.dy = g.dy;
   snap.names = {"density", "pressure", "internal_energy", "velocity_x", "velocity_y",
                 "material", "void_fraction", "plastic_strain"};
+  const std::size_t n_common = snap.names.size();
+  for (std::size_t m = 0; m < s.slots().size(); ++m)
+    snap.names.push_back("volume_fraction_" + std::to_string(m + 1));
   snap.values.assign(snap.names.size(), std::vector<float>(static_cast<std::size_t>(g.nx) * g.ny));
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
@@ -100,6 +106,7 @@ FieldSnapshot snapshot(const Solver& s) {
         p += sl.p[c] * vol;
         ie += sl.rho[c] * vol * sl.e[c];
         if (sl.has_strength()) eps += sl.eps[c] * vol;
+        snap.values[n_common + m][k] = static_cast<float>(vol / vcell);
         if (vol > best) {
           best = vol;
           dominant = static_cast<int>(m) + 1;

@@ -56,6 +56,9 @@ struct NodeFields {
   std::vector<double> mass;    // nodal mass (quarter of the surrounding cells)
   std::vector<double> mass_pre, flux;  // momentum remap scratch
   std::vector<double> mom_flux;
+  std::vector<double> ke_flux;   // kinetic energy carried with the momentum flux
+  std::vector<double> ke_loss;   // kinetic energy the momentum remap lost at each node
+  std::vector<double> vel_new;   // scratch: remapped velocity component
 };
 
 }  // namespace mesoshock::solver

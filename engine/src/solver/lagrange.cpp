@@ -10,10 +10,13 @@
 
 namespace mesoshock::solver {
 namespace {
-// Artificial viscosity coefficients (quadratic von Neumann-Richtmyer and linear Landshoff
-// terms, the usual hydrocode defaults).
+// Artificial viscosity coefficients: quadratic (von Neumann-Richtmyer) 1.5, the usual
+// hydrocode default, and linear (Landshoff) 0.15, above the common 0.06: behind an
+// elastic-plastic front in ni-alloy-1 the elastic unloading rings without damping at 0.06
+// (a +-10% pressure pattern on the 2000-cell slab), and 0.15 removes it with the plastic front
+// still within 0.3% of its Hugoniot speed (tests/solver/slab_test.cpp).
 constexpr double kQuadraticQ = 1.5;
-constexpr double kLinearQ = 0.06;
+constexpr double kLinearQ = 0.15;
 // Nodes whose mass is below this fraction of a full solid node carry no velocity of their own:
 // they sit in void and are reset to rest.
 constexpr double kVoidNodeMassFraction = 1e-6;
@@ -201,7 +204,7 @@ void Solver::lagrange_step(double dt) {
           const int ii = std::clamp(i, 0, g.nx - 1);
           const double vn = 0.5 * (nf.v[g.n(ii, g.ny)] + nf.v[g.n(ii + 1, g.ny)]);
           const double rho = cf.mass[top] / vcell;
-          cf.p_force[gc] = top_p0_ + rho * cf.cs[top] * vn;
+          cf.p_force[gc] = top_p0_ + rho * cf.cs[top] * (vn - top_v0_);
           cf.q[gc] = 0;
           cf.sxx[gc] = cf.syy[gc] = cf.sxy[gc] = 0;
         }

@@ -256,11 +256,23 @@ void Solver::remap_momentum(bool along_x) {
   auto& nf = nodes_;
   const int j_end = std::min(g.ny, active_rows_);
   const auto& mflux = along_x ? cf.mfx : cf.mfy;
-  // Ghost cells keep their mass; their post mass equals it.
-  for (int j = -Grid::kGhost; j < g.ny + Grid::kGhost; ++j)
-    for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
-      const bool interior = i >= 0 && j >= 0 && i < g.nx && j < j_end;
-      if (!interior) cf.mass_post[g.c(i, j)] = cf.mass[g.c(i, j)];
+  // Cells outside the updated region keep their mass; ghost cells then take the post-sweep
+  // mass of the cells they mirror or copy, so wall nodes see a consistent mass.
+  for (int j = j_end; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) cf.mass_post[g.c(i, j)] = cf.mass[g.c(i, j)];
+  const int j_top = std::min(g.ny, j_end + 1);
+  for (int j = 0; j < j_top; ++j)
+    for (int k = 1; k <= Grid::kGhost; ++k) {
+      cf.mass_post[g.c(-k, j)] = cf.mass_post[g.c(left_ == Boundary::kSymmetry ? k - 1 : 0, j)];
+      cf.mass_post[g.c(g.nx - 1 + k, j)] =
+          cf.mass_post[g.c(right_ == Boundary::kSymmetry ? g.nx - k : g.nx - 1, j)];
+    }
+  for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i)
+    for (int k = 1; k <= Grid::kGhost; ++k) {
+      cf.mass_post[g.c(i, -k)] = cf.mass_post[g.c(i, bottom_ == Boundary::kSymmetry ? k - 1 : 0)];
+      if (j_end == g.ny)
+        cf.mass_post[g.c(i, g.ny - 1 + k)] =
+            cf.mass_post[g.c(i, top_ == Boundary::kSymmetry ? g.ny - k : g.ny - 1)];
     }
   // Mass flux through a face, with zero-gradient values outside the computed range.
   auto face_flux = [&](int i, int j) {
@@ -294,6 +306,7 @@ void Solver::remap_momentum(bool along_x) {
   double full = 0;
   for (const auto& s : slots_) full = std::max(full, s.params.rho0);
   const double m_floor = 1e-6 * full * g.cell_volume();
+  std::fill(nf.ke_loss.begin(), nf.ke_loss.end(), 0.0);
   for (auto* vel : {&nf.u, &nf.v}) {
     auto& q = *vel;
 #pragma omp parallel for schedule(static) num_threads(threads_)
@@ -317,7 +330,9 @@ void Solver::remap_momentum(bool along_x) {
           const double wind = ddw > 0 ? 1.0 : -1.0;
           limiter = wind * std::min({((2 - sigma) * adw + (1 + sigma) * auw) / 6, auw, adw});
         }
-        nf.mom_flux[n] = f * (q[dn] + (1 - sigma) * limiter);
+        const double ua = q[dn] + (1 - sigma) * limiter;
+        nf.mom_flux[n] = f * ua;
+        nf.ke_flux[n] = 0.5 * f * ua * ua;
       }
     }
 #pragma omp parallel for schedule(static) num_threads(threads_)
@@ -327,20 +342,59 @@ void Solver::remap_momentum(bool along_x) {
         const std::size_t prev = along_x ? g.n(i - 1, j) : g.n(i, j - 1);
         const double m_post = node_mass_post(i, j);
         const double m_pre = m_post - nf.flux[prev] + nf.flux[n];
-        nf.mass_pre[n] = m_pre;
-        if (m_post > m_floor)
-          nf.mass[n] = (q[n] * m_pre + nf.mom_flux[prev] - nf.mom_flux[n]) / m_post;
-        else
-          nf.mass[n] = 0;
+        if (m_post > m_floor) {
+          const double un = (q[n] * m_pre + nf.mom_flux[prev] - nf.mom_flux[n]) / m_post;
+          nf.vel_new[n] = un;
+          // What the conservative momentum remap loses of the kinetic energy it carried.
+          nf.ke_loss[n] += 0.5 * m_pre * q[n] * q[n] + nf.ke_flux[prev] - nf.ke_flux[n] -
+                           0.5 * m_post * un * un;
+        } else {
+          nf.vel_new[n] = 0;
+        }
       }
     }
-    // nf.mass holds the new velocity temporarily; copy it back.
     for (int j = 0; j <= j_end; ++j)
-      for (int i = 0; i <= g.nx; ++i) q[g.n(i, j)] = nf.mass[g.n(i, j)];
+      for (int i = 0; i <= g.nx; ++i) q[g.n(i, j)] = nf.vel_new[g.n(i, j)];
   }
+  deposit_kinetic_energy_loss();
   for (int j = 0; j < j_end; ++j)
     for (int i = 0; i < g.nx; ++i) cf.mass[g.c(i, j)] = cf.mass_post[g.c(i, j)];
   apply_node_boundaries(nf.u, nf.v);
+}
+
+// The kinetic energy the momentum remap dissipates becomes heat where it was lost (the usual
+// kinetic-energy fix of staggered Lagrange-remap codes), so the remap conserves total energy.
+// Each node's loss goes to its interior cells in proportion to the mass they give the node.
+void Solver::deposit_kinetic_energy_loss() {
+  const auto& g = grid_;
+  auto& nf = nodes_;
+  const auto& cf = cells_;
+  const int j_end = std::min(g.ny, active_rows_);
+  const bool driven_bottom = bottom_ == Boundary::kPiston;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j < j_end; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      const double mc = cf.mass_post[c];
+      if (mc <= 0) continue;
+      double gain = 0;
+      for (int dj = 0; dj <= 1; ++dj)
+        for (int di = 0; di <= 1; ++di) {
+          const int ni = i + di, nj = j + dj;
+          if (nj == 0 && driven_bottom) continue;  // prescribed velocity: nothing was lost
+          // The node's whole mass, ghost cells included: a wall node's loss belongs to the
+          // interior only in the share of mass the interior gives it.
+          double m_node = 0;
+          for (int b = -1; b <= 0; ++b)
+            for (int a = -1; a <= 0; ++a) m_node += cf.mass_post[g.c(ni + a, nj + b)];
+          if (m_node > 0) gain += nf.ke_loss[g.n(ni, nj)] * mc / m_node;
+        }
+      if (gain == 0) continue;
+      const double de = gain / mc;
+      for (auto& s : slots_)
+        if (s.vol[c] > 0) s.e[c] += de;
+    }
+  }
 }
 
 }  // namespace mesoshock::solver

@@ -65,6 +65,7 @@ class Solver {
   void remap(bool x_first);
   void sweep(bool along_x);
   void remap_momentum(bool along_x);
+  void deposit_kinetic_energy_loss();
   void apply_cell_boundaries();
   void apply_node_boundaries(std::vector<double>& u, std::vector<double>& v) const;
   void update_active_rows();
@@ -89,6 +90,7 @@ class Solver {
   int active_rows_ = 0;
   int threads_ = 1;
   double top_p0_ = 0;  // ambient pressure outside a transmitting top boundary
+  double top_v0_ = 0;  // ambient normal velocity there
   Balance initial_;
 };
 

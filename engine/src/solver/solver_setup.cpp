@@ -57,7 +57,8 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
                   &cf.void_vol, &cf.f_void, &cf.mass_post})
     f->assign(nc, 0.0);
   auto& nf = nodes_;
-  for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.mass, &nf.mass_pre, &nf.flux, &nf.mom_flux})
+  for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.mass, &nf.mass_pre, &nf.flux, &nf.mom_flux,
+                  &nf.ke_flux, &nf.ke_loss, &nf.vel_new})
     f->assign(nn, 0.0);
   // Initial nodal velocity: mean of the adjacent interior cells' velocities.
   for (int j = 0; j <= grid_.ny; ++j) {
@@ -82,7 +83,10 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
   apply_node_boundaries(nodes_.u, nodes_.v);
   update_eos();
   top_p0_ = 0;
-  if (top_ == Boundary::kTransmitting) top_p0_ = cells_.pressure[grid_.c(0, grid_.ny - 1)];
+  if (top_ == Boundary::kTransmitting) {
+    top_p0_ = cells_.pressure[grid_.c(0, grid_.ny - 1)];
+    top_v0_ = nodes_.v[grid_.n(0, grid_.ny)];
+  }
   update_active_rows_initial();
   initial_ = balance();
 }
