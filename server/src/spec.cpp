@@ -407,12 +407,13 @@ void check_range(double v, double lo, double hi, const std::string& field) {
 
 double preset_cells_per_diameter(v1::Fidelity fidelity) {
   switch (fidelity) {
+    // The engine's presets (fast 6, standard 10 as in the paper, fine 20).
     case v1::FIDELITY_FAST:
-      return 10;
+      return 6;
     case v1::FIDELITY_FINE:
-      return 40;
-    default:
       return 20;
+    default:
+      return 10;
   }
 }
 
@@ -450,21 +451,6 @@ MaterialParams material_from_ref(const v1::MaterialRef& ref, const std::string& 
       fail(field, "must be set: a library material name (known: " + joined_material_names() +
                       ") or params");
   }
-}
-
-v1::MaterialParams material_to_proto(const MaterialParams& m) {
-  v1::MaterialParams out;
-  if (m.eos == EosKind::kIdealGas) {
-    out.set_name(m.name);
-    out.set_ideal_gamma(m.ideal_gamma);
-    return out;
-  }
-  google::protobuf::util::JsonParseOptions opts;
-  opts.ignore_unknown_fields = true;
-  const auto st =
-      google::protobuf::util::JsonStringToMessage(material_to_json(m).dump(), &out, opts);
-  if (!st.ok()) throw std::runtime_error("material_to_proto: " + st.ToString());
-  return out;
 }
 
 v1::JobSpec canonical_spec(const v1::JobSpec& spec) {
@@ -514,26 +500,6 @@ std::string spec_hash(const v1::JobSpec& spec) {
     c.SerializeToCodedStream(&cos);
   }
   return sha256_hex(bytes);
-}
-
-std::string spec_to_json(const v1::JobSpec& spec, bool pretty) {
-  return message_to_json(spec, pretty);
-}
-
-v1::JobSpec spec_from_json(const std::string& json) {
-  v1::JobSpec spec;
-  message_from_json(json, &spec, "spec");
-  return spec;
-}
-
-v1::JobSpec spec_from_json_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SpecError(Kind::kInvalid, "spec", "spec: cannot read file " + path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  v1::JobSpec spec;
-  message_from_json(ss.str(), &spec, "spec file " + path);
-  return spec;
 }
 
 v1::Regime regime_to_proto(Regime r) {
