@@ -1,6 +1,445 @@
-// Placeholder registration, replaced by the real remote commands.
+// Remote commands: jobs on a mesoshock-server over gRPC.
+//   mesoshock submit [scene flags] [--spec FILE.json] [--label K=V]... [--priority N] [--fresh]
+//                    [--watch]
+//   mesoshock watch ID          mesoshock list [--state S] [--label K=V] [--material M]
+//   mesoshock show ID           mesoshock cancel ID          mesoshock result ID
+//   mesoshock profiles ID --format csv|json [-o FILE]
+// Every command takes --server, --token-file, --tls-ca and --output table|json.
+// Exit codes: 0 success, 1 job failed, 2 bad usage or input, 3 server unreachable.
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <thread>
+
 #include "commands.hpp"
+#include "remote/connection.hpp"
+#include "remote/format.hpp"
+#include "remote/scene_flags.hpp"
 
 namespace mesoshock::cli {
-void add_remote_commands(CLI::App&, CliContext&) {}
+namespace {
+
+using namespace remote;
+
+struct Common {
+  ConnectionFlags conn;
+  std::string output = "table";
+  bool json() const { return output == "json"; }
+};
+
+void add_common(CLI::App* sub, Common& c) {
+  sub->add_option("--server", c.conn.server,
+                  "server HOST:PORT (env MESOSHOCK_SERVER, ~/.config/mesoshock/config "
+                  "server=...; default 127.0.0.1:50051)");
+  sub->add_option("--token-file", c.conn.token_file,
+                  "file holding the server's token (env MESOSHOCK_TOKEN_FILE)");
+  sub->add_option("--tls-ca", c.conn.tls_ca,
+                  "PEM file of the CA that signed the server's certificate: connect with TLS "
+                  "(env MESOSHOCK_TLS_CA)");
+  sub->add_option("--output", c.output, "output format: table (default) or json")
+      ->check(CLI::IsMember({"table", "json"}));
+}
+
+// Runs a command body and turns its failures into a message on stderr and an exit code.
+void run_command(CliContext& ctx, const std::function<int()>& body) {
+  try {
+    ctx.exit_code = body();
+  } catch (const RemoteError& e) {
+    std::cerr << "mesoshock: " << e.what() << "\n";
+    ctx.exit_code = e.exit_code();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "mesoshock: " << e.what() << "\n";
+    ctx.exit_code = kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "mesoshock: " << e.what() << "\n";
+    ctx.exit_code = kExitJobFailed;
+  }
+}
+
+std::unique_ptr<Connection> connect(const Common& c) {
+  auto conn = std::make_unique<Connection>(resolve_connection(c.conn));
+  conn->ensure_connected();
+  return conn;
+}
+
+std::map<std::string, std::string> parse_labels(const std::vector<std::string>& items) {
+  std::map<std::string, std::string> out;
+  for (const auto& kv : items) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw std::invalid_argument("--label must be KEY=VALUE (got '" + kv + "')");
+    }
+    out[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  return out;
+}
+
+v1::Job get_job(Connection& conn, const std::string& id) {
+  v1::GetJobRequest req;
+  req.set_id(id);
+  v1::Job job;
+  auto ctx = conn.context();
+  conn.check(conn.stub().GetJob(ctx.get(), req, &job), "job " + id);
+  return job;
+}
+
+// ---------------------------------------------------------------------------------------------
+// watch
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) {
+  g_interrupted = true;
+}
+
+// Streams a job's events until it ends. Ctrl-C stops the watching, not the job.
+int watch_job(Connection& conn, const std::string& id, bool json) {
+  g_interrupted = false;
+  struct sigaction sa {
+  }, old{};
+  sa.sa_handler = on_sigint;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old);
+
+  v1::WatchJobRequest req;
+  req.set_id(id);
+  auto ctx = conn.context(0);
+  auto reader = conn.stub().WatchJob(ctx.get(), req);
+  std::atomic<bool> done{false};
+  std::thread canceller([&] {
+    while (!done) {
+      if (g_interrupted) {
+        ctx->TryCancel();
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+
+  const bool tty = !json && isatty(STDERR_FILENO);
+  bool bar_shown = false;
+  auto clear_bar = [&] {
+    if (bar_shown) {
+      std::cerr << "\r\033[K" << std::flush;
+      bar_shown = false;
+    }
+  };
+  auto last_line = std::chrono::steady_clock::time_point{};
+  v1::Job last;
+  bool have_job = false;
+  v1::WatchEvent ev;
+  while (reader->Read(&ev)) {
+    if (json) {
+      std::cout << to_json(ev, false) << "\n" << std::flush;
+    }
+    switch (ev.event_case()) {
+      case v1::WatchEvent::kProgress:
+        if (json) break;
+        if (tty) {
+          std::cerr << "\r\033[K" << progress_bar(ev.progress()) << std::flush;
+          bar_shown = true;
+        } else if (std::chrono::steady_clock::now() - last_line >= std::chrono::seconds(1)) {
+          last_line = std::chrono::steady_clock::now();
+          std::cout << "progress " << progress_line(ev.progress()) << "\n" << std::flush;
+        }
+        break;
+      case v1::WatchEvent::kFrame:
+        if (json) break;
+        clear_bar();
+        std::cout << frame_summary(ev.frame()) << "\n" << std::flush;
+        break;
+      case v1::WatchEvent::kJob:
+        if (!json && (!have_job || ev.job().state() != last.state())) {
+          clear_bar();
+          std::cout << "job " << ev.job().id() << " " << state_text(ev.job().state()) << "\n"
+                    << std::flush;
+        }
+        last = ev.job();
+        have_job = true;
+        break;
+      default:
+        break;
+    }
+  }
+  done = true;
+  canceller.join();
+  const grpc::Status st = reader->Finish();
+  sigaction(SIGINT, &old, nullptr);
+  clear_bar();
+  if (g_interrupted) {
+    std::cerr << "mesoshock: stopped watching " << id << "; the job goes on (mesoshock watch " << id
+              << " to resume, mesoshock cancel " << id << " to stop it)\n";
+    return kExitOk;
+  }
+  conn.check(st, "watch " + id);
+  if (!have_job) throw RemoteError(kExitJobFailed, "watch " + id + ": the stream ended early");
+  if (!json) {
+    if (last.state() == v1::JOB_STATE_SUCCEEDED) {
+      print_result_table(std::cout, last.result());
+    } else if (!last.error().empty()) {
+      std::cout << "error: " << last.error() << "\n";
+    }
+  }
+  return last.state() == v1::JOB_STATE_SUCCEEDED ? kExitOk : kExitJobFailed;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void add_submit(CLI::App& app, CliContext& ctx) {
+  struct State {
+    Common common;
+    SceneFlags scene;
+    std::vector<std::string> labels;
+    std::optional<int> priority;
+    bool fresh = false, watch = false;
+  };
+  auto st = std::make_shared<State>();
+  auto* sub = app.add_subcommand("submit", "submit a job to the server; prints its id");
+  add_scene_flags(sub, st->scene);
+  sub->add_option("--label", st->labels, "label KEY=VALUE (repeatable), e.g. campaign=table10");
+  sub->add_option("--priority", st->priority, "higher runs first (default 0)");
+  sub->add_flag("--fresh", st->fresh, "run again even if an identical spec has a stored result");
+  sub->add_flag("--watch", st->watch, "watch the job to its end (exit 1 if it fails)");
+  add_common(sub, st->common);
+  sub->callback([st, &ctx] {
+    run_command(ctx, [&]() -> int {
+      v1::SubmitJobRequest req;
+      *req.mutable_spec() = build_job_spec(st->scene);
+      auto& spec = *req.mutable_spec();
+      for (const auto& [k, v] : parse_labels(st->labels)) (*spec.mutable_labels())[k] = v;
+      if (st->priority) spec.set_priority(*st->priority);
+      if (st->fresh) spec.set_fresh(true);
+      auto conn = connect(st->common);
+      v1::Job job;
+      auto c = conn->context();
+      conn->check(conn->stub().SubmitJob(c.get(), req, &job), "submit");
+      if (st->common.json()) {
+        std::cout << to_json(job, !st->watch) << "\n" << std::flush;
+      } else {
+        std::cout << job.id() << "\n" << std::flush;
+        if (job.result().from_cache()) {
+          std::cerr << "mesoshock: answered from the stored result of " << job.cached_from()
+                    << " (--fresh runs it again)\n";
+        }
+      }
+      if (!st->watch) return kExitOk;
+      return watch_job(*conn, job.id(), st->common.json());
+    });
+  });
+}
+
+void add_watch(CLI::App& app, CliContext& ctx) {
+  struct State {
+    Common common;
+    std::string id;
+  };
+  auto st = std::make_shared<State>();
+  auto* sub = app.add_subcommand(
+      "watch", "follow a job: progress, profile frames, the final result (Ctrl-C stops watching)");
+  sub->add_option("id", st->id, "job id")->required();
+  add_common(sub, st->common);
+  sub->callback([st, &ctx] {
+    run_command(ctx, [&]() -> int {
+      auto conn = connect(st->common);
+      return watch_job(*conn, st->id, st->common.json());
+    });
+  });
+}
+
+v1::JobState parse_state(const std::string& s) {
+  if (s == "queued") return v1::JOB_STATE_QUEUED;
+  if (s == "running") return v1::JOB_STATE_RUNNING;
+  if (s == "succeeded") return v1::JOB_STATE_SUCCEEDED;
+  if (s == "failed") return v1::JOB_STATE_FAILED;
+  if (s == "cancelled") return v1::JOB_STATE_CANCELLED;
+  throw std::invalid_argument("--state must be queued, running, succeeded, failed or cancelled");
+}
+
+void add_list(CLI::App& app, CliContext& ctx) {
+  struct State {
+    Common common;
+    std::string state, material;
+    std::vector<std::string> labels;
+    int limit = 50;
+  };
+  auto st = std::make_shared<State>();
+  auto* sub = app.add_subcommand("list", "list jobs, newest first");
+  sub->add_option("--state", st->state, "only jobs in this state")
+      ->check(CLI::IsMember({"queued", "running", "succeeded", "failed", "cancelled"}));
+  sub->add_option("--label", st->labels, "only jobs with this label KEY=VALUE (repeatable)");
+  sub->add_option("--material", st->material, "only jobs of this material");
+  sub->add_option("--limit", st->limit, "at most this many jobs (default 50)")
+      ->check(CLI::Range(1, 1000000));
+  add_common(sub, st->common);
+  sub->callback([st, &ctx] {
+    run_command(ctx, [&]() -> int {
+      v1::ListJobsRequest req;
+      if (!st->state.empty()) req.set_state(parse_state(st->state));
+      for (const auto& [k, v] : parse_labels(st->labels)) (*req.mutable_labels())[k] = v;
+      req.set_material(st->material);
+      auto conn = connect(st->common);
+      std::vector<v1::Job> jobs;
+      while (static_cast<int>(jobs.size()) < st->limit) {
+        req.set_page_size(std::min(1000, st->limit - static_cast<int>(jobs.size())));
+        v1::ListJobsResponse resp;
+        auto c = conn->context();
+        conn->check(conn->stub().ListJobs(c.get(), req, &resp), "list");
+        for (const auto& j : resp.jobs()) jobs.push_back(j);
+        if (resp.next_page_token().empty()) break;
+        req.set_page_token(resp.next_page_token());
+      }
+      if (st->common.json()) {
+        v1::ListJobsResponse all;
+        for (const auto& j : jobs) *all.add_jobs() = j;
+        std::cout << to_json(all) << "\n";
+      } else {
+        print_job_list(std::cout, jobs);
+      }
+      return kExitOk;
+    });
+  });
+}
+
+void add_show(CLI::App& app, CliContext& ctx) {
+  struct State {
+    Common common;
+    std::string id;
+  };
+  auto st = std::make_shared<State>();
+  auto* sub = app.add_subcommand("show", "a job: its spec, state, times and result summary");
+  sub->add_option("id", st->id, "job id")->required();
+  add_common(sub, st->common);
+  sub->callback([st, &ctx] {
+    run_command(ctx, [&]() -> int {
+      auto conn = connect(st->common);
+      const v1::Job job = get_job(*conn, st->id);
+      if (st->common.json()) {
+        std::cout << to_json(job) << "\n";
+      } else {
+        print_job_table(std::cout, job);
+      }
+      return kExitOk;
+    });
+  });
+}
+
+void add_cancel(CLI::App& app, CliContext& ctx) {
+  struct State {
+    Common common;
+    std::string id;
+  };
+  auto st = std::make_shared<State>();
+  auto* sub = app.add_subcommand("cancel", "cancel a queued or running job");
+  sub->add_option("id", st->id, "job id")->required();
+  add_common(sub, st->common);
+  sub->callback([st, &ctx] {
+    run_command(ctx, [&]() -> int {
+      auto conn = connect(st->common);
+      v1::CancelJobRequest req;
+      req.set_id(st->id);
+      v1::Job job;
+      auto c = conn->context();
+      conn->check(conn->stub().CancelJob(c.get(), req, &job), "cancel " + st->id);
+      if (st->common.json()) {
+        std::cout << to_json(job) << "\n";
+      } else {
+        std::cout << job.id() << " " << state_text(job.state()) << "\n";
+      }
+      return kExitOk;
+    });
+  });
+}
+
+void add_result(CLI::App& app, CliContext& ctx) {
+  struct State {
+    Common common;
+    std::string id;
+  };
+  auto st = std::make_shared<State>();
+  auto* sub = app.add_subcommand("result", "the result of a finished job (exit 1 if it failed)");
+  sub->add_option("id", st->id, "job id")->required();
+  add_common(sub, st->common);
+  sub->callback([st, &ctx] {
+    run_command(ctx, [&]() -> int {
+      auto conn = connect(st->common);
+      const v1::Job job = get_job(*conn, st->id);
+      if (job.state() != v1::JOB_STATE_SUCCEEDED) {
+        std::string msg = "job " + job.id() + " is " + state_text(job.state());
+        if (!job.error().empty()) msg += ": " + job.error();
+        if (job.state() == v1::JOB_STATE_QUEUED || job.state() == v1::JOB_STATE_RUNNING) {
+          msg += "; no result yet (mesoshock watch " + job.id() + ")";
+        }
+        throw RemoteError(kExitJobFailed, msg);
+      }
+      if (st->common.json()) {
+        std::cout << to_json(job.result()) << "\n";
+      } else {
+        print_result_table(std::cout, job.result());
+      }
+      return kExitOk;
+    });
+  });
+}
+
+void add_profiles(CLI::App& app, CliContext& ctx) {
+  struct State {
+    Common common;
+    std::string id, format, out;
+  };
+  auto st = std::make_shared<State>();
+  auto* sub = app.add_subcommand("profiles", "a job's profile frames as CSV or JSON");
+  sub->add_option("id", st->id, "job id")->required();
+  sub->add_option("--format", st->format, "csv (default) or json")
+      ->check(CLI::IsMember({"csv", "json"}));
+  sub->add_option("-o,--out", st->out, "write to this file instead of stdout");
+  add_common(sub, st->common);
+  sub->callback([st, &ctx] {
+    run_command(ctx, [&]() -> int {
+      auto conn = connect(st->common);
+      v1::GetProfilesRequest req;
+      req.set_id(st->id);
+      auto c = conn->context(120);
+      auto reader = conn->stub().GetProfiles(c.get(), req);
+      std::vector<v1::ProfileFrame> frames;
+      v1::ProfileFrame f;
+      while (reader->Read(&f)) frames.push_back(f);
+      conn->check(reader->Finish(), "profiles " + st->id);
+      const std::string format =
+          !st->format.empty() ? st->format : (st->common.json() ? "json" : "csv");
+      std::ofstream file;
+      if (!st->out.empty()) {
+        file.open(st->out);
+        if (!file) throw std::invalid_argument("cannot write " + st->out);
+      }
+      std::ostream& out = st->out.empty() ? std::cout : file;
+      if (format == "json") {
+        write_profiles_json(out, frames);
+      } else {
+        write_profiles_csv(out, frames);
+      }
+      if (!st->out.empty()) {
+        std::cerr << "mesoshock: " << frames.size() << " frames written to " << st->out << "\n";
+      }
+      return kExitOk;
+    });
+  });
+}
+
+}  // namespace
+
+void add_remote_commands(CLI::App& app, CliContext& ctx) {
+  add_submit(app, ctx);
+  add_watch(app, ctx);
+  add_list(app, ctx);
+  add_show(app, ctx);
+  add_cancel(app, ctx);
+  add_result(app, ctx);
+  add_profiles(app, ctx);
+}
+
 }  // namespace mesoshock::cli

@@ -1,0 +1,267 @@
+// Rendering for the remote commands. See format.hpp.
+#include "remote/format.hpp"
+
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/time_util.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+
+namespace mesoshock::cli::remote {
+
+std::string to_json(const google::protobuf::Message& m, bool pretty) {
+  google::protobuf::util::JsonPrintOptions o;
+  o.preserve_proto_field_names = true;
+  o.add_whitespace = pretty;
+  std::string s;
+  (void)google::protobuf::util::MessageToJsonString(m, &s, o);
+  if (!pretty && !s.empty() && s.back() == '\n') s.pop_back();
+  return s;
+}
+
+std::string state_text(v1::JobState s) {
+  switch (s) {
+    case v1::JOB_STATE_QUEUED:
+      return "queued";
+    case v1::JOB_STATE_RUNNING:
+      return "running";
+    case v1::JOB_STATE_SUCCEEDED:
+      return "succeeded";
+    case v1::JOB_STATE_FAILED:
+      return "failed";
+    case v1::JOB_STATE_CANCELLED:
+      return "cancelled";
+    default:
+      return "unknown";
+  }
+}
+
+std::string regime_text(v1::Regime r) {
+  switch (r) {
+    case v1::REGIME_QUASISTATIC:
+      return "quasistatic";
+    case v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY:
+      return "quasistatic-dynamic-locally";
+    case v1::REGIME_DYNAMIC:
+      return "dynamic";
+    default:
+      return "-";
+  }
+}
+
+std::string format_number(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  char buf[64];
+  const long long t = std::llround(s);
+  if (t < 60) {
+    std::snprintf(buf, sizeof buf, "%lld s", t);
+  } else if (t < 3600) {
+    std::snprintf(buf, sizeof buf, "%lld min %02lld s", t / 60, t % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%lld h %02lld min", t / 3600, (t % 3600) / 60);
+  }
+  return buf;
+}
+
+namespace {
+
+std::string time_text(const v1::Job& j, const google::protobuf::Timestamp& t) {
+  (void)j;
+  if (t.seconds() == 0 && t.nanos() == 0) return "-";
+  return google::protobuf::util::TimeUtil::ToString(t);
+}
+
+std::string material_text(const v1::JobSpec& s) {
+  if (s.has_scene()) return "(scene)";
+  if (s.material().has_params()) {
+    return s.material().params().name().empty() ? "(custom)" : s.material().params().name();
+  }
+  return s.material().name();
+}
+
+std::string labels_text(const v1::JobSpec& s) {
+  std::vector<std::string> kv;
+  for (const auto& [k, v] : s.labels()) kv.push_back(k + "=" + v);
+  std::sort(kv.begin(), kv.end());
+  std::string out;
+  for (const auto& x : kv) out += (out.empty() ? "" : ",") + x;
+  return out.empty() ? "-" : out;
+}
+
+void kv(std::ostream& out, const std::string& k, const std::string& v) {
+  out << std::left << std::setw(22) << k << " " << v << "\n";
+}
+
+}  // namespace
+
+void print_job_table(std::ostream& out, const v1::Job& j) {
+  const auto& s = j.spec();
+  kv(out, "id", j.id());
+  kv(out, "state", state_text(j.state()));
+  if (!j.error().empty()) kv(out, "error", j.error());
+  if (s.has_scene()) {
+    kv(out, "kind", "scene");
+  } else if (s.slab()) {
+    kv(out, "kind", "slab");
+    kv(out, "material", material_text(s));
+    kv(out, "velocity", format_number(s.velocity_km_s()) + " km/s");
+    kv(out, "cells", std::to_string(s.cells()));
+  } else {
+    kv(out, "material", material_text(s));
+    kv(out, "porosity", format_number(s.porosity()));
+    std::string sizes;
+    for (const auto& iv : s.sizes()) {
+      sizes += (sizes.empty() ? "" : ", ") + format_number(iv.d_min_um()) + "-" +
+               format_number(iv.d_max_um());
+    }
+    kv(out, "diameters", sizes + " um");
+    kv(out, "velocity", format_number(s.velocity_km_s()) + " km/s");
+    kv(out, "particles",
+       std::to_string(s.particles_across() ? s.particles_across() : 10) + " across x " +
+           std::to_string(s.particles_along() ? s.particles_along() : 5) + " along");
+  }
+  kv(out, "labels", labels_text(s));
+  kv(out, "priority", std::to_string(s.priority()));
+  kv(out, "created", time_text(j, j.created()));
+  kv(out, "started", time_text(j, j.started()));
+  kv(out, "finished", time_text(j, j.finished()));
+  if (j.state() == v1::JOB_STATE_RUNNING) kv(out, "progress", progress_line(j.progress()));
+  if (j.has_result()) {
+    if (j.result().from_cache()) kv(out, "from cache", "yes, the result of " + j.cached_from());
+    kv(out, "regime", regime_text(j.result().regime()));
+    kv(out, "p_cal", format_number(j.result().p_cal_gpa()) + " GPa");
+    if (!j.result().hdf5_path().empty()) kv(out, "hdf5", j.result().hdf5_path());
+  }
+  kv(out, "spec hash", j.spec_hash());
+}
+
+void print_job_list(std::ostream& out, const std::vector<v1::Job>& jobs) {
+  char line[512];
+  std::snprintf(line, sizeof line, "%-16s %-10s %-18s %8s %9s %-28s %-24s %s\n", "ID", "STATE",
+                "MATERIAL", "POROSITY", "VEL_KM_S", "REGIME", "CREATED", "LABELS");
+  out << line;
+  for (const auto& j : jobs) {
+    const auto& s = j.spec();
+    std::snprintf(line, sizeof line, "%-16s %-10s %-18s %8s %9s %-28s %-24s %s\n", j.id().c_str(),
+                  state_text(j.state()).c_str(), material_text(s).c_str(),
+                  s.has_scene() || s.slab() ? "-" : format_number(s.porosity()).c_str(),
+                  s.has_scene() ? "-" : format_number(s.velocity_km_s()).c_str(),
+                  j.has_result() ? regime_text(j.result().regime()).c_str() : "-",
+                  time_text(j, j.created()).c_str(), labels_text(s).c_str());
+    out << line;
+  }
+}
+
+void print_result_table(std::ostream& out, const v1::JobResult& r) {
+  auto row = [&](const char* k, double v, const char* unit) {
+    out << std::left << std::setw(22) << k << " " << std::right << std::setw(14)
+        << format_number(v, 6) << " " << unit << "\n";
+  };
+  out << std::left << std::setw(22) << "regime"
+      << " " << regime_text(r.regime()) << "\n";
+  row("p_st", r.p_st_gpa(), "GPa");
+  row("p_cal", r.p_cal_gpa(), "GPa");
+  row("rho_final", r.rho_final_g_cc(), "g/cm^3");
+  row("e_int", r.e_int_kj_kg(), "kJ/kg");
+  row("e_mkin", r.e_mkin_kj_kg(), "kJ/kg");
+  row("e_d", r.e_d_kj_kg(), "kJ/kg");
+  row("shock_width/d", r.shock_width_over_d(), "");
+  row("achieved_porosity", r.achieved_porosity(), "");
+  row("us", r.us_km_s(), "km/s");
+  if (r.hel_gpa() != 0) row("hel", r.hel_gpa(), "GPa");
+  row("wall", r.stats().wall_s(), "s");
+  row("steps", static_cast<double>(r.stats().steps()), "");
+  row("cell_updates/s", r.stats().cell_updates_per_s(), "");
+  if (!r.hdf5_path().empty())
+    out << std::left << std::setw(22) << "hdf5"
+        << " " << r.hdf5_path() << "\n";
+  if (r.from_cache())
+    out << std::left << std::setw(22) << "from_cache"
+        << " yes\n";
+}
+
+double densification_front_um(const v1::ProfileFrame& f) {
+  const int n = std::min(f.y_um_size(), f.density_g_cc_size());
+  if (n == 0) return 0;
+  double lo = f.density_g_cc(0), hi = f.density_g_cc(0);
+  for (int i = 0; i < n; ++i) {
+    lo = std::min(lo, f.density_g_cc(i));
+    hi = std::max(hi, f.density_g_cc(i));
+  }
+  if (hi - lo <= 1e-9 * std::max(1.0, hi)) return 0;  // nothing compacted yet
+  const double mid = 0.5 * (lo + hi);
+  double front = 0;
+  for (int i = 0; i < n; ++i) {
+    if (f.density_g_cc(i) >= mid) front = std::max(front, f.y_um(i));
+  }
+  return front;
+}
+
+std::string frame_summary(const v1::ProfileFrame& f) {
+  auto peak = [](const google::protobuf::RepeatedField<double>& v) {
+    double m = 0;
+    for (double x : v) m = std::max(m, x);
+    return m;
+  };
+  return "frame t=" + format_number(f.time_us()) +
+         " us: front y=" + format_number(densification_front_um(f)) + " um, peak E_tkin " +
+         format_number(peak(f.e_tkin_kj_kg())) + " E_int " + format_number(peak(f.e_int_kj_kg())) +
+         " E_mkin " + format_number(peak(f.e_mkin_kj_kg())) + " kJ/kg";
+}
+
+std::string progress_line(const v1::Progress& p) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%5.1f%%  t=%s us  steps %lld  %s cells/s  ETA %s",
+                100.0 * p.fraction(), format_number(p.time_us()).c_str(),
+                static_cast<long long>(p.steps()), format_number(p.cell_updates_per_s(), 3).c_str(),
+                p.fraction() > 0 ? format_duration(p.eta_s()).c_str() : "?");
+  return buf;
+}
+
+std::string progress_bar(const v1::Progress& p, int width) {
+  const int filled = std::clamp(static_cast<int>(std::lround(p.fraction() * width)), 0, width);
+  std::string bar;
+  bar.reserve(static_cast<size_t>(width) + 96);
+  bar += '[';
+  bar.append(static_cast<size_t>(filled), '#');
+  bar.append(static_cast<size_t>(width - filled), '.');
+  bar += "] ";
+  bar += progress_line(p);
+  return bar;
+}
+
+void write_profiles_csv(std::ostream& out, const std::vector<v1::ProfileFrame>& frames) {
+  out << "frame,time_us,y_um,e_tkin_kj_kg,e_int_kj_kg,e_mkin_kj_kg,e_macro_kj_kg,pressure_gpa,"
+         "density_g_cc,spin_1_us,porosity,velocity_km_s\n";
+  out << std::setprecision(10);
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const auto& f = frames[k];
+    auto at = [](const google::protobuf::RepeatedField<double>& v, int i) {
+      return i < v.size() ? v.Get(i) : 0.0;
+    };
+    for (int i = 0; i < f.y_um_size(); ++i) {
+      out << k << ',' << f.time_us() << ',' << f.y_um(i) << ',' << at(f.e_tkin_kj_kg(), i) << ','
+          << at(f.e_int_kj_kg(), i) << ',' << at(f.e_mkin_kj_kg(), i) << ','
+          << at(f.e_macro_kj_kg(), i) << ',' << at(f.pressure_gpa(), i) << ','
+          << at(f.density_g_cc(), i) << ',' << at(f.spin_1_us(), i) << ',' << at(f.porosity(), i)
+          << ',' << at(f.velocity_km_s(), i) << '\n';
+    }
+  }
+}
+
+void write_profiles_json(std::ostream& out, const std::vector<v1::ProfileFrame>& frames) {
+  out << "{\"frames\": [";
+  for (size_t k = 0; k < frames.size(); ++k) out << (k ? ",\n" : "\n") << to_json(frames[k], false);
+  out << "\n]}\n";
+}
+
+}  // namespace mesoshock::cli::remote

@@ -1,0 +1,90 @@
+// Scene flags -> JobSpec. See scene_flags.hpp.
+#include "remote/scene_flags.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "commands/material_arg.hpp"
+#include "mesoshock/material.hpp"
+#include "spec.hpp"
+
+namespace mesoshock::cli::remote {
+
+void add_scene_flags(CLI::App* app, SceneFlags& f, bool with_spec_option) {
+  app->add_option("--material", f.material,
+                  "library material (see `mesoshock materials`) or a JSON file of one material");
+  app->add_option("--porosity", f.porosity, "initial porosity of the bed, [0, 0.7]");
+  app->add_option("--d-min", f.d_min_um, "smallest particle diameter, um");
+  app->add_option("--d-max", f.d_max_um, "largest particle diameter, um (default: --d-min)");
+  app->add_option("--velocity", f.velocity_km_s, "piston velocity, km/s, [0.02, 5]");
+  app->add_option("--particles-across", f.particles_across,
+                  "particles across the shock direction (default 10)");
+  app->add_option("--particles-along", f.particles_along,
+                  "particles along the shock direction (default 5)");
+  app->add_option("--cells-per-diameter", f.cells_per_diameter,
+                  "mesh cells per mean diameter, [4, 64] (default: from --fidelity)");
+  app->add_option("--seed", f.seed, "packing seed (default 1)");
+  app->add_option("--fidelity", f.fidelity, "resolution preset: fast, standard (default), fine")
+      ->check(CLI::IsMember({"fast", "standard", "fine"}));
+  app->add_option("--end-time-us", f.end_time_us,
+                  "simulated time, us (default: until the shock has crossed the bed)");
+  app->add_option("--frames", f.frames, "profile frames over the run (default: from the preset)");
+  app->add_option("--threads", f.threads, "engine threads for this job (default 1)");
+  app->add_flag("--slab", f.slab, "a solid slab of the material (1D) instead of a powder bed");
+  app->add_option("--cells", f.cells, "slab: cells along the shock direction");
+  if (with_spec_option) {
+    app->add_option("--spec", f.spec_file,
+                    "JobSpec JSON file (protobuf JSON mapping); flags override its values");
+  }
+}
+
+v1::JobSpec build_job_spec(const SceneFlags& f, const std::string& spec_file) {
+  const std::string file = !spec_file.empty() ? spec_file : f.spec_file;
+  v1::JobSpec s;
+  if (!file.empty()) {
+    try {
+      s = service::spec_from_json_file(file);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(e.what());
+    }
+  }
+  if (f.material) {
+    const std::string& m = *f.material;
+    if (find_material(m)) {
+      s.mutable_material()->set_name(m);
+    } else if (std::filesystem::is_regular_file(m)) {
+      *s.mutable_material()->mutable_params() = service::material_to_proto(resolve_material(m));
+    } else {
+      // Left to the validation, whose message lists the library.
+      s.mutable_material()->set_name(m);
+    }
+  }
+  if (f.porosity) s.set_porosity(*f.porosity);
+  if (f.d_min_um || f.d_max_um) {
+    if (!f.d_min_um && s.sizes_size() == 0) {
+      throw std::invalid_argument("--d-max needs --d-min (or sizes in the spec file)");
+    }
+    s.clear_sizes();
+    auto* iv = s.add_sizes();
+    iv->set_d_min_um(f.d_min_um ? *f.d_min_um : *f.d_max_um);
+    iv->set_d_max_um(f.d_max_um ? *f.d_max_um : *f.d_min_um);
+  }
+  if (f.velocity_km_s) s.set_velocity_km_s(*f.velocity_km_s);
+  if (f.particles_across) s.set_particles_across(*f.particles_across);
+  if (f.particles_along) s.set_particles_along(*f.particles_along);
+  if (f.cells_per_diameter) s.set_cells_per_diameter(*f.cells_per_diameter);
+  if (f.seed) s.set_seed(*f.seed);
+  if (f.fidelity) {
+    if (*f.fidelity == "fast") s.set_fidelity(v1::FIDELITY_FAST);
+    if (*f.fidelity == "standard") s.set_fidelity(v1::FIDELITY_STANDARD);
+    if (*f.fidelity == "fine") s.set_fidelity(v1::FIDELITY_FINE);
+  }
+  if (f.end_time_us) s.set_end_time_us(*f.end_time_us);
+  if (f.frames) s.set_frames(*f.frames);
+  if (f.threads) s.set_threads(*f.threads);
+  if (f.slab) s.set_slab(true);
+  if (f.cells) s.set_cells(*f.cells);
+  return s;
+}
+
+}  // namespace mesoshock::cli::remote
