@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mesoshock/field_snapshot.hpp"
 #include "mesoshock/material.hpp"
 #include "mesoshock/scene.hpp"
 #include "mesoshock/theory.hpp"
@@ -101,6 +102,10 @@ struct PowderRunResult {
   RunStats stats;
   FieldSummary field_summary;
   std::vector<ProfileFrame> frames;
+  FieldSnapshot final_fields;   // cell fields at the end (for HDF5 and the particle map)
+  double mean_diameter = 0;     // m, of the packed particles
+  double rho_solid = 0;         // kg/m^3, of the particle material
+  double bed_bottom = 0, bed_top = 0;  // m, the bed's extent along y in the mesh
 };
 
 }  // namespace mesoshock

@@ -14,6 +14,15 @@
 
 namespace mesoshock::solver {
 
+// Mixed cells with void. A cell holding more void than this fraction of its volume has open
+// pore space: it takes every volume change on its void (the solids in it are neither
+// compressed nor expanded, void closes before solids compress) and, consistently, exerts no
+// stress on its nodes and does no work: it is a free surface at cell resolution. Once its void
+// falls below the fraction the cell is solid: volume changes are shared by the solids in
+// proportion to their volumes and it carries their volume-weighted stress (eq 34). Forces and
+// work always match, so total energy is conserved.
+inline constexpr double kOpenPoreFraction = 1e-3;
+
 struct MaterialSlot {
   MaterialParams params;
   std::unique_ptr<Eos> eos;

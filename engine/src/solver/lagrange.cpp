@@ -4,6 +4,8 @@
 // cell work use the same discrete gradients, so the step conserves total energy exactly.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "solver/solver.hpp"
@@ -40,7 +42,13 @@ void Solver::compute_viscosity() {
                            v[g.n(i + 1, j)]) / (2 * g.dy);
       const double div = dudx + dvdy;
       const double rho = cf.mass[c] / vcell;
-      if (div < 0 && rho > 0) {
+      // No viscosity while the cell still holds void: the mixed-cell closure closes the void
+      // first, so the solid is not being compressed and there is no shock in it to spread.
+      // (Otherwise the collapse of a nearly empty cell would deposit q dV in the sliver of
+      // solid it holds, heating it without bound.) Dissipation comes when the pore has closed
+      // and the solids meet.
+      const bool has_void = cf.void_vol[c] > kOpenPoreFraction * vcell;
+      if (div < 0 && rho > 0 && !has_void) {
         const double dl = len * div;
         cf.q[c] = rho * (kQuadraticQ * dl * dl - kLinearQ * cf.cs[c] * dl);
       } else {
@@ -63,12 +71,19 @@ double Solver::compute_timestep() const {
       const std::size_t c = g.c(i, j);
       if (cf.mass[c] <= 0) continue;
       const double rho = cf.mass[c] / vcell;
+      // Cells with open pore space carry no stress (cs = 0 there): only their motion counts.
       // Signal speed: sound, elastic shear stiffening (4G/3 rho) and viscosity (2q/rho).
       const double c2 = cf.cs[c] * cf.cs[c] + cf.shear_speed2[c] + 2.0 * cf.q[c] / rho;
       double uc, vc;
       cell_velocity(i, j, uc, vc);
       const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
       if (speed > 0) dt = std::min(dt, h / speed);
+      if (std::getenv("MESOSHOCK_DEBUG_DT") && speed > 3e4) {
+        double vf = 0;
+        for (const auto& s : slots_) vf += s.vol[c] / vcell;
+        std::fprintf(stderr, "cell %d %d speed %g cs %g shear %g qterm %g u %g v %g rho %g vf %g\n", i, j, speed,
+                     cf.cs[c], cf.shear_speed2[c], 2.0 * cf.q[c] / rho, uc, vc, rho, vf);
+      }
     }
   }
   return cfl_ * dt;
@@ -119,11 +134,16 @@ void Solver::face_volume_fluxes(double dt) {
 void Solver::partition_volume_change(std::size_t c, double d_vol, double* d_vol_m,
                                      double& d_void) const {
   const double vvoid = cells_.void_vol[c];
-  const double vcell = grid_.cell_volume();
   double rest = d_vol;
   d_void = 0;
-  if (vvoid > 1e-12 * vcell) {
-    d_void = d_vol < 0 ? std::max(d_vol, -vvoid) : d_vol;
+  if (vvoid > 0) {
+    // Void takes compression until it is gone; it takes all expansion of a cell with open
+    // pore space; a closed cell (void below kOpenPoreFraction) expands with its solids.
+    const bool open = vvoid > kOpenPoreFraction * grid_.cell_volume();
+    if (d_vol < 0)
+      d_void = std::max(d_vol, -vvoid);
+    else
+      d_void = open ? d_vol : 0.0;
     rest = d_vol - d_void;
   }
   double vs = 0;
@@ -172,7 +192,8 @@ void Solver::lagrange_step(double dt) {
         s.p_half[c] = p_h[0];
         p += p_h[0] * s.vol[c];
       }
-      cf.p_force[c] = p / vcell;
+      // Open pore space: no stress on the nodes (kOpenPoreFraction).
+      cf.p_force[c] = cf.void_vol[c] > kOpenPoreFraction * vcell ? 0.0 : p / vcell;
     }
   }
   // Ghost rows and columns take the half-step pressure of the cells they copy; a transmitting
@@ -321,11 +342,12 @@ void Solver::lagrange_step(double dt) {
       double dvoid;
       partition_volume_change(c, dv, dvm.data(), dvoid);
       double w_own = 0;
+      const bool open = cf.void_vol[c] > kOpenPoreFraction * vcell;
       for (std::size_t m = 0; m < nslot; ++m) {
         auto& s = slots_[m];
         if (s.vol[c] <= 0) continue;
         double w = -s.p_half[c] * dvm[m];
-        if (s.has_strength())
+        if (s.has_strength() && !open)
           w += (s.sxx[c] * dudx + s.syy[c] * dvdy + 2 * s.sxy[c] * dxy) * s.vol[c] * dt;
         dvm[m] = std::max(dvm[m], -0.999 * s.vol[c]);
         const double mm = s.rho[c] * s.vol[c];
@@ -334,8 +356,9 @@ void Solver::lagrange_step(double dt) {
         s.e[c] += w / mm;
         w_own += w;
       }
-      // What the materials' own PdV work does not account for (viscous heating, and the work
-      // of closing void, which is how pore collapse dissipates) is shared by mass.
+      // What the materials' own work does not account for (viscous heating; a cell whose void
+      // ran out within the step) is shared by mass, so the cell's energy matches the work its
+      // nodes did.
       const double rest = (w_cell - w_own) / mass;
       for (auto& s : slots_)
         if (s.vol[c] > 0) s.e[c] += rest;

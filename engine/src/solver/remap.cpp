@@ -349,6 +349,8 @@ void Solver::remap_momentum(bool along_x) {
           nf.ke_loss[n] += 0.5 * m_pre * q[n] * q[n] + nf.ke_flux[prev] - nf.ke_flux[n] -
                            0.5 * m_post * un * un;
         } else {
+          // A node in void carries no momentum; what little its fluxes carried is dropped
+          // rather than deposited as heat in the slivers of material around it.
           nf.vel_new[n] = 0;
         }
       }

@@ -148,12 +148,15 @@ void Solver::update_eos() {
       // Eq (34): volume-fraction weighted pressure; void contributes nothing.
       cf.mass[c] = mass;
       cf.pressure[c] = p / vcell;
-      cf.cs[c] = cs;
-      cf.sxx[c] = sxx / vcell;
-      cf.syy[c] = syy / vcell;
-      cf.sxy[c] = sxy / vcell;
-      cf.shear_speed2[c] = shear2;
       cf.void_vol[c] = std::max(0.0, vcell - vs);
+      // A cell that still holds open pore space is stress-free on its nodes (see
+      // kOpenPoreFraction): its stress deviator does not load the mesh.
+      const bool open = cf.void_vol[c] > kOpenPoreFraction * vcell;
+      cf.cs[c] = open ? 0.0 : cs;
+      cf.sxx[c] = open ? 0.0 : sxx / vcell;
+      cf.syy[c] = open ? 0.0 : syy / vcell;
+      cf.sxy[c] = open ? 0.0 : sxy / vcell;
+      cf.shear_speed2[c] = open ? 0.0 : shear2;
     }
   }
 }

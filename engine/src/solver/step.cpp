@@ -3,6 +3,7 @@
 // -> strength -> remap (alternating sweep order) -> boundaries.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "solver/solver.hpp"
@@ -15,6 +16,16 @@ constexpr int kActiveMargin = 4;
 }  // namespace
 
 double Solver::step(double dt_max) {
+  static const char* dbg = std::getenv("MESOSHOCK_DEBUG_CELL");
+  int di = -1, dj = -1;
+  if (dbg) std::sscanf(dbg, "%d,%d", &di, &dj);
+  auto show = [&](const char* phase) {
+    if (di < 0) return;
+    const std::size_t c = grid_.c(di, dj);
+    std::fprintf(stderr, "%lld %s:", (long long)steps_, phase);
+    for (const auto& s : slots_) if (s.vol[c] > 0) std::fprintf(stderr, " [vf %.3g rho %.4g e %.4g]", s.vol[c] / grid_.cell_volume(), s.rho[c], s.e[c]);
+    std::fprintf(stderr, " void %.3g\n", cells_.void_vol[c] / grid_.cell_volume());
+  };
   apply_cell_boundaries();
   update_eos();
   compute_viscosity();
@@ -22,10 +33,13 @@ double Solver::step(double dt_max) {
   // Let the step grow by at most 10% a step, and not past the caller's limit.
   if (dt_prev_ > 0) dt = std::min(dt, 1.1 * dt_prev_);
   dt = std::min(dt, dt_max);
+  show("start");
   lagrange_step(dt);
+  show("lagrange");
   update_strength(dt);
   apply_cell_boundaries();
   remap(steps_ % 2 == 0);
+  show("remap");
   time_ += dt;
   dt_prev_ = dt;
   ++steps_;

@@ -1,0 +1,27 @@
+#pragma once
+// Fidelity presets: the speed/accuracy choice a user makes per job. Cells per mean particle
+// diameter set the cost (cost ~ cells_per_diameter^3: cells^2 times steps); the paper ran
+// about 10 (100 elements across 10 particles) and found 200 elements (20 per diameter) gave
+// the same answers, so `standard` is the paper's 10, `fine` its 20 check and `fast` 6.
+#include "mesoshock/run.hpp"
+
+namespace mesoshock::run {
+
+struct FidelityPreset {
+  double cells_per_diameter;
+  int frames;  // profile frames over the run
+};
+
+inline FidelityPreset fidelity_preset(Fidelity f) {
+  switch (f) {
+    case Fidelity::kFast:
+      return {6, 20};
+    case Fidelity::kFine:
+      return {20, 60};
+    case Fidelity::kStandard:
+    default:
+      return {10, 40};
+  }
+}
+
+}  // namespace mesoshock::run

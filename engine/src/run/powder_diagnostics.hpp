@@ -1,0 +1,30 @@
+#pragma once
+// Per-run measures of a powder scene from its profile frames (section 3.3 and Tables 2-18):
+// final density, P_cal = (P_max + P_min)/2 behind the front, internal energy at complete pore
+// collapse, peak microkinetic energy (both per unit mass of dense material, as the tables),
+// the 0.1-0.9 front thickness over the mean diameter, and the compaction-front speed.
+#include <vector>
+
+#include "mesoshock/run.hpp"
+
+namespace mesoshock::run {
+
+// Position (m) of the compaction front: the first row above the piston whose porosity is back
+// above half the initial porosity. For a solid bed (porosity ~ 0) the pressure front instead.
+double compaction_front(const ProfileFrame& f, double porosity0);
+
+struct PowderMeasures {
+  double rho_final = 0;    // kg/m^3
+  double p_cal = 0;        // Pa
+  double e_int = 0;        // J/kg of dense material, at complete pore collapse
+  double e_mkin_peak = 0;  // J/kg of dense material
+  double width_over_d = 0;
+  double front_speed = 0;  // m/s
+  int frames_used = 0;
+};
+
+PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double porosity0,
+                              double rho_solid, double rho_initial, double velocity,
+                              double bed_bottom, double mean_diameter, double ramp_time);
+
+}  // namespace mesoshock::run

@@ -1,0 +1,185 @@
+// A powder scene end to end: packing (section 3.1), rasterisation, the solver driven by a
+// piston (eq 14), the mesoscale diagnostics of section 3.3 and the regime label.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "mesoshock/run.hpp"
+#include "mesoshock/units.hpp"
+#include "run/fidelity.hpp"
+#include "run/powder_diagnostics.hpp"
+#include "run/run_loop.hpp"
+#include "solver/diagnostics.hpp"
+
+namespace mesoshock {
+namespace {
+
+[[noreturn]] void bad(const std::string& field, const std::string& range, double got) {
+  std::ostringstream os;
+  os << field << " must be " << range << " (got " << got << ")";
+  throw std::invalid_argument(os.str());
+}
+
+// Supported envelope (README "Supported envelope"); outside it a run is refused up front.
+constexpr double kMinVelocity = 20.0, kMaxVelocity = 5000.0;  // m/s
+constexpr double kMinDiameter = 0.1e-6, kMaxDiameter = 1e-3;  // m
+constexpr double kMaxCells = 2.0e7;
+constexpr int kPistonRowsMin = 4;
+
+}  // namespace
+
+void validate_powder_config(const PowderRunConfig& c) {
+  validate_material(c.material);
+  if (c.material.eos != EosKind::kMieGruneisen)
+    throw std::invalid_argument("material must be a Mie-Grueneisen solid for a powder scene");
+  if (!(c.porosity >= 0 && c.porosity <= 0.7)) bad("porosity", "in [0, 0.7]", c.porosity);
+  if (!(c.piston_velocity >= kMinVelocity && c.piston_velocity <= kMaxVelocity))
+    bad("velocity_km_s", "in [0.02, 5]", units::m_s_to_km_s(c.piston_velocity));
+  if (c.sizes.empty()) throw std::invalid_argument("sizes must hold at least one interval");
+  for (std::size_t k = 0; k < c.sizes.size(); ++k) {
+    const auto& s = c.sizes[k];
+    const std::string f = "sizes[" + std::to_string(k) + "]";
+    if (!(s.d_min >= kMinDiameter && s.d_min <= kMaxDiameter))
+      bad(f + ".d_min_um", "in [0.1, 1000]", units::m_to_um(s.d_min));
+    if (!(s.d_max >= s.d_min && s.d_max <= kMaxDiameter))
+      bad(f + ".d_max_um", "in [d_min_um, 1000]", units::m_to_um(s.d_max));
+    if (!(s.weight > 0 && std::isfinite(s.weight))) bad(f + ".weight", "> 0", s.weight);
+  }
+  if (c.particles_across < 2 || c.particles_across > 100)
+    bad("particles_across", "in [2, 100]", c.particles_across);
+  if (c.particles_along < 1 || c.particles_along > 100)
+    bad("particles_along", "in [1, 100]", c.particles_along);
+  if (!(c.cells_per_diameter == 0 || (c.cells_per_diameter >= 4 && c.cells_per_diameter <= 64)))
+    bad("cells_per_diameter", "0 (from the fidelity preset) or in [4, 64]", c.cells_per_diameter);
+  if (!(c.end_time >= 0 && std::isfinite(c.end_time))) bad("end_time_us", ">= 0", c.end_time * 1e6);
+  if (c.frames < 0 || c.frames > 1000) bad("frames", "in [0, 1000]", c.frames);
+  if (c.threads < 0 || c.threads > 64) bad("threads", "in [0, 64]", c.threads);
+  const double cpd = c.cells_per_diameter > 0 ? c.cells_per_diameter
+                                              : run::fidelity_preset(c.fidelity).cells_per_diameter;
+  // The bed is about across x along mean diameters, scaled by S ~ 1.1 at porosity 0.4.
+  const double cells = 1.5 * (c.particles_across * cpd) * ((c.particles_along + 1) * cpd);
+  if (cells > kMaxCells) bad("cells (particles x cells_per_diameter)", "<= 2e7", cells);
+}
+
+PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
+                           const CancelToken* cancel) {
+  validate_powder_config(c);
+  const run::FidelityPreset preset = run::fidelity_preset(c.fidelity);
+  const double cpd = c.cells_per_diameter > 0 ? c.cells_per_diameter : preset.cells_per_diameter;
+  const int frames = c.frames > 0 ? c.frames : preset.frames;
+
+  // 1. The bed (section 3.1).
+  PackingRequest req;
+  req.sizes = c.sizes;
+  req.porosity = c.porosity;
+  req.particles_across = c.particles_across;
+  req.particles_along = c.particles_along;
+  req.seed = c.seed;
+  const Packing pk = generate_packing(req);
+  const double d_mean = pk.mean_diameter > 0 ? pk.mean_diameter : c.sizes[0].d_min;
+
+  // 2. The mesh: square cells of d_mean / cpd; a dense piston layer of the same material below
+  //    the bed, driven from the bottom boundary (the driven inflow brings in more of it).
+  solver::Grid g;
+  g.nx = std::max(2, static_cast<int>(std::lround(pk.width * cpd / d_mean)));
+  g.dx = pk.width / g.nx;
+  g.dy = g.dx;
+  const int piston_rows = std::max(kPistonRowsMin, static_cast<int>(std::lround(0.5 * cpd)));
+  const int bed_rows = std::max(2, static_cast<int>(std::lround(pk.height / g.dy)));
+  g.ny = piston_rows + bed_rows;
+  const std::size_t n = static_cast<std::size_t>(g.nx) * g.ny;
+  const SlotFractions sf =
+      rasterise(pk, g.nx, g.ny, 0.0, -piston_rows * g.dy, g.dx, g.dy, 8);
+  std::vector<solver::Solver::SlotInit> slots;
+  solver::Solver::SlotInit piston;
+  piston.params = c.material;
+  piston.params.name = c.material.name + " (piston)";
+  piston.vf.assign(n, 0.f);
+  piston.diagnostic = false;
+  for (int j = 0; j < piston_rows; ++j)
+    for (int i = 0; i < g.nx; ++i) piston.vf[static_cast<std::size_t>(j) * g.nx + i] = 1.f;
+  slots.push_back(std::move(piston));
+  for (int s = 0; s < sf.n_slots; ++s) {
+    solver::Solver::SlotInit slot;
+    slot.params = c.material;
+    slot.vf.assign(n, 0.f);
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) slot.vf[static_cast<std::size_t>(j) * g.nx + i] = sf.at(s, i, j);
+    slots.push_back(std::move(slot));
+  }
+
+  // 3. End condition: the compaction front crosses the bed at about the porous-Hugoniot
+  //    speed Us = u / phi (full densification); stop when it is 85% of the way.
+  const double rho_s = c.material.rho0;
+  const double rho_00 = (1.0 - pk.achieved_porosity) * rho_s;
+  const HugoniotState ph = c.porosity > 0.005 ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
+                                              : solid_hugoniot(c.material, c.piston_velocity);
+  const double bed_bottom = piston_rows * g.dy, bed_top = g.ny * g.dy;
+  const double t_cross = 0.85 * (bed_top - bed_bottom) / ph.us;
+  const double end_time = c.end_time > 0 ? c.end_time : 3.0 * t_cross;
+  // Eq (14): t_blend is the first output step.
+  const double ramp_time = t_cross / frames;
+
+  const std::vector<float> zero(n, 0.f);
+  solver::Solver s(g, std::move(slots), zero, zero, Boundary::kSymmetry, Boundary::kSymmetry,
+                   Boundary::kPiston, Boundary::kTransmitting, c.piston_velocity, ramp_time, 0.5);
+  s.set_threads(std::max(1, c.threads));
+
+  run::LoopLimits lim;
+  lim.end_time = end_time;
+  lim.frames = c.end_time > 0 ? frames : static_cast<int>(std::ceil(frames * end_time / t_cross));
+  const double front_stop = bed_bottom + 0.85 * (bed_top - bed_bottom);
+  if (c.end_time <= 0) {
+    lim.done = [&, every = std::int64_t{0}](const solver::Solver& sv) mutable {
+      if (++every % 16 != 0) return false;
+      return run::compaction_front(solver::compute_profiles(sv), pk.achieved_porosity) >= front_stop;
+    };
+  }
+  run::LoopOutcome o = run::run_loop(s, lim, observer, cancel);
+
+  // 4. Diagnostics (section 3.3) and the regime.
+  PowderRunResult r;
+  r.cancelled = o.cancelled;
+  r.achieved_porosity = pk.achieved_porosity;
+  r.mean_diameter = d_mean;
+  r.rho_solid = rho_s;
+  r.bed_bottom = bed_bottom;
+  r.bed_top = bed_top;
+  r.stats = run::make_stats(s, o);
+  r.field_summary = solver::summarise(s);
+  r.final_fields = solver::snapshot(s);
+  run::PowderMeasures pm = run::measure_powder(o.frames, pk.achieved_porosity, rho_s, rho_00,
+                                               c.piston_velocity, bed_bottom, d_mean, ramp_time);
+  r.rho_final = pm.rho_final;
+  r.p_cal = pm.p_cal;
+  r.e_int = pm.e_int;
+  r.e_mkin = pm.e_mkin_peak;
+  r.shock_width_over_d = pm.width_over_d;
+  r.us = pm.front_speed;
+  r.p_st = pm.rho_final > rho_00 ? stationary_shock_pressure(pm.rho_final, rho_00, c.piston_velocity) : 0;
+  r.e_d = c.porosity > 0 ? e_ds_carroll_holt(c.material.y0, rho_s, pk.achieved_porosity) : 0;
+  r.regime = classify_regime(r.e_mkin, c.material, std::max(pk.achieved_porosity, 1e-6));
+  r.frames = std::move(o.frames);
+  return r;
+}
+
+nlohmann::json result_to_json(const PowderRunResult& r) {
+  using namespace units;
+  return {{"regime", regime_name(r.regime)},
+          {"rho_final_g_cc", kg_m3_to_g_cc(r.rho_final)},
+          {"p_st_gpa", pa_to_gpa(r.p_st)},
+          {"p_cal_gpa", pa_to_gpa(r.p_cal)},
+          {"e_int_kj_kg", j_kg_to_kj_kg(r.e_int)},
+          {"e_mkin_kj_kg", j_kg_to_kj_kg(r.e_mkin)},
+          {"e_d_kj_kg", j_kg_to_kj_kg(r.e_d)},
+          {"shock_width_over_d", r.shock_width_over_d},
+          {"achieved_porosity", r.achieved_porosity},
+          {"us_km_s", m_s_to_km_s(r.us)},
+          {"cancelled", r.cancelled},
+          {"stats", stats_to_json(r.stats)},
+          {"field_summary", field_summary_to_json(r.field_summary)}};
+}
+
+}  // namespace mesoshock
