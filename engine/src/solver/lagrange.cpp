@@ -4,8 +4,6 @@
 // cell work use the same discrete gradients, so the step conserves total energy exactly.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include "solver/solver.hpp"
@@ -78,12 +76,6 @@ double Solver::compute_timestep() const {
       cell_velocity(i, j, uc, vc);
       const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
       if (speed > 0) dt = std::min(dt, h / speed);
-      if (std::getenv("MESOSHOCK_DEBUG_DT") && speed > 3e4) {
-        double vf = 0;
-        for (const auto& s : slots_) vf += s.vol[c] / vcell;
-        std::fprintf(stderr, "cell %d %d speed %g cs %g shear %g qterm %g u %g v %g rho %g vf %g\n", i, j, speed,
-                     cf.cs[c], cf.shear_speed2[c], 2.0 * cf.q[c] / rho, uc, vc, rho, vf);
-      }
     }
   }
   return cfl_ * dt;
@@ -241,10 +233,10 @@ void Solver::lagrange_step(double dt) {
   full_node_mass *= vcell;
   const double m_floor = kVoidNodeMassFraction * full_node_mass;
   double injected = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : injected)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j <= j_end; ++j) {
     for (int i = 0; i <= g.nx; ++i) {
-      double fx = 0, fy = 0, fx_in = 0, fy_in = 0;
+      double fx = 0, fy = 0;
       // Cells around node (i, j): (ci, cj) with the node at corner signs (sx, sy).
       const int cis[4] = {i - 1, i, i - 1, i};
       const int cjs[4] = {j - 1, j - 1, j, j};
@@ -258,11 +250,6 @@ void Solver::lagrange_step(double dt) {
         const double ffx = -(sxx * ax + sxy * ay), ffy = -(sxy * ax + syy * ay);
         fx += ffx;
         fy += ffy;
-        const bool interior = cis[k] >= 0 && cjs[k] >= 0 && cis[k] < g.nx && cjs[k] < g.ny;
-        if (interior) {
-          fx_in += ffx;
-          fy_in += ffy;
-        }
       }
       const std::size_t n = g.n(i, j);
       const double m = nf.mass[n];
@@ -273,8 +260,6 @@ void Solver::lagrange_step(double dt) {
         nf.u[n] = 0;
         nf.v[n] = 0;
       }
-      (void)fx_in;
-      (void)fy_in;
     }
   }
   apply_node_boundaries(nf.u, nf.v);

@@ -54,6 +54,12 @@ class Solver {
   // Rows [0, active_rows) are advanced; the rest have not been reached by any wave yet.
   int active_rows() const { return active_rows_; }
   void set_threads(int n) { threads_ = n; }
+  // Skipping rows no wave has reached (on by default) changes no result, only the work; the
+  // switch exists to show that. Call before the first step.
+  void set_skip_quiet_rows(bool on) {
+    skip_quiet_rows_ = on;
+    if (!on) active_rows_ = grid_.ny;
+  }
 
  private:
   // Phases of one step, in order.
@@ -89,6 +95,7 @@ class Solver {
   double mass_in_ = 0, energy_in_ = 0, work_done_ = 0;
   int active_rows_ = 0;
   int threads_ = 1;
+  bool skip_quiet_rows_ = true;
   double top_p0_ = 0;  // ambient pressure outside a transmitting top boundary
   double top_v0_ = 0;  // ambient normal velocity there
   Balance initial_;

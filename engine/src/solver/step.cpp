@@ -3,8 +3,6 @@
 // -> strength -> remap (alternating sweep order) -> boundaries.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "solver/solver.hpp"
 
@@ -16,16 +14,6 @@ constexpr int kActiveMargin = 4;
 }  // namespace
 
 double Solver::step(double dt_max) {
-  static const char* dbg = std::getenv("MESOSHOCK_DEBUG_CELL");
-  int di = -1, dj = -1;
-  if (dbg) std::sscanf(dbg, "%d,%d", &di, &dj);
-  auto show = [&](const char* phase) {
-    if (di < 0) return;
-    const std::size_t c = grid_.c(di, dj);
-    std::fprintf(stderr, "%lld %s:", (long long)steps_, phase);
-    for (const auto& s : slots_) if (s.vol[c] > 0) std::fprintf(stderr, " [vf %.3g rho %.4g e %.4g]", s.vol[c] / grid_.cell_volume(), s.rho[c], s.e[c]);
-    std::fprintf(stderr, " void %.3g\n", cells_.void_vol[c] / grid_.cell_volume());
-  };
   apply_cell_boundaries();
   update_eos();
   compute_viscosity();
@@ -33,13 +21,10 @@ double Solver::step(double dt_max) {
   // Let the step grow by at most 10% a step, and not past the caller's limit.
   if (dt_prev_ > 0) dt = std::min(dt, 1.1 * dt_prev_);
   dt = std::min(dt, dt_max);
-  show("start");
   lagrange_step(dt);
-  show("lagrange");
   update_strength(dt);
   apply_cell_boundaries();
   remap(steps_ % 2 == 0);
-  show("remap");
   time_ += dt;
   dt_prev_ = dt;
   ++steps_;
@@ -97,7 +82,7 @@ void Solver::update_active_rows_initial() {
   // Rows above j are quiet; a driven bottom boundary disturbs row 0 from the first step.
   const int disturbed = std::max(j, bottom_ == Boundary::kPiston ? 0 : -1);
   active_rows_ = std::min(g.ny, disturbed + 1 + kActiveMargin);
-  if (std::getenv("MESOSHOCK_NO_SKIP")) active_rows_ = g.ny;
+  if (!skip_quiet_rows_) active_rows_ = g.ny;
 }
 
 }  // namespace mesoshock::solver
