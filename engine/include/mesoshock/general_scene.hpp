@@ -44,6 +44,7 @@ struct GeneralSceneConfig {
   int subsamples = 8;          // volume-fraction sampling of shapes per cell edge
   int threads = 1;
   double cfl = 0.5;
+  bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
 };
 
 // Throws std::invalid_argument naming the field and its allowed range.

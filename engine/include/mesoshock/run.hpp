@@ -69,6 +69,7 @@ struct PowderRunConfig {
   double end_time = 0;  // s; 0: until the shock has crossed the bed (automatic)
   int frames = 0;       // profile frames over the run; 0: from the preset
   int threads = 1;
+  bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
 };
 
 struct RunStats {

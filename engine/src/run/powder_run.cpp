@@ -126,6 +126,7 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   solver::Solver s(g, std::move(slots), zero, zero, Boundary::kSymmetry, Boundary::kSymmetry,
                    Boundary::kPiston, Boundary::kTransmitting, c.piston_velocity, ramp_time, 0.5);
   s.set_threads(std::max(1, c.threads));
+  s.set_skip_quiet_rows(c.skip_quiet);
 
   run::LoopLimits lim;
   lim.end_time = end_time;

@@ -121,6 +121,7 @@ SceneRunResult run_scene(const GeneralSceneConfig& c, RunObserver* observer,
                          const CancelToken* cancel) {
   solver::Solver s = run::build_scene_solver(c);
   s.set_threads(std::max(1, c.threads));
+  s.set_skip_quiet_rows(c.skip_quiet);
   run::LoopLimits lim;
   lim.end_time = c.end_time > 0 ? c.end_time : 1e30;
   lim.max_steps = c.max_steps;
