@@ -195,7 +195,9 @@ int run_server(const ServerConfig& cfg) {
     }
   }
   stopper.join();
-  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  // In-flight unary calls take milliseconds and the watch streams have ended; an idle client
+  // connection would otherwise hold the sync server's Shutdown to its full deadline.
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(1));
   log_stats(scheduler);
   log_info("server_stopped", {});
   return 0;

@@ -5,5 +5,12 @@ if(NOT TARGET mesoshock_service)
 endif()
 mesoshock_add_test(service_store_test SOURCES store_test.cpp LIBS mesoshock_service
                    LABELS service)
+mesoshock_add_test(service_spec_test SOURCES spec_test.cpp LIBS mesoshock_service
+                   LABELS service)
 mesoshock_add_test(service_config_test SOURCES config_test.cpp LIBS mesoshock_service
                    LABELS service)
+if(TARGET mesoshock-server)
+  mesoshock_add_test(service_server_test SOURCES server_test.cpp LIBS mesoshock_service
+                     LABELS service TIMEOUT 300)
+  add_dependencies(service_server_test mesoshock-server)
+endif()

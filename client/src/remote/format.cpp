@@ -192,12 +192,30 @@ void print_result_table(std::ostream& out, const v1::JobResult& r) {
 double densification_front_um(const v1::ProfileFrame& f) {
   const int n = std::min(f.y_um_size(), f.density_g_cc_size());
   if (n == 0) return 0;
+  // A powder bed: walk up from the first point inside the bed (porosity < 0.95) while the
+  // porosity stays below half the bed's initial porosity (its largest value inside the bed).
+  if (f.porosity_size() >= n) {
+    double phi_bed = 0;
+    int first = -1;
+    for (int i = 0; i < n; ++i) {
+      if (f.porosity(i) < 0.95) {
+        phi_bed = std::max(phi_bed, f.porosity(i));
+        if (first < 0) first = i;
+      }
+    }
+    if (first >= 0 && phi_bed > 0.02) {
+      double front = 0;
+      for (int i = first; i < n && f.porosity(i) <= 0.5 * phi_bed; ++i) front = f.y_um(i);
+      return front;
+    }
+  }
+  // A solid: the highest point where the density has risen past halfway to its peak.
   double lo = f.density_g_cc(0), hi = f.density_g_cc(0);
   for (int i = 0; i < n; ++i) {
     lo = std::min(lo, f.density_g_cc(i));
     hi = std::max(hi, f.density_g_cc(i));
   }
-  if (hi - lo <= 1e-9 * std::max(1.0, hi)) return 0;  // nothing compacted yet
+  if (hi - lo <= 1e-9 * std::max(1.0, hi)) return 0;  // nothing compressed yet
   const double mid = 0.5 * (lo + hi);
   double front = 0;
   for (int i = 0; i < n; ++i) {

@@ -20,8 +20,9 @@ void print_job_table(std::ostream& out, const v1::Job& job);
 void print_job_list(std::ostream& out, const std::vector<v1::Job>& jobs);
 void print_result_table(std::ostream& out, const v1::JobResult& r);
 
-// The densification front of a frame: the highest y where the density has risen past halfway
-// from the bed's (the frame's lowest) to the compacted (highest) density. 0 for an empty frame.
+// The densification front of a frame: in a powder bed the top of the compacted layer (the
+// porosity below half the bed's); in a solid the highest point where the density has risen past
+// halfway to its peak. 0 when nothing is compacted yet.
 double densification_front_um(const v1::ProfileFrame& f);
 // "frame t=0.12 us: front y=8.4 um, peak E_tkin 12 E_int 30 E_mkin 4.1 kJ/kg"
 std::string frame_summary(const v1::ProfileFrame& f);
