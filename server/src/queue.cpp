@@ -275,6 +275,7 @@ void Scheduler::run_job(const std::string& id) {
         PowderRunResult r = run_powder(job.powder, &observer, &live->token);
         cancelled = r.cancelled;
         result = result_to_proto(r);
+        if (r.final_fields.nx > 0) snapshots.push_back(std::move(r.final_fields));
         frames = std::move(r.frames);
         break;
       }

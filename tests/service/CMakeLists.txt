@@ -13,4 +13,10 @@ if(TARGET mesoshock-server)
   mesoshock_add_test(service_server_test SOURCES server_test.cpp LIBS mesoshock_service
                      LABELS service TIMEOUT 300)
   add_dependencies(service_server_test mesoshock-server)
+  if(TARGET mesoshock)
+    mesoshock_add_test(service_cli_test SOURCES cli_test.cpp
+                       LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
+                       TIMEOUT 300)
+    add_dependencies(service_cli_test mesoshock-server mesoshock)
+  endif()
 endif()
