@@ -274,16 +274,32 @@ void Solver::remap_momentum(bool along_x) {
         cf.mass_post[g.c(i, g.ny - 1 + k)] =
             cf.mass_post[g.c(i, top_ == Boundary::kSymmetry ? g.ny - k : g.ny - 1)];
     }
-  // Mass flux through a face, with zero-gradient values outside the computed range.
+  // Mass flux through a face. Outside the mesh the ghost cells' fluxes follow the ghost
+  // cells' states: mirrored (and reversed) at a symmetry plane, copied elsewhere, so the dual
+  // fluxes of wall nodes match the mass changes of the cells around them.
+  const bool top_sym = j_end == g.ny && top_ == Boundary::kSymmetry;
   auto face_flux = [&](int i, int j) {
+    double sign = 1;
     if (along_x) {
-      i = std::clamp(i, 0, g.nx);
       j = std::clamp(j, 0, j_end - 1);
+      if (i < 0) {
+        if (left_ == Boundary::kSymmetry) sign = -1, i = -i;
+        else i = 0;
+      } else if (i > g.nx) {
+        if (right_ == Boundary::kSymmetry) sign = -1, i = 2 * g.nx - i;
+        else i = g.nx;
+      }
     } else {
       i = std::clamp(i, 0, g.nx - 1);
-      j = std::clamp(j, 0, j_end);
+      if (j < 0) {
+        if (bottom_ == Boundary::kSymmetry) sign = -1, j = -j;
+        else j = 0;
+      } else if (j > j_end) {
+        if (top_sym) sign = -1, j = 2 * g.ny - j;
+        else j = j_end;
+      }
     }
-    return mflux[g.c(i, j)];
+    return sign * mflux[g.c(i, j)];
   };
   // Dual-mesh flux between node k and node k+1 along the sweep (through cell centre k).
   auto node_flux = [&](int i, int j) {
@@ -307,6 +323,11 @@ void Solver::remap_momentum(bool along_x) {
   for (const auto& s : slots_) full = std::max(full, s.params.rho0);
   const double m_floor = 1e-6 * full * g.cell_volume();
   std::fill(nf.ke_loss.begin(), nf.ke_loss.end(), 0.0);
+  auto held_at_zero = [&](bool u_component, int i, int j) {
+    if (u_component)
+      return (i == 0 && left_ == Boundary::kSymmetry) || (i == g.nx && right_ == Boundary::kSymmetry);
+    return (j == 0 && bottom_ == Boundary::kSymmetry) || (j == g.ny && top_ == Boundary::kSymmetry);
+  };
   for (auto* vel : {&nf.u, &nf.v}) {
     auto& q = *vel;
 #pragma omp parallel for schedule(static) num_threads(threads_)
@@ -343,7 +364,10 @@ void Solver::remap_momentum(bool along_x) {
         const double m_post = node_mass_post(i, j);
         const double m_pre = m_post - nf.flux[prev] + nf.flux[n];
         if (m_post > m_floor) {
-          const double un = (q[n] * m_pre + nf.mom_flux[prev] - nf.mom_flux[n]) / m_post;
+          double un = (q[n] * m_pre + nf.mom_flux[prev] - nf.mom_flux[n]) / m_post;
+          // A symmetry plane holds this component at zero: the plane takes the momentum, and
+          // the kinetic energy that goes with it counts as lost here (eq 15).
+          if (held_at_zero(vel == &nf.u, i, j)) un = 0;
           nf.vel_new[n] = un;
           // What the conservative momentum remap loses of the kinetic energy it carried.
           nf.ke_loss[n] += 0.5 * m_pre * q[n] * q[n] + nf.ke_flux[prev] - nf.ke_flux[n] -
