@@ -53,7 +53,7 @@ double compaction_front(const ProfileFrame& f, double porosity0) {
 }
 
 PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double porosity0,
-                              double rho_solid, double rho_initial, double velocity,
+                              double rho_solid, double velocity,
                               double bed_bottom, double mean_diameter, double ramp_time) {
   PowderMeasures pm;
   if (frames.empty()) return pm;
@@ -102,31 +102,28 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
     sum_eint += e_collapse / rho_solid;
     sum_mkin += mkin / rho_solid;
     ++n;
-    // Front thickness: 0.1-0.9 rise of the smoothed density from the initial to the final.
-    const std::vector<double> rho_s = smooth(f.density_kg_m3, half);
-    const double drho = rho_f - rho_initial;
-    if (drho > 0.05 * rho_initial) {
-      double y10 = 0, y90 = 0;
-      bool have10 = false, have90 = false;
-      for (std::size_t k = f.y_m.size(); k-- > 0;) {
-        if (f.y_m[k] < y_piston) break;
-        const double frac = (rho_s[k] - rho_initial) / drho;
-        if (!have10 && frac >= 0.1) {
-          y10 = f.y_m[k];
-          have10 = true;
-        }
-        if (!have90 && frac >= 0.9) {
-          y90 = f.y_m[k];
-          have90 = true;
-          break;
-        }
+    // Front thickness: the 0.1-0.9 rise of the mean particle velocity across the front
+    // (Table 18's Delta), read on the profile smoothed over half a diameter. The velocity is
+    // zero ahead of the front, so the 0.1 point is not confused by the bed's row-to-row
+    // density swings.
+    const std::vector<double> vs = smooth(f.velocity_m_s, std::max(1, half / 2));
+    double y10 = 0, y90 = 0;
+    bool have10 = false, have90 = false;
+    for (std::size_t k = f.y_m.size(); k-- > 0;) {
+      if (f.y_m[k] < y_piston) break;
+      if (!have10 && vs[k] >= 0.1 * velocity) {
+        y10 = f.y_m[k];
+        have10 = true;
       }
-      if (have10 && have90) {
-        // The smoothing window itself widens a step by about one window; take it off.
-        const double width = std::max(0.0, (y10 - y90) - 0.8 * (2 * half + 1) * dy);
-        sum_width += width / mean_diameter;
-        ++n_width;
+      if (!have90 && vs[k] >= 0.9 * velocity) {
+        y90 = f.y_m[k];
+        have90 = true;
+        break;
       }
+    }
+    if (have10 && have90) {
+      sum_width += (y10 - y90) / mean_diameter;
+      ++n_width;
     }
   }
   pm.frames_used = n;

@@ -24,7 +24,7 @@ struct PowderMeasures {
 };
 
 PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double porosity0,
-                              double rho_solid, double rho_initial, double velocity,
+                              double rho_solid, double velocity,
                               double bed_bottom, double mean_diameter, double ramp_time);
 
 }  // namespace mesoshock::run

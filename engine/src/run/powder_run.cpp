@@ -151,7 +151,7 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   r.stats = run::make_stats(s, o);
   r.field_summary = solver::summarise(s);
   r.final_fields = solver::snapshot(s);
-  run::PowderMeasures pm = run::measure_powder(o.frames, pk.achieved_porosity, rho_s, rho_00,
+  run::PowderMeasures pm = run::measure_powder(o.frames, pk.achieved_porosity, rho_s,
                                                c.piston_velocity, bed_bottom, d_mean, ramp_time);
   r.rho_final = pm.rho_final;
   r.p_cal = pm.p_cal;
