@@ -10,6 +10,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev
   libpng-dev zlib1g-dev clang-format python3 openssl
+  # cpack -G DEB computes the package's Depends with dpkg-shlibdeps (dpkg-dev) and file.
+  dpkg-dev file
 )
 
 missing=()
