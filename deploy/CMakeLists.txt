@@ -3,6 +3,11 @@
 #   cmake --build BUILD && (cd BUILD && cpack -G DEB)     ->  BUILD/mesoshock_<version>_<arch>.deb
 # See docs/deploy.md.
 
+if(NOT TARGET mesoshock-server)
+  message(STATUS "deploy: no mesoshock-server target (MESOSHOCK_BUILD_SERVICE=OFF?): no package")
+  return()
+endif()
+
 # /etc is not under the installation prefix (the package's prefix is /usr), hence absolute.
 set(MESOSHOCK_INSTALL_CONFDIR "/etc/mesoshock" CACHE PATH
     "directory of the example server.conf (absolute: /etc is outside the /usr prefix)")

@@ -34,6 +34,74 @@ json_get() {
   "$PY" -c 'import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"
 }
 
+# The maintainer scripts as dpkg runs them, but with PATH holding only stubs that log their
+# arguments: no user, directory or unit of this machine is touched, and a command the stubs do
+# not cover fails the script ("not found") instead of running for real.
+test_maintainer_scripts() {
+  local control=$1 stubs=$W/stubs log=$W/stubs.log c
+  mkdir -p "$stubs"
+  for c in getent groupadd useradd install chgrp chmod systemctl rm rmdir; do
+    cat >"$stubs/$c" <<EOF
+#!/bin/sh
+echo "$c \$*" >>"$log"
+# getent: the user and group exist only when STUB_USER_EXISTS=1.
+if [ "$c" = getent ] && [ "\${STUB_USER_EXISTS:-0}" != 1 ]; then exit 2; fi
+exit 0
+EOF
+    chmod +x "$stubs/$c"
+  done
+  # run_script SCRIPT ARGS...: exit status of the script; its calls in $log.
+  run_script() {
+    : >"$log"
+    local rc=0
+    env -i PATH="$stubs" STUB_USER_EXISTS="${STUB_USER_EXISTS:-0}" /bin/sh "$control/$1" "${@:2}" \
+      >/dev/null 2>"$W/stubs.err" || rc=$?
+    return $rc
+  }
+  local systemd=0
+  [ -d /run/systemd/system ] && systemd=1
+
+  # First install: group, then user, then the state dir (when this machine has none).
+  run_script postinst configure || fail "postinst configure failed: $(cat "$W/stubs.err")"
+  grep -qx 'groupadd --system mesoshock' "$log" || fail "postinst: no groupadd: $(cat "$log")"
+  grep -qx 'useradd --system --gid mesoshock --home-dir /var/lib/mesoshock --no-create-home --shell /usr/sbin/nologin --comment mesoshock job server mesoshock' "$log" ||
+    fail "postinst: no system user without login: $(cat "$log")"
+  if [ ! -d /var/lib/mesoshock ]; then
+    grep -qx 'install -d -m 0750 -o mesoshock -g mesoshock /var/lib/mesoshock' "$log" ||
+      fail "postinst: state dir not created 0750 mesoshock: $(cat "$log")"
+  fi
+  if [ "$systemd" = 0 ]; then
+    ! grep -q '^systemctl' "$log" || fail "postinst called systemctl without a running systemd"
+  else
+    grep -qx 'systemctl daemon-reload' "$log" || fail "postinst: no daemon-reload"
+  fi
+  # Again (an upgrade from 0.0.9), with the user present: nothing is created twice.
+  STUB_USER_EXISTS=1 run_script postinst configure 0.0.9 || fail "postinst (upgrade) failed"
+  ! grep -qE '^(groupadd|useradd)' "$log" || fail "postinst re-created the user: $(cat "$log")"
+  local rc=0
+  run_script postinst bogus || rc=$?
+  expect_eq "postinst exit status for an unknown action" 1 "$rc"
+  ok "postinst: user, group and state dir once; idempotent on upgrade"
+
+  for c in remove upgrade; do
+    run_script prerm "$c" || fail "prerm $c failed"
+    if [ "$systemd" = 1 ]; then
+      grep -qx 'systemctl stop mesoshock-server.service' "$log" || fail "prerm $c: unit not stopped"
+    else
+      ! grep -q '^systemctl' "$log" || fail "prerm $c called systemctl without a running systemd"
+    fi
+  done
+  ok "prerm stops the unit when systemd runs"
+  run_script postrm purge || fail "postrm purge failed: $(cat "$W/stubs.err")"
+  grep -qx 'rm -f /etc/systemd/system/multi-user.target.wants/mesoshock-server.service' "$log" ||
+    fail "postrm purge leaves the enablement link"
+  grep -qx 'rmdir /etc/mesoshock' "$log" || fail "postrm purge leaves /etc/mesoshock"
+  # The data is never deleted with rm -r, only an empty directory with rmdir.
+  ! grep -qE '^rm .*-r|^rm .*/var/lib' "$log" || fail "postrm deletes data: $(cat "$log")"
+  run_script postrm remove || fail "postrm remove failed"
+  ok "postrm: purge forgets the unit, keeps the data"
+}
+
 # ---------------------------------------------------------------------------------------------
 # package: build the .deb from this build tree and unpack it.
 test_package() {
@@ -113,6 +181,7 @@ test_package() {
     echo "note: shellcheck not installed, maintainer scripts only syntax-checked"
   fi
   ok "maintainer scripts present, executable, valid sh"
+  test_maintainer_scripts "$W/control"
 
   # Unpack, as dpkg would, into the scratch root.
   dpkg-deb -x "$deb" "$ROOT"
