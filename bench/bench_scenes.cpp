@@ -1,0 +1,356 @@
+#include "bench_scenes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "mesoshock/material.hpp"
+#include "mesoshock/scene.hpp"
+#include "mesoshock/theory.hpp"
+#include "run/fidelity.hpp"
+
+namespace mesoshock::bench {
+
+GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps) {
+  GeneralSceneConfig c;
+  c.width = c.height = 1.0;
+  c.nx = c.ny = n;
+  c.materials = {ideal_gas(1.4)};
+  // p = (gamma - 1) rho e: 0.4 * 0.125 * 2 = 0.1 outside, 0.4 * 1 * 2.5 = 1 inside.
+  c.background = RegionState{0, 0.125, 2.0, 0, 0};
+  SceneShape blast;
+  blast.kind = SceneShape::Kind::kDisk;
+  blast.cx = blast.cy = 0.5;
+  blast.r = 0.3;
+  blast.state = RegionState{0, 1.0, 2.5, 0, 0};
+  c.shapes = {blast};
+  c.left = c.right = c.bottom = c.top = Boundary::kSymmetry;
+  c.end_time = 0;
+  c.max_steps = steps;
+  c.frames = 0;
+  c.threads = threads;
+  c.cfl = 0.5;
+  c.skip_quiet = false;
+  return c;
+}
+
+PowderRunConfig paper_scene(int threads) {
+  PowderRunConfig c;
+  c.material = *find_material("ni-alloy-1");
+  c.porosity = 0.4;
+  c.sizes = {{0.74e-6, 0.88e-6, 1}};
+  c.piston_velocity = 750;
+  c.particles_across = 10;
+  c.particles_along = 5;
+  c.cells_per_diameter = 0;
+  c.fidelity = Fidelity::kStandard;
+  c.threads = threads;
+  return c;
+}
+
+PowderRunConfig large_scene(int threads) {
+  PowderRunConfig c = paper_scene(threads);
+  c.particles_across = 40;
+  c.particles_along = 25;
+  c.cells_per_diameter = 20;
+  return c;
+}
+
+PowderBuild build_powder_solver(const PowderRunConfig& c) {
+  // Mirrors run_powder() (engine/src/run/powder_run.cpp) up to the construction of the solver.
+  validate_powder_config(c);
+  const run::FidelityPreset preset = run::fidelity_preset(c.fidelity);
+  const double cpd = c.cells_per_diameter > 0 ? c.cells_per_diameter : preset.cells_per_diameter;
+  const int frames = c.frames > 0 ? c.frames : preset.frames;
+  PackingRequest req;
+  req.sizes = c.sizes;
+  req.porosity = c.porosity;
+  req.particles_across = c.particles_across;
+  req.particles_along = c.particles_along;
+  req.seed = c.seed;
+  const Packing pk = generate_packing(req);
+  const double d_mean = pk.mean_diameter > 0 ? pk.mean_diameter : c.sizes[0].d_min;
+  solver::Grid g;
+  g.nx = std::max(2, static_cast<int>(std::lround(pk.width * cpd / d_mean)));
+  g.dx = pk.width / g.nx;
+  g.dy = g.dx;
+  const int piston_rows = std::max(4, static_cast<int>(std::lround(0.5 * cpd)));
+  const int bed_rows = std::max(2, static_cast<int>(std::lround(pk.height / g.dy)));
+  g.ny = piston_rows + bed_rows;
+  const std::size_t n = static_cast<std::size_t>(g.nx) * g.ny;
+  std::vector<solver::Solver::SlotInit> slots;
+  {
+    const SlotFractions sf = rasterise(pk, g.nx, g.ny, 0.0, -piston_rows * g.dy, g.dx, g.dy, 8);
+    solver::Solver::SlotInit piston;
+    piston.params = c.material;
+    piston.params.name = c.material.name + " (piston)";
+    piston.vf.assign(n, 0.f);
+    piston.diagnostic = false;
+    for (int j = 0; j < piston_rows; ++j)
+      for (int i = 0; i < g.nx; ++i) piston.vf[static_cast<std::size_t>(j) * g.nx + i] = 1.f;
+    slots.push_back(std::move(piston));
+    for (int s = 0; s < sf.n_slots; ++s) {
+      solver::Solver::SlotInit slot;
+      slot.params = c.material;
+      slot.vf.assign(n, 0.f);
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i)
+          slot.vf[static_cast<std::size_t>(j) * g.nx + i] = sf.at(s, i, j);
+      slots.push_back(std::move(slot));
+    }
+  }
+  const double rho_s = c.material.rho0;
+  (void)rho_s;
+  const HugoniotState ph = c.porosity > 0.005
+                               ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
+                               : solid_hugoniot(c.material, c.piston_velocity);
+  const double bed_bottom = piston_rows * g.dy, bed_top = g.ny * g.dy;
+  const double t_cross = 0.85 * (bed_top - bed_bottom) / ph.us;
+  const double ramp_time = t_cross / frames;
+  PowderBuild b;
+  b.nx = g.nx;
+  b.ny = g.ny;
+  b.slots = static_cast<int>(slots.size());
+  b.end_time = c.end_time > 0 ? c.end_time : 3.0 * t_cross;
+  const std::vector<float> zero(n, 0.f);
+  b.solver = std::make_unique<solver::Solver>(
+      g, std::move(slots), zero, zero, Boundary::kSymmetry, Boundary::kSymmetry, Boundary::kPiston,
+      Boundary::kTransmitting, c.piston_velocity, ramp_time, 0.5);
+  b.solver->set_threads(std::max(1, c.threads));
+  b.solver->set_skip_quiet_rows(c.skip_quiet);
+  return b;
+}
+
+namespace {
+
+template <class F>
+void for_each_array(const solver::Solver& s, F&& f) {
+  for (std::size_t m = 0; m < s.slots().size(); ++m) {
+    const auto& sl = s.slots()[m];
+    const std::string p = "slot" + std::to_string(m) + ".";
+    f(p + "vol", sl.vol);
+    f(p + "rho", sl.rho);
+    f(p + "e", sl.e);
+    f(p + "p", sl.p);
+    f(p + "cs", sl.cs);
+    f(p + "sxx", sl.sxx);
+    f(p + "syy", sl.syy);
+    f(p + "sxy", sl.sxy);
+    f(p + "szz", sl.szz);
+    f(p + "eps", sl.eps);
+    f(p + "p_half", sl.p_half);
+    f(p + "f_vol", sl.f_vol);
+    f(p + "f_mass", sl.f_mass);
+    f(p + "f_energy", sl.f_energy);
+    f(p + "f_sxx", sl.f_sxx);
+    f(p + "f_syy", sl.f_syy);
+    f(p + "f_sxy", sl.f_sxy);
+    f(p + "f_szz", sl.f_szz);
+    f(p + "f_eps", sl.f_eps);
+  }
+  const auto& c = s.cells();
+  f("cell.mass", c.mass);
+  f("cell.pressure", c.pressure);
+  f("cell.p_force", c.p_force);
+  f("cell.q", c.q);
+  f("cell.cs", c.cs);
+  f("cell.sxx", c.sxx);
+  f("cell.syy", c.syy);
+  f("cell.sxy", c.sxy);
+  f("cell.shear_speed2", c.shear_speed2);
+  f("cell.vol_lag", c.vol_lag);
+  f("cell.vfx", c.vfx);
+  f("cell.vfy", c.vfy);
+  f("cell.mfx", c.mfx);
+  f("cell.mfy", c.mfy);
+  f("cell.void_vol", c.void_vol);
+  f("cell.f_void", c.f_void);
+  f("cell.mass_post", c.mass_post);
+  const auto& n = s.nodes();
+  f("node.u", n.u);
+  f("node.v", n.v);
+  f("node.u0", n.u0);
+  f("node.v0", n.v0);
+  f("node.mass", n.mass);
+  f("node.mass_pre", n.mass_pre);
+  f("node.flux", n.flux);
+  f("node.mom_flux", n.mom_flux);
+  f("node.ke_flux", n.ke_flux);
+  f("node.ke_loss", n.ke_loss);
+  f("node.vel_new", n.vel_new);
+}
+
+template <class T>
+std::int64_t count_diff(const std::vector<T>& a, const std::vector<T>& b) {
+  if (a.size() != b.size()) return static_cast<std::int64_t>(std::max(a.size(), b.size()));
+  std::int64_t d = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (std::memcmp(&a[k], &b[k], sizeof(T)) != 0) ++d;
+  return d;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+std::size_t solver_array_bytes(const solver::Solver& s) {
+  std::size_t bytes = 0;
+  for_each_array(s, [&](const std::string&, const std::vector<double>& v) {
+    bytes += v.capacity() * sizeof(double);
+  });
+  return bytes;
+}
+
+std::int64_t compare_state(const solver::Solver& a, const solver::Solver& b, std::string* first) {
+  std::vector<const std::vector<double>*> arrays_b;
+  for_each_array(b, [&](const std::string&, const std::vector<double>& v) { arrays_b.push_back(&v); });
+  std::int64_t diff = 0;
+  std::size_t k = 0;
+  if (a.slots().size() != b.slots().size()) {
+    if (first) *first = "slot count";
+    return 1;
+  }
+  for_each_array(a, [&](const std::string& name, const std::vector<double>& v) {
+    const std::int64_t d = count_diff(v, *arrays_b[k++]);
+    if (d > 0 && first && first->empty()) *first = name;
+    diff += d;
+  });
+  if (!same_bits(a.time(), b.time()) || a.steps() != b.steps()) {
+    if (first && first->empty()) *first = "time";
+    ++diff;
+  }
+  const solver::Balance ba = a.balance(), bb = b.balance();
+  const double xa[] = {ba.mass, ba.internal, ba.kinetic, ba.mass_in, ba.energy_in, ba.work_done};
+  const double xb[] = {bb.mass, bb.internal, bb.kinetic, bb.mass_in, bb.energy_in, bb.work_done};
+  const char* names[] = {"balance.mass", "balance.internal", "balance.kinetic", "balance.mass_in",
+                         "balance.energy_in", "balance.work_done"};
+  for (int i = 0; i < 6; ++i)
+    if (!same_bits(xa[i], xb[i])) {
+      if (first && first->empty()) *first = names[i];
+      ++diff;
+    }
+  return diff;
+}
+
+std::int64_t compare_snapshots(const FieldSnapshot& a, const FieldSnapshot& b, std::string* first) {
+  if (a.names != b.names || a.nx != b.nx || a.ny != b.ny) {
+    if (first) *first = "snapshot shape";
+    return static_cast<std::int64_t>(a.nx) * a.ny * std::max<std::size_t>(1, a.names.size());
+  }
+  std::int64_t diff = 0;
+  for (std::size_t f = 0; f < a.values.size(); ++f) {
+    const std::int64_t d = count_diff(a.values[f], b.values[f]);
+    if (d > 0 && first && first->empty()) *first = a.names[f];
+    diff += d;
+  }
+  return diff;
+}
+
+namespace {
+std::int64_t status_kb(const char* key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  const std::size_t len = std::strlen(key);
+  while (std::getline(in, line))
+    if (line.compare(0, len, key) == 0) {
+      std::istringstream is(line.substr(len + 1));
+      std::int64_t kb = 0;
+      is >> kb;
+      return kb;
+    }
+  return -1;
+}
+}  // namespace
+
+std::int64_t peak_rss_bytes() { return status_kb("VmHWM") * 1024; }
+std::int64_t current_rss_bytes() { return status_kb("VmRSS") * 1024; }
+bool reset_peak_rss() {
+  std::ofstream out("/proc/self/clear_refs");
+  if (!out) return false;
+  out << "5";
+  out.flush();
+  return static_cast<bool>(out);
+}
+
+std::vector<DeterminismResult> run_determinism_checks(bool include_paper_scene) {
+  std::vector<DeterminismResult> out;
+  auto count_values = [](const solver::Solver& s) {
+    std::int64_t n = 0;
+    for_each_array(s, [&](const std::string&, const std::vector<double>& v) {
+      n += static_cast<std::int64_t>(v.size());
+    });
+    return n;
+  };
+  {
+    // Ideal gas 240 x 240, 50 steps: the full solver state after the steps.
+    const GeneralSceneConfig c = gas_scene(240, 1, 50);
+    solver::Solver a = run::build_scene_solver(c), b = run::build_scene_solver(c);
+    a.set_threads(1);
+    b.set_threads(2);
+    a.set_skip_quiet_rows(false);
+    b.set_skip_quiet_rows(false);
+    for (int k = 0; k < 50; ++k) {
+      a.step(1e30);
+      b.step(1e30);
+    }
+    DeterminismResult r;
+    r.name = "gas 240x240, 50 steps, solver state";
+    r.mismatches = compare_state(a, b, &r.first);
+    r.values = count_values(a);
+    out.push_back(r);
+  }
+  {
+    // Paper powder scene, 600 steps (past the ramp, the compaction front inside the bed).
+    PowderBuild a = build_powder_solver(paper_scene(1));
+    PowderBuild b = build_powder_solver(paper_scene(2));
+    for (int k = 0; k < 600; ++k) {
+      a.solver->step(a.end_time - a.solver->time());
+      b.solver->step(b.end_time - b.solver->time());
+    }
+    DeterminismResult r;
+    r.name = "paper powder scene, 600 steps, solver state";
+    r.mismatches = compare_state(*a.solver, *b.solver, &r.first);
+    r.values = count_values(*a.solver);
+    out.push_back(r);
+  }
+  if (include_paper_scene) {
+    // run_powder end to end: final fields (float snapshot), step count, measures and balances.
+    const PowderRunResult a = run_powder(paper_scene(1), nullptr, nullptr);
+    const PowderRunResult b = run_powder(paper_scene(2), nullptr, nullptr);
+    DeterminismResult r;
+    r.name = "paper powder scene, run_powder end to end";
+    r.mismatches = compare_snapshots(a.final_fields, b.final_fields, &r.first);
+    for (const auto& v : a.final_fields.values) r.values += static_cast<std::int64_t>(v.size());
+    const std::pair<const char*, std::pair<double, double>> scalars[] = {
+        {"stats.steps", {double(a.stats.steps), double(b.stats.steps)}},
+        {"stats.cell_updates", {a.stats.cell_updates, b.stats.cell_updates}},
+        {"stats.mass_error", {a.stats.mass_error, b.stats.mass_error}},
+        {"stats.energy_error", {a.stats.energy_error, b.stats.energy_error}},
+        {"rho_final", {a.rho_final, b.rho_final}},
+        {"p_cal", {a.p_cal, b.p_cal}},
+        {"e_int", {a.e_int, b.e_int}},
+        {"e_mkin", {a.e_mkin, b.e_mkin}},
+        {"us", {a.us, b.us}},
+        {"field_summary.total_energy", {a.field_summary.total_energy, b.field_summary.total_energy}},
+    };
+    for (const auto& [name, ab] : scalars) {
+      ++r.values;
+      if (!same_bits(ab.first, ab.second)) {
+        ++r.mismatches;
+        if (r.first.empty()) r.first = name;
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s%s %.17g vs %.17g", r.detail.empty() ? "" : "; ", name,
+                      ab.first, ab.second);
+        r.detail += buf;
+      }
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace mesoshock::bench

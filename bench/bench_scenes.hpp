@@ -1,0 +1,68 @@
+#pragma once
+// Scenes and helpers shared by the benchmarks and the bench program's extra modes
+// (--run, --determinism, --memory-probe, --large; see main.cpp).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mesoshock/general_scene.hpp"
+#include "mesoshock/run.hpp"
+#include "solver/solver.hpp"
+
+namespace mesoshock::run {
+// Defined in engine/src/run/scene_run.cpp: the solver of a general scene, built but not run.
+solver::Solver build_scene_solver(const GeneralSceneConfig& c);
+}  // namespace mesoshock::run
+
+namespace mesoshock::bench {
+
+// Single ideal gas (gamma 1.4) on the unit square, n x n cells: a cylindrical Sod-like blast
+// (rho 1, p 1 inside r = 0.3; rho 0.125, p 0.1 outside), symmetry on all sides, every cell
+// advanced (skip_quiet off), CFL 0.5, a fixed number of steps.
+GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps);
+
+// The standard paper scene: ni-alloy-1, porosity 0.4, d in [0.74, 0.88] um, piston 750 m/s,
+// 10 x 5 particles, fidelity standard (10 cells per diameter).
+PowderRunConfig paper_scene(int threads);
+
+// The large scene: 40 x 25 particles (1000) at 20 cells per diameter, otherwise as the paper.
+PowderRunConfig large_scene(int threads);
+
+// The solver run_powder() builds (engine/src/run/powder_run.cpp steps 1-2 and 3's ramp), built
+// here through the same public packing/rasterising calls so that it can be stepped on its own.
+struct PowderBuild {
+  std::unique_ptr<solver::Solver> solver;
+  double end_time = 0;  // what run_powder would use with end_time 0 (3 t_cross)
+  int nx = 0, ny = 0, slots = 0;
+};
+PowderBuild build_powder_solver(const PowderRunConfig& c);
+
+// Bytes held by every array of the solver (sum of the vectors' capacities).
+std::size_t solver_array_bytes(const solver::Solver& s);
+
+// Bit-for-bit comparison of the complete solver state (every slot, cell and node array the
+// step reads, and time / step count). Returns the number of values that differ; `first` names
+// the first differing array.
+std::int64_t compare_state(const solver::Solver& a, const solver::Solver& b, std::string* first);
+
+// Number of values that differ bit for bit between two snapshots (different shapes count all).
+std::int64_t compare_snapshots(const FieldSnapshot& a, const FieldSnapshot& b, std::string* first);
+
+// Peak resident set (VmHWM) and current resident set (VmRSS) of this process, bytes.
+std::int64_t peak_rss_bytes();
+std::int64_t current_rss_bytes();
+// Resets VmHWM to the current RSS (Linux /proc/self/clear_refs "5"); false where refused.
+bool reset_peak_rss();
+
+// The determinism checks: the same scene with 1 and 2 threads, compared bit for bit.
+struct DeterminismResult {
+  std::string name;
+  std::int64_t mismatches = 0;  // values that differ
+  std::int64_t values = 0;      // values compared
+  std::string first;            // first differing array or field
+  std::string detail;           // the differing scalars' values, thread 1 vs 2
+};
+std::vector<DeterminismResult> run_determinism_checks(bool include_paper_scene);
+
+}  // namespace mesoshock::bench

@@ -1,0 +1,147 @@
+// mesoshock_bench: Google Benchmark entries (solver_bench.cpp) plus a few plain modes used by
+// scripts/bench_large.sh, the profile and the determinism check:
+//   mesoshock_bench --run gas N STEPS THREADS      ideal gas N x N, STEPS steps of Solver::step
+//   mesoshock_bench --run powder STEPS THREADS     paper powder solver, STEPS steps, all rows
+//   mesoshock_bench --run paper THREADS            run_powder, the standard paper scene
+//   mesoshock_bench --run large THREADS            run_powder, 40 x 25 particles at 20 cells/d
+//   mesoshock_bench --determinism                  threads 1 vs 2, bit for bit (exit 1 if not)
+//   mesoshock_bench --memory-probe A B CPD         peak RSS of building an A x B particle scene
+// Anything else goes to Google Benchmark (--benchmark_filter=..., --benchmark_repetitions=...).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+#include "bench_scenes.hpp"
+
+namespace {
+
+using namespace mesoshock;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Progress on stderr every 30 s of wall time (the run loop reports every 250 ms).
+class StderrProgress : public RunObserver {
+ public:
+  void on_progress(const Progress& p) override {
+    const auto now = Clock::now();
+    if (printed_ && now - last_ < std::chrono::seconds(30)) return;
+    printed_ = true;
+    last_ = now;
+    std::fprintf(stderr, "progress %5.1f%%  t=%.4g us  steps=%lld  %.3g cell updates/s  eta %.0f s\n",
+                 100 * p.fraction, p.time_s * 1e6, static_cast<long long>(p.steps),
+                 p.cell_updates_per_s, p.eta_s);
+  }
+
+ private:
+  bool printed_ = false;
+  Clock::time_point last_;
+};
+
+int run_mode(int argc, char** argv) {
+  const std::string what = argc > 2 ? argv[2] : "";
+  auto arg = [&](int k, int def) { return argc > k ? std::atoi(argv[k]) : def; };
+  if (what == "gas") {
+    const int n = arg(3, 240), steps = arg(4, 50), threads = arg(5, 1);
+    auto t0 = Clock::now();
+    solver::Solver s = run::build_scene_solver(bench::gas_scene(n, threads, steps));
+    s.set_threads(threads);
+    s.set_skip_quiet_rows(false);
+    const double setup = since(t0);
+    t0 = Clock::now();
+    for (int k = 0; k < steps; ++k) s.step(1e30);
+    const double wall = since(t0);
+    std::printf("gas %dx%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f cell_updates_per_s=%.4g\n",
+                n, n, steps, threads, setup, wall, s.cell_updates() / wall);
+    return 0;
+  }
+  if (what == "powder") {
+    const int steps = arg(3, 200), threads = arg(4, 1);
+    PowderRunConfig c = bench::paper_scene(threads);
+    c.skip_quiet = false;
+    auto t0 = Clock::now();
+    bench::PowderBuild b = bench::build_powder_solver(c);
+    const double setup = since(t0);
+    t0 = Clock::now();
+    for (int k = 0; k < steps; ++k) b.solver->step(b.end_time - b.solver->time());
+    const double wall = since(t0);
+    std::printf("powder %dx%d slots=%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f "
+                "cell_updates_per_s=%.4g\n",
+                b.nx, b.ny, b.slots, steps, threads, setup, wall, b.solver->cell_updates() / wall);
+    return 0;
+  }
+  if (what == "paper" || what == "large") {
+    const int threads = arg(3, 1);
+    const PowderRunConfig c = what == "paper" ? bench::paper_scene(threads) : bench::large_scene(threads);
+    const auto t0 = Clock::now();
+    StderrProgress progress;
+    const PowderRunResult r = run_powder(c, &progress, nullptr);
+    nlohmann::json j = result_to_json(r);
+    j["bench_total_wall_s"] = since(t0);
+    j["mesh"] = {{"nx", r.final_fields.nx}, {"ny", r.final_fields.ny}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::fprintf(stderr, "--run gas|powder|paper|large ...\n");
+  return 2;
+}
+
+int memory_probe(int argc, char** argv) {
+  PowderRunConfig c = bench::large_scene(1);
+  if (argc > 4) {
+    c.particles_across = std::atoi(argv[2]);
+    c.particles_along = std::atoi(argv[3]);
+    c.cells_per_diameter = std::atof(argv[4]);
+  }
+  const std::int64_t base = bench::current_rss_bytes();
+  const bool reset = bench::reset_peak_rss();
+  bench::PowderBuild b = bench::build_powder_solver(c);
+  // Two steps, so scratch allocated by the step is counted as well.
+  for (int k = 0; k < 2; ++k) b.solver->step(b.end_time - b.solver->time());
+  const std::int64_t peak = bench::peak_rss_bytes();
+  const std::int64_t after = bench::current_rss_bytes();
+  const std::int64_t cells = static_cast<std::int64_t>(b.nx) * b.ny;
+  std::printf("cells=%lld slots=%d base_rss=%lld peak_rss=%lld solver_arrays=%zu\n",
+              static_cast<long long>(cells), b.slots, static_cast<long long>(base),
+              static_cast<long long>(peak), bench::solver_array_bytes(*b.solver));
+  std::printf("# mesh %dx%d, hwm reset %s, resident after build %lld bytes (%.0f B/cell), "
+              "peak %.0f B/cell, solver arrays %.0f B/cell\n",
+              b.nx, b.ny, reset ? "yes" : "no (peak includes process start)",
+              static_cast<long long>(after), double(after - base) / cells,
+              double(peak - base) / cells, double(bench::solver_array_bytes(*b.solver)) / cells);
+  return 0;
+}
+
+int determinism() {
+  const auto rs = bench::run_determinism_checks(true);
+  std::int64_t total = 0;
+  for (const auto& r : rs) {
+    std::printf("%-48s %s: %lld of %lld values differ%s%s\n", r.name.c_str(),
+                r.mismatches == 0 ? "IDENTICAL" : "DIFFERENT", static_cast<long long>(r.mismatches),
+                static_cast<long long>(r.values), r.first.empty() ? "" : ", first: ",
+                r.first.c_str());
+    if (!r.detail.empty()) std::printf("    %s\n", r.detail.c_str());
+    total += r.mismatches;
+  }
+  return total == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1) {
+    const std::string mode = argv[1];
+    if (mode == "--run") return run_mode(argc, argv);
+    if (mode == "--memory-probe") return memory_probe(argc, argv);
+    if (mode == "--determinism") return determinism();
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

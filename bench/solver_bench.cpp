@@ -1,0 +1,196 @@
+// Solver throughput, memory and determinism benchmarks. Run with repetitions on a shared
+// machine and read the medians:
+//   mesoshock_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Figures and their reading: docs/performance.md.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "bench_scenes.hpp"
+
+namespace mesoshock::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr std::int64_t kGasSteps = 20;
+
+// Ideal gas n x n, kGasSteps steps of Solver::step per iteration on a freshly built solver; the
+// build (rasterising the scene, constructing the solver) is outside the timed region and is
+// reported as setup_s.
+void BM_GasStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const GeneralSceneConfig cfg = gas_scene(n, threads, kGasSteps);
+  std::optional<solver::Solver> s;
+  double updates = 0, setup = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    s.reset();
+    const auto t0 = Clock::now();
+    s.emplace(run::build_scene_solver(cfg));
+    s->set_threads(threads);
+    s->set_skip_quiet_rows(false);
+    setup += seconds_since(t0);
+    state.ResumeTiming();
+    for (std::int64_t k = 0; k < kGasSteps; ++k) s->step(1e30);
+    benchmark::DoNotOptimize(s->time());
+    updates += s->cell_updates();
+  }
+  s.reset();  // the timed loop has ended
+  state.counters["cell_updates_per_s"] = benchmark::Counter(updates, benchmark::Counter::kIsRate);
+  state.counters["setup_s"] = benchmark::Counter(setup, benchmark::Counter::kAvgIterations);
+  state.counters["cells"] = static_cast<double>(n) * n;
+}
+BENCHMARK(BM_GasStep)
+    ->ArgNames({"n", "threads"})
+    ->Args({240, 1})
+    ->Args({240, 2})
+    ->Args({960, 1})
+    ->Args({960, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same scene through the public run_scene(): build, run, summarise and snapshot, all timed.
+void BM_GasRunScene(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const GeneralSceneConfig cfg = gas_scene(n, threads, kGasSteps);
+  double updates = 0, loop_wall = 0;
+  for (auto _ : state) {
+    const SceneRunResult r = run_scene(cfg, nullptr, nullptr);
+    updates += r.stats.cell_updates;
+    loop_wall += r.stats.wall_s;
+  }
+  state.counters["cell_updates_per_s"] = benchmark::Counter(updates, benchmark::Counter::kIsRate);
+  state.counters["loop_cell_updates_per_s"] = loop_wall > 0 ? updates / loop_wall : 0;
+}
+BENCHMARK(BM_GasRunScene)
+    ->ArgNames({"n", "threads"})
+    ->Args({240, 1})
+    ->Args({960, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The standard paper scene end to end through run_powder(): packing, rasterising, the run
+// (rows no wave has reached are skipped, the default) and the diagnostics.
+// cell_updates_per_s is the run's own figure (stats.cell_updates / stats.wall_s, the time loop);
+// e2e_cell_updates_per_s divides by the whole call.
+void BM_PowderPaper(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const PowderRunConfig cfg = paper_scene(threads);
+  double updates = 0, loop_wall = 0, fraction = 0, steps = 0, cells = 0, slots = 0;
+  for (auto _ : state) {
+    const PowderRunResult r = run_powder(cfg, nullptr, nullptr);
+    updates += r.stats.cell_updates;
+    loop_wall += r.stats.wall_s;
+    fraction = r.stats.cells_advanced_fraction;
+    steps = static_cast<double>(r.stats.steps);
+    cells = static_cast<double>(r.stats.cells);
+    slots = r.stats.material_slots;
+  }
+  const double rate = loop_wall > 0 ? updates / loop_wall : 0;
+  state.counters["cell_updates_per_s"] = rate;
+  state.counters["cell_updates_per_s_per_core"] = rate / threads;
+  state.counters["e2e_cell_updates_per_s"] =
+      benchmark::Counter(updates, benchmark::Counter::kIsRate);
+  state.counters["cells_advanced_fraction"] = fraction;
+  state.counters["steps"] = steps;
+  state.counters["cells"] = cells;
+  state.counters["slots"] = slots;
+}
+BENCHMARK(BM_PowderPaper)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The paper scene's solver stepped directly, every cell advanced: the multi-material per-cell
+// cost without the skipping of quiet rows (compare BM_GasStep).
+void BM_PowderStep(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  constexpr int kSteps = 200;
+  PowderRunConfig cfg = paper_scene(threads);
+  cfg.skip_quiet = false;
+  double updates = 0, slots = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    PowderBuild b = build_powder_solver(cfg);
+    slots = b.slots;
+    state.ResumeTiming();
+    for (int k = 0; k < kSteps; ++k) b.solver->step(b.end_time - b.solver->time());
+    updates += b.solver->cell_updates();
+    state.PauseTiming();
+    b.solver.reset();
+    state.ResumeTiming();
+  }
+  state.counters["cell_updates_per_s"] = benchmark::Counter(updates, benchmark::Counter::kIsRate);
+  state.counters["slots"] = slots;
+}
+BENCHMARK(BM_PowderStep)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Peak resident memory of building the large powder scene's solver (40 x 25 particles at 20
+// cells per diameter), per cell, measured in a fresh process (this program's --memory-probe
+// mode) so that earlier benchmarks' heap does not hide or inflate it.
+void BM_MemoryPerCell(benchmark::State& state) {
+  double per_cell = 0, arrays_per_cell = 0, cells = 0, slots = 0, peak = 0;
+  for (auto _ : state) {
+    FILE* p = popen("/proc/self/exe --memory-probe 40 25 20", "r");
+    if (!p) {
+      state.SkipWithError("popen failed");
+      return;
+    }
+    char line[512] = {0};
+    double c = 0, s = 0, hwm = 0, base = 0, arrays = 0;
+    while (std::fgets(line, sizeof line, p))
+      std::sscanf(line, "cells=%lf slots=%lf base_rss=%lf peak_rss=%lf solver_arrays=%lf", &c, &s,
+                  &base, &hwm, &arrays);
+    if (pclose(p) != 0 || c <= 0) {
+      state.SkipWithError("memory probe failed");
+      return;
+    }
+    cells = c;
+    slots = s;
+    peak = hwm;
+    per_cell = (hwm - base) / c;
+    arrays_per_cell = arrays / c;
+  }
+  state.counters["bytes_per_cell"] = per_cell;
+  state.counters["solver_array_bytes_per_cell"] = arrays_per_cell;
+  state.counters["peak_rss_mib"] = peak / (1024.0 * 1024.0);
+  state.counters["cells"] = cells;
+  state.counters["slots"] = slots;
+}
+BENCHMARK(BM_MemoryPerCell)->Iterations(1)->Repetitions(1)->Unit(benchmark::kMillisecond);
+
+// Threads 1 and 2 on the same scene, compared bit for bit (see run_determinism_checks).
+void BM_Determinism(benchmark::State& state) {
+  std::vector<DeterminismResult> rs;
+  for (auto _ : state) rs = run_determinism_checks(false);
+  std::int64_t total = 0;
+  for (std::size_t k = 0; k < rs.size(); ++k) {
+    state.counters["mismatches_" + std::to_string(k)] = static_cast<double>(rs[k].mismatches);
+    total += rs[k].mismatches;
+  }
+  state.counters["mismatches"] = static_cast<double>(total);
+  std::string label;
+  for (const auto& r : rs)
+    if (r.mismatches > 0) label += r.name + ": first " + r.first + "; ";
+  state.SetLabel(label.empty() ? "bit-identical" : label);
+}
+BENCHMARK(BM_Determinism)->Iterations(1)->Repetitions(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace mesoshock::bench
