@@ -487,6 +487,39 @@ EOF
   expect_eq "job $ID2 after restore" JOB_STATE_QUEUED "$(json_get "$S/show2-restored.json" 'd["state"]')"
   stop_server "$S/server2"
   expect_eq "schema version after restore and restart" "$schema" "$(sqlite3 "$STATE2/mesoshock.db" 'PRAGMA user_version;')"
+
+  # Remote access as docs/deploy.md sets it up: a token and a self-signed certificate made
+  # with openssl. The client must present both; the health check finds them in the same
+  # variables the server and client read.
+  if command -v openssl >/dev/null; then
+    local T=$S/tls
+    mkdir -p "$T"
+    (umask 027 && openssl rand -hex 32 >"$T/token")
+    openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj "/CN=localhost" \
+      -addext "subjectAltName=IP:127.0.0.1,DNS:localhost" \
+      -keyout "$T/server.key" -out "$T/server.crt" 2>"$T/openssl.err" ||
+      fail "openssl req: $(cat "$T/openssl.err")"
+    start_server "$STATE2" "$S/server3" --paused --token-file "$T/token" \
+      --tls-cert "$T/server.crt" --tls-key "$T/server.key"
+    SRV=127.0.0.1:$PORT
+    grep -q 'tls=on auth=token' "$S/server3.err" || fail "server did not start with TLS and a token"
+    "$CLIENT" list --server "$SRV" --tls-ca "$T/server.crt" --token-file "$T/token" --output json >"$S/list3.json" ||
+      fail "client with TLS and the token refused"
+    expect_eq "jobs over TLS with the token" 2 "$(json_get "$S/list3.json" 'len(d["jobs"])')"
+    # Without the token: UNAUTHENTICATED, which the client reports as exit status 2.
+    rc=0
+    "$CLIENT" list --server "$SRV" --tls-ca "$T/server.crt" 2>/dev/null >/dev/null || rc=$?
+    expect_eq "client exit status without the token" 2 "$rc"
+    MESOSHOCK_CLIENT=$CLIENT MESOSHOCK_LISTEN=0.0.0.0:$PORT MESOSHOCK_TOKEN_FILE=$T/token \
+      MESOSHOCK_TLS_CA=$T/server.crt "$HEALTH" || fail "healthcheck with TLS and the token failed"
+    if MESOSHOCK_CLIENT=$CLIENT MESOSHOCK_LISTEN=0.0.0.0:$PORT MESOSHOCK_TLS_CA=$T/server.crt "$HEALTH" 2>/dev/null; then
+      fail "healthcheck passed without the token"
+    fi
+    ok "TLS and token: client and health check pass with them, fail without the token"
+    stop_server "$S/server3"
+  else
+    echo "note: openssl not installed; the TLS and token setup of docs/deploy.md was not exercised"
+  fi
   trap - EXIT
 }
 
