@@ -34,9 +34,11 @@ class ExactRiemann {
     const double g = g_;
     if (s <= us_) {
       if (ps_ > l_.p) {  // left shock
-        const double sl = l_.u - cl_ * std::sqrt((g + 1) / (2 * g) * ps_ / l_.p + (g - 1) / (2 * g));
+        const double sl =
+            l_.u - cl_ * std::sqrt((g + 1) / (2 * g) * ps_ / l_.p + (g - 1) / (2 * g));
         if (s <= sl) return l_;
-        const double r = l_.rho * (ps_ / l_.p + (g - 1) / (g + 1)) / ((g - 1) / (g + 1) * ps_ / l_.p + 1);
+        const double r =
+            l_.rho * (ps_ / l_.p + (g - 1) / (g + 1)) / ((g - 1) / (g + 1) * ps_ / l_.p + 1);
         return {r, us_, ps_};
       }
       const double shl = l_.u - cl_;
@@ -52,7 +54,8 @@ class ExactRiemann {
     if (ps_ > r_.p) {  // right shock
       const double sr = r_.u + cr_ * std::sqrt((g + 1) / (2 * g) * ps_ / r_.p + (g - 1) / (2 * g));
       if (s >= sr) return r_;
-      const double r = r_.rho * (ps_ / r_.p + (g - 1) / (g + 1)) / ((g - 1) / (g + 1) * ps_ / r_.p + 1);
+      const double r =
+          r_.rho * (ps_ / r_.p + (g - 1) / (g + 1)) / ((g - 1) / (g + 1) * ps_ / r_.p + 1);
       return {r, us_, ps_};
     }
     const double shr = r_.u + cr_;

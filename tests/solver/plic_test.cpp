@@ -1,8 +1,8 @@
 // Youngs' PLIC geometry: the closed forms and their inverse, and strip fractions with known
 // answers.
-#include <gtest/gtest.h>
-
 #include "solver/plic.hpp"
+
+#include <gtest/gtest.h>
 
 namespace mesoshock::solver {
 namespace {

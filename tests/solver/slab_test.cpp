@@ -28,8 +28,36 @@ void expect_fluid_hugoniot(double up) {
   for (float rho : r.run.final_fields.values[0]) ASSERT_TRUE(std::isfinite(rho) && rho > 0);
 }
 
-TEST(SlabImpact, FluidShockOnHugoniotAtHalfKmPerS) { expect_fluid_hugoniot(500.0); }
-TEST(SlabImpact, FluidShockOnHugoniotAtTwoKmPerS) { expect_fluid_hugoniot(2000.0); }
+TEST(SlabImpact, FluidShockOnHugoniotAtHalfKmPerS) {
+  expect_fluid_hugoniot(500.0);
+}
+TEST(SlabImpact, FluidShockOnHugoniotAtTwoKmPerS) {
+  expect_fluid_hugoniot(2000.0);
+}
+
+TEST(SlabImpact, SkippingQuietRowsChangesNoResult) {
+  // The slab through run_scene with and without skipping the rows ahead of the shock: the same
+  // fields bit for bit, about half the work.
+  GeneralSceneConfig c;
+  c.materials = {*find_material("ni-alloy-1-fluid")};
+  c.width = 2.5e-6;
+  c.height = 1e-3;
+  c.nx = 1;
+  c.ny = 400;
+  c.background = {0, c.materials[0].rho0, 0.0, 0.0, 0.0};
+  c.bottom = Boundary::kPiston;
+  c.top = Boundary::kTransmitting;
+  c.piston_velocity = 500;
+  c.ramp_time = 3e-9;
+  c.end_time = 1.5e-7;
+  c.subsamples = 1;
+  const SceneRunResult skip = run_scene(c, nullptr, nullptr);
+  c.skip_quiet = false;
+  const SceneRunResult full = run_scene(c, nullptr, nullptr);
+  EXPECT_EQ(skip.final_fields.values, full.final_fields.values);
+  EXPECT_EQ(skip.stats.steps, full.stats.steps);
+  EXPECT_LT(skip.stats.cell_updates, 0.7 * full.stats.cell_updates);
+}
 
 TEST(SlabImpact, ElasticPrecursorAtHugoniotElasticLimit) {
   const MaterialParams m = *find_material("ni-alloy-1");

@@ -147,7 +147,8 @@ int run_command(RunOptions& o) {
   std::string id;
   if (!o.no_record) {
     const std::string db = o.db.empty() ? default_local_db() : o.db;
-    fs::create_directories(fs::path(db).parent_path().empty() ? fs::path(".") : fs::path(db).parent_path());
+    fs::create_directories(fs::path(db).parent_path().empty() ? fs::path(".")
+                                                              : fs::path(db).parent_path());
     store = std::make_unique<service::Store>(db);
     id = local_job_id();
     store->insert_job(id, spec, service::spec_hash(spec), service::now_iso());
@@ -181,8 +182,8 @@ int run_command(RunOptions& o) {
         break;
       }
       case service::EngineJob::Kind::kSlab: {
-        SlabRunResult r = run_slab(job.slab.material, job.slab.velocity, job.slab.cells, &progress,
-                                   nullptr);
+        SlabRunResult r =
+            run_slab(job.slab.material, job.slab.velocity, job.slab.cells, &progress, nullptr);
         progress.finish();
         out = {{"p_cal_gpa", u::pa_to_gpa(r.p_cal)},
                {"us_km_s", u::m_s_to_km_s(r.us)},
@@ -204,11 +205,14 @@ int run_command(RunOptions& o) {
   }
   if (store) {
     int seq = 0;
-    for (const auto& f : frames) store->add_frame(id, seq++, service::frame_to_proto(f, job.rho_solid > 0 ? job.rho_solid : 1.0));
+    for (const auto& f : frames)
+      store->add_frame(id, seq++,
+                       service::frame_to_proto(f, job.rho_solid > 0 ? job.rho_solid : 1.0));
     store->finish_succeeded(id, proto, o.fields_h5, service::now_iso());
     out["job_id"] = id;
   }
-  if (o.output == "json") std::cout << out.dump() << "\n";
+  if (o.output == "json")
+    std::cout << out.dump() << "\n";
   else if (store)
     std::printf("%-22s %12s\n", "job (local db)", id.c_str());
   return remote::kExitOk;
@@ -230,8 +234,9 @@ void add_run_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("--fields", opts->fields_h5, "Write fields and profiles to HDF5 (+ .xdmf)");
   sub->add_option("--png", opts->png_prefix,
                   "Write PREFIX_particles.png (material map) and PREFIX_profiles.png");
-  sub->add_option("--db", opts->db, "Local job database (default $MESOSHOCK_LOCAL_DB or "
-                                    "~/.local/share/mesoshock/local.db)");
+  sub->add_option("--db", opts->db,
+                  "Local job database (default $MESOSHOCK_LOCAL_DB or "
+                  "~/.local/share/mesoshock/local.db)");
   sub->add_flag("--no-record", opts->no_record, "Do not record the run in the local database");
   sub->add_option("--label", opts->labels, "Label KEY=VALUE (repeatable)");
   sub->callback([opts, &ctx] { ctx.exit_code = run_command(*opts); });

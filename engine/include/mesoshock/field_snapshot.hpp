@@ -9,9 +9,9 @@ namespace mesoshock {
 struct FieldSnapshot {
   double time_s = 0;
   int nx = 0, ny = 0;
-  double dx = 0, dy = 0;  // m
-  std::vector<std::string> names;           // e.g. density, pressure, material, velocity_y
-  std::vector<std::vector<float>> values;   // one per name
+  double dx = 0, dy = 0;                   // m
+  std::vector<std::string> names;          // e.g. density, pressure, material, velocity_y
+  std::vector<std::vector<float>> values;  // one per name
 };
 
 }  // namespace mesoshock

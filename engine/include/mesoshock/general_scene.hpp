@@ -15,9 +15,9 @@ namespace mesoshock {
 enum class Boundary { kSymmetry, kTransmitting, kPiston };
 
 struct RegionState {
-  int material = 0;  // index into GeneralSceneConfig::materials; -1 = void
-  double density = 0;  // kg/m^3
-  double energy = 0;   // J/kg
+  int material = 0;       // index into GeneralSceneConfig::materials; -1 = void
+  double density = 0;     // kg/m^3
+  double energy = 0;      // J/kg
   double vx = 0, vy = 0;  // m/s
 };
 

@@ -5,10 +5,9 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "mesoshock/field_snapshot.hpp"
 #include "mesoshock/material.hpp"
@@ -41,8 +40,8 @@ struct ProfileFrame {
   double time_s = 0;
   std::vector<double> y_m;
   std::vector<double> e_tkin, e_int, e_mkin, e_macro;  // J/m^3, eqs (32), (33), (36)
-  std::vector<double> pressure_pa, density_kg_m3;     // eq (34)
-  std::vector<double> spin_1_s;                       // eq (37), mean |omega|
+  std::vector<double> pressure_pa, density_kg_m3;      // eq (34)
+  std::vector<double> spin_1_s;                        // eq (37), mean |omega|
   std::vector<double> porosity, velocity_m_s;          // void fraction, mean u_y
   std::vector<double> stress_yy_pa;  // longitudinal stress p - s_yy (compression positive)
 };
@@ -63,7 +62,7 @@ struct PowderRunConfig {
   double piston_velocity = 0;       // m/s
   int particles_across = 10;
   int particles_along = 5;
-  double cells_per_diameter = 0;    // 0: from the fidelity preset
+  double cells_per_diameter = 0;  // 0: from the fidelity preset
   Fidelity fidelity = Fidelity::kStandard;
   std::uint64_t seed = 1;
   double end_time = 0;  // s; 0: until the shock has crossed the bed (automatic)
@@ -75,37 +74,40 @@ struct PowderRunConfig {
 struct RunStats {
   double wall_s = 0;
   std::int64_t steps = 0;
-  std::int64_t cells = 0;          // cells in the mesh
-  double cell_updates = 0;         // cells advanced, summed over steps
+  std::int64_t cells = 0;   // cells in the mesh
+  double cell_updates = 0;  // cells advanced, summed over steps
   double cell_updates_per_s = 0;
   double cells_advanced_fraction = 0;  // cell_updates / (cells * steps)
-  double mass_error = 0;           // relative, after boundary fluxes
-  double energy_error = 0;         // relative to the work done by the boundaries
+  double mass_error = 0;               // relative, after boundary fluxes
+  double energy_error = 0;             // relative to the work done by the boundaries
   int material_slots = 0;
+  double removed_mass_fraction = 0;  // slivers the remap removed, relative to the mesh mass
 };
 
 struct FieldSummary {
-  double volume = 0, mass = 0;            // m^3 per m depth, kg per m depth
-  double density = 0, pressure = 0;       // means (kg/m^3, Pa)
+  double volume = 0, mass = 0;       // m^3 per m depth, kg per m depth
+  double density = 0, pressure = 0;  // means (kg/m^3, Pa)
   double internal_energy = 0, kinetic_energy = 0, total_energy = 0;  // J per m depth
 };
 
 struct PowderRunResult {
   bool cancelled = false;
   Regime regime = Regime::kQuasistatic;
-  double rho_final = 0;         // kg/m^3
-  double p_st = 0, p_cal = 0;   // Pa
-  double e_int = 0, e_mkin = 0; // J/kg of fully dense material
-  double e_d = 0;               // geometrically necessary energy, J/kg
+  double rho_final = 0;          // kg/m^3
+  double p_st = 0, p_cal = 0;    // Pa
+  double e_int = 0, e_mkin = 0;  // J/kg of fully dense material
+  double e_d = 0;                // geometrically necessary energy, J/kg
+  double e_int_behind = 0;       // J/kg, specific internal energy of the compacted layer
+  double e_mkin_collapse = 0;    // J/kg of dense material, at the row of complete pore collapse
   double shock_width_over_d = 0;
   double achieved_porosity = 0;
-  double us = 0;                // measured compaction-front speed, m/s
+  double us = 0;  // measured compaction-front speed, m/s
   RunStats stats;
   FieldSummary field_summary;
   std::vector<ProfileFrame> frames;
-  FieldSnapshot final_fields;   // cell fields at the end (for HDF5 and the particle map)
-  double mean_diameter = 0;     // m, of the packed particles
-  double rho_solid = 0;         // kg/m^3, of the particle material
+  FieldSnapshot final_fields;          // cell fields at the end (for HDF5 and the particle map)
+  double mean_diameter = 0;            // m, of the packed particles
+  double rho_solid = 0;                // kg/m^3, of the particle material
   double bed_bottom = 0, bed_top = 0;  // m, the bed's extent along y in the mesh
 };
 

@@ -53,14 +53,19 @@ double compaction_front(const ProfileFrame& f, double porosity0) {
 }
 
 PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double porosity0,
-                              double rho_solid, double velocity,
-                              double bed_bottom, double mean_diameter, double ramp_time) {
+                              double rho_solid, double velocity, double bed_bottom,
+                              double mean_diameter, double ramp_time) {
   PowderMeasures pm;
   if (frames.empty()) return pm;
   const double dy = frames[0].y_m.size() > 1 ? frames[0].y_m[1] - frames[0].y_m[0] : mean_diameter;
   const int half = std::max(1, static_cast<int>(std::lround(0.5 * mean_diameter / dy)));
   std::vector<double> t, yf;
-  double sum_rho = 0, sum_pcal = 0, sum_eint = 0, sum_mkin = 0, sum_width = 0;
+  // Frames count once two diameters are compacted (before that the wave is still forming at
+  // the piston), or, in a bed shorter than five diameters, 40% of its height.
+  const double bed_height = frames[0].y_m.empty() ? 0 : frames[0].y_m.back() - bed_bottom;
+  const double min_len = std::min(2.0 * mean_diameter, 0.4 * bed_height);
+  double sum_rho = 0, sum_pcal = 0, sum_eint = 0, sum_mkin = 0, sum_width = 0, sum_behind = 0;
+  double sum_mkin_collapse = 0;
   int n = 0, n_width = 0;
   for (const ProfileFrame& f : frames) {
     // The piston face: eq (14) moves it u (t - 2 t_blend / 3) once the ramp is over.
@@ -70,9 +75,7 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
     const double y_piston = bed_bottom + shift;
     const double y_front = compaction_front(f, porosity0);
     const double len = y_front - y_piston;
-    // Only frames with at least two diameters of compacted powder behind the front count:
-    // before that the wave is still forming at the piston.
-    if (len < 2.0 * mean_diameter) continue;
+    if (len < min_len) continue;
     t.push_back(f.time_s);
     yf.push_back(y_front);
     const double y_lo = y_piston + 0.2 * len, y_hi = y_piston + 0.6 * len;
@@ -86,10 +89,12 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
     // Internal energy where the pores have just closed: the row nearest the front, behind it,
     // whose porosity is below 2% of the initial one (or 0.01).
     double e_collapse = mean_in(f, f.e_int, y_lo, y_hi);
+    double mkin_collapse = mean_in(f, f.e_mkin, y_lo, y_hi);
     const double closed = std::max(0.01, 0.02 * porosity0);
     for (std::size_t k = f.y_m.size(); k-- > 0;)
       if (f.y_m[k] < y_front && f.y_m[k] > y_piston + mean_diameter && f.porosity[k] <= closed) {
         e_collapse = f.e_int[k];
+        mkin_collapse = f.e_mkin[k];
         break;
       }
     // Peak microkinetic energy across the front, away from the piston's start-up layer.
@@ -98,9 +103,13 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
       if (f.y_m[k] > y_piston + mean_diameter && f.y_m[k] < y_front + mean_diameter)
         mkin = std::max(mkin, f.e_mkin[k]);
     sum_rho += rho_f;
+    // Stationary-shock check (section 3.3.1): specific internal energy behind the front.
+    const double ie = mean_in(f, f.e_int, y_lo, y_hi);
+    sum_behind += rho_f > 0 ? ie / rho_f : 0.0;
     sum_pcal += 0.5 * (pmax + pmin);
     sum_eint += e_collapse / rho_solid;
     sum_mkin += mkin / rho_solid;
+    sum_mkin_collapse += mkin_collapse / rho_solid;
     ++n;
     // Front thickness: the 0.1-0.9 rise of the mean particle velocity across the front
     // (Table 18's Delta), read on the profile smoothed over half a diameter. The velocity is
@@ -132,6 +141,8 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
   pm.p_cal = sum_pcal / n;
   pm.e_int = sum_eint / n;
   pm.e_mkin_peak = sum_mkin / n;
+  pm.e_int_behind = sum_behind / n;
+  pm.e_mkin_collapse = sum_mkin_collapse / n;
   pm.width_over_d = n_width ? sum_width / n_width : 0;
   if (t.size() >= 2) {
     // Least-squares slope of the front position against time.

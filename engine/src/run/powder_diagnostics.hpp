@@ -14,17 +14,19 @@ namespace mesoshock::run {
 double compaction_front(const ProfileFrame& f, double porosity0);
 
 struct PowderMeasures {
-  double rho_final = 0;    // kg/m^3
-  double p_cal = 0;        // Pa
-  double e_int = 0;        // J/kg of dense material, at complete pore collapse
-  double e_mkin_peak = 0;  // J/kg of dense material
+  double rho_final = 0;        // kg/m^3
+  double p_cal = 0;            // Pa
+  double e_int = 0;            // J/kg of dense material, at complete pore collapse
+  double e_mkin_peak = 0;      // J/kg of dense material
+  double e_int_behind = 0;     // J/kg of the material itself, mean over the compacted layer
+  double e_mkin_collapse = 0;  // J/kg of dense material, at the row of complete pore collapse
   double width_over_d = 0;
   double front_speed = 0;  // m/s
   int frames_used = 0;
 };
 
 PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double porosity0,
-                              double rho_solid, double velocity,
-                              double bed_bottom, double mean_diameter, double ramp_time);
+                              double rho_solid, double velocity, double bed_bottom,
+                              double mean_diameter, double ramp_time);
 
 }  // namespace mesoshock::run

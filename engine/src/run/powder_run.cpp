@@ -90,8 +90,7 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   const int bed_rows = std::max(2, static_cast<int>(std::lround(pk.height / g.dy)));
   g.ny = piston_rows + bed_rows;
   const std::size_t n = static_cast<std::size_t>(g.nx) * g.ny;
-  const SlotFractions sf =
-      rasterise(pk, g.nx, g.ny, 0.0, -piston_rows * g.dy, g.dx, g.dy, 8);
+  const SlotFractions sf = rasterise(pk, g.nx, g.ny, 0.0, -piston_rows * g.dy, g.dx, g.dy, 8);
   std::vector<solver::Solver::SlotInit> slots;
   solver::Solver::SlotInit piston;
   piston.params = c.material;
@@ -106,7 +105,8 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
     slot.params = c.material;
     slot.vf.assign(n, 0.f);
     for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) slot.vf[static_cast<std::size_t>(j) * g.nx + i] = sf.at(s, i, j);
+      for (int i = 0; i < g.nx; ++i)
+        slot.vf[static_cast<std::size_t>(j) * g.nx + i] = sf.at(s, i, j);
     slots.push_back(std::move(slot));
   }
 
@@ -114,8 +114,9 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   //    speed Us = u / phi (full densification); stop when it is 85% of the way.
   const double rho_s = c.material.rho0;
   const double rho_00 = (1.0 - pk.achieved_porosity) * rho_s;
-  const HugoniotState ph = c.porosity > 0.005 ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
-                                              : solid_hugoniot(c.material, c.piston_velocity);
+  const HugoniotState ph =
+      c.porosity > 0.005 ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
+                         : solid_hugoniot(c.material, c.piston_velocity);
   const double bed_bottom = piston_rows * g.dy, bed_top = g.ny * g.dy;
   const double t_cross = 0.85 * (bed_top - bed_bottom) / ph.us;
   const double end_time = c.end_time > 0 ? c.end_time : 3.0 * t_cross;
@@ -135,7 +136,8 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   if (c.end_time <= 0) {
     lim.done = [&, every = std::int64_t{0}](const solver::Solver& sv) mutable {
       if (++every % 16 != 0) return false;
-      return run::compaction_front(solver::compute_profiles(sv), pk.achieved_porosity) >= front_stop;
+      return run::compaction_front(solver::compute_profiles(sv), pk.achieved_porosity) >=
+             front_stop;
     };
   }
   run::LoopOutcome o = run::run_loop(s, lim, observer, cancel);
@@ -157,9 +159,13 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   r.p_cal = pm.p_cal;
   r.e_int = pm.e_int;
   r.e_mkin = pm.e_mkin_peak;
+  r.e_int_behind = pm.e_int_behind;
+  r.e_mkin_collapse = pm.e_mkin_collapse;
   r.shock_width_over_d = pm.width_over_d;
   r.us = pm.front_speed;
-  r.p_st = pm.rho_final > rho_00 ? stationary_shock_pressure(pm.rho_final, rho_00, c.piston_velocity) : 0;
+  r.p_st = pm.rho_final > rho_00
+               ? stationary_shock_pressure(pm.rho_final, rho_00, c.piston_velocity)
+               : 0;
   r.e_d = c.porosity > 0 ? e_ds_carroll_holt(c.material.y0, rho_s, pk.achieved_porosity) : 0;
   r.regime = classify_regime(r.e_mkin, c.material, std::max(pk.achieved_porosity, 1e-6));
   r.frames = std::move(o.frames);
@@ -175,6 +181,8 @@ nlohmann::json result_to_json(const PowderRunResult& r) {
           {"e_int_kj_kg", j_kg_to_kj_kg(r.e_int)},
           {"e_mkin_kj_kg", j_kg_to_kj_kg(r.e_mkin)},
           {"e_d_kj_kg", j_kg_to_kj_kg(r.e_d)},
+          {"e_int_behind_kj_kg", j_kg_to_kj_kg(r.e_int_behind)},
+          {"e_mkin_collapse_kj_kg", j_kg_to_kj_kg(r.e_mkin_collapse)},
           {"shock_width_over_d", r.shock_width_over_d},
           {"achieved_porosity", r.achieved_porosity},
           {"us_km_s", m_s_to_km_s(r.us)},

@@ -29,7 +29,9 @@ LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* obse
     double dt_max = lim.end_time - s.time();
     if (frame_dt > 0) dt_max = std::min(dt_max, next_frame - s.time());
     const double dt = s.step(std::max(dt_max, 1e-300));
-    if (!std::isfinite(dt) || dt <= 0) throw std::runtime_error("solver produced a non-finite time step");
+    if (!std::isfinite(dt) || dt <= 0)
+      throw std::runtime_error("solver produced a non-finite time step");
+    s.check_state();
     if (frame_dt > 0 && s.time() >= next_frame * (1 - 1e-9)) {
       emit_frame();
       next_frame += frame_dt;
@@ -65,6 +67,8 @@ RunStats make_stats(const solver::Solver& s, const LoopOutcome& o) {
       st.steps > 0 ? s.cell_updates() / (static_cast<double>(st.cells) * st.steps) : 0;
   solver::balance_errors(s, st.mass_error, st.energy_error);
   st.material_slots = static_cast<int>(s.slots().size());
+  const double m = s.balance().mass;
+  st.removed_mass_fraction = m > 0 ? s.removed_mass() / m : 0;
   return st;
 }
 

@@ -9,9 +9,9 @@
 namespace mesoshock::run {
 
 struct LoopLimits {
-  double end_time = 0;          // s
-  std::int64_t max_steps = 0;   // 0: no limit
-  int frames = 0;               // profile frames spread evenly over end_time
+  double end_time = 0;         // s
+  std::int64_t max_steps = 0;  // 0: no limit
+  int frames = 0;              // profile frames spread evenly over end_time
   // Optional early stop, asked after every step (e.g. the shock has crossed the bed).
   std::function<bool(const solver::Solver&)> done;
 };

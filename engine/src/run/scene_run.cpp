@@ -31,8 +31,10 @@ void check_state(const GeneralSceneConfig& c, const RegionState& st, const std::
   if (st.material >= 0 && !(st.density > 0 && std::isfinite(st.density)))
     bad(where + ".density", "> 0", st.density);
   if (!std::isfinite(st.energy)) bad(where + ".energy", "finite", st.energy);
-  if (!std::isfinite(st.vx) || std::abs(st.vx) > 2e4) bad(where + ".vx", "in [-20, 20] km/s", st.vx);
-  if (!std::isfinite(st.vy) || std::abs(st.vy) > 2e4) bad(where + ".vy", "in [-20, 20] km/s", st.vy);
+  if (!std::isfinite(st.vx) || std::abs(st.vx) > 2e4)
+    bad(where + ".vx", "in [-20, 20] km/s", st.vx);
+  if (!std::isfinite(st.vy) || std::abs(st.vy) > 2e4)
+    bad(where + ".vy", "in [-20, 20] km/s", st.vy);
 }
 
 }  // namespace
@@ -40,8 +42,10 @@ void check_state(const GeneralSceneConfig& c, const RegionState& st, const std::
 void validate_scene(const GeneralSceneConfig& c) {
   if (!(c.width > 0 && std::isfinite(c.width))) bad("scene.width", "> 0", c.width);
   if (!(c.height > 0 && std::isfinite(c.height))) bad("scene.height", "> 0", c.height);
-  if (c.nx < 1 || c.nx > 8192) bad("scene.cells_x", "in [1, 8192]", c.nx);
-  if (c.ny < 1 || c.ny > 8192) bad("scene.cells_y", "in [1, 8192]", c.ny);
+  if (c.nx < 1 || c.nx > 1000000) bad("scene.cells_x", "in [1, 1000000]", c.nx);
+  if (c.ny < 1 || c.ny > 1000000) bad("scene.cells_y", "in [1, 1000000]", c.ny);
+  if (static_cast<double>(c.nx) * c.ny > 2e7)
+    bad("scene.cells_x * scene.cells_y", "<= 2e7", static_cast<double>(c.nx) * c.ny);
   if (c.materials.empty() || c.materials.size() > 32)
     bad("scene.materials", "a list of 1 to 32 materials", static_cast<double>(c.materials.size()));
   for (const auto& m : c.materials) validate_material(m);
@@ -156,7 +160,8 @@ nlohmann::json stats_to_json(const RunStats& s) {
           {"cells_advanced_fraction", s.cells_advanced_fraction},
           {"mass_error", s.mass_error},
           {"energy_error", s.energy_error},
-          {"material_slots", s.material_slots}};
+          {"material_slots", s.material_slots},
+          {"removed_mass_fraction", s.removed_mass_fraction}};
 }
 
 nlohmann::json scene_result_to_json(const SceneRunResult& r) {

@@ -41,7 +41,8 @@ SlabRunResult run_slab(const MaterialParams& m, double velocity, int cells, RunO
   if (!(velocity > 0 && velocity <= 2e4 && std::isfinite(velocity)))
     throw std::invalid_argument("velocity must be in (0, 20] km/s");
   if (cells < 20 || cells > 1000000)
-    throw std::invalid_argument("cells must be in [20, 1000000] (got " + std::to_string(cells) + ")");
+    throw std::invalid_argument("cells must be in [20, 1000000] (got " + std::to_string(cells) +
+                                ")");
   const HugoniotState h = solid_hugoniot(m, velocity);
   // The fastest signal: the elastic precursor when the material has strength.
   double c_fast = h.us;
@@ -100,7 +101,8 @@ SlabRunResult run_slab(const MaterialParams& m, double velocity, int cells, RunO
   r.us = (y_late - y_early) / (late.time_s - early.time_s);
   if (m.has_strength()) {
     // Elastic precursor: the stress plateau between the plastic front and the elastic front.
-    const double y_elastic = front_position(late.stress_yy_pa, late.y_m, 0.01 * max_of(late.stress_yy_pa));
+    const double y_elastic =
+        front_position(late.stress_yy_pa, late.y_m, 0.01 * max_of(late.stress_yy_pa));
     const double gap = y_elastic - y_late;
     std::vector<double> between;
     for (std::size_t k = 0; k < late.y_m.size(); ++k)

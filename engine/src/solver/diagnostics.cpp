@@ -17,10 +17,10 @@ CellKinematics kinematics(const Solver& s, int i, int j) {
   const auto& v = s.nodes().v;
   CellKinematics k{};
   s.cell_velocity(i, j, k.u, k.v);
-  const double dvdx = (v[g.n(i + 1, j)] + v[g.n(i + 1, j + 1)] - v[g.n(i, j)] - v[g.n(i, j + 1)]) /
-                      (2 * g.dx);
-  const double dudy = (u[g.n(i, j + 1)] + u[g.n(i + 1, j + 1)] - u[g.n(i, j)] - u[g.n(i + 1, j)]) /
-                      (2 * g.dy);
+  const double dvdx =
+      (v[g.n(i + 1, j)] + v[g.n(i + 1, j + 1)] - v[g.n(i, j)] - v[g.n(i, j + 1)]) / (2 * g.dx);
+  const double dudy =
+      (u[g.n(i, j + 1)] + u[g.n(i + 1, j + 1)] - u[g.n(i, j)] - u[g.n(i + 1, j)]) / (2 * g.dy);
   k.spin = 0.5 * (dvdx - dudy);  // eq (37)
   return k;
 }
@@ -86,8 +86,8 @@ FieldSnapshot snapshot(const Solver& s) {
   snap.ny = g.ny;
   snap.dx = g.dx;
   snap.dy = g.dy;
-  snap.names = {"density", "pressure", "internal_energy", "velocity_x", "velocity_y",
-                "material", "void_fraction", "plastic_strain"};
+  snap.names = {"density",    "pressure", "internal_energy", "velocity_x",
+                "velocity_y", "material", "void_fraction",   "plastic_strain"};
   const std::size_t n_common = snap.names.size();
   for (std::size_t m = 0; m < s.slots().size(); ++m)
     snap.names.push_back("volume_fraction_" + std::to_string(m + 1));
@@ -152,11 +152,13 @@ void balance_errors(const Solver& s, double& mass_error, double& energy_error) {
   const Balance b0 = s.initial_balance();
   const Balance b = s.balance();
   const double e0 = b0.internal + b0.kinetic, e = b.internal + b.kinetic;
-  mass_error = std::abs(b.mass - b0.mass - b.mass_in) / std::max(b0.mass + std::abs(b.mass_in), 1e-300);
+  mass_error =
+      std::abs(b.mass - b0.mass - b.mass_in) / std::max(b0.mass + std::abs(b.mass_in), 1e-300);
   // Energy error relative to the work the boundaries did; a closed problem (no work) is
   // measured against its total energy.
-  const double scale = b.work_done > 1e-12 * std::abs(e0) ? std::max(b.work_done, std::abs(b.energy_in))
-                                                         : std::abs(e0);
+  const double scale = b.work_done > 1e-12 * std::abs(e0)
+                           ? std::max(b.work_done, std::abs(b.energy_in))
+                           : std::abs(e0);
   energy_error = std::abs(e - e0 - b.energy_in) / std::max(scale, 1e-300);
 }
 

@@ -44,30 +44,30 @@ struct MaterialSlot {
 
 struct CellFields {
   // Mixture state per cell, recomputed from the slots each step.
-  std::vector<double> mass;      // kg per unit depth
-  std::vector<double> pressure;  // Pa, volume-fraction weighted (eq 34)
-  std::vector<double> p_force;   // Pa, pressure used by the nodal forces this step
-  std::vector<double> q;         // artificial viscosity, Pa
-  std::vector<double> cs;        // max sound speed of the materials present, m/s
+  std::vector<double> mass;           // kg per unit depth
+  std::vector<double> pressure;       // Pa, volume-fraction weighted (eq 34)
+  std::vector<double> p_force;        // Pa, pressure used by the nodal forces this step
+  std::vector<double> q;              // artificial viscosity, Pa
+  std::vector<double> cs;             // max sound speed of the materials present, m/s
   std::vector<double> sxx, syy, sxy;  // volume-fraction weighted deviator (eq 34 style)
   std::vector<double> shear_speed2;   // 4G/(3 rho) of the stiffest material present, m^2/s^2
-  std::vector<double> vol_lag;   // cell volume after the Lagrange step / during the remap
-  std::vector<double> vfx, vfy;  // volume fluxes through the left / bottom face of each cell
-  std::vector<double> mfx, mfy;  // mass fluxes through the same faces
-  std::vector<double> void_vol;  // void volume per cell
-  std::vector<double> f_void;    // void volume flux of the current sweep
-  std::vector<double> mass_post; // cell mass after the current sweep
+  std::vector<double> vol_lag;        // cell volume after the Lagrange step / during the remap
+  std::vector<double> vfx, vfy;       // volume fluxes through the left / bottom face of each cell
+  std::vector<double> mfx, mfy;       // mass fluxes through the same faces
+  std::vector<double> void_vol;       // void volume per cell
+  std::vector<double> f_void;         // void volume flux of the current sweep
+  std::vector<double> mass_post;      // cell mass after the current sweep
 };
 
 struct NodeFields {
-  std::vector<double> u, v;    // velocity at the end of the step, m/s
-  std::vector<double> u0, v0;  // velocity at the start of the step
-  std::vector<double> mass;    // nodal mass (quarter of the surrounding cells)
+  std::vector<double> u, v;            // velocity at the end of the step, m/s
+  std::vector<double> u0, v0;          // velocity at the start of the step
+  std::vector<double> mass;            // nodal mass (quarter of the surrounding cells)
   std::vector<double> mass_pre, flux;  // momentum remap scratch
   std::vector<double> mom_flux;
-  std::vector<double> ke_flux;   // kinetic energy carried with the momentum flux
-  std::vector<double> ke_loss;   // kinetic energy the momentum remap lost at each node
-  std::vector<double> vel_new;   // scratch: remapped velocity component
+  std::vector<double> ke_flux;  // kinetic energy carried with the momentum flux
+  std::vector<double> ke_loss;  // kinetic energy the momentum remap lost at each node
+  std::vector<double> vel_new;  // scratch: remapped velocity component
 };
 
 }  // namespace mesoshock::solver

@@ -34,10 +34,10 @@ void Solver::compute_viscosity() {
   for (int j = 0; j < j_end; ++j) {
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
-      const double dudx = (u[g.n(i + 1, j)] + u[g.n(i + 1, j + 1)] - u[g.n(i, j)] -
-                           u[g.n(i, j + 1)]) / (2 * g.dx);
-      const double dvdy = (v[g.n(i, j + 1)] + v[g.n(i + 1, j + 1)] - v[g.n(i, j)] -
-                           v[g.n(i + 1, j)]) / (2 * g.dy);
+      const double dudx =
+          (u[g.n(i + 1, j)] + u[g.n(i + 1, j + 1)] - u[g.n(i, j)] - u[g.n(i, j + 1)]) / (2 * g.dx);
+      const double dvdy =
+          (v[g.n(i, j + 1)] + v[g.n(i + 1, j + 1)] - v[g.n(i, j)] - v[g.n(i + 1, j)]) / (2 * g.dy);
       const double div = dudx + dvdy;
       const double rho = cf.mass[c] / vcell;
       // No viscosity while the cell still holds void: the mixed-cell closure closes the void
@@ -89,8 +89,8 @@ void Solver::nodal_mass() {
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j <= j_end; ++j)
     for (int i = 0; i <= g.nx; ++i)
-      nm[g.n(i, j)] = 0.25 * (cm[g.c(i - 1, j - 1)] + cm[g.c(i, j - 1)] + cm[g.c(i - 1, j)] +
-                              cm[g.c(i, j)]);
+      nm[g.n(i, j)] =
+          0.25 * (cm[g.c(i - 1, j - 1)] + cm[g.c(i, j - 1)] + cm[g.c(i - 1, j)] + cm[g.c(i, j)]);
 }
 
 void Solver::face_volume_fluxes(double dt) {
@@ -286,9 +286,9 @@ void Solver::lagrange_step(double dt) {
       }
       const std::size_t n = g.n(i, j);
       const double ub = 0.5 * (nf.u0[n] + nf.u[n]), vb = 0.5 * (nf.v0[n] + nf.v[n]);
-      const double dke = 0.5 * m_in *
-                         (nf.u[n] * nf.u[n] + nf.v[n] * nf.v[n] - nf.u0[n] * nf.u0[n] -
-                          nf.v0[n] * nf.v0[n]);
+      const double dke =
+          0.5 * m_in *
+          (nf.u[n] * nf.u[n] + nf.v[n] * nf.v[n] - nf.u0[n] * nf.u0[n] - nf.v0[n] * nf.v0[n]);
       injected += dke - dt * (fx_in * ub + fy_in * vb);
     }
   }
@@ -322,8 +322,9 @@ void Solver::lagrange_step(double dt) {
       const double dvdx = (vb(i + 1, j) + vb(i + 1, j + 1) - vb(i, j) - vb(i, j + 1)) / (2 * g.dx);
       const double dxy = 0.5 * (dudy + dvdx);
       // Cell work: -(p + q) dV + s:d V dt, exactly what the nodal forces did.
-      const double w_cell = -(cf.p_force[c] + cf.q[c]) * dv +
-                            (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
+      const double w_cell =
+          -(cf.p_force[c] + cf.q[c]) * dv +
+          (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
       double dvoid;
       partition_volume_change(c, dv, dvm.data(), dvoid);
       double w_own = 0;
@@ -365,10 +366,14 @@ void Solver::update_strength(double dt) {
         if (s.vol[c] <= 0) continue;
         auto ub = [&](int a, int b) { return 0.5 * (nf.u0[g.n(a, b)] + nf.u[g.n(a, b)]); };
         auto vb = [&](int a, int b) { return 0.5 * (nf.v0[g.n(a, b)] + nf.v[g.n(a, b)]); };
-        const double dudx = (ub(i + 1, j) + ub(i + 1, j + 1) - ub(i, j) - ub(i, j + 1)) / (2 * g.dx);
-        const double dvdy = (vb(i, j + 1) + vb(i + 1, j + 1) - vb(i, j) - vb(i + 1, j)) / (2 * g.dy);
-        const double dudy = (ub(i, j + 1) + ub(i + 1, j + 1) - ub(i, j) - ub(i + 1, j)) / (2 * g.dy);
-        const double dvdx = (vb(i + 1, j) + vb(i + 1, j + 1) - vb(i, j) - vb(i, j + 1)) / (2 * g.dx);
+        const double dudx =
+            (ub(i + 1, j) + ub(i + 1, j + 1) - ub(i, j) - ub(i, j + 1)) / (2 * g.dx);
+        const double dvdy =
+            (vb(i, j + 1) + vb(i + 1, j + 1) - vb(i, j) - vb(i + 1, j)) / (2 * g.dy);
+        const double dudy =
+            (ub(i, j + 1) + ub(i + 1, j + 1) - ub(i, j) - ub(i + 1, j)) / (2 * g.dy);
+        const double dvdx =
+            (vb(i + 1, j) + vb(i + 1, j + 1) - vb(i, j) - vb(i, j + 1)) / (2 * g.dx);
         const double tr = (dudx + dvdy) / 3.0;  // plane strain: d_zz = 0
         const double dxx = dudx - tr, dyy = dvdy - tr, dzz = -tr, dxy = 0.5 * (dudy + dvdx);
         const double w = 0.5 * (dvdx - dudy);  // spin, eq (37)

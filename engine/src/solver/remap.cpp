@@ -13,7 +13,12 @@ namespace mesoshock::solver {
 namespace {
 
 constexpr double kPure = 1.0 - 1e-9;
-constexpr double kSliver = 1e-12;  // volume fraction below which a material is removed
+// A material is removed from a cell when its volume fraction falls below kSliver, or when the
+// remap has left it at less than kMinDensityRatio of its reference density (a sliver whose
+// mass was carried off without its volume: no solid expands that far without spalling, and its
+// specific energies would diverge). Its mass and energy are counted as removed (RunStats).
+constexpr double kSliver = 1e-9;
+constexpr double kMinDensityRatio = 0.05;
 
 // van Leer's harmonic slope, zero at extrema: the monotonic limiter of MUSCL.
 inline double van_leer_slope(double up, double mid, double down) {
@@ -81,14 +86,12 @@ void Solver::sweep(bool along_x) {
 
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int fj = 0; fj < fj_end; ++fj) {
-    std::vector<double> frac(nslot + 1);
+    std::vector<double> frac(nslot + 1), fvol_scratch(nslot + 1);
     for (int fi = 0; fi < fi_end; ++fi) {
       const std::size_t cface = g.c(fi, fj);  // the face is the low face of this cell
       const double flux = along_x ? cf.vfx[cface] : cf.vfy[cface];
       // Neighbours along the sweep: offset k cells from the face's high-side cell.
-      auto cell_at = [&](int k) {
-        return along_x ? g.c(fi + k, fj) : g.c(fi, fj + k);
-      };
+      auto cell_at = [&](int k) { return along_x ? g.c(fi + k, fj) : g.c(fi, fj + k); };
       if (flux == 0) {
         for (auto& s : slots_) {
           s.f_vol[cface] = s.f_mass[cface] = s.f_energy[cface] = 0;
@@ -110,14 +113,14 @@ void Solver::sweep(bool along_x) {
         const double f = vf_at(g.c(di, dj));
         if (f <= 0) return 0.0;
         if (f >= kPure) return 1.0;
-        const double gx = (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di + 1, dj)) +
-                           vf_at(g.c(di + 1, dj - 1)) - vf_at(g.c(di - 1, dj + 1)) -
-                           2 * vf_at(g.c(di - 1, dj)) - vf_at(g.c(di - 1, dj - 1))) /
-                          (8 * g.dx);
-        const double gy = (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di, dj + 1)) +
-                           vf_at(g.c(di - 1, dj + 1)) - vf_at(g.c(di + 1, dj - 1)) -
-                           2 * vf_at(g.c(di, dj - 1)) - vf_at(g.c(di - 1, dj - 1))) /
-                          (8 * g.dy);
+        const double gx =
+            (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di + 1, dj)) + vf_at(g.c(di + 1, dj - 1)) -
+             vf_at(g.c(di - 1, dj + 1)) - 2 * vf_at(g.c(di - 1, dj)) - vf_at(g.c(di - 1, dj - 1))) /
+            (8 * g.dx);
+        const double gy =
+            (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di, dj + 1)) + vf_at(g.c(di - 1, dj + 1)) -
+             vf_at(g.c(di + 1, dj - 1)) - 2 * vf_at(g.c(di, dj - 1)) - vf_at(g.c(di - 1, dj - 1))) /
+            (8 * g.dy);
         // Outward normal (towards less material) in unit-cell coordinates.
         const double nx = -gx * g.dx, ny = -gy * g.dy;
         return along_x ? plic_strip_fraction(f, nx, ny, w, positive)
@@ -133,17 +136,40 @@ void Solver::sweep(bool along_x) {
       total += frac[nslot];
       const double aflux = std::abs(flux), sgn = positive ? 1.0 : -1.0;
       double mass_flux = 0;
-      double void_flux = 0;
       if (total <= 0) {
         // Degenerate donor: share by volume fractions.
         total = 0;
         for (std::size_t m = 0; m < nslot; ++m) total += (frac[m] = vf_of(slots_[m], d));
         total += (frac[nslot] = void_vf(d));
+        if (total <= 0) {
+          // A donor with no volume left to share: what the face swept is void.
+          std::fill(frac.begin(), frac.end(), 0.0);
+          frac[nslot] = total = 1.0;
+        }
       }
       for (std::size_t m = 0; m <= nslot; ++m) frac[m] /= total;
+      // Volumes leaving the donor: the PLIC share of each material (void included), never more
+      // than the donor holds; what the caps cut off goes to the materials that have room, in
+      // proportion to that room. The shares then add up to the swept volume exactly, so no
+      // cell is over- or under-filled.
+      double* fvol = fvol_scratch.data();
+      double taken = 0, room = 0;
+      for (std::size_t m = 0; m <= nslot; ++m) {
+        const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
+        fvol[m] = std::min(aflux * frac[m], have);
+        taken += fvol[m];
+        room += have - fvol[m];
+      }
+      const double deficit = aflux - taken;
+      if (deficit > 0 && room > 0) {
+        for (std::size_t m = 0; m <= nslot; ++m) {
+          const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
+          fvol[m] += deficit * (have - fvol[m]) / room;
+        }
+      }
       for (std::size_t m = 0; m < nslot; ++m) {
         auto& s = slots_[m];
-        const double fv = std::min(aflux * frac[m], s.vol[d]);
+        const double fv = fvol[m];
         if (fv <= 0) {
           s.f_vol[cface] = s.f_mass[cface] = s.f_energy[cface] = 0;
           if (s.has_strength())
@@ -155,8 +181,8 @@ void Solver::sweep(bool along_x) {
         const bool smooth = vf_of(s, up) >= kPure && vf_of(s, d) >= kPure && vf_of(s, a) >= kPure;
         auto face = [&](const std::vector<double>& q) {
           if (!smooth) return q[d];
-          const double slope = positive ? van_leer_slope(q[up], q[d], q[a])
-                                        : van_leer_slope(q[a], q[d], q[up]);
+          const double slope =
+              positive ? van_leer_slope(q[up], q[d], q[a]) : van_leer_slope(q[a], q[d], q[up]);
           return q[d] + 0.5 * (1.0 - w) * slope;
         };
         const double rho_f = face(s.rho);
@@ -172,10 +198,8 @@ void Solver::sweep(bool along_x) {
           s.f_eps[cface] = sgn * fm * face(s.eps);
         }
         mass_flux += sgn * fm;
-        void_flux += fv;
       }
-      // Void fills what the materials leave of the swept volume.
-      cf.f_void[cface] = sgn * std::max(0.0, aflux - void_flux);
+      cf.f_void[cface] = sgn * fvol[nslot];
       (along_x ? cf.mfx : cf.mfy)[cface] = mass_flux;
     }
   }
@@ -223,9 +247,13 @@ void Solver::sweep(bool along_x) {
         const double m_old = s.rho[c] * s.vol[c];
         const double vol_new = s.vol[c] + dvol;
         const double m_new = m_old + dmass;
-        if (vol_new <= kSliver * vcell || m_new <= 0) {
-          // A sliver below round-off: removed (its mass is accounted as leaving).
+        if (vol_new <= kSliver * vcell || m_new <= kMinDensityRatio * s.params.rho0 * vol_new) {
+          const double e_gone =
+              std::max(m_new, 0.0) *
+              (m_new > 0 ? (m_old * s.e[c] + s.f_energy[c] - s.f_energy[hi]) / m_new : 0.0);
           mass_in_ -= std::max(m_new, 0.0);
+          energy_in_ -= e_gone;
+          removed_mass_ += std::max(m_new, 0.0);
           s.vol[c] = 0;
           continue;
         }
@@ -283,20 +311,28 @@ void Solver::remap_momentum(bool along_x) {
     if (along_x) {
       j = std::clamp(j, 0, j_end - 1);
       if (i < 0) {
-        if (left_ == Boundary::kSymmetry) sign = -1, i = -i;
-        else i = 0;
+        if (left_ == Boundary::kSymmetry)
+          sign = -1, i = -i;
+        else
+          i = 0;
       } else if (i > g.nx) {
-        if (right_ == Boundary::kSymmetry) sign = -1, i = 2 * g.nx - i;
-        else i = g.nx;
+        if (right_ == Boundary::kSymmetry)
+          sign = -1, i = 2 * g.nx - i;
+        else
+          i = g.nx;
       }
     } else {
       i = std::clamp(i, 0, g.nx - 1);
       if (j < 0) {
-        if (bottom_ == Boundary::kSymmetry) sign = -1, j = -j;
-        else j = 0;
+        if (bottom_ == Boundary::kSymmetry)
+          sign = -1, j = -j;
+        else
+          j = 0;
       } else if (j > j_end) {
-        if (top_sym) sign = -1, j = 2 * g.ny - j;
-        else j = j_end;
+        if (top_sym)
+          sign = -1, j = 2 * g.ny - j;
+        else
+          j = j_end;
       }
     }
     return sign * mflux[g.c(i, j)];
@@ -306,8 +342,8 @@ void Solver::remap_momentum(bool along_x) {
     if (along_x)
       return 0.25 * (face_flux(i, j - 1) + face_flux(i, j) + face_flux(i + 1, j - 1) +
                      face_flux(i + 1, j));
-    return 0.25 * (face_flux(i - 1, j) + face_flux(i, j) + face_flux(i - 1, j + 1) +
-                   face_flux(i, j + 1));
+    return 0.25 *
+           (face_flux(i - 1, j) + face_flux(i, j) + face_flux(i - 1, j + 1) + face_flux(i, j + 1));
   };
   auto node_mass_post = [&](int i, int j) {
     return 0.25 * (cf.mass_post[g.c(i - 1, j - 1)] + cf.mass_post[g.c(i, j - 1)] +
@@ -325,7 +361,8 @@ void Solver::remap_momentum(bool along_x) {
   std::fill(nf.ke_loss.begin(), nf.ke_loss.end(), 0.0);
   auto held_at_zero = [&](bool u_component, int i, int j) {
     if (u_component)
-      return (i == 0 && left_ == Boundary::kSymmetry) || (i == g.nx && right_ == Boundary::kSymmetry);
+      return (i == 0 && left_ == Boundary::kSymmetry) ||
+             (i == g.nx && right_ == Boundary::kSymmetry);
     return (j == 0 && bottom_ == Boundary::kSymmetry) || (j == g.ny && top_ == Boundary::kSymmetry);
   };
   for (auto* vel : {&nf.u, &nf.v}) {
@@ -370,8 +407,8 @@ void Solver::remap_momentum(bool along_x) {
           if (held_at_zero(vel == &nf.u, i, j)) un = 0;
           nf.vel_new[n] = un;
           // What the conservative momentum remap loses of the kinetic energy it carried.
-          nf.ke_loss[n] += 0.5 * m_pre * q[n] * q[n] + nf.ke_flux[prev] - nf.ke_flux[n] -
-                           0.5 * m_post * un * un;
+          nf.ke_loss[n] +=
+              0.5 * m_pre * q[n] * q[n] + nf.ke_flux[prev] - nf.ke_flux[n] - 0.5 * m_post * un * un;
         } else {
           // A node in void carries no momentum; what little its fluxes carried is dropped
           // rather than deposited as heat in the slivers of material around it.

@@ -12,12 +12,12 @@
 namespace mesoshock::solver {
 
 struct Balance {
-  double mass = 0;             // kg per unit depth inside the mesh
-  double internal = 0;         // J per unit depth
-  double kinetic = 0;          // J per unit depth (nodal)
-  double mass_in = 0;          // mass that entered through the boundaries
-  double energy_in = 0;        // energy that entered (boundary work + advected energy)
-  double work_done = 0;        // |work| done by driven boundaries
+  double mass = 0;       // kg per unit depth inside the mesh
+  double internal = 0;   // J per unit depth
+  double kinetic = 0;    // J per unit depth (nodal)
+  double mass_in = 0;    // mass that entered through the boundaries
+  double energy_in = 0;  // energy that entered (boundary work + advected energy)
+  double work_done = 0;  // |work| done by driven boundaries
 };
 
 class Solver {
@@ -26,14 +26,14 @@ class Solver {
   // interior (index j*nx+i); state per slot: density, energy; vx, vy per slot initial velocity.
   struct SlotInit {
     MaterialParams params;
-    std::vector<float> vf;      // nx*ny
-    std::vector<float> density; // nx*ny, kg/m^3 (0: rho0)
-    std::vector<float> energy;  // nx*ny, J/kg
+    std::vector<float> vf;       // nx*ny
+    std::vector<float> density;  // nx*ny, kg/m^3 (0: rho0)
+    std::vector<float> energy;   // nx*ny, J/kg
     bool diagnostic = true;
   };
   Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<float>& vx,
-         const std::vector<float>& vy, Boundary left, Boundary right, Boundary bottom,
-         Boundary top, double piston_velocity, double ramp_time, double cfl);
+         const std::vector<float>& vy, Boundary left, Boundary right, Boundary bottom, Boundary top,
+         double piston_velocity, double ramp_time, double cfl);
 
   // Advances one step; returns the step size taken.
   double step(double dt_max);
@@ -45,8 +45,12 @@ class Solver {
   const CellFields& cells() const { return cells_; }
   const NodeFields& nodes() const { return nodes_; }
   Balance balance() const;
+  // Throws std::runtime_error naming the first cell or node whose state is not finite or whose
+  // density or volume is negative. Cheap next to a step; the run loop calls it every step.
+  void check_state() const;
   const Balance& initial_balance() const { return initial_; }
   double boundary_mass_in() const { return mass_in_; }
+  double removed_mass() const { return removed_mass_; }
   double boundary_energy_in() const { return energy_in_; }
   double piston_velocity_now() const;
   // Cell-centred velocity (mean of the four nodes).
@@ -93,6 +97,7 @@ class Solver {
   std::int64_t steps_ = 0;
   double cell_updates_ = 0;
   double mass_in_ = 0, energy_in_ = 0, work_done_ = 0;
+  double removed_mass_ = 0;  // slivers removed by the remap (counted out of mass_in_)
   int active_rows_ = 0;
   int threads_ = 1;
   bool skip_quiet_rows_ = true;

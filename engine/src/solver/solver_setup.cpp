@@ -53,8 +53,8 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
   }
   auto& cf = cells_;
   for (auto* f : {&cf.mass, &cf.pressure, &cf.p_force, &cf.q, &cf.cs, &cf.sxx, &cf.syy, &cf.sxy,
-                  &cf.shear_speed2, &cf.vol_lag, &cf.vfx, &cf.vfy, &cf.mfx, &cf.mfy,
-                  &cf.void_vol, &cf.f_void, &cf.mass_post})
+                  &cf.shear_speed2, &cf.vol_lag, &cf.vfx, &cf.vfy, &cf.mfx, &cf.mfy, &cf.void_vol,
+                  &cf.f_void, &cf.mass_post})
     f->assign(nc, 0.0);
   auto& nf = nodes_;
   for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.mass, &nf.mass_pre, &nf.flux, &nf.mom_flux,
@@ -267,6 +267,28 @@ void Solver::apply_node_boundaries(std::vector<double>& u, std::vector<double>& 
       }
     }
   }
+}
+
+void Solver::check_state() const {
+  const auto& g = grid_;
+  auto fail = [&](const char* what, int i, int j, double value) {
+    throw std::runtime_error(std::string("solver state became invalid (") + what + " " +
+                             std::to_string(value) + ") at cell (" + std::to_string(i) + ", " +
+                             std::to_string(j) + ") in step " + std::to_string(steps_));
+  };
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t c = g.c(i, j);
+      for (const auto& s : slots_) {
+        if (!std::isfinite(s.vol[c]) || s.vol[c] < 0) fail("volume", i, j, s.vol[c]);
+        if (s.vol[c] == 0) continue;
+        if (!std::isfinite(s.rho[c]) || s.rho[c] <= 0) fail("density", i, j, s.rho[c]);
+        if (!std::isfinite(s.e[c])) fail("energy", i, j, s.e[c]);
+      }
+      const std::size_t n = g.n(i, j);
+      if (!std::isfinite(nodes_.u[n]) || !std::isfinite(nodes_.v[n]))
+        fail("velocity", i, j, nodes_.u[n]);
+    }
 }
 
 double Solver::cell_mass(std::size_t c) const {

@@ -1,0 +1,106 @@
+// `mesoshock run` end to end through the binary: scene files (the protobuf JSON mapping of a
+// JobSpec), the slab shortcut and a small powder bed, with their JSON output parsed back.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct Output {
+  int status = -1;
+  std::string out;
+};
+
+Output run(const std::string& args) {
+  const std::string cmd =
+      std::string(MESOSHOCK_BINARY_DIR) + "/client/mesoshock " + args + " 2>/dev/null";
+  Output o;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return o;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) o.out.append(buf.data(), n);
+  const int st = pclose(p);
+  o.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return o;
+}
+
+nlohmann::json last_json_line(const std::string& s) {
+  const auto end = s.find_last_not_of('\n');
+  const auto start = s.rfind('\n', end);
+  return nlohmann::json::parse(s.substr(start == std::string::npos ? 0 : start + 1));
+}
+
+std::string scene(const char* name) {
+  return std::string(MESOSHOCK_SOURCE_DIR) + "/tests/scenes/" + name;
+}
+
+TEST(RunCli, SodSceneFileConservesMassAndEnergy) {
+  const Output o = run("run --scene " + scene("sod.json") + " --output json --no-record");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto j = last_json_line(o.out);
+  const auto& fs = j.at("field_summary");
+  for (const char* k : {"volume", "mass", "density", "pressure", "internal_energy",
+                        "kinetic_energy", "total_energy"})
+    EXPECT_TRUE(fs.contains(k)) << k;
+  // Mass per unit depth: (1000 + 125)/2 kg/m^3 over 2.5 mm x 1 m; exact to round-off since
+  // the tube is closed.
+  EXPECT_NEAR(fs.at("mass").get<double>(), 562.5 * 2.5e-3, 1e-12);
+  // Initial energy: rho e = p / (gamma - 1): (1e5 + 1e4)/0.4/2 J/m^3 over the same area;
+  // the closed tube keeps it to round-off (the remap returns lost kinetic energy as heat).
+  EXPECT_NEAR(fs.at("total_energy").get<double>(), 137500.0 * 2.5e-3, 1e-9 * 343.75);
+  EXPECT_LT(j.at("stats").at("mass_error").get<double>(), 1e-10);
+}
+
+TEST(RunCli, SlabReportsHugoniotPressureAndShockSpeed) {
+  const Output o = run(
+      "run --slab --material ni-alloy-1-fluid --velocity 2 --cells 400 --output json --no-record");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto j = last_json_line(o.out);
+  // Us = 4.65 + 1.445 * 2 km/s, P = rho0 Us up = 8.26 * 7.54 * 2 GPa; 2% as the solver issue.
+  EXPECT_NEAR(j.at("us_km_s").get<double>(), 7.54, 0.02 * 7.54);
+  EXPECT_NEAR(j.at("p_cal_gpa").get<double>(), 124.56, 0.02 * 124.56);
+  for (const char* k : {"wall_s", "steps", "cells", "cell_updates", "cell_updates_per_s",
+                        "mass_error", "energy_error"})
+    EXPECT_TRUE(j.at("stats").contains(k)) << k;
+}
+
+TEST(RunCli, PowderBedReportsEveryResultKey) {
+  const Output o =
+      run("run --material ni-alloy-1 --porosity 0.4 --d-min 0.74 --d-max 0.88 --velocity 1.1 "
+          "--particles-across 4 --particles-along 3 --fidelity fast --output json --no-record");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto j = last_json_line(o.out);
+  for (const char* k :
+       {"regime", "rho_final_g_cc", "p_st_gpa", "p_cal_gpa", "e_int_kj_kg", "e_mkin_kj_kg",
+        "e_d_kj_kg", "shock_width_over_d", "achieved_porosity", "stats"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  // The packing meets the requested porosity to 0.005 (the scenes issue).
+  EXPECT_NEAR(j.at("achieved_porosity").get<double>(), 0.4, 0.005);
+  // At 1.1 km/s (P_st about 13.5 GPa, far above P_c2) the label is dynamic in the paper and
+  // for any resolution.
+  EXPECT_EQ(j.at("regime").get<std::string>(), "REGIME_DYNAMIC");
+}
+
+TEST(RunCli, BadInputExitsTwoAndNamesTheField) {
+  const Output o =
+      run("run --material ni-alloy-1 --porosity 0.9 --d-min 1 --velocity 1 --no-record");
+  EXPECT_EQ(o.status, 2);
+  const std::string cmd = std::string(MESOSHOCK_BINARY_DIR) +
+                          "/client/mesoshock run --material ni-alloy-1 --porosity 0.9 --d-min 1 "
+                          "--velocity 1 --no-record 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string err;
+  std::array<char, 1024> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) err.append(buf.data(), n);
+  pclose(p);
+  EXPECT_NE(err.find("porosity"), std::string::npos) << err;
+  EXPECT_NE(err.find("0.7"), std::string::npos) << err;
+}
+
+}  // namespace
