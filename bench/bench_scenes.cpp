@@ -103,8 +103,6 @@ PowderBuild build_powder_solver(const PowderRunConfig& c) {
       slots.push_back(std::move(slot));
     }
   }
-  const double rho_s = c.material.rho0;
-  (void)rho_s;
   const HugoniotState ph = c.porosity > 0.005
                                ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
                                : solid_hugoniot(c.material, c.piston_velocity);

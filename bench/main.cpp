@@ -6,10 +6,13 @@
 //   mesoshock_bench --run large THREADS            run_powder, 40 x 25 particles at 20 cells/d
 //   mesoshock_bench --determinism                  threads 1 vs 2, bit for bit (exit 1 if not)
 //   mesoshock_bench --memory-probe A B CPD         peak RSS of building an A x B particle scene
+//   mesoshock_bench --dt-trace A B CPD STEPS       powder scene: time step and the cell limiting it
 // Anything else goes to Google Benchmark (--benchmark_filter=..., --benchmark_repetitions=...).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -116,6 +119,67 @@ int memory_probe(int argc, char** argv) {
   return 0;
 }
 
+// Steps a powder scene (A x B particles at CPD cells per diameter, otherwise the paper scene)
+// and prints, every 100 steps and whenever the step falls below a fifth of its running
+// maximum, the step size and the state of the cell that limits it (the same signal speed as
+// Solver::compute_timestep: sound, shear stiffening, viscosity, cell velocity).
+int dt_trace(int argc, char** argv) {
+  PowderRunConfig c = bench::paper_scene(1);
+  if (argc > 4) {
+    c.particles_across = std::atoi(argv[2]);
+    c.particles_along = std::atoi(argv[3]);
+    c.cells_per_diameter = std::atof(argv[4]);
+  }
+  const int steps = argc > 5 ? std::atoi(argv[5]) : 3000;
+  bench::PowderBuild b = bench::build_powder_solver(c);
+  solver::Solver& s = *b.solver;
+  const auto& g = s.grid();
+  const double vcell = g.cell_volume(), h = std::min(g.dx, g.dy);
+  std::printf("mesh %dx%d slots=%d end_time=%.4g us\n", b.nx, b.ny, b.slots, b.end_time * 1e6);
+  double dt_max_seen = 0;
+  int reported = 0;
+  for (int k = 0; k < steps && s.time() < b.end_time; ++k) {
+    const double dt = s.step(b.end_time - s.time());
+    dt_max_seen = std::max(dt_max_seen, dt);
+    const bool small = dt < 0.2 * dt_max_seen;
+    if (k % 100 != 0 && !(small && reported < 20)) continue;
+    if (small) ++reported;
+    // The limiting cell, from the state the next step will see.
+    const auto& cf = s.cells();
+    double best = 1e300;
+    int bi = -1, bj = -1;
+    for (int j = 0; j < std::min(g.ny, s.active_rows()); ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t cc = g.c(i, j);
+        if (cf.mass[cc] <= 0) continue;
+        const double rho = cf.mass[cc] / vcell;
+        const double c2 = cf.cs[cc] * cf.cs[cc] + cf.shear_speed2[cc] + 2.0 * cf.q[cc] / rho;
+        double uc, vc;
+        s.cell_velocity(i, j, uc, vc);
+        const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
+        if (speed > 0 && h / speed < best) best = h / speed, bi = i, bj = j;
+      }
+    if (bi < 0) continue;
+    const std::size_t cc = g.c(bi, bj);
+    const double rho = cf.mass[cc] / vcell;
+    double uc, vc;
+    s.cell_velocity(bi, bj, uc, vc);
+    std::printf("step %6lld t=%.5g us dt=%.3g s (max %.3g)  limiting cell (%d,%d): rho=%.4g kg/m3 "
+                "void=%.3g cs=%.4g q=%.4g Pa u=(%.4g,%.4g) m/s",
+                static_cast<long long>(s.steps()), s.time() * 1e6, dt, dt_max_seen, bi, bj, rho,
+                cf.void_vol[cc] / vcell, cf.cs[cc], cf.q[cc], uc, vc);
+    for (std::size_t m = 0; m < s.slots().size(); ++m) {
+      const auto& sl = s.slots()[m];
+      if (sl.vol[cc] > 0)
+        std::printf("  slot%zu: vf=%.3g rho=%.4g e=%.4g p=%.4g", m, sl.vol[cc] / vcell, sl.rho[cc],
+                    sl.e[cc], sl.p[cc]);
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int determinism() {
   const auto rs = bench::run_determinism_checks(true);
   std::int64_t total = 0;
@@ -138,6 +202,7 @@ int main(int argc, char** argv) {
     if (mode == "--run") return run_mode(argc, argv);
     if (mode == "--memory-probe") return memory_probe(argc, argv);
     if (mode == "--determinism") return determinism();
+    if (mode == "--dt-trace") return dt_trace(argc, argv);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include <unistd.h>
+
 #include "bench_scenes.hpp"
 
 namespace mesoshock::bench {
@@ -147,7 +149,16 @@ BENCHMARK(BM_PowderStep)
 void BM_MemoryPerCell(benchmark::State& state) {
   double per_cell = 0, arrays_per_cell = 0, cells = 0, slots = 0, peak = 0;
   for (auto _ : state) {
-    FILE* p = popen("/proc/self/exe --memory-probe 40 25 20", "r");
+    // /proc/self/exe inside the popen shell would be the shell: resolve this program first.
+    char exe[4096] = {0};
+    const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len <= 0) {
+      state.SkipWithError("readlink /proc/self/exe failed");
+      return;
+    }
+    char cmd[4200];
+    std::snprintf(cmd, sizeof cmd, "'%s' --memory-probe 40 25 20", exe);
+    FILE* p = popen(cmd, "r");
     if (!p) {
       state.SkipWithError("popen failed");
       return;
@@ -178,7 +189,7 @@ BENCHMARK(BM_MemoryPerCell)->Iterations(1)->Repetitions(1)->Unit(benchmark::kMil
 // Threads 1 and 2 on the same scene, compared bit for bit (see run_determinism_checks).
 void BM_Determinism(benchmark::State& state) {
   std::vector<DeterminismResult> rs;
-  for (auto _ : state) rs = run_determinism_checks(false);
+  for (auto _ : state) rs = run_determinism_checks(true);
   std::int64_t total = 0;
   for (std::size_t k = 0; k < rs.size(); ++k) {
     state.counters["mismatches_" + std::to_string(k)] = static_cast<double>(rs[k].mismatches);
