@@ -72,9 +72,16 @@ int run_mode(int argc, char** argv) {
     t0 = Clock::now();
     for (int k = 0; k < steps; ++k) b.solver->step(b.end_time - b.solver->time());
     const double wall = since(t0);
+    // Slots present per interior cell at the end (the EOS pass evaluates all of them).
+    double present = 0;
+    const auto& g = b.solver->grid();
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        for (const auto& sl : b.solver->slots()) present += sl.vol[g.c(i, j)] > 0;
     std::printf("powder %dx%d slots=%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f "
-                "cell_updates_per_s=%.4g\n",
-                b.nx, b.ny, b.slots, steps, threads, setup, wall, b.solver->cell_updates() / wall);
+                "cell_updates_per_s=%.4g slots_present_per_cell=%.3f\n",
+                b.nx, b.ny, b.slots, steps, threads, setup, wall, b.solver->cell_updates() / wall,
+                present / (static_cast<double>(g.nx) * g.ny));
     return 0;
   }
   if (what == "paper" || what == "large") {
