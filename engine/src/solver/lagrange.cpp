@@ -378,6 +378,12 @@ void Solver::update_strength(double dt) {
         const double dxx = dudx - tr, dyy = dvdy - tr, dzz = -tr, dxy = 0.5 * (dudy + dvdx);
         const double w = 0.5 * (dvdx - dudy);  // spin, eq (37)
         const StrengthState st = s.strength->evaluate(s.rho[c], s.e[c], s.p_half[c], s.eps[c]);
+        if (!(st.shear_modulus > 1e-6 * s.params.g0)) {
+          // At the melt energy G and Y vanish (eqs 19-20): a liquid carries no deviator, and
+          // the plastic strain increment (vm - Y)/3G would diverge.
+          s.sxx[c] = s.syy[c] = s.sxy[c] = s.szz[c] = 0;
+          continue;
+        }
         const double g2 = 2.0 * st.shear_modulus;
         // Hypoelastic update with the Jaumann (objective) rate, eq (16).
         Deviator trial;

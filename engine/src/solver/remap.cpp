@@ -244,7 +244,15 @@ void Solver::sweep(bool along_x) {
         const double dvol = s.f_vol[c] - s.f_vol[hi];
         const double dmass = s.f_mass[c] - s.f_mass[hi];
         if (s.vol[c] <= 0 && dvol <= 0) continue;
-        const double m_old = s.rho[c] * s.vol[c];
+        // A material entering a cell it was absent from brings its whole state with it: the
+        // stale values kept for an empty slot must not leak in (0 * inf is NaN).
+        const bool had = s.vol[c] > 0;
+        if (!had) {
+          s.vol[c] = 0;
+          s.e[c] = 0;
+          if (s.has_strength()) s.sxx[c] = s.syy[c] = s.sxy[c] = s.szz[c] = s.eps[c] = 0;
+        }
+        const double m_old = had ? s.rho[c] * s.vol[c] : 0.0;
         const double vol_new = s.vol[c] + dvol;
         const double m_new = m_old + dmass;
         if (vol_new <= kSliver * vcell || m_new <= kMinDensityRatio * s.params.rho0 * vol_new) {
