@@ -43,9 +43,12 @@ TEST_P(Extremes, FinishesFiniteAndConservative) {
   for (std::size_t q = 0; q < f.names.size(); ++q)
     for (float v : f.values[q]) ASSERT_TRUE(std::isfinite(v)) << f.names[q];
   for (float rho : f.values[0]) ASSERT_GE(rho, 0.f);
-  for (std::size_t q = 0; q < f.names.size(); ++q)
-    if (f.names[q].rfind("volume_fraction_", 0) == 0)
-      for (float v : f.values[q]) ASSERT_TRUE(v >= 0.f && v <= 1.f + 1e-6f) << f.names[q];
+  for (std::size_t q = 0; q < f.names.size(); ++q) {
+    if (f.names[q].rfind("volume_fraction_", 0) != 0) continue;
+    for (float v : f.values[q]) {
+      ASSERT_TRUE(v >= 0.f && v <= 1.f + 1e-6f) << f.names[q];
+    }
+  }
   // The solver issue's bounds: mass to 1e-10, energy to 1e-3 of the work done.
   EXPECT_LT(r.stats.mass_error, 1e-10);
   EXPECT_LT(r.stats.energy_error, 1e-3);

@@ -232,8 +232,11 @@ void Solver::sweep(bool along_x) {
   mass_in_ += m_in;
   energy_in_ += e_in;
 
-  // Apply the fluxes to the interior cells.
+  // Apply the fluxes to the interior cells. Removed slivers are summed per row and then in
+  // row order, so the balance is the same whatever the thread count.
   const double vcell = g.cell_volume();
+  std::vector<double> row_removed_mass(static_cast<std::size_t>(std::max(j_end, 1)), 0.0);
+  std::vector<double> row_removed_energy(row_removed_mass.size(), 0.0);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j < j_end; ++j) {
     for (int i = 0; i < g.nx; ++i) {
@@ -259,9 +262,8 @@ void Solver::sweep(bool along_x) {
           const double e_gone =
               std::max(m_new, 0.0) *
               (m_new > 0 ? (m_old * s.e[c] + s.f_energy[c] - s.f_energy[hi]) / m_new : 0.0);
-          mass_in_ -= std::max(m_new, 0.0);
-          energy_in_ -= e_gone;
-          removed_mass_ += std::max(m_new, 0.0);
+          row_removed_mass[j] += std::max(m_new, 0.0);
+          row_removed_energy[j] += e_gone;
           s.vol[c] = 0;
           continue;
         }
@@ -283,6 +285,11 @@ void Solver::sweep(bool along_x) {
       cf.vol_lag[c] += (along_x ? cf.vfx[c] - cf.vfx[hi] : cf.vfy[c] - cf.vfy[hi]);
       cf.mass_post[c] = mass_post;
     }
+  }
+  for (std::size_t j = 0; j < row_removed_mass.size(); ++j) {
+    mass_in_ -= row_removed_mass[j];
+    energy_in_ -= row_removed_energy[j];
+    removed_mass_ += row_removed_mass[j];
   }
 }
 
