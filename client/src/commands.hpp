@@ -13,5 +13,7 @@ struct CliContext {
 void add_theory_commands(CLI::App& app, CliContext& ctx);  // materials, predict, hugoniot
 void add_run_command(CLI::App& app, CliContext& ctx);      // run (local, in-process)
 void add_remote_commands(CLI::App& app, CliContext& ctx);  // submit, watch, list, ... (gRPC)
+void add_campaign_command(CLI::App& app, CliContext& ctx);
+void add_plot_command(CLI::App& app, CliContext& ctx);
 
 }  // namespace mesoshock::cli

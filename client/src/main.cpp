@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   mesoshock::cli::add_theory_commands(app, ctx);
   mesoshock::cli::add_run_command(app, ctx);
   mesoshock::cli::add_remote_commands(app, ctx);
+  mesoshock::cli::add_campaign_command(app, ctx);
+  mesoshock::cli::add_plot_command(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,129 @@
+// `mesoshock campaign` and `mesoshock plot` end to end: a mesoshock-server on a free port, a
+// two-job grid of tiny beds, the JSON output parsed back, the profile PNG of one job.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Output {
+  int status = -1;
+  std::string out;
+};
+
+Output run(const std::string& args) {
+  const std::string cmd =
+      std::string(MESOSHOCK_BINARY_DIR) + "/client/mesoshock " + args + " 2>/dev/null";
+  Output o;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return o;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) o.out.append(buf.data(), n);
+  const int st = pclose(p);
+  o.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return o;
+}
+
+class CampaignCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("mesoshock-campaign-" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    int fds[2];
+    ASSERT_EQ(pipe(fds), 0);
+    pid_ = fork();
+    ASSERT_GE(pid_, 0);
+    if (pid_ == 0) {
+      dup2(fds[1], STDOUT_FILENO);
+      close(fds[0]);
+      close(fds[1]);
+      const std::string server = std::string(MESOSHOCK_BINARY_DIR) + "/server/mesoshock-server";
+      const std::string data = (dir_ / "data").string();
+      execl(server.c_str(), server.c_str(), "--listen", "127.0.0.1:0", "--data-dir", data.c_str(),
+            "--workers", "2", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(fds[1]);
+    FILE* in = fdopen(fds[0], "r");
+    ASSERT_NE(in, nullptr);
+    std::array<char, 512> line{};
+    while (fgets(line.data(), line.size(), in)) {
+      const std::string s = line.data();
+      const auto at = s.find("listening on ");
+      if (at != std::string::npos) {
+        addr_ = s.substr(at + 13);
+        addr_.erase(addr_.find_last_not_of(" \r\n") + 1);
+        break;
+      }
+    }
+    server_out_ = in;
+    ASSERT_FALSE(addr_.empty()) << "the server did not say where it listens";
+  }
+  void TearDown() override {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      int st = 0;
+      waitpid(pid_, &st, 0);
+    }
+    if (server_out_) fclose(server_out_);
+    fs::remove_all(dir_);
+  }
+  fs::path dir_;
+  pid_t pid_ = -1;
+  FILE* server_out_ = nullptr;
+  std::string addr_;
+};
+
+TEST_F(CampaignCli, GridOfTwoJobsSucceedsWithRegimesAndPrediction) {
+  const Output o = run(
+      "campaign --materials ni-alloy-1 --porosities 0.4 --velocities 0.22,1.1 --sizes 0.74-0.88 "
+      "--fidelity fast --particles-across 3 --particles-along 2 --name cli-test --server " +
+      addr_ + " --output json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j.at("campaign"), "cli-test");
+  const auto& jobs = j.at("jobs");
+  ASSERT_EQ(jobs.size(), 2u);
+  std::string fast_id;
+  for (const auto& job : jobs) {
+    EXPECT_EQ(job.at("state"), "succeeded");
+    EXPECT_EQ(job.at("material"), "ni-alloy-1");
+    EXPECT_GT(job.at("p_st_gpa").get<double>(), 0);
+    if (job.at("velocity_km_s").get<double>() > 1.0) {
+      EXPECT_EQ(job.at("regime"), "REGIME_DYNAMIC");
+      fast_id = job.at("id");
+    }
+  }
+  ASSERT_FALSE(fast_id.empty());
+  ASSERT_EQ(j.at("predict").size(), 1u);
+  EXPECT_NEAR(j.at("predict")[0].at("p_c1_gpa").get<double>(), 3.20, 0.05);
+
+  const std::string prefix = (dir_ / "fast").string();
+  const Output p = run("plot " + fast_id + " --server " + addr_ + " -o " + prefix);
+  ASSERT_EQ(p.status, 0) << p.out;
+  EXPECT_NE(p.out.find(prefix + "_profiles.png"), std::string::npos) << p.out;
+  EXPECT_GT(fs::file_size(prefix + "_profiles.png"), 1000u);
+}
+
+TEST_F(CampaignCli, BadInputExitsTwo) {
+  EXPECT_EQ(run("campaign --materials ni-alloy-1 --porosities 0.4 --velocities 9 --sizes 0.8 "
+                "--server " +
+                addr_)
+                .status,
+            2);
+  EXPECT_EQ(run("campaign --porosities 0.4 --velocities 1 --sizes 0.8 --server " + addr_).status,
+            2);
+}
+
+}  // namespace
