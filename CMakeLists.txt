@@ -9,6 +9,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# Install directories must be known before any subdirectory declares install rules.
+include(GNUInstallDirs)
+
 option(MESOSHOCK_BUILD_TESTS "Build the test suite" ON)
 option(MESOSHOCK_BUILD_BENCH "Build the benchmarks" ON)
 option(MESOSHOCK_BUILD_SERVICE "Build the gRPC server and client" ON)
@@ -45,7 +48,6 @@ if(MESOSHOCK_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-include(GNUInstallDirs)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/deploy/CMakeLists.txt)
   add_subdirectory(deploy)
 endif()
