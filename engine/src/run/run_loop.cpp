@@ -2,7 +2,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include "solver/diagnostics.hpp"
 
@@ -16,6 +18,9 @@ LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* obse
   LoopOutcome out;
   const double frame_dt = lim.frames > 0 ? lim.end_time / lim.frames : 0;
   double next_frame = frame_dt;
+  constexpr double kCollapseRatio = 1e-4;
+  double dt_largest = 0;
+  int collapsed_steps = 0;
   auto emit_frame = [&] {
     out.frames.push_back(solver::compute_profiles(s));
     if (observer) observer->on_frame(out.frames.back());
@@ -32,6 +37,23 @@ LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* obse
     if (!std::isfinite(dt) || dt <= 0)
       throw std::runtime_error("solver produced a non-finite time step");
     s.check_state();
+    // A time step that collapses four orders of magnitude below the largest one taken marks a
+    // local instability (a cell whose signal speed runs away): stop with a clear error instead
+    // of crawling on for hours. Physical changes of the step (a shock arriving) are a factor of
+    // a few.
+    dt_largest = std::max(dt_largest, dt);
+    if (s.steps() > 50 && dt < kCollapseRatio * dt_largest && dt < dt_max) {
+      if (++collapsed_steps > 20) {
+        char msg[160];
+        std::snprintf(msg, sizeof msg,
+                      "time step collapsed to %.3e s from %.3e s by step %lld: the run is "
+                      "numerically unstable",
+                      dt, dt_largest, static_cast<long long>(s.steps()));
+        throw std::runtime_error(msg);
+      }
+    } else {
+      collapsed_steps = 0;
+    }
     if (frame_dt > 0 && s.time() >= next_frame * (1 - 1e-9)) {
       emit_frame();
       next_frame += frame_dt;
