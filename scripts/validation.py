@@ -51,11 +51,17 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "validation.md"))
-    ap.add_argument("--json", default="")
+    ap.add_argument("--json", default="", help="also save the raw results here")
+    ap.add_argument("--from-json", default="", help="render saved results instead of running")
+    ap.add_argument("--note", default="", help="a line to put under the title")
     args = ap.parse_args()
     rows = json.load(open(os.path.join(HERE, "paper_rows.json")))["rows"]
-    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-        results = list(ex.map(lambda r: run_row(args.mesoshock, r, args.fidelity, args.seed), rows))
+    if args.from_json:
+        saved = json.load(open(args.from_json))
+        results = [x["ours"] for x in saved]
+    else:
+        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
+            results = list(ex.map(lambda r: run_row(args.mesoshock, r, args.fidelity, args.seed), rows))
     if args.json:
         json.dump([{"paper": r, "ours": o} for r, o in zip(rows, results)], open(args.json, "w"), indent=1)
 
@@ -65,6 +71,8 @@ def main():
                  f"(seed {args.seed}); every row is one `mesoshock run`. Paper values from Tables 2-18; "
                  "energies in kJ/kg of fully dense material, pressures in GPa, densities in g/cm^3. "
                  "Labels: QS quasistatic, QDL quasistatic-dynamic-locally, D dynamic.\n")
+    if args.note:
+        lines.append(args.note + "\n")
     agree = sum(1 for r, o in zip(rows, results) if "_failed" not in o and REGIME[o["regime"]] == r["regime"])
     failed = [r for r, o in zip(rows, results) if "_failed" in o]
     lines.append(f"**Regime labels: {agree} of {len(rows)} rows match the paper"
