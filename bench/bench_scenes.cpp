@@ -103,9 +103,9 @@ PowderBuild build_powder_solver(const PowderRunConfig& c) {
       slots.push_back(std::move(slot));
     }
   }
-  const HugoniotState ph = c.porosity > 0.005
-                               ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
-                               : solid_hugoniot(c.material, c.piston_velocity);
+  const HugoniotState ph =
+      c.porosity > 0.005 ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
+                         : solid_hugoniot(c.material, c.piston_velocity);
   const double bed_bottom = piston_rows * g.dy, bed_top = g.ny * g.dy;
   const double t_cross = 0.85 * (bed_top - bed_bottom) / ph.us;
   const double ramp_time = t_cross / frames;
@@ -191,7 +191,9 @@ std::int64_t count_diff(const std::vector<T>& a, const std::vector<T>& b) {
   return d;
 }
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 }  // namespace
 
@@ -205,7 +207,8 @@ std::size_t solver_array_bytes(const solver::Solver& s) {
 
 std::int64_t compare_state(const solver::Solver& a, const solver::Solver& b, std::string* first) {
   std::vector<const std::vector<double>*> arrays_b;
-  for_each_array(b, [&](const std::string&, const std::vector<double>& v) { arrays_b.push_back(&v); });
+  for_each_array(b,
+                 [&](const std::string&, const std::vector<double>& v) { arrays_b.push_back(&v); });
   std::int64_t diff = 0;
   std::size_t k = 0;
   if (a.slots().size() != b.slots().size()) {
@@ -224,8 +227,8 @@ std::int64_t compare_state(const solver::Solver& a, const solver::Solver& b, std
   const solver::Balance ba = a.balance(), bb = b.balance();
   const double xa[] = {ba.mass, ba.internal, ba.kinetic, ba.mass_in, ba.energy_in, ba.work_done};
   const double xb[] = {bb.mass, bb.internal, bb.kinetic, bb.mass_in, bb.energy_in, bb.work_done};
-  const char* names[] = {"balance.mass", "balance.internal", "balance.kinetic", "balance.mass_in",
-                         "balance.energy_in", "balance.work_done"};
+  const char* names[] = {"balance.mass",    "balance.internal",  "balance.kinetic",
+                         "balance.mass_in", "balance.energy_in", "balance.work_done"};
   for (int i = 0; i < 6; ++i)
     if (!same_bits(xa[i], xb[i])) {
       if (first && first->empty()) *first = names[i];
@@ -264,8 +267,12 @@ std::int64_t status_kb(const char* key) {
 }
 }  // namespace
 
-std::int64_t peak_rss_bytes() { return status_kb("VmHWM") * 1024; }
-std::int64_t current_rss_bytes() { return status_kb("VmRSS") * 1024; }
+std::int64_t peak_rss_bytes() {
+  return status_kb("VmHWM") * 1024;
+}
+std::int64_t current_rss_bytes() {
+  return status_kb("VmRSS") * 1024;
+}
 bool reset_peak_rss() {
   std::ofstream out("/proc/self/clear_refs");
   if (!out) return false;
@@ -333,7 +340,8 @@ std::vector<DeterminismResult> run_determinism_checks(bool include_paper_scene) 
         {"e_int", {a.e_int, b.e_int}},
         {"e_mkin", {a.e_mkin, b.e_mkin}},
         {"us", {a.us, b.us}},
-        {"field_summary.total_energy", {a.field_summary.total_energy, b.field_summary.total_energy}},
+        {"field_summary.total_energy",
+         {a.field_summary.total_energy, b.field_summary.total_energy}},
     };
     for (const auto& [name, ab] : scalars) {
       ++r.values;

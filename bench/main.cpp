@@ -25,7 +25,9 @@ namespace {
 using namespace mesoshock;
 using Clock = std::chrono::steady_clock;
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // Progress on stderr every 30 s of wall time (the run loop reports every 250 ms).
 class StderrProgress : public RunObserver {
@@ -35,7 +37,8 @@ class StderrProgress : public RunObserver {
     if (printed_ && now - last_ < std::chrono::seconds(30)) return;
     printed_ = true;
     last_ = now;
-    std::fprintf(stderr, "progress %5.1f%%  t=%.4g us  steps=%lld  %.3g cell updates/s  eta %.0f s\n",
+    std::fprintf(stderr,
+                 "progress %5.1f%%  t=%.4g us  steps=%lld  %.3g cell updates/s  eta %.0f s\n",
                  100 * p.fraction, p.time_s * 1e6, static_cast<long long>(p.steps),
                  p.cell_updates_per_s, p.eta_s);
   }
@@ -58,8 +61,9 @@ int run_mode(int argc, char** argv) {
     t0 = Clock::now();
     for (int k = 0; k < steps; ++k) s.step(1e30);
     const double wall = since(t0);
-    std::printf("gas %dx%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f cell_updates_per_s=%.4g\n",
-                n, n, steps, threads, setup, wall, s.cell_updates() / wall);
+    std::printf(
+        "gas %dx%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f cell_updates_per_s=%.4g\n", n,
+        n, steps, threads, setup, wall, s.cell_updates() / wall);
     return 0;
   }
   if (what == "powder") {
@@ -78,15 +82,17 @@ int run_mode(int argc, char** argv) {
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i)
         for (const auto& sl : b.solver->slots()) present += sl.vol[g.c(i, j)] > 0;
-    std::printf("powder %dx%d slots=%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f "
-                "cell_updates_per_s=%.4g slots_present_per_cell=%.3f\n",
-                b.nx, b.ny, b.slots, steps, threads, setup, wall, b.solver->cell_updates() / wall,
-                present / (static_cast<double>(g.nx) * g.ny));
+    std::printf(
+        "powder %dx%d slots=%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f "
+        "cell_updates_per_s=%.4g slots_present_per_cell=%.3f\n",
+        b.nx, b.ny, b.slots, steps, threads, setup, wall, b.solver->cell_updates() / wall,
+        present / (static_cast<double>(g.nx) * g.ny));
     return 0;
   }
   if (what == "paper" || what == "large") {
     const int threads = arg(3, 1);
-    const PowderRunConfig c = what == "paper" ? bench::paper_scene(threads) : bench::large_scene(threads);
+    const PowderRunConfig c =
+        what == "paper" ? bench::paper_scene(threads) : bench::large_scene(threads);
     const auto t0 = Clock::now();
     StderrProgress progress;
     const PowderRunResult r = run_powder(c, &progress, nullptr);
@@ -118,11 +124,12 @@ int memory_probe(int argc, char** argv) {
   std::printf("cells=%lld slots=%d base_rss=%lld peak_rss=%lld solver_arrays=%zu\n",
               static_cast<long long>(cells), b.slots, static_cast<long long>(base),
               static_cast<long long>(peak), bench::solver_array_bytes(*b.solver));
-  std::printf("# mesh %dx%d, hwm reset %s, resident after build %lld bytes (%.0f B/cell), "
-              "peak %.0f B/cell, solver arrays %.0f B/cell\n",
-              b.nx, b.ny, reset ? "yes" : "no (peak includes process start)",
-              static_cast<long long>(after), double(after - base) / cells,
-              double(peak - base) / cells, double(bench::solver_array_bytes(*b.solver)) / cells);
+  std::printf(
+      "# mesh %dx%d, hwm reset %s, resident after build %lld bytes (%.0f B/cell), "
+      "peak %.0f B/cell, solver arrays %.0f B/cell\n",
+      b.nx, b.ny, reset ? "yes" : "no (peak includes process start)", static_cast<long long>(after),
+      double(after - base) / cells, double(peak - base) / cells,
+      double(bench::solver_array_bytes(*b.solver)) / cells);
   return 0;
 }
 
@@ -171,10 +178,11 @@ int dt_trace(int argc, char** argv) {
     const double rho = cf.mass[cc] / vcell;
     double uc, vc;
     s.cell_velocity(bi, bj, uc, vc);
-    std::printf("step %6lld t=%.5g us dt=%.3g s (max %.3g)  limiting cell (%d,%d): rho=%.4g kg/m3 "
-                "void=%.3g cs=%.4g q=%.4g Pa u=(%.4g,%.4g) m/s",
-                static_cast<long long>(s.steps()), s.time() * 1e6, dt, dt_max_seen, bi, bj, rho,
-                cf.void_vol[cc] / vcell, cf.cs[cc], cf.q[cc], uc, vc);
+    std::printf(
+        "step %6lld t=%.5g us dt=%.3g s (max %.3g)  limiting cell (%d,%d): rho=%.4g kg/m3 "
+        "void=%.3g cs=%.4g q=%.4g Pa u=(%.4g,%.4g) m/s",
+        static_cast<long long>(s.steps()), s.time() * 1e6, dt, dt_max_seen, bi, bj, rho,
+        cf.void_vol[cc] / vcell, cf.cs[cc], cf.q[cc], uc, vc);
     for (std::size_t m = 0; m < s.slots().size(); ++m) {
       const auto& sl = s.slots()[m];
       if (sl.vol[cc] > 0)
@@ -193,8 +201,8 @@ int determinism() {
   for (const auto& r : rs) {
     std::printf("%-48s %s: %lld of %lld values differ%s%s\n", r.name.c_str(),
                 r.mismatches == 0 ? "IDENTICAL" : "DIFFERENT", static_cast<long long>(r.mismatches),
-                static_cast<long long>(r.values), r.first.empty() ? "" : ", first: ",
-                r.first.c_str());
+                static_cast<long long>(r.values),
+                r.first.empty() ? "" : ", first: ", r.first.c_str());
     if (!r.detail.empty()) std::printf("    %s\n", r.detail.c_str());
     total += r.mismatches;
   }

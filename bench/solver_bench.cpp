@@ -3,13 +3,12 @@
 //   mesoshock_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Figures and their reading: docs/performance.md.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <optional>
 #include <string>
-
-#include <unistd.h>
 
 #include "bench_scenes.hpp"
 

@@ -10,7 +10,6 @@
 
 namespace mesoshock {
 
-
 // Writes PATH (HDF5: /fields/NNNN/<name>, /profiles/NNNN/<quantity>, attributes with units and
 // times) and PATH with extension .xdmf beside it. Writes to a temporary name and renames, so a
 // half-written file is never presented as whole. Throws std::runtime_error on failure.

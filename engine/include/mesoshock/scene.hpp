@@ -16,9 +16,9 @@ struct SizeInterval {
 
 struct PackingRequest {
   std::vector<SizeInterval> sizes;
-  double porosity = 0.4;     // requested 2D porosity of the bed, 0 <= phi <= 0.7
-  int particles_across = 10; // across the shock direction (x)
-  int particles_along = 5;   // along the shock direction (y): "short" 5, "long" 11
+  double porosity = 0.4;      // requested 2D porosity of the bed, 0 <= phi <= 0.7
+  int particles_across = 10;  // across the shock direction (x)
+  int particles_along = 5;    // along the shock direction (y): "short" 5, "long" 11
   std::uint64_t seed = 1;
   // Contact tolerance for colouring: disks closer than this gap (m) get different slots.
   // 0 means: 5% of the mean diameter. The gap is taken as the smaller of the final one and the
@@ -70,7 +70,9 @@ Packing generate_packing(const PackingRequest& req);
 struct SlotFractions {
   int nx = 0, ny = 0, n_slots = 0;
   std::vector<float> vf;  // index (slot * ny + j) * nx + i
-  float at(int slot, int i, int j) const { return vf[(static_cast<size_t>(slot) * ny + j) * nx + i]; }
+  float at(int slot, int i, int j) const {
+    return vf[(static_cast<size_t>(slot) * ny + j) * nx + i];
+  }
 };
 SlotFractions rasterise(const Packing& p, int nx, int ny, double x0, double y0, double dx,
                         double dy, int subsamples = 8);

@@ -33,8 +33,8 @@ class SteinbergGuinan {
 };
 
 struct ReturnResult {
-  Deviator s;               // returned deviator
-  double d_eps_p = 0;       // equivalent plastic strain increment
+  Deviator s;          // returned deviator
+  double d_eps_p = 0;  // equivalent plastic strain increment
   bool plastic = false;
 };
 

@@ -45,8 +45,8 @@ struct Prediction {
   double e_ds = 0, e_dc = 0;  // J/kg
   double p_c1 = 0, p_c2 = 0;  // Pa, K = 0.5 and K = 0.25, from the Carroll-Holt E_ds
   bool has_velocity = false;
-  double p_st = 0;            // Pa, full densification assumed
-  double e_int = 0;           // J/kg, = u^2/2 (eq 12)
+  double p_st = 0;   // Pa, full densification assumed
+  double e_int = 0;  // J/kg, = u^2/2 (eq 12)
   Regime regime = Regime::kQuasistatic;
 };
 // The analytic criterion: E_d/E = K (eq 1) with E = u^2/2; E_d/E >= 0.5 quasistatic,
