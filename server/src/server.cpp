@@ -123,6 +123,7 @@ int run_server(const ServerConfig& cfg) {
   vopt.token = token;
   vopt.submit_rate_per_s = cfg.rate_limit;
   vopt.submit_burst = cfg.rate_burst;
+  vopt.max_message_bytes = cfg.max_message_bytes;
   MesoshockService service(*store, scheduler, vopt);
 
   grpc::EnableDefaultHealthCheckService(true);

@@ -2,11 +2,14 @@
 #include "service.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "log.hpp"
+#include "mesoshock/output.hpp"
 #include "mesoshock/theory.hpp"
 #include "mesoshock/units.hpp"
+#include "particle_map.hpp"
 
 namespace mesoshock::service {
 
@@ -271,6 +274,45 @@ Status MesoshockService::GetProfiles(grpc::ServerContext* ctx, const v1::GetProf
       if (ctx->IsCancelled() || !writer->Write(f.frame)) {
         return Status(StatusCode::CANCELLED, "the client went away");
       }
+    }
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::GetParticleMap(grpc::ServerContext* ctx,
+                                        const v1::GetParticleMapRequest* req,
+                                        v1::ParticleMap* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("GetParticleMap", [&]() -> Status {
+    JobRecord r;
+    if (auto st = find(req->id(), &r); !st.ok()) return st;
+    const std::string job = "job '" + r.id + "' (" + state_name(r.state) + ")";
+    if (!is_terminal(r.state)) {
+      return Status(StatusCode::FAILED_PRECONDITION,
+                    job + " has not finished; its particle map is written when it succeeds");
+    }
+    if (r.state != JobState::kSucceeded || r.hdf5_path.empty()) {
+      return Status(StatusCode::NOT_FOUND, job + " has no fields file");
+    }
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(r.hdf5_path, ec)) {
+      return Status(StatusCode::NOT_FOUND,
+                    job + ": its fields file " + r.hdf5_path + " is no longer on the server");
+    }
+    try {
+      *out = particle_map_to_proto(r.id, read_hdf5_last_fields(r.hdf5_path, {"material"}));
+    } catch (const std::runtime_error& e) {
+      log_error("particle_map_unreadable", {{"job", r.id}, {"error", e.what()}});
+      return Status(StatusCode::DATA_LOSS, job + ": " + e.what());
+    }
+    // Refused here with the remedy, rather than by the transport with a bare size.
+    const size_t bytes = out->ByteSizeLong();
+    if (static_cast<long long>(bytes) > opt_.max_message_bytes) {
+      out->Clear();
+      return Status(StatusCode::RESOURCE_EXHAUSTED,
+                    job + ": its particle map (" + std::to_string(bytes) +
+                        " bytes) exceeds the server's max-message-bytes (" +
+                        std::to_string(opt_.max_message_bytes) + "); raise it to fetch this map");
     }
     return Status::OK;
   });

@@ -2,7 +2,8 @@
 // The gRPC service mesoshock.v1.Mesoshock on the synchronous API. Every rpc checks the bearer
 // token (when one is configured) in constant time; SubmitJob is rate-limited per client
 // address; WatchJob replays the stored frames, then streams live progress and frames until the
-// job ends, honouring client cancellation and server shutdown.
+// job ends, honouring client cancellation and server shutdown; GetParticleMap reads the last
+// field snapshot of a succeeded job's HDF5 file.
 #include <grpcpp/grpcpp.h>
 
 #include <atomic>
@@ -45,7 +46,8 @@ struct ServiceOptions {
   std::string token;  // empty: no authentication
   double submit_rate_per_s = 50;
   double submit_burst = 200;
-  std::chrono::milliseconds watch_poll{200};  // how often a watcher checks cancel/shutdown
+  std::chrono::milliseconds watch_poll{200};      // how often a watcher checks cancel/shutdown
+  long long max_message_bytes = 4 * 1024 * 1024;  // the server's send limit (GetParticleMap)
 };
 
 class MesoshockService final : public v1::Mesoshock::Service {
@@ -67,6 +69,8 @@ class MesoshockService final : public v1::Mesoshock::Service {
                         grpc::ServerWriter<v1::WatchEvent>* writer) override;
   grpc::Status GetProfiles(grpc::ServerContext* ctx, const v1::GetProfilesRequest* req,
                            grpc::ServerWriter<v1::ProfileFrame>* writer) override;
+  grpc::Status GetParticleMap(grpc::ServerContext* ctx, const v1::GetParticleMapRequest* req,
+                              v1::ParticleMap* out) override;
   grpc::Status ListMaterials(grpc::ServerContext* ctx, const v1::ListMaterialsRequest* req,
                              v1::ListMaterialsResponse* out) override;
   grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* req,

@@ -2,4 +2,8 @@
 mesoshock_add_test(output_hdf5_test SOURCES hdf5_test.cpp LIBS mesoshock_engine LABELS unit)
 target_include_directories(output_hdf5_test PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(output_hdf5_test PRIVATE ${HDF5_C_LIBRARIES})
+mesoshock_add_test(output_hdf5_read_test SOURCES hdf5_read_test.cpp LIBS mesoshock_engine
+                   LABELS unit)
+target_include_directories(output_hdf5_read_test PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(output_hdf5_read_test PRIVATE ${HDF5_C_LIBRARIES})
 mesoshock_add_test(output_png_test SOURCES png_test.cpp LIBS mesoshock_engine PNG::PNG LABELS unit)

@@ -18,5 +18,9 @@ if(TARGET mesoshock-server)
                        LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
                        TIMEOUT 300)
     add_dependencies(service_cli_test mesoshock-server mesoshock)
+    mesoshock_add_test(service_particle_map_test SOURCES particle_map_test.cpp
+                       LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
+                       TIMEOUT 120)
+    add_dependencies(service_particle_map_test mesoshock-server mesoshock)
   endif()
 endif()

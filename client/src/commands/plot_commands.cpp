@@ -1,10 +1,14 @@
-// mesoshock plot: figures of a remote job's last profile frame.
-//   mesoshock plot ID [--server ADDR] [-o PREFIX]
+// mesoshock plot: figures of a remote job.
+//   mesoshock plot ID [--server ADDR] [-o PREFIX] [--output table|json]
 // Writes PREFIX_profiles.png (e_tkin, e_int, e_mkin against y/d, as Fig. 5b) from the job's
-// last profile frame. The particle map (Fig. 5a) needs the job's cell fields, which stay in the
-// server's HDF5 file and are not read here; `mesoshock run --png PREFIX` draws both locally.
+// last profile frame and PREFIX_particles.png (the deformed particles, as Fig. 5a) from the
+// material map of its last field snapshot, which the server reads from its HDF5 file and sends
+// (GetParticleMap): the client need not share a file system with the server. A server that
+// predates that call, or a job without fields, still gets its profiles drawn, with a note.
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +16,7 @@
 #include "mesoshock/material.hpp"
 #include "mesoshock/output.hpp"
 #include "mesoshock/run.hpp"
+#include "particle_map.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
 
@@ -23,6 +28,7 @@ using namespace remote;
 struct PlotOptions {
   std::string id;
   std::string prefix;
+  std::string output = "table";
   ConnectionFlags conn;
 };
 
@@ -68,6 +74,33 @@ double mean_diameter(const v1::JobSpec& spec) {
   return (wsum > 0 && sum > 0 ? sum / wsum : 1.0) * 1e-6;
 }
 
+// The job's particle map from the server; nullopt, with the reason in *why, when the server
+// has none to give (an older server without the call, a job without fields or not finished).
+std::optional<v1::ParticleMap> fetch_particle_map(Connection& conn, const v1::Job& job,
+                                                  std::string* why) {
+  v1::GetParticleMapRequest req;
+  req.set_id(job.id());
+  v1::ParticleMap map;
+  auto ctx = conn.context(120);
+  const grpc::Status st = conn.stub().GetParticleMap(ctx.get(), req, &map);
+  if (st.ok()) return map;
+  switch (st.error_code()) {
+    case grpc::StatusCode::UNIMPLEMENTED:
+      *why = "the server at " + conn.server() + " does not send particle maps (it predates them)";
+      if (!job.result().hdf5_path().empty())
+        *why += "; the cell fields are in " + job.result().hdf5_path() +
+                " (with .xdmf beside it) on the server";
+      return std::nullopt;
+    case grpc::StatusCode::NOT_FOUND:
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      *why = st.error_message();
+      return std::nullopt;
+    default:
+      conn.check(st, "particle map of " + job.id());
+      return std::nullopt;  // not reached: check throws
+  }
+}
+
 int plot_command(const PlotOptions& o) {
   auto conn = std::make_unique<Connection>(resolve_connection(o.conn));
   conn->ensure_connected();
@@ -93,13 +126,33 @@ int plot_command(const PlotOptions& o) {
   double rho_solid = solid_density(job.spec());
   if (!(rho_solid > 0)) rho_solid = 1000.0;  // energies then read per g/cc of 1
   const std::string prefix = o.prefix.empty() ? "./" + o.id : o.prefix;
-  const std::string path = prefix + "_profiles.png";
-  write_profiles_png(path, frame_from_proto(frames.back(), rho_solid), rho_solid,
+  const std::string profiles_path = prefix + "_profiles.png";
+  write_profiles_png(profiles_path, frame_from_proto(frames.back(), rho_solid), rho_solid,
                      mean_diameter(job.spec()));
-  std::cout << path << "\n";
-  if (!job.result().hdf5_path().empty()) {
-    std::cerr << "mesoshock: particle map not drawn; the cell fields are in "
-              << job.result().hdf5_path() << " (with .xdmf beside it) on the server\n";
+
+  std::string why;
+  std::string particles_path;
+  if (const auto map = fetch_particle_map(*conn, job, &why)) {
+    particles_path = prefix + "_particles.png";
+    write_material_png(particles_path, service::particle_map_from_proto(*map));
+  } else {
+    std::cerr << "mesoshock: particle map not drawn: " << why << "\n";
+  }
+
+  if (o.output == "json") {
+    nlohmann::ordered_json j;
+    j["id"] = o.id;
+    j["profiles_png"] = profiles_path;
+    if (particles_path.empty()) {
+      j["particles_png"] = nullptr;
+      j["particles_not_drawn"] = why;
+    } else {
+      j["particles_png"] = particles_path;
+    }
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << profiles_path << "\n";
+    if (!particles_path.empty()) std::cout << particles_path << "\n";
   }
   return kExitOk;
 }
@@ -110,11 +163,13 @@ void add_plot_command(CLI::App& app, CliContext& ctx) {
   auto o = std::make_shared<PlotOptions>();
   auto* sub = app.add_subcommand(
       "plot",
-      "write PREFIX_profiles.png of a remote job's last profile frame (the particle map is not "
-      "drawn for remote jobs: their fields stay in the server's HDF5 file; use `mesoshock run "
-      "--png` locally)");
+      "write PREFIX_profiles.png (energy profiles of the last frame) and PREFIX_particles.png "
+      "(the particle material map at the end) of a remote job");
   sub->add_option("id", o->id, "job id")->required();
   sub->add_option("-o,--out", o->prefix, "output prefix (default ./ID)");
+  sub->add_option("--output", o->output,
+                  "output format: table (default; the paths, one a line) or json")
+      ->check(CLI::IsMember({"table", "json"}));
   sub->add_option("--server", o->conn.server,
                   "server HOST:PORT (env MESOSHOCK_SERVER, ~/.config/mesoshock/config "
                   "server=...; default 127.0.0.1:50051)");

@@ -1,6 +1,7 @@
 #pragma once
-// Output files: HDF5 fields and profiles with an XDMF index beside them (ParaView, VisIt),
-// and PNG figures (particle material map as Fig. 5a, energy profiles as Fig. 5b).
+// Output files: HDF5 fields and profiles with an XDMF index beside them (ParaView, VisIt), the
+// last snapshot of such a file read back, and PNG figures (particle material map as Fig. 5a,
+// energy profiles as Fig. 5b).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,6 +16,14 @@ namespace mesoshock {
 // half-written file is never presented as whole. Throws std::runtime_error on failure.
 void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snapshots,
                 const std::vector<ProfileFrame>& frames);
+
+// Reads back a file written by write_hdf5: the last snapshot (the /fields group of the highest
+// index) with the fields in `names`, in that order (every dataset of the group when empty).
+// Values are float32 on disk and come back bit for bit. Throws std::runtime_error naming the
+// file and what is missing or malformed (no file, no /fields, no snapshot, an attribute or a
+// field absent, a field whose shape is not [ny][nx]).
+FieldSnapshot read_hdf5_last_fields(const std::string& path,
+                                    const std::vector<std::string>& names = {});
 
 // PNG of a material map: one colour per value of the field named "material" (0 = void, black).
 // y up (row j = 0, the piston face, at the bottom); small meshes are magnified by a whole factor

@@ -15,34 +15,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "output/hdf5_common.hpp"
 #include "output/output_internal.hpp"
 
 namespace mesoshock {
 namespace {
 
-// Owns one HDF5 identifier and closes it with the matching H5?close.
-class Hid {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Hid(hid_t id, Closer close) : id_(id), close_(close) {}
-  Hid(const Hid&) = delete;
-  Hid& operator=(const Hid&) = delete;
-  ~Hid() {
-    if (id_ >= 0) close_(id_);
-  }
-  hid_t get() const { return id_; }
-
- private:
-  hid_t id_;
-  Closer close_;
-};
-
-// The library's global state (error stack, free lists) is not safe to drive from two threads
-// unless it was built thread-safe; the server writes from a worker pool, so serialise here.
-std::mutex& hdf5_mutex() {
-  static std::mutex m;
-  return m;
-}
+using output::Hid;
 
 struct Writer {
   std::string path;  // for messages
@@ -184,6 +163,11 @@ void write_contents(const Writer& w, hid_t file, const std::vector<FieldSnapshot
 
 namespace output {
 
+std::mutex& hdf5_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 std::string field_units(std::string_view name) {
   if (name == "density") return "kg/m^3";
   if (name == "pressure") return "Pa";
@@ -204,17 +188,8 @@ void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snaps
   if (xdmf == path) throw std::runtime_error("write_hdf5: " + path + ": must not end in .xdmf");
   const std::string tmp = output::temporary_path(path);
   {
-    std::lock_guard lock(hdf5_mutex());
-    // Errors are reported by exception; keep the library from printing its own stack.
-    H5E_auto2_t old_func = nullptr;
-    void* old_data = nullptr;
-    H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    struct Restore {
-      H5E_auto2_t f;
-      void* d;
-      ~Restore() { H5Eset_auto2(H5E_DEFAULT, f, d); }
-    } restore{old_func, old_data};
+    std::lock_guard lock(output::hdf5_mutex());
+    const output::QuietHdf5Errors quiet;
 
     const Writer w{path};
     try {
