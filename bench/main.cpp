@@ -6,7 +6,10 @@
 //   mesoshock_bench --run large THREADS            run_powder, 40 x 25 particles at 20 cells/d
 //   mesoshock_bench --determinism                  threads 1 vs 2, bit for bit (exit 1 if not)
 //   mesoshock_bench --memory-probe A B CPD         peak RSS of building an A x B particle scene
-//   mesoshock_bench --dt-trace A B CPD STEPS       powder scene: time step and the cell limiting it
+//   mesoshock_bench --dt-trace A B CPD STEPS [MATERIAL DMIN DMAX U [PHI]]
+//                                                  powder scene: time step and the cell limiting it
+//   mesoshock_bench --powder-json MATERIAL PHI DMIN DMAX U [CPD] [ALONG] [SEED]
+//                                                  one run_powder, result JSON on stdout
 // Anything else goes to Google Benchmark (--benchmark_filter=..., --benchmark_repetitions=...).
 #include <benchmark/benchmark.h>
 
@@ -145,6 +148,13 @@ int dt_trace(int argc, char** argv) {
     c.cells_per_diameter = std::atof(argv[4]);
   }
   const int steps = argc > 5 ? std::atoi(argv[5]) : 3000;
+  // Optional: MATERIAL D_MIN_UM D_MAX_UM U_KM_S [POROSITY].
+  if (argc > 9) {
+    c.material = *find_material(argv[6]);
+    c.sizes = {{std::atof(argv[7]) * 1e-6, std::atof(argv[8]) * 1e-6, 1}};
+    c.piston_velocity = std::atof(argv[9]) * 1e3;
+  }
+  if (argc > 10) c.porosity = std::atof(argv[10]);
   bench::PowderBuild b = bench::build_powder_solver(c);
   solver::Solver& s = *b.solver;
   const auto& g = s.grid();
@@ -195,6 +205,31 @@ int dt_trace(int argc, char** argv) {
   return 0;
 }
 
+// One powder run through run_powder, result as JSON on stdout:
+//   --powder-json MATERIAL PHI DMIN_UM DMAX_UM U_KM_S [CPD] [ALONG] [SEED]
+int powder_json(int argc, char** argv) {
+  if (argc < 7) {
+    std::fprintf(stderr, "usage: --powder-json MATERIAL PHI DMIN DMAX U [CPD] [ALONG] [SEED]\n");
+    return 2;
+  }
+  PowderRunConfig c = bench::paper_scene(1);
+  c.material = *find_material(argv[2]);
+  c.porosity = std::atof(argv[3]);
+  c.sizes = {{std::atof(argv[4]) * 1e-6, std::atof(argv[5]) * 1e-6, 1}};
+  c.piston_velocity = std::atof(argv[6]) * 1e3;
+  if (argc > 7) c.cells_per_diameter = std::atof(argv[7]);
+  if (argc > 8) c.particles_along = std::atoi(argv[8]);
+  if (argc > 9) c.seed = std::strtoull(argv[9], nullptr, 10);
+  try {
+    const PowderRunResult r = run_powder(c, nullptr, nullptr);
+    std::printf("%s\n", result_to_json(r).dump(2).c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "run failed: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
 int determinism() {
   const auto rs = bench::run_determinism_checks(true);
   std::int64_t total = 0;
@@ -218,6 +253,7 @@ int main(int argc, char** argv) {
     if (mode == "--memory-probe") return memory_probe(argc, argv);
     if (mode == "--determinism") return determinism();
     if (mode == "--dt-trace") return dt_trace(argc, argv);
+    if (mode == "--powder-json") return powder_json(argc, argv);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

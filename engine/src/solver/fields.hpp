@@ -21,6 +21,12 @@ namespace mesoshock::solver {
 // falls below the fraction the cell is solid: volume changes are shared by the solids in
 // proportion to their volumes and it carries their volume-weighted stress (eq 34). Forces and
 // work always match, so total energy is conserved.
+//
+// A cell whose void the coming step's compression would use up is closing and counts as solid
+// at once (CellFields::open): otherwise its solids would be compressed within the step while
+// the cell pushes back with nothing, and a cell on a pore's edge, whose void the remap refills
+// every step, would stay stress-free while its solid was crushed without bound. The work its
+// nodes do on the vanishing void becomes heat in its solids (pore-collapse heating).
 inline constexpr double kOpenPoreFraction = 1e-3;
 
 struct MaterialSlot {
@@ -55,6 +61,7 @@ struct CellFields {
   std::vector<double> vfx, vfy;       // volume fluxes through the left / bottom face of each cell
   std::vector<double> mfx, mfy;       // mass fluxes through the same faces
   std::vector<double> void_vol;       // void volume per cell
+  std::vector<unsigned char> open;    // 1: open pore space, stress-free this step (see above)
   std::vector<double> f_void;         // void volume flux of the current sweep
   std::vector<double> mass_post;      // cell mass after the current sweep
 };

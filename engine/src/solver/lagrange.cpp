@@ -40,13 +40,12 @@ void Solver::compute_viscosity() {
           (v[g.n(i, j + 1)] + v[g.n(i + 1, j + 1)] - v[g.n(i, j)] - v[g.n(i + 1, j)]) / (2 * g.dy);
       const double div = dudx + dvdy;
       const double rho = cf.mass[c] / vcell;
-      // No viscosity while the cell still holds void: the mixed-cell closure closes the void
+      // No viscosity while the cell has open pore space: the mixed-cell closure closes the void
       // first, so the solid is not being compressed and there is no shock in it to spread.
       // (Otherwise the collapse of a nearly empty cell would deposit q dV in the sliver of
       // solid it holds, heating it without bound.) Dissipation comes when the pore has closed
       // and the solids meet.
-      const bool has_void = cf.void_vol[c] > kOpenPoreFraction * vcell;
-      if (div < 0 && rho > 0 && !has_void) {
+      if (div < 0 && rho > 0 && !cf.open[c]) {
         const double dl = len * div;
         cf.q[c] = rho * (kQuadraticQ * dl * dl - kLinearQ * cf.cs[c] * dl);
       } else {
@@ -131,7 +130,7 @@ void Solver::partition_volume_change(std::size_t c, double d_vol, double* d_vol_
   if (vvoid > 0) {
     // Void takes compression until it is gone; it takes all expansion of a cell with open
     // pore space; a closed cell (void below kOpenPoreFraction) expands with its solids.
-    const bool open = vvoid > kOpenPoreFraction * grid_.cell_volume();
+    const bool open = cells_.open[c];
     if (d_vol < 0)
       d_void = std::max(d_vol, -vvoid);
     else
@@ -185,7 +184,7 @@ void Solver::lagrange_step(double dt) {
         p += p_h[0] * s.vol[c];
       }
       // Open pore space: no stress on the nodes (kOpenPoreFraction).
-      cf.p_force[c] = cf.void_vol[c] > kOpenPoreFraction * vcell ? 0.0 : p / vcell;
+      cf.p_force[c] = cf.open[c] ? 0.0 : p / vcell;
     }
   }
   // Ghost rows and columns take the half-step pressure of the cells they copy; a transmitting
@@ -328,7 +327,7 @@ void Solver::lagrange_step(double dt) {
       double dvoid;
       partition_volume_change(c, dv, dvm.data(), dvoid);
       double w_own = 0;
-      const bool open = cf.void_vol[c] > kOpenPoreFraction * vcell;
+      const bool open = cf.open[c];
       for (std::size_t m = 0; m < nslot; ++m) {
         auto& s = slots_[m];
         if (s.vol[c] <= 0) continue;

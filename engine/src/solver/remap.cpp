@@ -222,9 +222,11 @@ void Solver::sweep(bool along_x) {
         e_in += s.f_energy[g.c(i, 0)] + 0.5 * mb * vp * vp * (bottom_ == Boundary::kPiston);
         if (j_end == g.ny) {
           const double mt = s.f_mass[g.c(i, g.ny)];
-          const double vt = 0.5 * (nodes_.v[g.n(i, g.ny)] + nodes_.v[g.n(i + 1, g.ny)]);
           m_in -= mt;
-          e_in -= s.f_energy[g.c(i, g.ny)] + 0.5 * mt * vt * vt;
+          // Its kinetic energy is counted by remap_momentum, from the momentum fluxes that
+          // leave the top nodes (a velocity that varies along the edge, as in a jet, carries
+          // more than the face-mean velocity says).
+          e_in -= s.f_energy[g.c(i, g.ny)];
         }
       }
     }
@@ -344,10 +346,18 @@ void Solver::remap_momentum(bool along_x) {
         else
           j = 0;
       } else if (j > j_end) {
-        if (top_sym)
+        if (top_sym) {
           sign = -1, j = 2 * g.ny - j;
-        else
+        } else if (j_end == g.ny) {
+          // Above an open top the ghost row copies the top row after the sweep, so it gains
+          // what the top row gains: the flux through its far face is the linear extrapolation
+          // of the top row's two faces. (A copy of the top face's flux would give the ghost
+          // half of the top nodes' dual cells a mass change other than the one the copy gives
+          // it, and the top nodes would not conserve momentum.)
+          return 2 * mflux[g.c(i, g.ny)] - mflux[g.c(i, g.ny - 1)];
+        } else {
           j = j_end;
+        }
       }
     }
     return sign * mflux[g.c(i, j)];
@@ -433,6 +443,20 @@ void Solver::remap_momentum(bool along_x) {
     }
     for (int j = 0; j <= j_end; ++j)
       for (int i = 0; i <= g.nx; ++i) q[g.n(i, j)] = nf.vel_new[g.n(i, j)];
+    // Kinetic energy this component carries out through an open top. The balance counts of
+    // each node the share of its dual mass that lies in the mesh: all of it inside, half on a
+    // side wall, half on the top row and a quarter in a top corner; the ghost part of the top
+    // nodes is refilled by copy, not by the fluxes. So the mesh keeps the top node's share s
+    // of the flux B it receives from the node below and of the flux A it sends out, while the
+    // node below (share 2s) gives all of its share of B: the mesh loses s (A + B).
+    if (!along_x && j_end == g.ny && top_ != Boundary::kSymmetry) {
+      double out = 0;
+      for (int i = 0; i <= g.nx; ++i) {
+        const double share = (i == 0 || i == g.nx) ? 0.25 : 0.5;
+        out += share * (nf.ke_flux[g.n(i, g.ny - 1)] + nf.ke_flux[g.n(i, g.ny)]);
+      }
+      energy_in_ -= out;
+    }
   }
   deposit_kinetic_energy_loss();
   for (int j = 0; j < j_end; ++j)

@@ -81,6 +81,7 @@ class Solver {
   void update_active_rows();
   void update_active_rows_initial();
   double cell_mass(std::size_t c) const;
+  double closing_volume(int i, int j) const;
 
   // Helpers.
   void nodal_mass();

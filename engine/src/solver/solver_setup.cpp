@@ -56,6 +56,7 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
                   &cf.shear_speed2, &cf.vol_lag, &cf.vfx, &cf.vfy, &cf.mfx, &cf.mfy, &cf.void_vol,
                   &cf.f_void, &cf.mass_post})
     f->assign(nc, 0.0);
+  cf.open.assign(nc, 0);
   auto& nf = nodes_;
   for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.mass, &nf.mass_pre, &nf.flux, &nf.mom_flux,
                   &nf.ke_flux, &nf.ke_loss, &nf.vel_new})
@@ -106,6 +107,22 @@ void Solver::cell_velocity(int i, int j, double& u, double& v) const {
               nodes_.v[g.n(i + 1, j + 1)]);
 }
 
+// The volume the cell may lose in the coming step, estimated from its velocity divergence at
+// the start of the step and the largest step the controller allows (1.1 x the last one), with
+// a factor 2 of margin for a compression that is still speeding up. Nodes beyond the mesh edge
+// are clamped onto it (ghost cells only feed the deviator loading of the wall nodes).
+double Solver::closing_volume(int i, int j) const {
+  const auto& g = grid_;
+  if (dt_prev_ <= 0) return 0;
+  auto node = [&](int a, int b) { return g.n(std::clamp(a, 0, g.nx), std::clamp(b, 0, g.ny)); };
+  const auto& u = nodes_.u;
+  const auto& v = nodes_.v;
+  const double du = u[node(i + 1, j)] + u[node(i + 1, j + 1)] - u[node(i, j)] - u[node(i, j + 1)];
+  const double dv = v[node(i, j + 1)] + v[node(i + 1, j + 1)] - v[node(i, j)] - v[node(i + 1, j)];
+  const double rate = 0.5 * (du * g.dy + dv * g.dx);  // d(volume)/dt, m^2/s per unit depth
+  return rate < 0 ? -rate * 2.0 * 1.1 * dt_prev_ : 0.0;
+}
+
 void Solver::update_eos() {
   const auto& g = grid_;
   const double vcell = g.cell_volume();
@@ -150,8 +167,11 @@ void Solver::update_eos() {
       cf.pressure[c] = p / vcell;
       cf.void_vol[c] = std::max(0.0, vcell - vs);
       // A cell that still holds open pore space is stress-free on its nodes (see
-      // kOpenPoreFraction): its stress deviator does not load the mesh.
-      const bool open = cf.void_vol[c] > kOpenPoreFraction * vcell;
+      // kOpenPoreFraction): its stress deviator does not load the mesh. One the coming step
+      // will close counts as solid already.
+      const bool open = cf.void_vol[c] > kOpenPoreFraction * vcell &&
+                        cf.void_vol[c] - kOpenPoreFraction * vcell > closing_volume(i, j);
+      cf.open[c] = open;
       cf.cs[c] = open ? 0.0 : cs;
       cf.sxx[c] = open ? 0.0 : sxx / vcell;
       cf.syy[c] = open ? 0.0 : syy / vcell;
