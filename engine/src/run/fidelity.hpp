@@ -1,9 +1,9 @@
 #pragma once
 // Fidelity presets: the speed/accuracy choice a user makes per job. Cells per mean particle
 // diameter set the cost (cost ~ cells_per_diameter^3: cells^2 times steps); the paper ran
-// about 10 (100 elements across 10 particles) and checked 20, so `standard` is the paper's 10
-// and `fast` 6. `fine` is 14, the highest resolution that currently runs stable (20 goes
-// unstable; see validate_powder_config).
+// about 10 (100 elements across 10 particles) and checked 20 (200 elements) for convergence,
+// so `standard` is the paper's 10, `fine` its check at 20, and `fast` 6. docs/accuracy.md
+// measures what each costs and how far it is from the finest runs.
 #include "mesoshock/run.hpp"
 
 namespace mesoshock::run {
@@ -18,7 +18,7 @@ inline FidelityPreset fidelity_preset(Fidelity f) {
     case Fidelity::kFast:
       return {6, 20};
     case Fidelity::kFine:
-      return {14, 60};
+      return {20, 60};
     case Fidelity::kStandard:
     default:
       return {10, 40};

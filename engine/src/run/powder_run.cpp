@@ -51,9 +51,6 @@ void validate_powder_config(const PowderRunConfig& c) {
     bad("particles_across", "in [2, 100]", c.particles_across);
   if (c.particles_along < 1 || c.particles_along > 100)
     bad("particles_along", "in [1, 100]", c.particles_along);
-  // Known limitation: above about 14 cells per diameter powder runs currently go unstable (a
-  // cell's time step collapses within a few hundred steps at 20; 12 and 14 run clean). The
-  // run then fails with the cell named by the per-step state check.
   if (!(c.cells_per_diameter == 0 || (c.cells_per_diameter >= 4 && c.cells_per_diameter <= 64)))
     bad("cells_per_diameter", "0 (from the fidelity preset) or in [4, 64]", c.cells_per_diameter);
   if (!(c.end_time >= 0 && std::isfinite(c.end_time))) bad("end_time_us", ">= 0", c.end_time * 1e6);
