@@ -127,16 +127,33 @@ void Solver::update_eos() {
   const auto& g = grid_;
   const double vcell = g.cell_volume();
   const int j_end = std::min(g.ny + Grid::kGhost, active_rows_ + Grid::kGhost);
-  for (auto& s : slots_) {
-    // Batched over each row: one EOS dispatch per material and row.
-    for (int j = -Grid::kGhost; j < j_end; ++j) {
-      const std::size_t c0 = g.c(-Grid::kGhost, j);
-      const std::size_t n = static_cast<std::size_t>(g.cell_stride());
-      s.eos->pressure_soundspeed(n, &s.rho[c0], &s.e[c0], &s.p[c0], &s.cs[c0]);
-      for (std::size_t k = c0; k < c0 + n; ++k) {
-        if (s.vol[k] <= 0) {
-          s.p[k] = 0;
-          s.cs[k] = 0;
+  // The EOS is evaluated only where a material is present: batched over each row, one
+  // dispatch per material and row, on the cells of the row that hold it (gathered when the row
+  // is not full of it; in a powder bed a cell holds about one of its 3-5 slots).
+  const std::size_t stride = static_cast<std::size_t>(g.cell_stride());
+#pragma omp parallel num_threads(threads_)
+  {
+    std::vector<std::size_t> idx(stride);
+    std::vector<double> rho(stride), e(stride), p(stride), cs(stride);
+    for (auto& s : slots_) {
+#pragma omp for schedule(static)
+      for (int j = -Grid::kGhost; j < j_end; ++j) {
+        const std::size_t c0 = g.c(-Grid::kGhost, j);
+        std::size_t n = 0;
+        for (std::size_t k = c0; k < c0 + stride; ++k) {
+          if (s.vol[k] > 0) {
+            idx[n++] = k;
+          } else {
+            s.p[k] = 0;
+            s.cs[k] = 0;
+          }
+        }
+        if (n == stride) {
+          s.eos->pressure_soundspeed(n, &s.rho[c0], &s.e[c0], &s.p[c0], &s.cs[c0]);
+        } else if (n > 0) {
+          for (std::size_t m = 0; m < n; ++m) rho[m] = s.rho[idx[m]], e[m] = s.e[idx[m]];
+          s.eos->pressure_soundspeed(n, rho.data(), e.data(), p.data(), cs.data());
+          for (std::size_t m = 0; m < n; ++m) s.p[idx[m]] = p[m], s.cs[idx[m]] = cs[m];
         }
       }
     }

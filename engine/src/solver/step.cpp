@@ -14,8 +14,12 @@ constexpr int kActiveMargin = 4;
 }  // namespace
 
 double Solver::step(double dt_max) {
-  apply_cell_boundaries();
-  update_eos();
+  // The constructor and every step end with the boundaries applied and the EOS evaluated on
+  // the current state, and nothing changes the state between steps.
+  if (steps_ == 0) {
+    apply_cell_boundaries();
+    update_eos();
+  }
   compute_viscosity();
   double dt = compute_timestep();
   // Let the step grow by at most 10% a step, and not past the caller's limit.
