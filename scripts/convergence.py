@@ -185,6 +185,8 @@ def render_md(data, summary, json_note):
              + (f" ({data['tree_note']})" if data.get("tree_note") else "")
              + (f"; {json_note}" if json_note else "") + ". "
              f"Raw results: `{cfg.get('json_name') or '(not saved)'}`.\n")
+    if data.get("note"):
+        L.append(data["note"] + "\n")
     across = cfg.get("particles_across") or "10 (default)"
     along = cfg.get("particles_along") or "5 (default)"
     L.append(f"Scene: {cfg['material']}, porosity {cfg['porosity']}, d = {cfg['d_min']}-{cfg['d_max']} um "
@@ -375,6 +377,7 @@ def main():
     ap.add_argument("--png", default=os.path.join(ROOT, "docs", "accuracy_error_vs_time.png"))
     ap.add_argument("--json", default="", help="also save the raw results here")
     ap.add_argument("--from-json", default="", help="render saved results instead of running")
+    ap.add_argument("--note", default=None, help="a paragraph to put under the header (kept in the JSON)")
     args = ap.parse_args()
 
     if args.from_json:
@@ -408,6 +411,8 @@ def main():
         data = {"command": "python3 " + " ".join(shlex.quote(a) for a in argv), "commit": commit,
                 "tree_note": tree_note, "config": cfg, "total_wall_s": time.time() - t0, "runs": runs}
         json_note = ""
+    if args.note is not None:
+        data["note"] = args.note
     cfg = data["config"]
     if args.json:
         cfg["json_name"] = show_path(args.json)
