@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Bootstraps, builds (Release) and runs the default test suite through ctest.
-# Long validation runs carry the ctest labels `validation` and `extremes` and are excluded here;
-# run them with: ctest --test-dir build -L validation
+# The long validation runs (the paper's tables) carry the ctest label `validation` and are
+# excluded here; run them with: ctest --test-dir build -L validation. The envelope corners
+# (label `extremes`, a few seconds) are in the default set.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/bootstrap.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$(nproc)"
-ctest --test-dir build --output-on-failure -j "$(nproc)" -LE "validation|extremes"
+ctest --test-dir build --output-on-failure -j "$(nproc)" -LE validation

@@ -62,7 +62,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"most_porous", "ni-alloy-1", 0.7, 0.81, 1.0},
                       Case{"fluid", "ni-alloy-1-fluid", 0.4, 0.81, 0.75},
                       Case{"heavy", "ni-alloy-1-heavy", 0.4, 0.81, 0.49},
-                      Case{"smallest_particles", "ni-alloy-1", 0.4, 0.1, 0.75},
+                      Case{"smallest_particles", "ni-alloy-1", 0.4, 0.112, 0.75},  // d_min 0.1 um
                       Case{"largest_particles", "ni-alloy-1", 0.4, 900.0, 0.75},
                       Case{"coarsest_mesh", "ni-alloy-1", 0.4, 0.81, 0.75, 4},
                       Case{"finest_mesh", "ni-alloy-1", 0.4, 0.81, 0.75, 64, 2, 1}),

@@ -370,16 +370,42 @@ void Solver::remap_momentum(bool along_x) {
     return 0.25 *
            (face_flux(i - 1, j) + face_flux(i, j) + face_flux(i - 1, j + 1) + face_flux(i, j + 1));
   };
-  auto node_mass_post = [&](int i, int j) {
-    return 0.25 * (cf.mass_post[g.c(i - 1, j - 1)] + cf.mass_post[g.c(i, j - 1)] +
-                   cf.mass_post[g.c(i - 1, j)] + cf.mass_post[g.c(i, j)]);
-  };
+  // Sum of the post-sweep masses of the four cells around each node (four times its dual
+  // mass), once per sweep: the limiter, the update and the heat deposit all read it.
+  auto& mass4 = nf.mass_pre;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = -1; j <= j_end + 1; ++j)
+    for (int i = -1; i <= g.nx + 1; ++i)
+      mass4[g.n(i, j)] = cf.mass_post[g.c(i - 1, j - 1)] + cf.mass_post[g.c(i, j - 1)] +
+                         cf.mass_post[g.c(i - 1, j)] + cf.mass_post[g.c(i, j)];
+  // Index offset between neighbouring nodes along the sweep.
+  const std::size_t off = along_x ? 1 : static_cast<std::size_t>(g.node_stride());
   const int ni_lo = along_x ? -1 : 0, ni_hi = along_x ? g.nx + 1 : g.nx + 1;
   const int nj_lo = along_x ? 0 : -1, nj_hi = along_x ? j_end + 1 : j_end + 1;
-  // Node fluxes and pre-sweep node masses.
+  // Node fluxes. Away from the mesh edges the four faces are read directly (the same sum as
+  // node_flux); face_flux's clamps and mirrors are needed only at the edges.
+  const int stride = g.cell_stride();
 #pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = nj_lo; j < nj_hi; ++j)
-    for (int i = ni_lo; i < ni_hi; ++i) nf.flux[g.n(i, j)] = node_flux(i, j);
+  for (int j = nj_lo; j < nj_hi; ++j) {
+    const bool row_inside = along_x ? (j >= 1 && j <= j_end - 1) : (j >= 0 && j + 1 <= j_end);
+    for (int i = ni_lo; i < ni_hi; ++i) {
+      const bool inside =
+          row_inside && (along_x ? (i >= 0 && i + 1 <= g.nx) : (i >= 1 && i <= g.nx - 1));
+      if (!inside) {
+        nf.flux[g.n(i, j)] = node_flux(i, j);
+        continue;
+      }
+      if (along_x) {
+        const double* f0 = &mflux[g.c(i, j - 1)];
+        const double* f1 = f0 + stride;
+        nf.flux[g.n(i, j)] = 0.25 * (f0[0] + f1[0] + f0[1] + f1[1]);
+      } else {
+        const double* f0 = &mflux[g.c(i - 1, j)];
+        const double* f1 = f0 + stride;
+        nf.flux[g.n(i, j)] = 0.25 * (f0[0] + f0[1] + f1[0] + f1[1]);
+      }
+    }
+  }
   double full = 0;
   for (const auto& s : slots_) full = std::max(full, s.params.rho0);
   const double m_floor = 1e-6 * full * g.cell_volume();
@@ -397,16 +423,13 @@ void Solver::remap_momentum(bool along_x) {
       for (int i = ni_lo; i < ni_hi; ++i) {
         const std::size_t n = g.n(i, j);
         const double f = nf.flux[n];
-        // Along the sweep: node offsets from node (i, j).
-        auto at = [&](int k) { return along_x ? g.n(i + k, j) : g.n(i, j + k); };
-        const int kd = f >= 0 ? 0 : 1, ku = f >= 0 ? -1 : 2, kw = f >= 0 ? 1 : 0;
-        const std::size_t dn = at(kd);
-        const int di = along_x ? i + kd : i, dj = along_x ? j : j + kd;
-        const double m_donor_post = node_mass_post(di, dj);
-        const std::size_t dn_prev = along_x ? g.n(di - 1, dj) : g.n(di, dj - 1);
-        const double m_donor_pre = m_donor_post - nf.flux[dn_prev] + nf.flux[dn];
+        // Along the sweep: the donor node dn, its upwind and downwind neighbours.
+        const std::size_t dn = f >= 0 ? n : n + off;
+        const std::size_t up = f >= 0 ? n - off : n + 2 * off, dw = f >= 0 ? n + off : n;
+        const double m_donor_post = 0.25 * mass4[dn];
+        const double m_donor_pre = m_donor_post - nf.flux[dn - off] + nf.flux[dn];
         const double sigma = m_donor_pre > 0 ? std::min(std::abs(f) / m_donor_pre, 1.0) : 0.0;
-        const double duw = q[dn] - q[at(ku)], ddw = q[at(kw)] - q[dn];
+        const double duw = q[dn] - q[up], ddw = q[dw] - q[dn];
         double limiter = 0;
         if (duw * ddw > 0) {
           const double auw = std::abs(duw), adw = std::abs(ddw);
@@ -418,18 +441,19 @@ void Solver::remap_momentum(bool along_x) {
         nf.ke_flux[n] = 0.5 * f * ua * ua;
       }
     }
+    const bool u_component = vel == &nf.u;
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (int j = 0; j <= j_end; ++j) {
       for (int i = 0; i <= g.nx; ++i) {
         const std::size_t n = g.n(i, j);
-        const std::size_t prev = along_x ? g.n(i - 1, j) : g.n(i, j - 1);
-        const double m_post = node_mass_post(i, j);
+        const std::size_t prev = n - off;
+        const double m_post = 0.25 * mass4[n];
         const double m_pre = m_post - nf.flux[prev] + nf.flux[n];
         if (m_post > m_floor) {
           double un = (q[n] * m_pre + nf.mom_flux[prev] - nf.mom_flux[n]) / m_post;
           // A symmetry plane holds this component at zero: the plane takes the momentum, and
           // the kinetic energy that goes with it counts as lost here (eq 15).
-          if (held_at_zero(vel == &nf.u, i, j)) un = 0;
+          if (held_at_zero(u_component, i, j)) un = 0;
           nf.vel_new[n] = un;
           // What the conservative momentum remap loses of the kinetic energy it carried.
           nf.ke_loss[n] +=
@@ -485,10 +509,9 @@ void Solver::deposit_kinetic_energy_loss() {
           const int ni = i + di, nj = j + dj;
           if (nj == 0 && driven_bottom) continue;  // prescribed velocity: nothing was lost
           // The node's whole mass, ghost cells included: a wall node's loss belongs to the
-          // interior only in the share of mass the interior gives it.
-          double m_node = 0;
-          for (int b = -1; b <= 0; ++b)
-            for (int a = -1; a <= 0; ++a) m_node += cf.mass_post[g.c(ni + a, nj + b)];
+          // interior only in the share of mass the interior gives it. (remap_momentum left
+          // the sum of its four cells in mass_pre.)
+          const double m_node = nf.mass_pre[g.n(ni, nj)];
           if (m_node > 0) gain += nf.ke_loss[g.n(ni, nj)] * mc / m_node;
         }
       if (gain == 0) continue;
