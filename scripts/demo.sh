@@ -2,7 +2,7 @@
 # The main job, end to end: bootstrap, build, start mesoshock-server on a loopback port with a
 # scratch data directory, submit the paper's demo scene (ni-alloy-1, porosity 0.4,
 # 0.74-0.88 um, 0.75 km/s: Table 10's dynamic row), stream it, print its regime, then draw the
-# particle map and the energy profiles (Fig. 5c-d) and print their paths.
+# job's particle map and energy profiles (Fig. 5) with `mesoshock plot` and print their paths.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/bootstrap.sh
@@ -28,13 +28,17 @@ scene=(--material ni-alloy-1 --porosity 0.4 --d-min 0.74 --d-max 0.88 --velocity
 ./build/client/mesoshock submit --server "$addr" "${scene[@]}" --label campaign=demo --watch
 id=$(./build/client/mesoshock list --server "$addr" --label campaign=demo --output json |
      python3 -c 'import json,sys; print(json.load(sys.stdin)["jobs"][0]["id"])')
+./build/client/mesoshock result "$id" --server "$addr" --output json > "$out/result.json"
 ./build/client/mesoshock result "$id" --server "$addr"
-
-# The figures, from the same scene run in-process (deterministic: same seed, same answer).
-./build/client/mesoshock run "${scene[@]}" --no-record --png "$out/demo" --fields "$out/demo.h5" \
-  --output json > "$out/result.json"
 regime=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["regime"])' "$out/result.json")
-echo "demo: regime $regime"
-echo "demo: particle map  $out/demo_particles.png"
-echo "demo: profiles      $out/demo_profiles.png"
-echo "demo: fields        $out/demo.h5 (+ demo.xdmf for ParaView/VisIt)"
+
+# The figures of the same job, drawn by the client from what the server stored: the energy
+# profiles of the last frame and the particle map at the end (Fig. 5).
+./build/client/mesoshock plot "$id" --server "$addr" --out "$out/demo" --output json > "$out/plot.json"
+echo "demo: job $id regime $regime"
+python3 - "$out/plot.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+print("demo: particle map  %s" % (p.get("particles_png") or "not drawn: %s" % p.get("particles_not_drawn")))
+print("demo: profiles      %s" % p["profiles_png"])
+PY
