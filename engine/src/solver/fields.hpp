@@ -69,6 +69,7 @@ struct CellFields {
 struct NodeFields {
   std::vector<double> u, v;            // velocity at the end of the step, m/s
   std::vector<double> u0, v0;          // velocity at the start of the step
+  std::vector<double> uc, vc;          // time-centred velocity of the step, (u0 + u) / 2
   std::vector<double> mass;            // nodal mass (quarter of the surrounding cells)
   std::vector<double> mass_pre, flux;  // momentum remap scratch
   std::vector<double> mom_flux;

@@ -159,32 +159,52 @@ void Solver::lagrange_step(double dt) {
   face_volume_fluxes(0.5 * dt);
   // One row beyond the active region too: its (resting) pressure loads the top active nodes.
   const int j_pred = std::min(g.ny, j_end + 1);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j < j_pred; ++j) {
-    std::vector<double> dvm(nslot);
-    std::vector<double> rho_h(1), e_h(1), p_h(1), c_h(1);
-    for (int i = 0; i < g.nx; ++i) {
-      const std::size_t c = g.c(i, j);
-      const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
-      double dvoid;
-      partition_volume_change(c, dv, dvm.data(), dvoid);
-      double p = 0;
+  // Row by row: the volume change of every cell shared among its materials, then each
+  // material's half-step state through one EOS call per material and row on the cells that
+  // hold it, then the cells' pressure (eq 34).
+#pragma omp parallel num_threads(threads_)
+  {
+    const std::size_t nx = static_cast<std::size_t>(g.nx);
+    std::vector<double> dvm_row(nslot * nx), dvm(nslot);
+    std::vector<std::size_t> at(nx);
+    std::vector<double> rho_h(nx), e_h(nx), p_h(nx), c_h(nx);
+#pragma omp for schedule(static)
+    for (int j = 0; j < j_pred; ++j) {
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t c = g.c(i, j);
+        const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
+        double dvoid;
+        partition_volume_change(c, dv, dvm.data(), dvoid);
+        for (std::size_t m = 0; m < nslot; ++m) dvm_row[m * nx + i] = dvm[m];
+      }
       for (std::size_t m = 0; m < nslot; ++m) {
         auto& s = slots_[m];
-        if (s.vol[c] <= 0) {
-          s.p_half[c] = 0;
-          continue;
+        std::size_t k = 0;
+        for (int i = 0; i < g.nx; ++i) {
+          const std::size_t c = g.c(i, j);
+          if (s.vol[c] <= 0) {
+            s.p_half[c] = 0;
+            continue;
+          }
+          const double d = dvm_row[m * nx + i];
+          const double mass = s.rho[c] * s.vol[c];
+          const double vol = std::max(s.vol[c] + d, 1e-3 * s.vol[c]);
+          rho_h[k] = mass / vol;
+          e_h[k] = s.e[c] - (s.p[c] + cf.q[c]) * d / std::max(mass, 1e-300);
+          at[k++] = c;
         }
-        const double mass = s.rho[c] * s.vol[c];
-        const double vol = std::max(s.vol[c] + dvm[m], 1e-3 * s.vol[c]);
-        rho_h[0] = mass / vol;
-        e_h[0] = s.e[c] - (s.p[c] + cf.q[c]) * dvm[m] / std::max(mass, 1e-300);
-        s.eos->pressure_soundspeed(1, rho_h.data(), e_h.data(), p_h.data(), c_h.data());
-        s.p_half[c] = p_h[0];
-        p += p_h[0] * s.vol[c];
+        if (k == 0) continue;
+        s.eos->pressure_soundspeed(k, rho_h.data(), e_h.data(), p_h.data(), c_h.data());
+        for (std::size_t q = 0; q < k; ++q) s.p_half[at[q]] = p_h[q];
       }
-      // Open pore space: no stress on the nodes (kOpenPoreFraction).
-      cf.p_force[c] = cf.open[c] ? 0.0 : p / vcell;
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t c = g.c(i, j);
+        double p = 0;
+        for (const auto& s : slots_)
+          if (s.vol[c] > 0) p += s.p_half[c] * s.vol[c];
+        // Open pore space: no stress on the nodes (kOpenPoreFraction).
+        cf.p_force[c] = cf.open[c] ? 0.0 : p / vcell;
+      }
     }
   }
   // Ghost rows and columns take the half-step pressure of the cells they copy; a transmitting
@@ -262,6 +282,13 @@ void Solver::lagrange_step(double dt) {
     }
   }
   apply_node_boundaries(nf.u, nf.v);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j <= j_end; ++j)
+    for (int i = 0; i <= g.nx; ++i) {
+      const std::size_t n = g.n(i, j);
+      nf.uc[n] = 0.5 * (nf.u0[n] + nf.u[n]);
+      nf.vc[n] = 0.5 * (nf.v0[n] + nf.v[n]);
+    }
   // Energy put in by the boundaries during the Lagrange step: the change of nodal kinetic
   // energy not paid for by the interior cells' forces (prescribed and externally loaded nodes).
   for (int j = 0; j <= j_end; ++j) {
@@ -309,17 +336,9 @@ void Solver::lagrange_step(double dt) {
         continue;
       }
       // Time-centred strain rate, the same discrete gradient as the nodal forces.
-      const auto& u0 = nf.u0;
-      const auto& u1 = nf.u;
-      const auto& v0 = nf.v0;
-      const auto& v1 = nf.v;
-      auto ub = [&](int a, int b) { return 0.5 * (u0[g.n(a, b)] + u1[g.n(a, b)]); };
-      auto vb = [&](int a, int b) { return 0.5 * (v0[g.n(a, b)] + v1[g.n(a, b)]); };
-      const double dudx = (ub(i + 1, j) + ub(i + 1, j + 1) - ub(i, j) - ub(i, j + 1)) / (2 * g.dx);
-      const double dvdy = (vb(i, j + 1) + vb(i + 1, j + 1) - vb(i, j) - vb(i + 1, j)) / (2 * g.dy);
-      const double dudy = (ub(i, j + 1) + ub(i + 1, j + 1) - ub(i, j) - ub(i + 1, j)) / (2 * g.dy);
-      const double dvdx = (vb(i + 1, j) + vb(i + 1, j + 1) - vb(i, j) - vb(i, j + 1)) / (2 * g.dx);
-      const double dxy = 0.5 * (dudy + dvdx);
+      const VelocityGradient gr = centred_gradient(i, j);
+      const double dudx = gr.dudx, dvdy = gr.dvdy;
+      const double dxy = 0.5 * (gr.dudy + gr.dvdx);
       // Cell work: -(p + q) dV + s:d V dt, exactly what the nodal forces did.
       const double w_cell =
           -(cf.p_force[c] + cf.q[c]) * dv +
@@ -354,7 +373,6 @@ void Solver::lagrange_step(double dt) {
 
 void Solver::update_strength(double dt) {
   const auto& g = grid_;
-  const auto& nf = nodes_;
   const int j_end = std::min(g.ny, active_rows_);
   for (auto& s : slots_) {
     if (!s.has_strength()) continue;  // fluids: no strength update at all
@@ -363,16 +381,8 @@ void Solver::update_strength(double dt) {
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
         if (s.vol[c] <= 0) continue;
-        auto ub = [&](int a, int b) { return 0.5 * (nf.u0[g.n(a, b)] + nf.u[g.n(a, b)]); };
-        auto vb = [&](int a, int b) { return 0.5 * (nf.v0[g.n(a, b)] + nf.v[g.n(a, b)]); };
-        const double dudx =
-            (ub(i + 1, j) + ub(i + 1, j + 1) - ub(i, j) - ub(i, j + 1)) / (2 * g.dx);
-        const double dvdy =
-            (vb(i, j + 1) + vb(i + 1, j + 1) - vb(i, j) - vb(i + 1, j)) / (2 * g.dy);
-        const double dudy =
-            (ub(i, j + 1) + ub(i + 1, j + 1) - ub(i, j) - ub(i + 1, j)) / (2 * g.dy);
-        const double dvdx =
-            (vb(i + 1, j) + vb(i + 1, j + 1) - vb(i, j) - vb(i, j + 1)) / (2 * g.dx);
+        const VelocityGradient gr = centred_gradient(i, j);
+        const double dudx = gr.dudx, dvdy = gr.dvdy, dudy = gr.dudy, dvdx = gr.dvdx;
         const double tr = (dudx + dvdy) / 3.0;  // plane strain: d_zz = 0
         const double dxx = dudx - tr, dyy = dvdy - tr, dzz = -tr, dxy = 0.5 * (dudy + dvdx);
         const double w = 0.5 * (dvdx - dudy);  // spin, eq (37)

@@ -84,6 +84,23 @@ class Solver {
   double closing_volume(int i, int j) const;
 
   // Helpers.
+  struct VelocityGradient {
+    double dudx, dvdy, dudy, dvdx;
+  };
+  // Cell (i, j)'s gradient of the time-centred velocity (NodeFields::uc, vc), the same
+  // discrete gradient as the nodal forces use: the corrector's work and the strength update
+  // both read it.
+  VelocityGradient centred_gradient(int i, int j) const {
+    const auto& g = grid_;
+    const auto& uc = nodes_.uc;
+    const auto& vc = nodes_.vc;
+    const std::size_t n00 = g.n(i, j), n10 = g.n(i + 1, j), n01 = g.n(i, j + 1),
+                      n11 = g.n(i + 1, j + 1);
+    return {(uc[n10] + uc[n11] - uc[n00] - uc[n01]) / (2 * g.dx),
+            (vc[n01] + vc[n11] - vc[n00] - vc[n10]) / (2 * g.dy),
+            (uc[n01] + uc[n11] - uc[n00] - uc[n10]) / (2 * g.dy),
+            (vc[n10] + vc[n11] - vc[n00] - vc[n01]) / (2 * g.dx)};
+  }
   void nodal_mass();
   void face_volume_fluxes(double dt);
   void partition_volume_change(std::size_t c, double d_vol, double* d_vol_m, double& d_void) const;
