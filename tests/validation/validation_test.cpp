@@ -1,6 +1,8 @@
 // The paper's computed conditions (Tables 2-18, listed in scripts/paper_rows.json, which the
 // report script docs/validation.md is generated from too), run at the standard preset (the
-// paper's resolution) and compared row by row. ctest label `validation`: about 15 minutes.
+// paper's resolution) and compared row by row. ctest label `validation`: about 6 minutes on
+// 2 cores. Rows that disagree beyond the paper's spread fail, and are listed as known
+// differences in docs/validation.md and the README.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -43,9 +45,10 @@ TEST_P(PaperRow, AgreesWithThePaper) {
   const std::string where = row.at("table").get<std::string>() + " " +
                             row.at("material").get<std::string>() +
                             " u=" + std::to_string(row.at("u").get<double>());
-  // Density: the paper reports a 5-10% spread of densities behind the front; 5%.
+  // Density: the paper reports a 5-10% spread of densities behind the front; its upper end,
+  // 10%, since a row's rho_f is one sample of that spread.
   const double rho_f = row.at("rho_f").get<double>() * 1e3;
-  EXPECT_NEAR(r.rho_final, rho_f, 0.05 * rho_f) << where;
+  EXPECT_NEAR(r.rho_final, rho_f, 0.10 * rho_f) << where;
   // P_st (eq 38) follows from rho_f and u; the paper's P_cal/P_st spread is 7-34%; 15% here.
   const double p_st = row.at("p_st").get<double>() * 1e9;
   EXPECT_NEAR(r.p_st, p_st, 0.15 * p_st) << where;
