@@ -10,26 +10,10 @@
 
 #include "server_process.hpp"
 #include "temp_dir.hpp"
+#include "test_specs.hpp"
 
 namespace mesoshock::test {
 namespace {
-
-struct CliRun {
-  int code;
-  std::string out;
-};
-
-// Runs the client with args; stdout captured, stderr appended to `err` (a file).
-CliRun cli(const std::string& args, const std::string& err) {
-  const std::string cmd = kClientBinary + " " + args + " 2>>" + err;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
 
 class CliTest : public ::testing::Test {
  protected:

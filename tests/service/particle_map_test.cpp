@@ -13,6 +13,7 @@
 #include "mesoshock/output.hpp"
 #include "server_process.hpp"
 #include "temp_dir.hpp"
+#include "test_specs.hpp"
 
 namespace mesoshock::test {
 namespace {
@@ -20,21 +21,6 @@ namespace {
 using grpc::StatusCode;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
-
-// The smallest powder bed: 2 x 1 particles at 4 cells per diameter (well under a second).
-v1::JobSpec tiny_powder() {
-  v1::JobSpec s;
-  s.mutable_material()->set_name("ni-alloy-1");
-  s.set_porosity(0.4);
-  auto* d = s.add_sizes();
-  d->set_d_min_um(0.74);
-  d->set_d_max_um(0.88);
-  s.set_velocity_km_s(0.75);
-  s.set_particles_across(2);
-  s.set_particles_along(1);
-  s.set_cells_per_diameter(4);
-  return s;
-}
 
 v1::JobSpec slab(int cells) {
   v1::JobSpec s;
@@ -77,23 +63,6 @@ grpc::Status particle_map(v1::Mesoshock::Stub& stub, const std::string& id, v1::
   req.set_id(id);
   auto ctx = context(30, token);
   return stub.GetParticleMap(ctx.get(), req, out);
-}
-
-struct CliRun {
-  int code;
-  std::string out;
-};
-
-// Runs the client with args; stdout captured, stderr appended to `err` (a file).
-CliRun cli(const std::string& args, const std::string& err) {
-  const std::string cmd = kClientBinary + " " + args + " 2>>" + err;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
 // Width and height from a PNG's IHDR chunk (the first chunk, by the PNG specification).

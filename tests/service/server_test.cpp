@@ -16,6 +16,7 @@
 
 #include "server_process.hpp"
 #include "temp_dir.hpp"
+#include "test_specs.hpp"
 
 namespace mesoshock::test {
 namespace {
@@ -30,22 +31,6 @@ v1::JobSpec slab_spec(int cells = 200) {
   s.set_slab(true);
   s.set_cells(cells);
   s.set_velocity_km_s(1.0);
-  return s;
-}
-
-// The smallest powder bed: 2 x 1 particles at 4 cells per diameter (well under a second).
-v1::JobSpec tiny_powder(std::uint64_t seed = 1) {
-  v1::JobSpec s;
-  s.mutable_material()->set_name("ni-alloy-1");
-  s.set_porosity(0.4);
-  auto* d = s.add_sizes();
-  d->set_d_min_um(0.74);
-  d->set_d_max_um(0.88);
-  s.set_velocity_km_s(0.75);
-  s.set_particles_across(2);
-  s.set_particles_along(1);
-  s.set_cells_per_diameter(4);
-  s.set_seed(seed);
   return s;
 }
 
