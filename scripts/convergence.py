@@ -14,13 +14,16 @@ against wall time.
 """
 import argparse
 import concurrent.futures
+import hashlib
 import json
 import math
 import os
 import shlex
+import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -63,15 +66,34 @@ def run_one(binary, scene, velocity, cpd, seed):
         cmd += ["--particles-along", str(scene["particles_along"])]
     if scene.get("frames"):
         cmd += ["--frames", str(scene["frames"])]
-    t0 = time.time()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
     out = {"velocity": velocity, "cells_per_diameter": cpd, "seed": seed}
+    t0 = time.time()
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+    except OSError as e:
+        out["process_wall_s"] = time.time() - t0
+        out["failed"] = f"could not start {binary}: {e}"
+        return out
     out["process_wall_s"] = time.time() - t0
     if proc.returncode != 0:
         out["failed"] = (proc.stderr.strip().splitlines() or ["exit %d" % proc.returncode])[-1]
         return out
-    out["result"] = json.loads(proc.stdout.strip().splitlines()[-1])
+    try:
+        out["result"] = json.loads(proc.stdout.strip().splitlines()[-1])
+    except (IndexError, ValueError):
+        out["failed"] = "no JSON result on stdout"
     return out
+
+
+def private_copy(binary):
+    """Copies the binary to a temporary directory (so a rebuild of the tree during the study
+    does not change it half-way); returns (path, sha256, tmpdir)."""
+    tmp = tempfile.mkdtemp(prefix="convergence-")
+    path = os.path.join(tmp, os.path.basename(binary))
+    shutil.copy2(binary, path)
+    with open(path, "rb") as f:
+        digest = hashlib.sha256(f.read()).hexdigest()
+    return path, digest, tmp
 
 
 def show_path(p):
@@ -185,6 +207,15 @@ def render_md(data, summary, json_note):
              + (f" ({data['tree_note']})" if data.get("tree_note") else "")
              + (f"; {json_note}" if json_note else "") + ". "
              f"Raw results: `{cfg.get('json_name') or '(not saved)'}`.\n")
+    if data.get("load_average_start") is not None:
+        took = data.get("total_wall_s", 0)
+        took = f"{took / 60:.0f} min" if took >= 120 else f"{took:.0f} s"
+        a, b = data["load_average_start"], data.get("load_average_end", float("nan"))
+        shared = max(a, b) > cfg["jobs"] + 0.5
+        L.append(f"The study took {took} on {data.get('cpus')} cores; the 1-minute load average was {a:.1f} "
+                 f"at its start and {b:.1f} at its end, of which up to {cfg['jobs']} is the study's own runs"
+                 + ("; other jobs shared the machine, so the wall times are inflated by up to about the load "
+                    "over the core count (cell updates are not)" if shared else "") + ".\n")
     if data.get("note"):
         L.append(data["note"] + "\n")
     across = cfg.get("particles_across") or "10 (default)"
@@ -395,21 +426,33 @@ def main():
         jobs = [(u, n, s) for u in args.velocities for n in res for s in args.seeds]
         # Longest first (cost ~ n^3, and a slow piston takes longer to cross the bed).
         jobs.sort(key=lambda j: -(j[1] ** 3) / j[0])
-        t0 = time.time()
-        runs, done = [], 0
-        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-            futs = [ex.submit(run_one, args.mesoshock, cfg, u, n, s) for u, n, s in jobs]
-            for f in concurrent.futures.as_completed(futs):
-                r = f.result()
-                runs.append(r)
-                done += 1
-                what = (f"{r['result']['stats']['wall_s']:.1f} s" if "result" in r else "FAILED: " + r["failed"])
-                print(f"[{done}/{len(jobs)}] u={fmt_n(r['velocity'])} cells/d={fmt_n(r['cells_per_diameter'])} "
-                      f"seed={r['seed']}: {what} (elapsed {time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
-        runs.sort(key=lambda r: (r["velocity"], r["cells_per_diameter"], r["seed"]))
+        binary, digest, tmp = private_copy(args.mesoshock)
         argv = [os.path.relpath(os.path.abspath(sys.argv[0]), ROOT)] + sys.argv[1:]
         data = {"command": "python3 " + " ".join(shlex.quote(a) for a in argv), "commit": commit,
-                "tree_note": tree_note, "config": cfg, "total_wall_s": time.time() - t0, "runs": runs}
+                "tree_note": tree_note, "binary_sha256": digest, "config": cfg,
+                "load_average_start": os.getloadavg()[0], "cpus": os.cpu_count(), "runs": []}
+        t0 = time.time()
+        runs, done = data["runs"], 0
+        try:
+            with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
+                futs = [ex.submit(run_one, binary, cfg, u, n, s) for u, n, s in jobs]
+                for f in concurrent.futures.as_completed(futs):
+                    r = f.result()
+                    runs.append(r)
+                    done += 1
+                    what = (f"{r['result']['stats']['wall_s']:.1f} s" if "result" in r else "FAILED: " + r["failed"])
+                    print(f"[{done}/{len(jobs)}] u={fmt_n(r['velocity'])} cells/d={fmt_n(r['cells_per_diameter'])} "
+                          f"seed={r['seed']}: {what} (elapsed {time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+                    if args.json:  # a checkpoint, in case the study is interrupted
+                        with open(args.json + ".partial", "w") as fp:
+                            json.dump(data, fp, indent=1)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        if args.json and os.path.exists(args.json + ".partial"):
+            os.remove(args.json + ".partial")
+        runs.sort(key=lambda r: (r["velocity"], r["cells_per_diameter"], r["seed"]))
+        data["total_wall_s"] = time.time() - t0
+        data["load_average_end"] = os.getloadavg()[0]
         json_note = ""
     if args.note is not None:
         data["note"] = args.note
