@@ -9,6 +9,11 @@ add_test(NAME accuracy.pngplot
           --scripts ${PROJECT_SOURCE_DIR}/scripts --work ${CMAKE_CURRENT_BINARY_DIR}/pngplot)
 set_tests_properties(accuracy.pngplot PROPERTIES LABELS accuracy TIMEOUT 60)
 
+add_test(NAME accuracy.preset_trade
+  COMMAND ${MESOSHOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/preset_trade_test.py
+          --scripts ${PROJECT_SOURCE_DIR}/scripts)
+set_tests_properties(accuracy.preset_trade PROPERTIES LABELS accuracy TIMEOUT 60)
+
 if(TARGET mesoshock)
   add_test(NAME accuracy.smoke
     COMMAND ${MESOSHOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/smoke_check.py
