@@ -391,6 +391,8 @@ def render_png(data, summary, path):
             errs_all += [e for e in r["error_pct"].values() if e]
         errs_all += [s for s in v["spread_pct"].values() if s]
     x_range = pngplot.nice_log_range(walls, pad=0.1)
+    if walls:  # decade below, but no empty decade above the slowest run
+        x_range = (x_range[0], min(x_range[1], 1.6 * max(walls)))
     y_range = pngplot.nice_log_range(errs_all, pad=0.1)
     npan = max(1, len(summary))
     pw = (W - 20) // npan
@@ -399,15 +401,14 @@ def render_png(data, summary, path):
         x0 = 10 + i * pw
         ax = pngplot.LogAxes(c, (x0 + 100, top, x0 + pw - 20, bottom), x_range, y_range)
         ax.frame(x_label="wall time (s)", y_label="error (%)" if i == 0 else "",
-                 title=f"u = {fmt_n(v['velocity'])} km/s, reference {fmt_n(v['reference'])} cells/d")
+                 title=f"u = {fmt_n(v['velocity'])} km/s (ref. {fmt_n(v['reference'])} cells/d)")
         rows = [r for r in v["rows"] if r["cells_per_diameter"] < v["reference"] and r["wall_s_median"]]
         for r in rows:
             p = ax.px(r["wall_s_median"])
             ax.vline(r["wall_s_median"], pngplot.GREY if r["preset"] else pngplot.LIGHT_GREY, dash=(2, 3))
             c.text(p, top + 5, fmt_n(r["cells_per_diameter"]), scale=2, align="center")
-            if r["preset"]:
-                c.text(p, top + 22, r["preset"] if r["preset"] != "standard" else "std", scale=2,
-                       align="center")
+            if r["preset"]:  # along the line, reading upwards from the bottom axis
+                c.text(p + 3, bottom - 6, r["preset"], scale=2, valign="bottom", vertical=True)
         for k, (q, _, _) in enumerate(QUANTITIES):
             s = v["spread_pct"][q]
             if s:
@@ -423,7 +424,7 @@ def render_png(data, summary, path):
         x += 60 + c.text_width(label, 2)
     pngplot.legend(c, 110, ly + 30, [("noise floor: seed-to-seed spread at the reference (dashed, in the "
                                       "quantity's colour)", pngplot.GREY, "dash")])
-    c.text(110, ly + 60, "numbers at the top: cells per diameter (fast, std, fine: the presets); "
+    c.text(110, ly + 60, "numbers at the top: cells per diameter (fast, standard, fine: the presets); "
            "an error of 0 sits on the bottom axis", scale=2)
     c.save(path)
 
