@@ -196,7 +196,10 @@ TEST(MieGruneisen, ColdEnergyIsentrope) {
     for (double eta : {0.6, 0.8, 0.95, 1.05, 1.2345, 1.6, 2.2, 2.9}) {
       const double es = eos.cold_energy_volumetric(eta) + 300.0 * m.cp_volumetric * theta(m, eta);
       const double want = fine_isentrope(eos, eta);
-      EXPECT_NEAR(es, want, 1e-8 * std::abs(want)) << name << " eta=" << eta;
+      // Below eta ~ 0.9 the isentrope has crossed the tension cutoff, whose kink in P(eta)
+      // costs RK4 its order on the one step that holds it (measured 2.5e-7): 1e-6 there.
+      const double tol = eta < 0.92 ? 1e-6 : 1e-8;
+      EXPECT_NEAR(es, want, tol * std::abs(want)) << name << " eta=" << eta;
     }
   }
 }
@@ -264,3 +267,18 @@ TEST(IdealGas, PressureSoundSpeedAndFactory) {
   EXPECT_NE(dynamic_cast<const MieGruneisenEos*>(mg.get()), nullptr);
   EXPECT_THROW(mesoshock::make_eos(mesoshock::ideal_gas(1.0)), std::invalid_argument);
 }
+
+// Tension: eq (29) down to the cutoff at -10% of rho0 C0^2, held there beyond (eos.cpp).
+namespace mesoshock {
+TEST(MieGruneisen, TensionFollowsEq29ThenHoldsTheCutoff) {
+  const auto m = *find_material("ni-alloy-1");
+  const MieGruneisenEos eos(m);
+  const double k = m.rho0 * m.c0 * m.c0;
+  // Mild tension (mu = -0.03, e = 0): eq (29), P = rho0 C0^2 mu, to rounding.
+  EXPECT_NEAR(eos.pressure(0.97 * m.rho0, 0.0), -0.03 * k, 1e-12 * k);
+  // Strong tension (mu = -0.5): eq (29) would give -0.5 rho0 C0^2; the cutoff holds -0.1.
+  EXPECT_DOUBLE_EQ(eos.pressure(0.5 * m.rho0, 0.0), -0.1 * k);
+  // A hot expanded state above the cutoff is untouched: mu = -0.2, e = 2 MJ/kg.
+  EXPECT_NEAR(eos.pressure(0.8 * m.rho0, 2e6), -0.2 * k + m.gamma0 * m.rho0 * 2e6, 1e-12 * k);
+}
+}  // namespace mesoshock

@@ -52,6 +52,16 @@ namespace {
 
 constexpr double kDenominatorCap = 0.25;     // D at which R is continued linearly (see header)
 constexpr double kSoundFloorFraction = 0.1;  // c >= 0.1 C0 (strong tension gives c^2 < 0)
+// Tension cutoff: eq (29) is linear in mu and pulls without bound. A hot jet stretched to a
+// quarter of its density held -30 to -90 GPa, closed the cell around it and blew the run up
+// (1.1 km/s at 20 cells per diameter, 0.75 km/s at 24-28). Beyond 10% of rho0 C0^2 (18-19 GPa
+// for the library metals, 42 GPa for the heavy variant; reached at about 10% cold expansion)
+// the material holds that tension, like a material cavitating at that stress. A physical spall
+// strength (1-5 GPa for these metals, about 1% of rho0 C0^2) was tried and changes the paper
+// scene's compacted state by 10% (P_cal +10%, E_int behind the front -13%); at 10% the results
+// are those of eq (29) to 0.5%, so this is a guard, not a fracture model. Not in the seed
+// paper, which does not say how its code treats tension beyond eq (29).
+constexpr double kTensionCutoffFraction = 0.1;
 
 struct MgCoeffs {
   double rho0, k, s1, s2, s3, gamma0, a, mu_cap, ref_cap, dref_cap, c2_floor;
@@ -150,7 +160,7 @@ MieGruneisenEos::MieGruneisenEos(const MaterialParams& m) : m_(m) {
   auto rhs = [&](double eta, double E) {
     double p, dp, g;
     mg_state(c, eta - 1.0, E, p, dp, g);
-    return p / (eta * eta);
+    return std::max(p, -kTensionCutoffFraction * c.k) / (eta * eta);  // the EOS's own pressure
   };
   isentrope_energy_.assign(intervals + 1, 0.0);
   isentrope_slope_.assign(intervals + 1, 0.0);
@@ -204,7 +214,7 @@ void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, cons
     const double E = c.rho0 * e[i];
     double pi, dp_dmu, g;
     mg_state(c, mu, E, pi, dp_dmu, g);
-    p[i] = pi;
+    p[i] = std::max(pi, -kTensionCutoffFraction * c.k);
     // c^2 = dP/drho|_e + (P / rho^2) dP/de|_rho, with dP/drho|_e = (dP/dmu|_E) / rho0 and
     // dP/de|_rho = rho0 g. Floored at (0.1 C0)^2: strong tension makes it negative.
     double c2 = c.c2_floor;
