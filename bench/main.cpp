@@ -8,7 +8,7 @@
 //   mesoshock_bench --memory-probe A B CPD         peak RSS of building an A x B particle scene
 //   mesoshock_bench --dt-trace A B CPD STEPS [MATERIAL DMIN DMAX U [PHI]]
 //                                                  powder scene: time step and the cell limiting it
-//   mesoshock_bench --powder-json MATERIAL PHI DMIN DMAX U [CPD] [ALONG] [SEED]
+//   mesoshock_bench --powder-json MATERIAL PHI DMIN DMAX U [CPD] [ALONG] [SEED] [FIDELITY]
 //                                                  one run_powder, result JSON on stdout
 // Anything else goes to Google Benchmark (--benchmark_filter=..., --benchmark_repetitions=...).
 #include <benchmark/benchmark.h>
@@ -206,10 +206,11 @@ int dt_trace(int argc, char** argv) {
 }
 
 // One powder run through run_powder, result as JSON on stdout:
-//   --powder-json MATERIAL PHI DMIN_UM DMAX_UM U_KM_S [CPD] [ALONG] [SEED]
+//   --powder-json MATERIAL PHI DMIN_UM DMAX_UM U_KM_S [CPD] [ALONG] [SEED] [FIDELITY]
 int powder_json(int argc, char** argv) {
   if (argc < 7) {
-    std::fprintf(stderr, "usage: --powder-json MATERIAL PHI DMIN DMAX U [CPD] [ALONG] [SEED]\n");
+    std::fprintf(stderr,
+                 "usage: --powder-json MATERIAL PHI DMIN DMAX U [CPD] [ALONG] [SEED] [FIDELITY]\n");
     return 2;
   }
   PowderRunConfig c = bench::paper_scene(1);
@@ -220,6 +221,12 @@ int powder_json(int argc, char** argv) {
   if (argc > 7) c.cells_per_diameter = std::atof(argv[7]);
   if (argc > 8) c.particles_along = std::atoi(argv[8]);
   if (argc > 9) c.seed = std::strtoull(argv[9], nullptr, 10);
+  if (argc > 10) {
+    const std::string f = argv[10];
+    c.fidelity = f == "fast"   ? Fidelity::kFast
+                 : f == "fine" ? Fidelity::kFine
+                               : Fidelity::kStandard;
+  }
   try {
     const PowderRunResult r = run_powder(c, nullptr, nullptr);
     std::printf("%s\n", result_to_json(r).dump(2).c_str());

@@ -409,6 +409,7 @@ void Solver::remap_momentum(bool along_x) {
   double full = 0;
   for (const auto& s : slots_) full = std::max(full, s.params.rho0);
   const double m_floor = 1e-6 * full * g.cell_volume();
+  const double m_light = 1e-3 * full * g.cell_volume();
   std::fill(nf.ke_loss.begin(), nf.ke_loss.end(), 0.0);
   auto held_at_zero = [&](bool u_component, int i, int j) {
     if (u_component)
@@ -451,6 +452,15 @@ void Solver::remap_momentum(bool along_x) {
         const double m_pre = m_post - nf.flux[prev] + nf.flux[n];
         if (m_post > m_floor) {
           double un = (q[n] * m_pre + nf.mom_flux[prev] - nf.mom_flux[n]) / m_post;
+          // A light node (a sliver's, under 1e-3 of a full solid node) gets fluxes far larger
+          // than its mass, and the ratio is not to be trusted: its velocity stays within the
+          // range of the velocities it exchanges with (a top corner node of a steel bed
+          // reached -53 km/s otherwise). What that clips is counted in the kinetic-energy loss.
+          if (m_post < m_light) {
+            const double lo = std::min({q[n - off], q[n], q[n + off]});
+            const double hi = std::max({q[n - off], q[n], q[n + off]});
+            un = std::clamp(un, lo, hi);
+          }
           // A symmetry plane holds this component at zero: the plane takes the momentum, and
           // the kinetic energy that goes with it counts as lost here (eq 15).
           if (held_at_zero(u_component, i, j)) un = 0;
