@@ -11,28 +11,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "../common/client_run.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Output {
-  int status = -1;
-  std::string out;
-};
-
-Output run(const std::string& args) {
-  const std::string cmd =
-      std::string(MESOSHOCK_BINARY_DIR) + "/client/mesoshock " + args + " 2>/dev/null";
-  Output o;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return o;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) o.out.append(buf.data(), n);
-  const int st = pclose(p);
-  o.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return o;
-}
+using mesoshock::test::Output;
+using mesoshock::test::run;
 
 class CampaignCli : public ::testing::Test {
  protected:
