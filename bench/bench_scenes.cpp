@@ -173,13 +173,15 @@ void for_each_array(const solver::Solver& s, F&& f) {
   f("node.v", n.v);
   f("node.u0", n.u0);
   f("node.v0", n.v0);
-  f("node.mass", n.mass);
+  f("node.uc", n.uc);
+  f("node.vc", n.vc);
   f("node.mass_pre", n.mass_pre);
   f("node.flux", n.flux);
-  f("node.mom_flux", n.mom_flux);
-  f("node.ke_flux", n.ke_flux);
+  f("node.ua_u", n.ua_u);
+  f("node.ua_v", n.ua_v);
   f("node.ke_loss", n.ke_loss);
-  f("node.vel_new", n.vel_new);
+  f("node.u_new", n.u_new);
+  f("node.v_new", n.v_new);
 }
 
 template <class T>

@@ -70,12 +70,10 @@ struct NodeFields {
   std::vector<double> u, v;            // velocity at the end of the step, m/s
   std::vector<double> u0, v0;          // velocity at the start of the step
   std::vector<double> uc, vc;          // time-centred velocity of the step, (u0 + u) / 2
-  std::vector<double> mass;            // nodal mass (quarter of the surrounding cells)
-  std::vector<double> mass_pre, flux;  // momentum remap scratch
-  std::vector<double> mom_flux;
-  std::vector<double> ke_flux;  // kinetic energy carried with the momentum flux
-  std::vector<double> ke_loss;  // kinetic energy the momentum remap lost at each node
-  std::vector<double> vel_new;  // scratch: remapped velocity component
+  std::vector<double> mass_pre, flux;  // momentum remap scratch: 4 x dual mass, dual mass flux
+  std::vector<double> ua_u, ua_v;      // momentum remap scratch: face velocities of u and v
+  std::vector<double> ke_loss;         // kinetic energy the momentum remap lost at each node
+  std::vector<double> u_new, v_new;    // scratch: remapped velocity components
 };
 
 }  // namespace mesoshock::solver

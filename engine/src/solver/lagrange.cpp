@@ -80,18 +80,6 @@ double Solver::compute_timestep() const {
   return cfl_ * dt;
 }
 
-void Solver::nodal_mass() {
-  const auto& g = grid_;
-  auto& nm = nodes_.mass;
-  const auto& cm = cells_.mass;
-  const int j_end = std::min(g.ny, active_rows_);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j <= j_end; ++j)
-    for (int i = 0; i <= g.nx; ++i)
-      nm[g.n(i, j)] =
-          0.25 * (cm[g.c(i - 1, j - 1)] + cm[g.c(i, j - 1)] + cm[g.c(i - 1, j)] + cm[g.c(i, j)]);
-}
-
 void Solver::face_volume_fluxes(double dt) {
   // Volume swept by each face during the step, with the time-centred nodal velocities.
   const auto& g = grid_;
@@ -154,8 +142,15 @@ void Solver::lagrange_step(double dt) {
 
   // 1. Predictor: half-step material states with the start-of-step velocities, to centre the
   //    pressure that accelerates the nodes.
-  nf.u0 = nf.u;
-  nf.v0 = nf.v;
+  // Start-of-step velocities, on the active rows (with the ghost nodes around them): the rest
+  // of the mesh is at rest, and no loop reads u0, v0 there.
+  const int jn_end = std::min(g.ny + Grid::kGhost, j_end + Grid::kGhost);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = -Grid::kGhost; j <= jn_end; ++j) {
+    const std::size_t n0 = g.n(-Grid::kGhost, j), n1 = g.n(g.nx + Grid::kGhost, j) + 1;
+    std::copy(nf.u.begin() + n0, nf.u.begin() + n1, nf.u0.begin() + n0);
+    std::copy(nf.v.begin() + n0, nf.v.begin() + n1, nf.v0.begin() + n0);
+  }
   face_volume_fluxes(0.5 * dt);
   // One row beyond the active region too: its (resting) pressure loads the top active nodes.
   const int j_pred = std::min(g.ny, j_end + 1);
@@ -246,7 +241,6 @@ void Solver::lagrange_step(double dt) {
 
   // 2. Accelerate: nodal forces from the stress of the four surrounding cells, F = -int sigma
   //    grad N dA for bilinear N; sigma = -(p + q) I + s.
-  nodal_mass();
   double full_node_mass = 0;
   for (const auto& s : slots_) full_node_mass = std::max(full_node_mass, s.params.rho0);
   full_node_mass *= vcell;
@@ -271,7 +265,10 @@ void Solver::lagrange_step(double dt) {
         fy += ffy;
       }
       const std::size_t n = g.n(i, j);
-      const double m = nf.mass[n];
+      // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
+      const auto& cm = cf.mass;
+      const double m =
+          0.25 * (cm[g.c(i - 1, j - 1)] + cm[g.c(i, j - 1)] + cm[g.c(i - 1, j)] + cm[g.c(i, j)]);
       if (m > m_floor) {
         nf.u[n] = nf.u0[n] + dt * fx / m;
         nf.v[n] = nf.v0[n] + dt * fy / m;
@@ -292,9 +289,9 @@ void Solver::lagrange_step(double dt) {
   // Energy put in by the boundaries during the Lagrange step: the change of nodal kinetic
   // energy not paid for by the interior cells' forces (prescribed and externally loaded nodes).
   for (int j = 0; j <= j_end; ++j) {
-    for (int i = 0; i <= g.nx; ++i) {
-      const bool boundary = i == 0 || j == 0 || i == g.nx || j == g.ny;
-      if (!boundary) continue;
+    // Boundary nodes only: the whole bottom and top rows, the two end nodes of the others.
+    const bool edge_row = j == 0 || j == g.ny;
+    for (int i = 0; i <= g.nx; i += (edge_row || i == g.nx) ? 1 : g.nx) {
       double m_in = 0, fx_in = 0, fy_in = 0;
       const int cis[4] = {i - 1, i, i - 1, i};
       const int cjs[4] = {j - 1, j - 1, j, j};

@@ -33,6 +33,7 @@ void Solver::remap(bool x_first) {
   const auto& g = grid_;
   const double vcell = g.cell_volume();
   // Ghost cells keep the Eulerian volume; interior cells start from their Lagrangian volume.
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = -Grid::kGhost; j < g.ny + Grid::kGhost; ++j)
     for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
       const bool interior = i >= 0 && j >= 0 && i < g.nx && j < std::min(g.ny, active_rows_);
@@ -303,6 +304,7 @@ void Solver::remap_momentum(bool along_x) {
   const auto& mflux = along_x ? cf.mfx : cf.mfy;
   // Cells outside the updated region keep their mass; ghost cells then take the post-sweep
   // mass of the cells they mirror or copy, so wall nodes see a consistent mass.
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = j_end; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) cf.mass_post[g.c(i, j)] = cf.mass[g.c(i, j)];
   const int j_top = std::min(g.ny, j_end + 1);
@@ -410,89 +412,118 @@ void Solver::remap_momentum(bool along_x) {
   for (const auto& s : slots_) full = std::max(full, s.params.rho0);
   const double m_floor = 1e-6 * full * g.cell_volume();
   const double m_light = 1e-3 * full * g.cell_volume();
-  std::fill(nf.ke_loss.begin(), nf.ke_loss.end(), 0.0);
-  auto held_at_zero = [&](bool u_component, int i, int j) {
-    if (u_component)
-      return (i == 0 && left_ == Boundary::kSymmetry) ||
-             (i == g.nx && right_ == Boundary::kSymmetry);
+  // Symmetry planes hold the normal velocity component at zero.
+  auto u_held = [&](int i) {
+    return (i == 0 && left_ == Boundary::kSymmetry) || (i == g.nx && right_ == Boundary::kSymmetry);
+  };
+  auto v_held = [&](int j) {
     return (j == 0 && bottom_ == Boundary::kSymmetry) || (j == g.ny && top_ == Boundary::kSymmetry);
   };
-  for (auto* vel : {&nf.u, &nf.v}) {
-    auto& q = *vel;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (int j = nj_lo; j < nj_hi; ++j) {
-      for (int i = ni_lo; i < ni_hi; ++i) {
-        const std::size_t n = g.n(i, j);
-        const double f = nf.flux[n];
-        // Along the sweep: the donor node dn, its upwind and downwind neighbours.
-        const std::size_t dn = f >= 0 ? n : n + off;
-        const std::size_t up = f >= 0 ? n - off : n + 2 * off, dw = f >= 0 ? n + off : n;
-        const double m_donor_post = 0.25 * mass4[dn];
-        const double m_donor_pre = m_donor_post - nf.flux[dn - off] + nf.flux[dn];
-        const double sigma = m_donor_pre > 0 ? std::min(std::abs(f) / m_donor_pre, 1.0) : 0.0;
-        const double duw = q[dn] - q[up], ddw = q[dw] - q[dn];
-        double limiter = 0;
-        if (duw * ddw > 0) {
-          const double auw = std::abs(duw), adw = std::abs(ddw);
-          const double wind = ddw > 0 ? 1.0 : -1.0;
-          limiter = wind * std::min({((2 - sigma) * adw + (1 + sigma) * auw) / 6, auw, adw});
-        }
-        const double ua = q[dn] + (1 - sigma) * limiter;
-        nf.mom_flux[n] = f * ua;
-        nf.ke_flux[n] = 0.5 * f * ua * ua;
-      }
+  // Both velocity components move with the same dual mass fluxes, so they are limited and
+  // updated in the same loops: the donor node, its Courant number and the dual masses are
+  // found once for u and v. Each component's arithmetic is exactly that of a separate pass.
+  // The face velocities are kept (ua_u, ua_v); the momentum and kinetic-energy fluxes are
+  // f * ua and f * ua^2 / 2, formed where they are used.
+  auto& ua_u = nf.ua_u;
+  auto& ua_v = nf.ua_v;
+  const auto& u = nf.u;
+  const auto& v = nf.v;
+  // Van Leer's monotone face value of one component (upwind, donor, downwind values).
+  auto face_value = [](double q_up, double q_dn, double q_dw, double sigma) {
+    const double duw = q_dn - q_up, ddw = q_dw - q_dn;
+    double limiter = 0;
+    if (duw * ddw > 0) {
+      const double auw = std::abs(duw), adw = std::abs(ddw);
+      const double wind = ddw > 0 ? 1.0 : -1.0;
+      limiter = wind * std::min({((2 - sigma) * adw + (1 + sigma) * auw) / 6, auw, adw});
     }
-    const bool u_component = vel == &nf.u;
+    return q_dn + (1 - sigma) * limiter;
+  };
 #pragma omp parallel for schedule(static) num_threads(threads_)
-    for (int j = 0; j <= j_end; ++j) {
-      for (int i = 0; i <= g.nx; ++i) {
-        const std::size_t n = g.n(i, j);
-        const std::size_t prev = n - off;
-        const double m_post = 0.25 * mass4[n];
-        const double m_pre = m_post - nf.flux[prev] + nf.flux[n];
-        if (m_post > m_floor) {
-          double un = (q[n] * m_pre + nf.mom_flux[prev] - nf.mom_flux[n]) / m_post;
-          // A light node (a sliver's, under 1e-3 of a full solid node) gets fluxes far larger
-          // than its mass, and the ratio is not to be trusted: its velocity stays within the
-          // range of the velocities it exchanges with (a top corner node of a steel bed
-          // reached -53 km/s otherwise). What that clips is counted in the kinetic-energy loss.
-          if (m_post < m_light) {
-            const double lo = std::min({q[n - off], q[n], q[n + off]});
-            const double hi = std::max({q[n - off], q[n], q[n + off]});
-            un = std::clamp(un, lo, hi);
-          }
-          // A symmetry plane holds this component at zero: the plane takes the momentum, and
-          // the kinetic energy that goes with it counts as lost here (eq 15).
-          if (held_at_zero(u_component, i, j)) un = 0;
-          nf.vel_new[n] = un;
-          // What the conservative momentum remap loses of the kinetic energy it carried.
-          nf.ke_loss[n] +=
-              0.5 * m_pre * q[n] * q[n] + nf.ke_flux[prev] - nf.ke_flux[n] - 0.5 * m_post * un * un;
-        } else {
-          // A node in void carries no momentum; what little its fluxes carried is dropped
-          // rather than deposited as heat in the slivers of material around it.
-          nf.vel_new[n] = 0;
-        }
-      }
+  for (int j = nj_lo; j < nj_hi; ++j) {
+    for (int i = ni_lo; i < ni_hi; ++i) {
+      const std::size_t n = g.n(i, j);
+      const double f = nf.flux[n];
+      // Along the sweep: the donor node dn, its upwind and downwind neighbours.
+      const std::size_t dn = f >= 0 ? n : n + off;
+      const std::size_t up = f >= 0 ? n - off : n + 2 * off, dw = f >= 0 ? n + off : n;
+      const double m_donor_post = 0.25 * mass4[dn];
+      const double m_donor_pre = m_donor_post - nf.flux[dn - off] + nf.flux[dn];
+      const double sigma = m_donor_pre > 0 ? std::min(std::abs(f) / m_donor_pre, 1.0) : 0.0;
+      ua_u[n] = face_value(u[up], u[dn], u[dw], sigma);
+      ua_v[n] = face_value(v[up], v[dn], v[dw], sigma);
     }
-    for (int j = 0; j <= j_end; ++j)
-      for (int i = 0; i <= g.nx; ++i) q[g.n(i, j)] = nf.vel_new[g.n(i, j)];
-    // Kinetic energy this component carries out through an open top. The balance counts of
-    // each node the share of its dual mass that lies in the mesh: all of it inside, half on a
-    // side wall, half on the top row and a quarter in a top corner; the ghost part of the top
-    // nodes is refilled by copy, not by the fluxes. So the mesh keeps the top node's share s
-    // of the flux B it receives from the node below and of the flux A it sends out, while the
-    // node below (share 2s) gives all of its share of B: the mesh loses s (A + B).
-    if (!along_x && j_end == g.ny && top_ != Boundary::kSymmetry) {
+  }
+  auto mom_flux = [&](const std::vector<double>& ua, std::size_t n) { return nf.flux[n] * ua[n]; };
+  auto ke_flux = [&](const std::vector<double>& ua, std::size_t n) {
+    return 0.5 * nf.flux[n] * ua[n] * ua[n];
+  };
+  // Kinetic energy a component carries out through an open top. The balance counts of each
+  // node the share of its dual mass that lies in the mesh: all of it inside, half on a side
+  // wall, half on the top row and a quarter in a top corner; the ghost part of the top nodes
+  // is refilled by copy, not by the fluxes. So the mesh keeps the top node's share s of the
+  // flux B it receives from the node below and of the flux A it sends out, while the node
+  // below (share 2s) gives all of its share of B: the mesh loses s (A + B).
+  if (!along_x && j_end == g.ny && top_ != Boundary::kSymmetry) {
+    for (const auto* ua : {&ua_u, &ua_v}) {
       double out = 0;
       for (int i = 0; i <= g.nx; ++i) {
         const double share = (i == 0 || i == g.nx) ? 0.25 : 0.5;
-        out += share * (nf.ke_flux[g.n(i, g.ny - 1)] + nf.ke_flux[g.n(i, g.ny)]);
+        out += share * (ke_flux(*ua, g.n(i, g.ny - 1)) + ke_flux(*ua, g.n(i, g.ny)));
       }
       energy_in_ -= out;
     }
   }
+  auto& u_new = nf.u_new;
+  auto& v_new = nf.v_new;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j <= j_end; ++j) {
+    for (int i = 0; i <= g.nx; ++i) {
+      const std::size_t n = g.n(i, j);
+      const std::size_t prev = n - off;
+      const double m_post = 0.25 * mass4[n];
+      const double m_pre = m_post - nf.flux[prev] + nf.flux[n];
+      // Loss of this sweep (the deposit reads only these nodes).
+      nf.ke_loss[n] = 0;
+      if (!(m_post > m_floor)) {
+        // A node in void carries no momentum; what little its fluxes carried is dropped
+        // rather than deposited as heat in the slivers of material around it.
+        u_new[n] = v_new[n] = 0;
+        continue;
+      }
+      // One component's conservative update; what it loses of the kinetic energy it carried
+      // goes to the node's loss (heat, deposit_kinetic_energy_loss).
+      auto update = [&](const std::vector<double>& q, const std::vector<double>& ua, bool held) {
+        double un = (q[n] * m_pre + mom_flux(ua, prev) - mom_flux(ua, n)) / m_post;
+        // A light node (a sliver's, under 1e-3 of a full solid node) gets fluxes far larger
+        // than its mass, and the ratio is not to be trusted: its velocity stays within the
+        // range of the velocities it exchanges with (a top corner node of a steel bed
+        // reached -53 km/s otherwise). What that clips is counted in the kinetic-energy loss.
+        if (m_post < m_light) {
+          const double lo = std::min({q[n - off], q[n], q[n + off]});
+          const double hi = std::max({q[n - off], q[n], q[n + off]});
+          un = std::clamp(un, lo, hi);
+        }
+        // A symmetry plane holds this component at zero: the plane takes the momentum, and
+        // the kinetic energy that goes with it counts as lost here (eq 15).
+        if (held) un = 0;
+        nf.ke_loss[n] +=
+            0.5 * m_pre * q[n] * q[n] + ke_flux(ua, prev) - ke_flux(ua, n) - 0.5 * m_post * un * un;
+        return un;
+      };
+      u_new[n] = update(u, ua_u, u_held(i));
+      v_new[n] = update(v, ua_v, v_held(j));
+    }
+  }
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = 0; j <= j_end; ++j)
+    for (int i = 0; i <= g.nx; ++i) {
+      const std::size_t n = g.n(i, j);
+      nf.u[n] = u_new[n];
+      nf.v[n] = v_new[n];
+    }
   deposit_kinetic_energy_loss();
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j < j_end; ++j)
     for (int i = 0; i < g.nx; ++i) cf.mass[g.c(i, j)] = cf.mass_post[g.c(i, j)];
   apply_node_boundaries(nf.u, nf.v);

@@ -101,7 +101,6 @@ class Solver {
             (uc[n01] + uc[n11] - uc[n00] - uc[n10]) / (2 * g.dy),
             (vc[n10] + vc[n11] - vc[n00] - vc[n01]) / (2 * g.dx)};
   }
-  void nodal_mass();
   void face_volume_fluxes(double dt);
   void partition_volume_change(std::size_t c, double d_vol, double* d_vol_m, double& d_void) const;
 

@@ -58,8 +58,8 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
     f->assign(nc, 0.0);
   cf.open.assign(nc, 0);
   auto& nf = nodes_;
-  for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass, &nf.mass_pre, &nf.flux,
-                  &nf.mom_flux, &nf.ke_flux, &nf.ke_loss, &nf.vel_new})
+  for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux,
+                  &nf.ua_u, &nf.ua_v, &nf.ke_loss, &nf.u_new, &nf.v_new})
     f->assign(nn, 0.0);
   // Initial nodal velocity: mean of the adjacent interior cells' velocities.
   for (int j = 0; j <= grid_.ny; ++j) {
