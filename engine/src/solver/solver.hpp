@@ -110,7 +110,10 @@ class Solver {
   NodeFields nodes_;
   Boundary left_, right_, bottom_, top_;
   double piston_velocity_, ramp_time_, cfl_;
-  double time_ = 0, dt_prev_ = 0;
+  double time_ = 0;
+  // The step the controller allowed last (stability limit and growth cap), before the
+  // caller's limit cut it: the growth cap and the closing-pore estimate start from it.
+  double dt_allowed_ = 0;
   std::int64_t steps_ = 0;
   double cell_updates_ = 0;
   double mass_in_ = 0, energy_in_ = 0, work_done_ = 0;

@@ -58,8 +58,8 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
     f->assign(nc, 0.0);
   cf.open.assign(nc, 0);
   auto& nf = nodes_;
-  for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux,
-                  &nf.ua_u, &nf.ua_v, &nf.ke_loss, &nf.u_new, &nf.v_new})
+  for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u,
+                  &nf.ua_v, &nf.ke_loss, &nf.u_new, &nf.v_new})
     f->assign(nn, 0.0);
   // Initial nodal velocity: mean of the adjacent interior cells' velocities.
   for (int j = 0; j <= grid_.ny; ++j) {
@@ -113,14 +113,14 @@ void Solver::cell_velocity(int i, int j, double& u, double& v) const {
 // are clamped onto it (ghost cells only feed the deviator loading of the wall nodes).
 double Solver::closing_volume(int i, int j) const {
   const auto& g = grid_;
-  if (dt_prev_ <= 0) return 0;
+  if (dt_allowed_ <= 0) return 0;
   auto node = [&](int a, int b) { return g.n(std::clamp(a, 0, g.nx), std::clamp(b, 0, g.ny)); };
   const auto& u = nodes_.u;
   const auto& v = nodes_.v;
   const double du = u[node(i + 1, j)] + u[node(i + 1, j + 1)] - u[node(i, j)] - u[node(i, j + 1)];
   const double dv = v[node(i, j + 1)] + v[node(i + 1, j + 1)] - v[node(i, j)] - v[node(i + 1, j)];
   const double rate = 0.5 * (du * g.dy + dv * g.dx);  // d(volume)/dt, m^2/s per unit depth
-  return rate < 0 ? -rate * 2.0 * 1.1 * dt_prev_ : 0.0;
+  return rate < 0 ? -rate * 2.0 * 1.1 * dt_allowed_ : 0.0;
 }
 
 void Solver::update_eos() {

@@ -22,15 +22,19 @@ double Solver::step(double dt_max) {
   }
   compute_viscosity();
   double dt = compute_timestep();
-  // Let the step grow by at most 10% a step, and not past the caller's limit.
-  if (dt_prev_ > 0) dt = std::min(dt, 1.1 * dt_prev_);
+  // Let the step grow by at most 10% a step, and not past the caller's limit. The growth is
+  // counted from the step the controller allowed, not from the one taken: a step cut short to
+  // land on an output time (by a remainder that can be 1e-18 s) must not hold the steps after
+  // it to 1.1x its size (a run at 24 cells per diameter crawled at 1e-17 s steps after a
+  // frame and was stopped as unstable).
+  if (dt_allowed_ > 0) dt = std::min(dt, 1.1 * dt_allowed_);
+  dt_allowed_ = dt;
   dt = std::min(dt, dt_max);
   lagrange_step(dt);
   update_strength(dt);
   apply_cell_boundaries();
   remap(steps_ % 2 == 0);
   time_ += dt;
-  dt_prev_ = dt;
   ++steps_;
   cell_updates_ += static_cast<double>(grid_.nx) * std::min(active_rows_, grid_.ny);
   update_active_rows();
