@@ -12,6 +12,7 @@
 #include "mesoshock/scene.hpp"
 #include "mesoshock/theory.hpp"
 #include "run/fidelity.hpp"
+#include "run/powder_setup.hpp"
 
 namespace mesoshock::bench {
 
@@ -61,65 +62,13 @@ PowderRunConfig large_scene(int threads) {
 }
 
 PowderBuild build_powder_solver(const PowderRunConfig& c) {
-  // Mirrors run_powder() (engine/src/run/powder_run.cpp) up to the construction of the solver.
-  validate_powder_config(c);
-  const run::FidelityPreset preset = run::fidelity_preset(c.fidelity);
-  const double cpd = c.cells_per_diameter > 0 ? c.cells_per_diameter : preset.cells_per_diameter;
-  const int frames = c.frames > 0 ? c.frames : preset.frames;
-  PackingRequest req;
-  req.sizes = c.sizes;
-  req.porosity = c.porosity;
-  req.particles_across = c.particles_across;
-  req.particles_along = c.particles_along;
-  req.seed = c.seed;
-  const Packing pk = generate_packing(req);
-  const double d_mean = pk.mean_diameter > 0 ? pk.mean_diameter : c.sizes[0].d_min;
-  solver::Grid g;
-  g.nx = std::max(2, static_cast<int>(std::lround(pk.width * cpd / d_mean)));
-  g.dx = pk.width / g.nx;
-  g.dy = g.dx;
-  const int piston_rows = std::max(4, static_cast<int>(std::lround(0.5 * cpd)));
-  const int bed_rows = std::max(2, static_cast<int>(std::lround(pk.height / g.dy)));
-  g.ny = piston_rows + bed_rows;
-  const std::size_t n = static_cast<std::size_t>(g.nx) * g.ny;
-  std::vector<solver::Solver::SlotInit> slots;
-  {
-    const SlotFractions sf = rasterise(pk, g.nx, g.ny, 0.0, -piston_rows * g.dy, g.dx, g.dy, 8);
-    solver::Solver::SlotInit piston;
-    piston.params = c.material;
-    piston.params.name = c.material.name + " (piston)";
-    piston.vf.assign(n, 0.f);
-    piston.diagnostic = false;
-    for (int j = 0; j < piston_rows; ++j)
-      for (int i = 0; i < g.nx; ++i) piston.vf[static_cast<std::size_t>(j) * g.nx + i] = 1.f;
-    slots.push_back(std::move(piston));
-    for (int s = 0; s < sf.n_slots; ++s) {
-      solver::Solver::SlotInit slot;
-      slot.params = c.material;
-      slot.vf.assign(n, 0.f);
-      for (int j = 0; j < g.ny; ++j)
-        for (int i = 0; i < g.nx; ++i)
-          slot.vf[static_cast<std::size_t>(j) * g.nx + i] = sf.at(s, i, j);
-      slots.push_back(std::move(slot));
-    }
-  }
-  const HugoniotState ph =
-      c.porosity > 0.005 ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
-                         : solid_hugoniot(c.material, c.piston_velocity);
-  const double bed_bottom = piston_rows * g.dy, bed_top = g.ny * g.dy;
-  const double t_cross = 0.85 * (bed_top - bed_bottom) / ph.us;
-  const double ramp_time = t_cross / frames;
+  run::PowderSetup ps = run::build_powder_setup(c);
   PowderBuild b;
-  b.nx = g.nx;
-  b.ny = g.ny;
-  b.slots = static_cast<int>(slots.size());
-  b.end_time = c.end_time > 0 ? c.end_time : 3.0 * t_cross;
-  const std::vector<float> zero(n, 0.f);
-  b.solver = std::make_unique<solver::Solver>(
-      g, std::move(slots), zero, zero, Boundary::kSymmetry, Boundary::kSymmetry, Boundary::kPiston,
-      Boundary::kTransmitting, c.piston_velocity, ramp_time, 0.5);
-  b.solver->set_threads(std::max(1, c.threads));
-  b.solver->set_skip_quiet_rows(c.skip_quiet);
+  b.nx = ps.solver->grid().nx;
+  b.ny = ps.solver->grid().ny;
+  b.slots = static_cast<int>(ps.solver->slots().size());
+  b.end_time = ps.end_time;
+  b.solver = std::move(ps.solver);
   return b;
 }
 

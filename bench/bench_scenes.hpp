@@ -29,8 +29,7 @@ PowderRunConfig paper_scene(int threads);
 // The large scene: 40 x 25 particles (1000) at 20 cells per diameter, otherwise as the paper.
 PowderRunConfig large_scene(int threads);
 
-// The solver run_powder() builds (engine/src/run/powder_run.cpp steps 1-2 and 3's ramp), built
-// here through the same public packing/rasterising calls so that it can be stepped on its own.
+// The solver run_powder() steps (run::build_powder_setup), to be stepped on its own.
 struct PowderBuild {
   std::unique_ptr<solver::Solver> solver;
   double end_time = 0;  // what run_powder would use with end_time 0 (3 t_cross)

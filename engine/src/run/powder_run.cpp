@@ -10,6 +10,7 @@
 #include "mesoshock/units.hpp"
 #include "run/fidelity.hpp"
 #include "run/powder_diagnostics.hpp"
+#include "run/powder_setup.hpp"
 #include "run/run_loop.hpp"
 #include "solver/diagnostics.hpp"
 
@@ -26,7 +27,6 @@ namespace {
 constexpr double kMinVelocity = 20.0, kMaxVelocity = 5000.0;  // m/s
 constexpr double kMinDiameter = 0.1e-6, kMaxDiameter = 1e-3;  // m
 constexpr double kMaxCells = 2.0e7;
-constexpr int kPistonRowsMin = 4;
 
 }  // namespace
 
@@ -65,69 +65,14 @@ void validate_powder_config(const PowderRunConfig& c) {
 
 PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
                            const CancelToken* cancel) {
-  validate_powder_config(c);
-  const run::FidelityPreset preset = run::fidelity_preset(c.fidelity);
-  const double cpd = c.cells_per_diameter > 0 ? c.cells_per_diameter : preset.cells_per_diameter;
-  const int frames = c.frames > 0 ? c.frames : preset.frames;
-
-  // 1. The bed (section 3.1).
-  PackingRequest req;
-  req.sizes = c.sizes;
-  req.porosity = c.porosity;
-  req.particles_across = c.particles_across;
-  req.particles_along = c.particles_along;
-  req.seed = c.seed;
-  const Packing pk = generate_packing(req);
-  const double d_mean = pk.mean_diameter > 0 ? pk.mean_diameter : c.sizes[0].d_min;
-
-  // 2. The mesh: square cells of d_mean / cpd; a dense piston layer of the same material below
-  //    the bed, driven from the bottom boundary (the driven inflow brings in more of it).
-  solver::Grid g;
-  g.nx = std::max(2, static_cast<int>(std::lround(pk.width * cpd / d_mean)));
-  g.dx = pk.width / g.nx;
-  g.dy = g.dx;
-  const int piston_rows = std::max(kPistonRowsMin, static_cast<int>(std::lround(0.5 * cpd)));
-  const int bed_rows = std::max(2, static_cast<int>(std::lround(pk.height / g.dy)));
-  g.ny = piston_rows + bed_rows;
-  const std::size_t n = static_cast<std::size_t>(g.nx) * g.ny;
-  const SlotFractions sf = rasterise(pk, g.nx, g.ny, 0.0, -piston_rows * g.dy, g.dx, g.dy, 8);
-  std::vector<solver::Solver::SlotInit> slots;
-  solver::Solver::SlotInit piston;
-  piston.params = c.material;
-  piston.params.name = c.material.name + " (piston)";
-  piston.vf.assign(n, 0.f);
-  piston.diagnostic = false;
-  for (int j = 0; j < piston_rows; ++j)
-    for (int i = 0; i < g.nx; ++i) piston.vf[static_cast<std::size_t>(j) * g.nx + i] = 1.f;
-  slots.push_back(std::move(piston));
-  for (int s = 0; s < sf.n_slots; ++s) {
-    solver::Solver::SlotInit slot;
-    slot.params = c.material;
-    slot.vf.assign(n, 0.f);
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i)
-        slot.vf[static_cast<std::size_t>(j) * g.nx + i] = sf.at(s, i, j);
-    slots.push_back(std::move(slot));
-  }
-
-  // 3. End condition: the compaction front crosses the bed at about the porous-Hugoniot
-  //    speed Us = u / phi (full densification); stop when it is 85% of the way.
-  const double rho_s = c.material.rho0;
-  const double rho_00 = (1.0 - pk.achieved_porosity) * rho_s;
-  const HugoniotState ph =
-      c.porosity > 0.005 ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
-                         : solid_hugoniot(c.material, c.piston_velocity);
-  const double bed_bottom = piston_rows * g.dy, bed_top = g.ny * g.dy;
-  const double t_cross = 0.85 * (bed_top - bed_bottom) / ph.us;
-  const double end_time = c.end_time > 0 ? c.end_time : 3.0 * t_cross;
-  // Eq (14): t_blend is the first output step.
-  const double ramp_time = t_cross / frames;
-
-  const std::vector<float> zero(n, 0.f);
-  solver::Solver s(g, std::move(slots), zero, zero, Boundary::kSymmetry, Boundary::kSymmetry,
-                   Boundary::kPiston, Boundary::kTransmitting, c.piston_velocity, ramp_time, 0.5);
-  s.set_threads(std::max(1, c.threads));
-  s.set_skip_quiet_rows(c.skip_quiet);
+  // Steps 1-3 (the bed, the mesh, the end condition): run/powder_setup.cpp.
+  run::PowderSetup ps = run::build_powder_setup(c);
+  const Packing& pk = ps.packing;
+  solver::Solver& s = *ps.solver;
+  const double d_mean = ps.mean_diameter, rho_s = c.material.rho0, rho_00 = ps.rho_00;
+  const double bed_bottom = ps.bed_bottom, bed_top = ps.bed_top;
+  const double t_cross = ps.t_cross, end_time = ps.end_time, ramp_time = ps.ramp_time;
+  const int frames = ps.frames;
 
   run::LoopLimits lim;
   lim.end_time = end_time;

@@ -54,7 +54,11 @@ LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* obse
     } else {
       collapsed_steps = 0;
     }
-    if (frame_dt > 0 && s.time() >= next_frame * (1 - 1e-9)) {
+    // A step that ends a sliver short of the frame time (within a thousandth of itself: the
+    // step landed there by chance, or round-off left 1e-18 s) emits the frame now rather than
+    // taking a step of that sliver.
+    if (frame_dt > 0 &&
+        (s.time() >= next_frame * (1 - 1e-9) || next_frame - s.time() <= 1e-3 * dt)) {
       emit_frame();
       next_frame += frame_dt;
     }

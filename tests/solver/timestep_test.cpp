@@ -1,0 +1,47 @@
+// The time-step controller: a step cut short by the caller (to land on an output time) must
+// not cap the steps after it. The growth limit (10% a step) counts from the step the
+// controller allowed; before that rule a 1e-18 s remainder before a frame held every later
+// step to 1.1x its size and a 24-cells-per-diameter powder run was stopped as unstable.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "mesoshock/general_scene.hpp"
+#include "solver/solver.hpp"
+
+namespace mesoshock::solver {
+namespace {
+
+// A uniform ideal gas at rest (rho 1 kg/m^3, e 2.5 J/kg: p 1 Pa) in a closed column: its
+// stable step is the same every step, cfl h / c.
+Solver uniform_gas_column() {
+  Grid g;
+  g.nx = 1;
+  g.ny = 40;
+  g.dx = g.dy = 0.025;
+  Solver::SlotInit gas;
+  gas.params = ideal_gas(1.4);
+  gas.vf.assign(40, 1.0f);
+  gas.density.assign(40, 1.0f);
+  gas.energy.assign(40, 2.5f);
+  const std::vector<float> rest(40, 0.0f);
+  return Solver(g, {gas}, rest, rest, Boundary::kSymmetry, Boundary::kSymmetry, Boundary::kSymmetry,
+                Boundary::kSymmetry, 0.0, 0.0, 0.5);
+}
+
+TEST(TimeStep, ACutStepDoesNotCapTheNextOne) {
+  Solver s = uniform_gas_column();
+  const double stable = s.step(1e30);
+  ASSERT_GT(stable, 0);
+  // cfl h / c with c = sqrt(gamma p / rho) = sqrt(1.4): the controller's own step.
+  EXPECT_NEAR(stable, 0.5 * 0.025 / std::sqrt(1.4), 1e-12);
+  EXPECT_DOUBLE_EQ(s.step(1e-18), 1e-18);
+  // The state has not changed (uniform gas at rest), so the next step is the stable one again:
+  // not 1.1e-18 s. Tolerance: round-off of the sound speed.
+  const double after = s.step(1e30);
+  EXPECT_NEAR(after, stable, 1e-12 * stable);
+}
+
+}  // namespace
+}  // namespace mesoshock::solver
