@@ -30,6 +30,7 @@
 #include "commands/material_arg.hpp"
 #include "mesoshock/material.hpp"
 #include "mesoshock/theory.hpp"
+#include "remote/command_support.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
 #include "spec.hpp"
@@ -301,15 +302,6 @@ nlohmann::ordered_json campaign_json(const Campaign& c, const std::vector<Materi
   return out;
 }
 
-v1::Job get_job(Connection& conn, const std::string& id) {
-  v1::GetJobRequest req;
-  req.set_id(id);
-  v1::Job job;
-  auto ctx = conn.context();
-  conn.check(conn.stub().GetJob(ctx.get(), req, &job), "job " + id);
-  return job;
-}
-
 int campaign_command(const CampaignOptions& o) {
   const Campaign c = load_campaign(o);
   std::vector<MaterialParams> mats;
@@ -350,8 +342,7 @@ int campaign_command(const CampaignOptions& o) {
             jobs.push_back(j);
           }
 
-  auto conn = std::make_unique<Connection>(resolve_connection(o.conn));
-  conn->ensure_connected();
+  auto conn = connect(o.conn);
   const bool json = o.output == "json";
   for (std::size_t k = 0; k < specs.size(); ++k) {
     v1::SubmitJobRequest req;
@@ -438,30 +429,11 @@ void add_campaign_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("--particles-across", o->particles_across, "particles across the bed");
   sub->add_option("--particles-along", o->particles_along, "particles along the shock");
   sub->add_option("--name", o->name, "campaign label (default campaign-<UTC timestamp>)");
-  sub->add_option("--server", o->conn.server,
-                  "server HOST:PORT (env MESOSHOCK_SERVER, ~/.config/mesoshock/config "
-                  "server=...; default 127.0.0.1:50051)");
-  sub->add_option("--token-file", o->conn.token_file,
-                  "file holding the server's token (env MESOSHOCK_TOKEN_FILE)");
-  sub->add_option("--tls-ca", o->conn.tls_ca,
-                  "PEM file of the CA that signed the server's certificate (env MESOSHOCK_TLS_CA)");
+  add_connection_flags(sub, o->conn);
   sub->add_flag("--no-wait", o->no_wait, "submit and print the job ids, do not wait");
   sub->add_option("--output", o->output, "output format: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
-  sub->callback([o, &ctx] {
-    try {
-      ctx.exit_code = campaign_command(*o);
-    } catch (const RemoteError& e) {
-      std::cerr << "mesoshock: " << e.what() << "\n";
-      ctx.exit_code = e.exit_code();
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "mesoshock: " << e.what() << "\n";
-      ctx.exit_code = kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "mesoshock: " << e.what() << "\n";
-      ctx.exit_code = kExitJobFailed;
-    }
-  });
+  sub->callback([o, &ctx] { run_guarded(ctx, [&] { return campaign_command(*o); }); });
 }
 
 }  // namespace mesoshock::cli

@@ -17,6 +17,7 @@
 #include "mesoshock/output.hpp"
 #include "mesoshock/run.hpp"
 #include "particle_map.hpp"
+#include "remote/command_support.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
 
@@ -102,15 +103,8 @@ std::optional<v1::ParticleMap> fetch_particle_map(Connection& conn, const v1::Jo
 }
 
 int plot_command(const PlotOptions& o) {
-  auto conn = std::make_unique<Connection>(resolve_connection(o.conn));
-  conn->ensure_connected();
-  v1::GetJobRequest jreq;
-  jreq.set_id(o.id);
-  v1::Job job;
-  {
-    auto ctx = conn->context();
-    conn->check(conn->stub().GetJob(ctx.get(), jreq, &job), "job " + o.id);
-  }
+  auto conn = connect(o.conn);
+  const v1::Job job = get_job(*conn, o.id);
   v1::GetProfilesRequest preq;
   preq.set_id(o.id);
   auto ctx = conn->context(120);
@@ -170,27 +164,8 @@ void add_plot_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("--output", o->output,
                   "output format: table (default; the paths, one a line) or json")
       ->check(CLI::IsMember({"table", "json"}));
-  sub->add_option("--server", o->conn.server,
-                  "server HOST:PORT (env MESOSHOCK_SERVER, ~/.config/mesoshock/config "
-                  "server=...; default 127.0.0.1:50051)");
-  sub->add_option("--token-file", o->conn.token_file,
-                  "file holding the server's token (env MESOSHOCK_TOKEN_FILE)");
-  sub->add_option("--tls-ca", o->conn.tls_ca,
-                  "PEM file of the CA that signed the server's certificate (env MESOSHOCK_TLS_CA)");
-  sub->callback([o, &ctx] {
-    try {
-      ctx.exit_code = plot_command(*o);
-    } catch (const RemoteError& e) {
-      std::cerr << "mesoshock: " << e.what() << "\n";
-      ctx.exit_code = e.exit_code();
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "mesoshock: " << e.what() << "\n";
-      ctx.exit_code = kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "mesoshock: " << e.what() << "\n";
-      ctx.exit_code = kExitJobFailed;
-    }
-  });
+  add_connection_flags(sub, o->conn);
+  sub->callback([o, &ctx] { run_guarded(ctx, [&] { return plot_command(*o); }); });
 }
 
 }  // namespace mesoshock::cli

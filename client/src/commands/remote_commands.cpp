@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "remote/command_support.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
 #include "remote/scene_flags.hpp"
@@ -34,38 +35,13 @@ struct Common {
 };
 
 void add_common(CLI::App* sub, Common& c) {
-  sub->add_option("--server", c.conn.server,
-                  "server HOST:PORT (env MESOSHOCK_SERVER, ~/.config/mesoshock/config "
-                  "server=...; default 127.0.0.1:50051)");
-  sub->add_option("--token-file", c.conn.token_file,
-                  "file holding the server's token (env MESOSHOCK_TOKEN_FILE)");
-  sub->add_option("--tls-ca", c.conn.tls_ca,
-                  "PEM file of the CA that signed the server's certificate: connect with TLS "
-                  "(env MESOSHOCK_TLS_CA)");
+  add_connection_flags(sub, c.conn);
   sub->add_option("--output", c.output, "output format: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
 }
 
-// Runs a command body and turns its failures into a message on stderr and an exit code.
-void run_command(CliContext& ctx, const std::function<int()>& body) {
-  try {
-    ctx.exit_code = body();
-  } catch (const RemoteError& e) {
-    std::cerr << "mesoshock: " << e.what() << "\n";
-    ctx.exit_code = e.exit_code();
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "mesoshock: " << e.what() << "\n";
-    ctx.exit_code = kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "mesoshock: " << e.what() << "\n";
-    ctx.exit_code = kExitJobFailed;
-  }
-}
-
 std::unique_ptr<Connection> connect(const Common& c) {
-  auto conn = std::make_unique<Connection>(resolve_connection(c.conn));
-  conn->ensure_connected();
-  return conn;
+  return remote::connect(c.conn);
 }
 
 std::map<std::string, std::string> parse_labels(const std::vector<std::string>& items) {
@@ -78,15 +54,6 @@ std::map<std::string, std::string> parse_labels(const std::vector<std::string>& 
     out[kv.substr(0, eq)] = kv.substr(eq + 1);
   }
   return out;
-}
-
-v1::Job get_job(Connection& conn, const std::string& id) {
-  v1::GetJobRequest req;
-  req.set_id(id);
-  v1::Job job;
-  auto ctx = conn.context();
-  conn.check(conn.stub().GetJob(ctx.get(), req, &job), "job " + id);
-  return job;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -207,7 +174,7 @@ void add_submit(CLI::App& app, CliContext& ctx) {
   sub->add_flag("--watch", st->watch, "watch the job to its end (exit 1 if it fails)");
   add_common(sub, st->common);
   sub->callback([st, &ctx] {
-    run_command(ctx, [&]() -> int {
+    run_guarded(ctx, [&]() -> int {
       v1::SubmitJobRequest req;
       *req.mutable_spec() = build_job_spec(st->scene);
       auto& spec = *req.mutable_spec();
@@ -244,7 +211,7 @@ void add_watch(CLI::App& app, CliContext& ctx) {
   sub->add_option("id", st->id, "job id")->required();
   add_common(sub, st->common);
   sub->callback([st, &ctx] {
-    run_command(ctx, [&]() -> int {
+    run_guarded(ctx, [&]() -> int {
       auto conn = connect(st->common);
       return watch_job(*conn, st->id, st->common.json());
     });
@@ -277,7 +244,7 @@ void add_list(CLI::App& app, CliContext& ctx) {
       ->check(CLI::Range(1, 1000000));
   add_common(sub, st->common);
   sub->callback([st, &ctx] {
-    run_command(ctx, [&]() -> int {
+    run_guarded(ctx, [&]() -> int {
       v1::ListJobsRequest req;
       if (!st->state.empty()) req.set_state(parse_state(st->state));
       for (const auto& [k, v] : parse_labels(st->labels)) (*req.mutable_labels())[k] = v;
@@ -305,85 +272,67 @@ void add_list(CLI::App& app, CliContext& ctx) {
   });
 }
 
-void add_show(CLI::App& app, CliContext& ctx) {
+// A command on one job: `mesoshock NAME ID` with the common flags; body(connection, flags,
+// id) prints and returns the exit code.
+using JobCommandBody = std::function<int(Connection&, const Common&, const std::string&)>;
+void add_job_command(CLI::App& app, CliContext& ctx, const std::string& name,
+                     const std::string& help, JobCommandBody body) {
   struct State {
     Common common;
     std::string id;
   };
   auto st = std::make_shared<State>();
-  auto* sub = app.add_subcommand("show", "a job: its spec, state, times and result summary");
+  auto* sub = app.add_subcommand(name, help);
   sub->add_option("id", st->id, "job id")->required();
   add_common(sub, st->common);
-  sub->callback([st, &ctx] {
-    run_command(ctx, [&]() -> int {
+  sub->callback([st, &ctx, body = std::move(body)] {
+    run_guarded(ctx, [&]() -> int {
       auto conn = connect(st->common);
-      const v1::Job job = get_job(*conn, st->id);
-      if (st->common.json()) {
-        std::cout << to_json(job) << "\n";
-      } else {
-        print_job_table(std::cout, job);
-      }
-      return kExitOk;
+      return body(*conn, st->common, st->id);
     });
   });
 }
 
-void add_cancel(CLI::App& app, CliContext& ctx) {
-  struct State {
-    Common common;
-    std::string id;
-  };
-  auto st = std::make_shared<State>();
-  auto* sub = app.add_subcommand("cancel", "cancel a queued or running job");
-  sub->add_option("id", st->id, "job id")->required();
-  add_common(sub, st->common);
-  sub->callback([st, &ctx] {
-    run_command(ctx, [&]() -> int {
-      auto conn = connect(st->common);
-      v1::CancelJobRequest req;
-      req.set_id(st->id);
-      v1::Job job;
-      auto c = conn->context();
-      conn->check(conn->stub().CancelJob(c.get(), req, &job), "cancel " + st->id);
-      if (st->common.json()) {
-        std::cout << to_json(job) << "\n";
-      } else {
-        std::cout << job.id() << " " << state_text(job.state()) << "\n";
-      }
-      return kExitOk;
-    });
-  });
+int show_job(Connection& conn, const Common& common, const std::string& id) {
+  const v1::Job job = get_job(conn, id);
+  if (common.json()) {
+    std::cout << to_json(job) << "\n";
+  } else {
+    print_job_table(std::cout, job);
+  }
+  return kExitOk;
 }
 
-void add_result(CLI::App& app, CliContext& ctx) {
-  struct State {
-    Common common;
-    std::string id;
-  };
-  auto st = std::make_shared<State>();
-  auto* sub = app.add_subcommand("result", "the result of a finished job (exit 1 if it failed)");
-  sub->add_option("id", st->id, "job id")->required();
-  add_common(sub, st->common);
-  sub->callback([st, &ctx] {
-    run_command(ctx, [&]() -> int {
-      auto conn = connect(st->common);
-      const v1::Job job = get_job(*conn, st->id);
-      if (job.state() != v1::JOB_STATE_SUCCEEDED) {
-        std::string msg = "job " + job.id() + " is " + state_text(job.state());
-        if (!job.error().empty()) msg += ": " + job.error();
-        if (job.state() == v1::JOB_STATE_QUEUED || job.state() == v1::JOB_STATE_RUNNING) {
-          msg += "; no result yet (mesoshock watch " + job.id() + ")";
-        }
-        throw RemoteError(kExitJobFailed, msg);
-      }
-      if (st->common.json()) {
-        std::cout << to_json(job.result()) << "\n";
-      } else {
-        print_result_table(std::cout, job.result());
-      }
-      return kExitOk;
-    });
-  });
+int cancel_job(Connection& conn, const Common& common, const std::string& id) {
+  v1::CancelJobRequest req;
+  req.set_id(id);
+  v1::Job job;
+  auto c = conn.context();
+  conn.check(conn.stub().CancelJob(c.get(), req, &job), "cancel " + id);
+  if (common.json()) {
+    std::cout << to_json(job) << "\n";
+  } else {
+    std::cout << job.id() << " " << state_text(job.state()) << "\n";
+  }
+  return kExitOk;
+}
+
+int job_result(Connection& conn, const Common& common, const std::string& id) {
+  const v1::Job job = get_job(conn, id);
+  if (job.state() != v1::JOB_STATE_SUCCEEDED) {
+    std::string msg = "job " + job.id() + " is " + state_text(job.state());
+    if (!job.error().empty()) msg += ": " + job.error();
+    if (job.state() == v1::JOB_STATE_QUEUED || job.state() == v1::JOB_STATE_RUNNING) {
+      msg += "; no result yet (mesoshock watch " + job.id() + ")";
+    }
+    throw RemoteError(kExitJobFailed, msg);
+  }
+  if (common.json()) {
+    std::cout << to_json(job.result()) << "\n";
+  } else {
+    print_result_table(std::cout, job.result());
+  }
+  return kExitOk;
 }
 
 void add_profiles(CLI::App& app, CliContext& ctx) {
@@ -399,7 +348,7 @@ void add_profiles(CLI::App& app, CliContext& ctx) {
   sub->add_option("-o,--out", st->out, "write to this file instead of stdout");
   add_common(sub, st->common);
   sub->callback([st, &ctx] {
-    run_command(ctx, [&]() -> int {
+    run_guarded(ctx, [&]() -> int {
       auto conn = connect(st->common);
       v1::GetProfilesRequest req;
       req.set_id(st->id);
@@ -436,9 +385,10 @@ void add_remote_commands(CLI::App& app, CliContext& ctx) {
   add_submit(app, ctx);
   add_watch(app, ctx);
   add_list(app, ctx);
-  add_show(app, ctx);
-  add_cancel(app, ctx);
-  add_result(app, ctx);
+  add_job_command(app, ctx, "show", "a job: its spec, state, times and result summary", show_job);
+  add_job_command(app, ctx, "cancel", "cancel a queued or running job", cancel_job);
+  add_job_command(app, ctx, "result", "the result of a finished job (exit 1 if it failed)",
+                  job_result);
   add_profiles(app, ctx);
 }
 
