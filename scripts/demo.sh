@@ -28,8 +28,8 @@ scene=(--material ni-alloy-1 --porosity 0.4 --d-min 0.74 --d-max 0.88 --velocity
 ./build/client/mesoshock submit --server "$addr" "${scene[@]}" --label campaign=demo --watch
 id=$(./build/client/mesoshock list --server "$addr" --label campaign=demo --output json |
      python3 -c 'import json,sys; print(json.load(sys.stdin)["jobs"][0]["id"])')
+# (--watch has printed the result table; keep its JSON for the regime line below.)
 ./build/client/mesoshock result "$id" --server "$addr" --output json > "$out/result.json"
-./build/client/mesoshock result "$id" --server "$addr"
 regime=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["regime"])' "$out/result.json")
 
 # The figures of the same job, drawn by the client from what the server stored: the energy
