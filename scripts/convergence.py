@@ -34,7 +34,7 @@ import pngplot  # noqa: E402
 REGIME = {"REGIME_QUASISTATIC": "QS", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY": "QDL",
           "REGIME_DYNAMIC": "D"}
 # engine/src/run/fidelity.hpp
-PRESETS = {6.0: "fast", 10.0: "standard", 20.0: "fine"}
+PRESETS = {8.0: "fast", 10.0: "standard", 20.0: "fine"}
 # (result key, name in the tables, unit)
 QUANTITIES = [("e_int_kj_kg", "E_int", "kJ/kg"), ("e_mkin_kj_kg", "E_mkin", "kJ/kg"),
               ("p_cal_gpa", "P_cal", "GPa"), ("rho_final_g_cc", "rho_f", "g/cm^3"),

@@ -406,14 +406,14 @@ void check_range(double v, double lo, double hi, const std::string& field) {
 }
 
 double preset_cells_per_diameter(v1::Fidelity fidelity) {
+  // The engine's table (engine/src/run/fidelity.hpp).
   switch (fidelity) {
-    // The engine's presets (fast 6, standard 10 as in the paper, fine 20).
     case v1::FIDELITY_FAST:
-      return 6;
+      return fidelity_cells_per_diameter(Fidelity::kFast);
     case v1::FIDELITY_FINE:
-      return 20;
+      return fidelity_cells_per_diameter(Fidelity::kFine);
     default:
-      return 10;
+      return fidelity_cells_per_diameter(Fidelity::kStandard);
   }
 }
 

@@ -84,8 +84,8 @@ def main():
         if key == finest:
             check(all(e == "0.00" for e in errs), f"finest row errors are 0: {errs}")
             check("reference" in cells[1], "finest row is marked as the reference")
-        if key == "6":
-            check("fast" in cells[1], "6 cells per diameter is marked as the fast preset")
+        if key == "8":
+            check("fast" in cells[1], "8 cells per diameter is marked as the fast preset")
     check("noise floor" in rows, "markdown has the noise-floor row")
     check("at commit `" in md, "header names the commit")
     check("scripts/convergence.py" in md.splitlines()[2], "header names the command")

@@ -55,6 +55,10 @@ class RunObserver {
 
 enum class Fidelity { kFast, kStandard, kFine };
 
+// Cells per mean particle diameter of a preset (engine/src/run/fidelity.hpp has the table and
+// why: docs/presets.md and docs/accuracy.md measure what each costs and gives).
+double fidelity_cells_per_diameter(Fidelity f);
+
 struct PowderRunConfig {
   MaterialParams material;
   double porosity = 0.4;

@@ -30,6 +30,10 @@ constexpr double kMaxCells = 2.0e7;
 
 }  // namespace
 
+double fidelity_cells_per_diameter(Fidelity f) {
+  return run::fidelity_preset(f).cells_per_diameter;
+}
+
 void validate_powder_config(const PowderRunConfig& c) {
   validate_material(c.material);
   if (c.material.eos != EosKind::kMieGruneisen)
