@@ -83,7 +83,6 @@ void for_each_array(const solver::Solver& s, F&& f) {
     f(p + "rho", sl.rho);
     f(p + "e", sl.e);
     f(p + "p", sl.p);
-    f(p + "cs", sl.cs);
     f(p + "sxx", sl.sxx);
     f(p + "syy", sl.syy);
     f(p + "sxy", sl.sxy);

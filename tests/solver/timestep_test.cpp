@@ -1,10 +1,11 @@
-// The time-step controller: a step cut short by the caller (to land on an output time) must
-// not cap the steps after it. The growth limit (10% a step) counts from the step the
-// controller allowed; before that rule a 1e-18 s remainder before a frame held every later
-// step to 1.1x its size and a 24-cells-per-diameter powder run was stopped as unstable.
+// The time-step controller (and the end of a run): a step cut short by the caller (to land on an
+// output time) must not cap the steps after it. The growth limit (10% a step) counts from the step
+// the controller allowed; before that rule a 1e-18 s remainder before a frame held every later step
+// to 1.1x its size and a 24-cells-per-diameter powder run was stopped as unstable.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "mesoshock/general_scene.hpp"
@@ -41,6 +42,19 @@ TEST(TimeStep, ACutStepDoesNotCapTheNextOne) {
   // not 1.1e-18 s. Tolerance: round-off of the sound speed.
   const double after = s.step(1e30);
   EXPECT_NEAR(after, stable, 1e-12 * stable);
+}
+
+// A finished run frees the step's scratch before it builds its result (peak memory): the state
+// stays readable and unchanged, and stepping on is refused rather than reading freed arrays.
+TEST(TimeStep, ReleasedScratchKeepsTheStateAndRefusesToStep) {
+  Solver s = uniform_gas_column();
+  s.step(1e30);
+  const Balance before = s.balance();
+  s.release_scratch();
+  const Balance after = s.balance();
+  EXPECT_EQ(after.mass, before.mass);
+  EXPECT_EQ(after.internal, before.internal);
+  EXPECT_THROW(s.step(1e30), std::logic_error);
 }
 
 }  // namespace

@@ -100,6 +100,8 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   r.bed_bottom = bed_bottom;
   r.bed_top = bed_top;
   r.stats = run::make_stats(s, o);
+  // The run is over: its scratch goes before the result's arrays are made (peak memory).
+  s.release_scratch();
   r.field_summary = solver::summarise(s);
   r.final_fields = solver::snapshot(s);
   run::PowderMeasures pm = run::measure_powder(o.frames, pk.achieved_porosity, rho_s,

@@ -134,6 +134,7 @@ SceneRunResult run_scene(const GeneralSceneConfig& c, RunObserver* observer,
   SceneRunResult r;
   r.cancelled = o.cancelled;
   r.stats = run::make_stats(s, o);
+  s.release_scratch();  // the run is over: free the step's scratch before the result's arrays
   r.field_summary = solver::summarise(s);
   r.frames = std::move(o.frames);
   r.final_fields = solver::snapshot(s);

@@ -35,8 +35,9 @@ struct MaterialSlot {
   std::optional<SteinbergGuinan> strength;  // absent for fluids: no strength update at all
   bool diagnostic = true;  // counted in powder diagnostics (false for the piston slot)
 
-  // Per cell (with ghosts). vol is the material's volume in the cell (m^2 per unit depth).
-  std::vector<double> vol, rho, e, p, cs;
+  // Per cell (with ghosts). vol is the material's volume in the cell (m^2 per unit depth). The
+  // material's sound speed is not kept: update_eos folds it into CellFields::cs row by row.
+  std::vector<double> vol, rho, e, p;
   // Deviatoric stress and equivalent plastic strain: allocated only for slots with strength.
   std::vector<double> sxx, syy, sxy, szz, eps;
   // Scratch of the Lagrange predictor: half-step pressure.

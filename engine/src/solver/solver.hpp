@@ -37,6 +37,10 @@ class Solver {
 
   // Advances one step; returns the step size taken.
   double step(double dt_max);
+  // Frees the scratch arrays of the step (remap fluxes, predictor and momentum-remap scratch):
+  // about a third of the solver's memory, so that a run's result (snapshot, summary) does not
+  // raise its peak. The state stays readable; the solver cannot step again (step throws).
+  void release_scratch();
   double time() const { return time_; }
   std::int64_t steps() const { return steps_; }
   double cell_updates() const { return cell_updates_; }
@@ -121,6 +125,7 @@ class Solver {
   int active_rows_ = 0;
   int threads_ = 1;
   bool skip_quiet_rows_ = true;
+  bool scratch_released_ = false;
   double top_p0_ = 0;  // ambient pressure outside a transmitting top boundary
   double top_v0_ = 0;  // ambient normal velocity there
   Balance initial_;

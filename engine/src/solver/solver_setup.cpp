@@ -30,7 +30,6 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
     s.rho.assign(nc, 0.0);
     s.e.assign(nc, 0.0);
     s.p.assign(nc, 0.0);
-    s.cs.assign(nc, 0.0);
     s.p_half.assign(nc, 0.0);
     for (auto* f : {&s.f_vol, &s.f_mass, &s.f_energy}) f->assign(nc, 0.0);
     if (s.has_strength()) {
@@ -129,71 +128,76 @@ void Solver::update_eos() {
   const int j_end = std::min(g.ny + Grid::kGhost, active_rows_ + Grid::kGhost);
   // The EOS is evaluated only where a material is present: batched over each row, one
   // dispatch per material and row, on the cells of the row that hold it (gathered when the row
-  // is not full of it; in a powder bed a cell holds about one of its 3-5 slots).
+  // is not full of it; in a powder bed a cell holds about one of its 3-5 slots). Each row's
+  // mixture state follows at once; the materials' sound speeds are kept for that row only
+  // (the mixture keeps their maximum), which saves a mesh array per material.
   const std::size_t stride = static_cast<std::size_t>(g.cell_stride());
+  const std::size_t nslot = slots_.size();
+  auto& cf = cells_;
 #pragma omp parallel num_threads(threads_)
   {
     std::vector<std::size_t> idx(stride);
     std::vector<double> rho(stride), e(stride), p(stride), cs(stride);
-    for (auto& s : slots_) {
+    std::vector<double> cs_row(nslot * stride);  // [slot][cell of the row]
 #pragma omp for schedule(static)
-      for (int j = -Grid::kGhost; j < j_end; ++j) {
-        const std::size_t c0 = g.c(-Grid::kGhost, j);
+    for (int j = -Grid::kGhost; j < j_end; ++j) {
+      const std::size_t c0 = g.c(-Grid::kGhost, j);
+      for (std::size_t m = 0; m < nslot; ++m) {
+        auto& s = slots_[m];
+        double* s_cs = &cs_row[m * stride];
         std::size_t n = 0;
         for (std::size_t k = c0; k < c0 + stride; ++k) {
           if (s.vol[k] > 0) {
             idx[n++] = k;
           } else {
             s.p[k] = 0;
-            s.cs[k] = 0;
+            s_cs[k - c0] = 0;
           }
         }
         if (n == stride) {
-          s.eos->pressure_soundspeed(n, &s.rho[c0], &s.e[c0], &s.p[c0], &s.cs[c0]);
+          s.eos->pressure_soundspeed(n, &s.rho[c0], &s.e[c0], &s.p[c0], s_cs);
         } else if (n > 0) {
-          for (std::size_t m = 0; m < n; ++m) rho[m] = s.rho[idx[m]], e[m] = s.e[idx[m]];
+          for (std::size_t q = 0; q < n; ++q) rho[q] = s.rho[idx[q]], e[q] = s.e[idx[q]];
           s.eos->pressure_soundspeed(n, rho.data(), e.data(), p.data(), cs.data());
-          for (std::size_t m = 0; m < n; ++m) s.p[idx[m]] = p[m], s.cs[idx[m]] = cs[m];
+          for (std::size_t q = 0; q < n; ++q) s.p[idx[q]] = p[q], s_cs[idx[q] - c0] = cs[q];
         }
       }
-    }
-  }
-  auto& cf = cells_;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = -Grid::kGhost; j < j_end; ++j) {
-    for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
-      const std::size_t c = g.c(i, j);
-      double mass = 0, p = 0, cs = 0, sxx = 0, syy = 0, sxy = 0, shear2 = 0, vs = 0;
-      for (const auto& s : slots_) {
-        const double vol = s.vol[c];
-        if (vol <= 0) continue;
-        vs += vol;
-        mass += s.rho[c] * vol;
-        p += s.p[c] * vol;
-        cs = std::max(cs, s.cs[c]);
-        if (s.has_strength()) {
-          sxx += s.sxx[c] * vol;
-          syy += s.syy[c] * vol;
-          sxy += s.sxy[c] * vol;
-          const double g0 = s.params.g0;
-          shear2 = std::max(shear2, 4.0 * g0 / (3.0 * std::max(s.rho[c], 1e-30)));
+      for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
+        const std::size_t c = g.c(i, j);
+        const std::size_t k = c - c0;
+        double mass = 0, p_mix = 0, cs_max = 0, sxx = 0, syy = 0, sxy = 0, shear2 = 0, vs = 0;
+        for (std::size_t m = 0; m < nslot; ++m) {
+          const auto& s = slots_[m];
+          const double vol = s.vol[c];
+          if (vol <= 0) continue;
+          vs += vol;
+          mass += s.rho[c] * vol;
+          p_mix += s.p[c] * vol;
+          cs_max = std::max(cs_max, cs_row[m * stride + k]);
+          if (s.has_strength()) {
+            sxx += s.sxx[c] * vol;
+            syy += s.syy[c] * vol;
+            sxy += s.sxy[c] * vol;
+            const double g0 = s.params.g0;
+            shear2 = std::max(shear2, 4.0 * g0 / (3.0 * std::max(s.rho[c], 1e-30)));
+          }
         }
+        // Eq (34): volume-fraction weighted pressure; void contributes nothing.
+        cf.mass[c] = mass;
+        cf.pressure[c] = p_mix / vcell;
+        cf.void_vol[c] = std::max(0.0, vcell - vs);
+        // A cell that still holds open pore space is stress-free on its nodes (see
+        // kOpenPoreFraction): its stress deviator does not load the mesh. One the coming step
+        // will close counts as solid already.
+        const bool open = cf.void_vol[c] > kOpenPoreFraction * vcell &&
+                          cf.void_vol[c] - kOpenPoreFraction * vcell > closing_volume(i, j);
+        cf.open[c] = open;
+        cf.cs[c] = open ? 0.0 : cs_max;
+        cf.sxx[c] = open ? 0.0 : sxx / vcell;
+        cf.syy[c] = open ? 0.0 : syy / vcell;
+        cf.sxy[c] = open ? 0.0 : sxy / vcell;
+        cf.shear_speed2[c] = open ? 0.0 : shear2;
       }
-      // Eq (34): volume-fraction weighted pressure; void contributes nothing.
-      cf.mass[c] = mass;
-      cf.pressure[c] = p / vcell;
-      cf.void_vol[c] = std::max(0.0, vcell - vs);
-      // A cell that still holds open pore space is stress-free on its nodes (see
-      // kOpenPoreFraction): its stress deviator does not load the mesh. One the coming step
-      // will close counts as solid already.
-      const bool open = cf.void_vol[c] > kOpenPoreFraction * vcell &&
-                        cf.void_vol[c] - kOpenPoreFraction * vcell > closing_volume(i, j);
-      cf.open[c] = open;
-      cf.cs[c] = open ? 0.0 : cs;
-      cf.sxx[c] = open ? 0.0 : sxx / vcell;
-      cf.syy[c] = open ? 0.0 : syy / vcell;
-      cf.sxy[c] = open ? 0.0 : sxy / vcell;
-      cf.shear_speed2[c] = open ? 0.0 : shear2;
     }
   }
 }
@@ -208,7 +212,6 @@ void Solver::apply_cell_boundaries() {
       s.rho[dst] = s.rho[src];
       s.e[dst] = s.e[src];
       s.p[dst] = s.p[src];
-      s.cs[dst] = s.cs[src];
       if (s.has_strength()) {
         s.sxx[dst] = s.sxx[src];
         s.syy[dst] = s.syy[src];
@@ -304,6 +307,23 @@ void Solver::apply_node_boundaries(std::vector<double>& u, std::vector<double>& 
       }
     }
   }
+}
+
+void Solver::release_scratch() {
+  auto drop = [](std::vector<double>& v) { std::vector<double>().swap(v); };
+  for (auto& s : slots_)
+    for (auto* f : {&s.p_half, &s.f_vol, &s.f_mass, &s.f_energy, &s.f_sxx, &s.f_syy, &s.f_sxy,
+                    &s.f_szz, &s.f_eps})
+      drop(*f);
+  auto& cf = cells_;
+  for (auto* f :
+       {&cf.p_force, &cf.vol_lag, &cf.vfx, &cf.vfy, &cf.mfx, &cf.mfy, &cf.f_void, &cf.mass_post})
+    drop(*f);
+  auto& nf = nodes_;
+  for (auto* f : {&nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u, &nf.ua_v,
+                  &nf.ke_loss, &nf.u_new, &nf.v_new})
+    drop(*f);
+  scratch_released_ = true;
 }
 
 void Solver::check_state() const {

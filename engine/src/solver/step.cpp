@@ -3,6 +3,7 @@
 // -> strength -> remap (alternating sweep order) -> boundaries.
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "solver/solver.hpp"
 
@@ -14,6 +15,7 @@ constexpr int kActiveMargin = 4;
 }  // namespace
 
 double Solver::step(double dt_max) {
+  if (scratch_released_) throw std::logic_error("Solver::step after release_scratch()");
   // The constructor and every step end with the boundaries applied and the EOS evaluated on
   // the current state, and nothing changes the state between steps.
   if (steps_ == 0) {
