@@ -43,7 +43,13 @@ void Solver::remap(bool x_first) {
   remap_momentum(x_first);
   sweep(!x_first);
   remap_momentum(!x_first);
-  // The two sweeps return every cell to the mesh volume; remove the round-off.
+  // The two sweeps return every cell to the mesh volume; remove the round-off. A cell left
+  // short by more than round-off lost volume to a clip (it gave the same material through both
+  // faces of a sweep, each flux capped at what it held, not the two together): the shortfall
+  // is a gap, and update_eos makes it void. Stretching the solids to fill it instead blew a
+  // 1e-6 sliver up to the whole cell at 1e-6 of its density, where 4G/3rho ran the time step
+  // down to 1e-17 s (1.1 km/s at 24 cells per diameter).
+  constexpr double kRoundOff = 1e-9;
   const int j_end = std::min(g.ny, active_rows_);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j < j_end; ++j)
@@ -51,7 +57,8 @@ void Solver::remap(bool x_first) {
       const std::size_t c = g.c(i, j);
       double total = cells_.void_vol[c];
       for (const auto& s : slots_) total += s.vol[c];
-      if (total <= 0) continue;
+      cells_.vol_lag[c] = vcell;
+      if (total <= 0 || total < (1 - kRoundOff) * vcell) continue;
       const double scale = vcell / total;
       for (auto& s : slots_) {
         if (s.vol[c] <= 0) continue;
@@ -60,7 +67,6 @@ void Solver::remap(bool x_first) {
         s.rho[c] = m / s.vol[c];
       }
       cells_.void_vol[c] *= scale;
-      cells_.vol_lag[c] = vcell;
     }
 }
 
