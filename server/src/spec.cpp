@@ -22,6 +22,18 @@ namespace env = envelope;
 namespace u = units;
 using Kind = SpecError::Kind;
 
+// The engine's preset for a protocol value (unspecified: standard).
+Fidelity engine_fidelity(v1::Fidelity f) {
+  switch (f) {
+    case v1::FIDELITY_FAST:
+      return Fidelity::kFast;
+    case v1::FIDELITY_FINE:
+      return Fidelity::kFine;
+    default:
+      return Fidelity::kStandard;
+  }
+}
+
 std::string num(double v) {
   return format_number(v);
 }
@@ -160,17 +172,7 @@ EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
     fail("fidelity", "must be one of FIDELITY_FAST, FIDELITY_STANDARD, FIDELITY_FINE (got " +
                          std::to_string(spec.fidelity()) + ")");
   }
-  switch (spec.fidelity()) {
-    case v1::FIDELITY_FAST:
-      c.fidelity = Fidelity::kFast;
-      break;
-    case v1::FIDELITY_FINE:
-      c.fidelity = Fidelity::kFine;
-      break;
-    default:
-      c.fidelity = Fidelity::kStandard;
-      break;
-  }
+  c.fidelity = engine_fidelity(spec.fidelity());
 
   c.seed = spec.seed() == 0 ? 1 : spec.seed();
   check_range(spec.end_time_us(), 0, env::kEndTimeMaxUs, "end_time_us");
@@ -406,15 +408,7 @@ void check_range(double v, double lo, double hi, const std::string& field) {
 }
 
 double preset_cells_per_diameter(v1::Fidelity fidelity) {
-  // The engine's table (engine/src/run/fidelity.hpp).
-  switch (fidelity) {
-    case v1::FIDELITY_FAST:
-      return fidelity_cells_per_diameter(Fidelity::kFast);
-    case v1::FIDELITY_FINE:
-      return fidelity_cells_per_diameter(Fidelity::kFine);
-    default:
-      return fidelity_cells_per_diameter(Fidelity::kStandard);
-  }
+  return fidelity_cells_per_diameter(engine_fidelity(fidelity));
 }
 
 double estimate_powder_cells(int particles_across, int particles_along, double cells_per_diameter,

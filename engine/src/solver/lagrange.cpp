@@ -266,9 +266,8 @@ void Solver::lagrange_step(double dt) {
       }
       const std::size_t n = g.n(i, j);
       // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
-      const auto& cm = cf.mass;
-      const double m =
-          0.25 * (cm[g.c(i - 1, j - 1)] + cm[g.c(i, j - 1)] + cm[g.c(i - 1, j)] + cm[g.c(i, j)]);
+      const double m = 0.25 * (cf.mass[g.c(i - 1, j - 1)] + cf.mass[g.c(i, j - 1)] +
+                               cf.mass[g.c(i - 1, j)] + cf.mass[g.c(i, j)]);
       if (m > m_floor) {
         nf.u[n] = nf.u0[n] + dt * fx / m;
         nf.v[n] = nf.v0[n] + dt * fy / m;

@@ -58,7 +58,7 @@ void Solver::remap(bool x_first) {
       double total = cells_.void_vol[c];
       for (const auto& s : slots_) total += s.vol[c];
       cells_.vol_lag[c] = vcell;
-      if (total <= 0 || total < (1 - kRoundOff) * vcell) continue;
+      if (total < (1 - kRoundOff) * vcell) continue;  // also an empty cell (total 0)
       const double scale = vcell / total;
       for (auto& s : slots_) {
         if (s.vol[c] <= 0) continue;
