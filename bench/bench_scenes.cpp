@@ -16,7 +16,7 @@
 
 namespace mesoshock::bench {
 
-GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps) {
+GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps, GasFlow flow) {
   GeneralSceneConfig c;
   c.width = c.height = 1.0;
   c.nx = c.ny = n;
@@ -28,6 +28,14 @@ GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps) {
   blast.cx = blast.cy = 0.5;
   blast.r = 0.3;
   blast.state = RegionState{0, 1.0, 2.5, 0, 0};
+  if (flow == GasFlow::kMovingEverywhere) {
+    // Sound speed sqrt(1.4 p / rho): 1.06 outside, 1.18 inside; these velocities are
+    // Mach 0.2-0.35, so every face sweeps volume from the first step on.
+    c.background.vx = 0.3;
+    c.background.vy = 0.2;
+    blast.state.vx = -0.2;
+    blast.state.vy = 0.1;
+  }
   c.shapes = {blast};
   c.left = c.right = c.bottom = c.top = Boundary::kSymmetry;
   c.end_time = 0;

@@ -20,7 +20,14 @@ namespace mesoshock::bench {
 // Single ideal gas (gamma 1.4) on the unit square, n x n cells: a cylindrical Sod-like blast
 // (rho 1, p 1 inside r = 0.3; rho 0.125, p 0.1 outside), symmetry on all sides, every cell
 // advanced (skip_quiet off), CFL 0.5, a fixed number of steps.
-GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps);
+// kBlastAtRest starts at rest: over 20 steps only a ring of cells around the blast's edge moves
+// (4 % of a 960^2 mesh), and cells at rest take the short paths of a zero face flux.
+// kMovingEverywhere gives the gas (0.3, 0.2) outside and (-0.2, 0.1) inside, so every face
+// carries volume, the work a disturbed mesh does everywhere: the throughput target is measured
+// on it.
+enum class GasFlow { kBlastAtRest, kMovingEverywhere };
+GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps,
+                             GasFlow flow = GasFlow::kMovingEverywhere);
 
 // The standard paper scene: ni-alloy-1, porosity 0.4, d in [0.74, 0.88] um, piston 750 m/s,
 // 10 x 5 particles, fidelity standard (10 cells per diameter).

@@ -1,6 +1,8 @@
 // mesoshock_bench: Google Benchmark entries (solver_bench.cpp) plus a few plain modes used by
 // scripts/bench_large.sh, the profile and the determinism check:
-//   mesoshock_bench --run gas N STEPS THREADS      ideal gas N x N, STEPS steps of Solver::step
+//   mesoshock_bench --run gas N STEPS THREADS [rest]
+//                                                  ideal gas N x N, STEPS steps of Solver::step
+//                                                  (moving everywhere; rest: the blast at rest)
 //   mesoshock_bench --run powder STEPS THREADS     paper powder solver, STEPS steps, all rows
 //   mesoshock_bench --run paper THREADS            run_powder, the standard paper scene
 //   mesoshock_bench --run large THREADS            run_powder, 40 x 25 particles at 20 cells/d
@@ -16,8 +18,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <string>
 
@@ -56,17 +60,45 @@ int run_mode(int argc, char** argv) {
   auto arg = [&](int k, int def) { return argc > k ? std::atoi(argv[k]) : def; };
   if (what == "gas") {
     const int n = arg(3, 240), steps = arg(4, 50), threads = arg(5, 1);
+    const bool at_rest = argc > 6 && std::string(argv[6]) == "rest";
     auto t0 = Clock::now();
-    solver::Solver s = run::build_scene_solver(bench::gas_scene(n, threads, steps));
+    solver::Solver s = run::build_scene_solver(bench::gas_scene(
+        n, threads, steps,
+        at_rest ? bench::GasFlow::kBlastAtRest : bench::GasFlow::kMovingEverywhere));
     s.set_threads(threads);
     s.set_skip_quiet_rows(false);
     const double setup = since(t0);
     t0 = Clock::now();
     for (int k = 0; k < steps; ++k) s.step(1e30);
     const double wall = since(t0);
+    // Share of the interior nodes in motion at the end (what the blast at rest leaves still).
+    const auto& g = s.grid();
+    double moving = 0;
+    for (int j = 0; j <= g.ny; ++j)
+      for (int i = 0; i <= g.nx; ++i)
+        moving += s.nodes().u[g.n(i, j)] != 0 || s.nodes().v[g.n(i, j)] != 0;
+    // FNV-1a of the final state's bits: equal checksums before and after a change of the
+    // solver's code mean bit-identical results.
+    std::uint64_t hash = 1469598103934665603ull;
+    auto mix = [&](const std::vector<double>& q) {
+      for (double x : q) {
+        std::uint64_t b;
+        std::memcpy(&b, &x, sizeof b);
+        hash = (hash ^ b) * 1099511628211ull;
+      }
+    };
+    mix(s.nodes().u);
+    mix(s.nodes().v);
+    for (const auto& sl : s.slots()) {
+      mix(sl.vol);
+      mix(sl.rho);
+      mix(sl.e);
+    }
     std::printf(
-        "gas %dx%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f cell_updates_per_s=%.4g\n", n,
-        n, steps, threads, setup, wall, s.cell_updates() / wall);
+        "gas %dx%d steps=%d threads=%d setup_s=%.3f step_wall_s=%.3f cell_updates_per_s=%.4g "
+        "nodes_moving=%.3f time=%.17g checksum=%016llx\n",
+        n, n, steps, threads, setup, wall, s.cell_updates() / wall,
+        moving / ((g.nx + 1.0) * (g.ny + 1.0)), s.time(), static_cast<unsigned long long>(hash));
     return 0;
   }
   if (what == "powder") {

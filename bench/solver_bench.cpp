@@ -24,11 +24,14 @@ constexpr std::int64_t kGasSteps = 20;
 
 // Ideal gas n x n, kGasSteps steps of Solver::step per iteration on a freshly built solver; the
 // build (rasterising the scene, constructing the solver) is outside the timed region and is
-// reported as setup_s.
+// reported as setup_s. flow 1: the gas moves everywhere (the target's measure); flow 0: the
+// blast starts at rest and most of the mesh is still at rest after 20 steps (the figures quoted
+// before the moving variant existed).
 void BM_GasStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
-  const GeneralSceneConfig cfg = gas_scene(n, threads, kGasSteps);
+  const GasFlow flow = state.range(2) ? GasFlow::kMovingEverywhere : GasFlow::kBlastAtRest;
+  const GeneralSceneConfig cfg = gas_scene(n, threads, kGasSteps, flow);
   std::optional<solver::Solver> s;
   double updates = 0, setup = 0;
   for (auto _ : state) {
@@ -50,11 +53,13 @@ void BM_GasStep(benchmark::State& state) {
   state.counters["cells"] = static_cast<double>(n) * n;
 }
 BENCHMARK(BM_GasStep)
-    ->ArgNames({"n", "threads"})
-    ->Args({240, 1})
-    ->Args({240, 2})
-    ->Args({960, 1})
-    ->Args({960, 2})
+    ->ArgNames({"n", "threads", "flow"})
+    ->Args({240, 1, 1})
+    ->Args({240, 2, 1})
+    ->Args({960, 1, 1})
+    ->Args({960, 2, 1})
+    ->Args({960, 1, 0})
+    ->Args({960, 2, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
