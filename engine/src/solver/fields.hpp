@@ -65,6 +65,10 @@ struct CellFields {
   std::vector<unsigned char> open;    // 1: open pore space, stress-free this step (see above)
   std::vector<double> f_void;         // void volume flux of the current sweep
   std::vector<double> mass_post;      // cell mass after the current sweep
+  // Remap scratch, per sweep: the slot that fills the cell to within the remap's purity
+  // tolerance (-1: none), plus kAloneFlag when no other material and no void share the cell.
+  std::vector<signed char> pure_slot;
+  static constexpr signed char kAloneFlag = 64;  // so at most 64 slots (checked on build)
 };
 
 struct NodeFields {

@@ -110,8 +110,9 @@ void Solver::face_volume_fluxes(double dt) {
 // expansion while present (a solid does not go into tension next to open pore space); what is
 // left is shared by the solids in proportion to their volumes (equal volumetric strain, which
 // keeps sum p_m dV_m = p dV in void-free cells so each material does its own PdV work).
-void Solver::partition_volume_change(std::size_t c, double d_vol, double* d_vol_m,
-                                     double& d_void) const {
+// Inline (called per cell by the predictor and the corrector, both in this file).
+inline void Solver::partition_volume_change(std::size_t c, double d_vol, double* d_vol_m,
+                                            double& d_void) const {
   const double vvoid = cells_.void_vol[c];
   double rest = d_vol;
   d_void = 0;

@@ -91,6 +91,34 @@ void Solver::sweep(bool along_x) {
     return v > 0 ? cf.void_vol[c] / v : 0.0;
   };
 
+  // Once per sweep, for every cell a face stencil can reach (two ghost layers along the
+  // sweep): the slot that fills the cell and whether it is alone there. The faces then read a
+  // byte where they divided volumes, up to four times per face.
+  auto& pure_slot = cf.pure_slot;
+  constexpr signed char kAlone = CellFields::kAloneFlag;
+  const int pj_lo = along_x ? 0 : -Grid::kGhost;
+  const int pj_hi = along_x ? j_end : std::min(j_end + Grid::kGhost, g.ny + Grid::kGhost);
+  const int pi_lo = along_x ? -Grid::kGhost : 0, pi_hi = along_x ? g.nx + Grid::kGhost : g.nx;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int j = pj_lo; j < pj_hi; ++j)
+    for (int i = pi_lo; i < pi_hi; ++i) {
+      const std::size_t c = g.c(i, j);
+      signed char full = -1;
+      std::size_t present = 0;
+      for (std::size_t m = 0; m < nslot; ++m) {
+        if (!(slots_[m].vol[c] > 0)) continue;
+        ++present;
+        if (full < 0 && vf_of(slots_[m], c) >= kPure) full = static_cast<signed char>(m);
+      }
+      if (full >= 0 && present == 1 && cf.void_vol[c] == 0) full |= kAlone;
+      pure_slot[c] = full;
+    }
+  // The slot filling cell c, or -1.
+  auto full_slot = [&](std::size_t c) -> int {
+    const signed char f = pure_slot[c];
+    return f < 0 ? -1 : (f & (kAlone - 1));
+  };
+
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int fj = 0; fj < fj_end; ++fj) {
     std::vector<double> frac(nslot + 1), fvol_scratch(nslot + 1);
@@ -133,47 +161,58 @@ void Solver::sweep(bool along_x) {
         return along_x ? plic_strip_fraction(f, nx, ny, w, positive)
                        : plic_strip_fraction(f, ny, nx, w, positive);
       };
-      double total = 0;
-      for (std::size_t m = 0; m < nslot; ++m) {
-        const auto& s = slots_[m];
-        frac[m] = s.vol[d] > 0 ? strip([&](std::size_t c) { return vf_of(s, c); }) : 0.0;
-        total += frac[m];
-      }
-      frac[nslot] = cf.void_vol[d] > 0 ? strip(void_vf) : 0.0;
-      total += frac[nslot];
       const double aflux = std::abs(flux), sgn = positive ? 1.0 : -1.0;
-      double mass_flux = 0;
-      if (total <= 0) {
-        // Degenerate donor: share by volume fractions.
-        total = 0;
-        for (std::size_t m = 0; m < nslot; ++m) total += (frac[m] = vf_of(slots_[m], d));
-        total += (frac[nslot] = void_vf(d));
-        if (total <= 0) {
-          // A donor with no volume left to share: what the face swept is void.
-          std::fill(frac.begin(), frac.end(), 0.0);
-          frac[nslot] = total = 1.0;
-        }
-      }
-      for (std::size_t m = 0; m <= nslot; ++m) frac[m] /= total;
-      // Volumes leaving the donor: the PLIC share of each material (void included), never more
-      // than the donor holds; what the caps cut off goes to the materials that have room, in
-      // proportion to that room. The shares then add up to the swept volume exactly, so no
-      // cell is over- or under-filled.
       double* fvol = fvol_scratch.data();
-      double taken = 0, room = 0;
-      for (std::size_t m = 0; m <= nslot; ++m) {
-        const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
-        fvol[m] = std::min(aflux * frac[m], have);
-        taken += fvol[m];
-        room += have - fvol[m];
-      }
-      const double deficit = aflux - taken;
-      if (deficit > 0 && room > 0) {
+      // A pure donor (one material full to within kPure, no other material, no void) gives
+      // that material alone, at most what it holds: the sharing below reduces to exactly this
+      // (a strip fraction of 1, nothing to renormalise or redistribute), and most faces of a
+      // scene have a pure donor, so they skip its divisions.
+      const bool pure = pure_slot[d] >= kAlone;
+      const std::size_t only = pure ? static_cast<std::size_t>(pure_slot[d] - kAlone) : nslot;
+      if (pure) {
+        std::fill(fvol, fvol + nslot + 1, 0.0);
+        fvol[only] = std::min(aflux, slots_[only].vol[d]);
+      } else {
+        double total = 0;
+        for (std::size_t m = 0; m < nslot; ++m) {
+          const auto& s = slots_[m];
+          frac[m] = s.vol[d] > 0 ? strip([&](std::size_t c) { return vf_of(s, c); }) : 0.0;
+          total += frac[m];
+        }
+        frac[nslot] = cf.void_vol[d] > 0 ? strip(void_vf) : 0.0;
+        total += frac[nslot];
+        if (total <= 0) {
+          // Degenerate donor: share by volume fractions.
+          total = 0;
+          for (std::size_t m = 0; m < nslot; ++m) total += (frac[m] = vf_of(slots_[m], d));
+          total += (frac[nslot] = void_vf(d));
+          if (total <= 0) {
+            // A donor with no volume left to share: what the face swept is void.
+            std::fill(frac.begin(), frac.end(), 0.0);
+            frac[nslot] = total = 1.0;
+          }
+        }
+        for (std::size_t m = 0; m <= nslot; ++m) frac[m] /= total;
+        // Volumes leaving the donor: the PLIC share of each material (void included), never more
+        // than the donor holds; what the caps cut off goes to the materials that have room, in
+        // proportion to that room. The shares then add up to the swept volume exactly, so no
+        // cell is over- or under-filled.
+        double taken = 0, room = 0;
         for (std::size_t m = 0; m <= nslot; ++m) {
           const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
-          fvol[m] += deficit * (have - fvol[m]) / room;
+          fvol[m] = std::min(aflux * frac[m], have);
+          taken += fvol[m];
+          room += have - fvol[m];
+        }
+        const double deficit = aflux - taken;
+        if (deficit > 0 && room > 0) {
+          for (std::size_t m = 0; m <= nslot; ++m) {
+            const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
+            fvol[m] += deficit * (have - fvol[m]) / room;
+          }
         }
       }
+      double mass_flux = 0;
       for (std::size_t m = 0; m < nslot; ++m) {
         auto& s = slots_[m];
         const double fv = fvol[m];
@@ -185,7 +224,8 @@ void Solver::sweep(bool along_x) {
         }
         // MUSCL face values where the three-cell stencil is pure in this material; the donor
         // value in mixed regions (a slope across an interface would mix unrelated states).
-        const bool smooth = vf_of(s, up) >= kPure && vf_of(s, d) >= kPure && vf_of(s, a) >= kPure;
+        const int mi = static_cast<int>(m);
+        const bool smooth = full_slot(up) == mi && full_slot(d) == mi && full_slot(a) == mi;
         auto face = [&](const std::vector<double>& q) {
           if (!smooth) return q[d];
           const double slope =

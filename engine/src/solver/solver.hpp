@@ -58,7 +58,14 @@ class Solver {
   double boundary_energy_in() const { return energy_in_; }
   double piston_velocity_now() const;
   // Cell-centred velocity (mean of the four nodes).
-  void cell_velocity(int i, int j, double& u, double& v) const;
+  void cell_velocity(int i, int j, double& u, double& v) const {
+    // Inline: the time step calls it for every cell.
+    const auto& g = grid_;
+    u = 0.25 * (nodes_.u[g.n(i, j)] + nodes_.u[g.n(i + 1, j)] + nodes_.u[g.n(i, j + 1)] +
+                nodes_.u[g.n(i + 1, j + 1)]);
+    v = 0.25 * (nodes_.v[g.n(i, j)] + nodes_.v[g.n(i + 1, j)] + nodes_.v[g.n(i, j + 1)] +
+                nodes_.v[g.n(i + 1, j + 1)]);
+  }
   // Rows [0, active_rows) are advanced; the rest have not been reached by any wave yet.
   int active_rows() const { return active_rows_; }
   void set_threads(int n) { threads_ = n; }

@@ -56,6 +56,9 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
                   &cf.f_void, &cf.mass_post})
     f->assign(nc, 0.0);
   cf.open.assign(nc, 0);
+  cf.pure_slot.assign(nc, -1);
+  if (slots_.size() > static_cast<std::size_t>(CellFields::kAloneFlag))
+    throw std::invalid_argument("solver: at most 64 material slots");
   auto& nf = nodes_;
   for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u,
                   &nf.ua_v, &nf.ke_loss, &nf.u_new, &nf.v_new})
@@ -96,14 +99,6 @@ double Solver::piston_velocity_now() const {
   if (ramp_time_ <= 0) return piston_velocity_;
   const double s = time_ / ramp_time_;
   return piston_velocity_ * std::min(1.0, s * s);
-}
-
-void Solver::cell_velocity(int i, int j, double& u, double& v) const {
-  const auto& g = grid_;
-  u = 0.25 * (nodes_.u[g.n(i, j)] + nodes_.u[g.n(i + 1, j)] + nodes_.u[g.n(i, j + 1)] +
-              nodes_.u[g.n(i + 1, j + 1)]);
-  v = 0.25 * (nodes_.v[g.n(i, j)] + nodes_.v[g.n(i + 1, j)] + nodes_.v[g.n(i, j + 1)] +
-              nodes_.v[g.n(i + 1, j + 1)]);
 }
 
 // The volume the cell may lose in the coming step, estimated from its velocity divergence at
@@ -319,6 +314,7 @@ void Solver::release_scratch() {
   for (auto* f :
        {&cf.p_force, &cf.vol_lag, &cf.vfx, &cf.vfy, &cf.mfx, &cf.mfy, &cf.f_void, &cf.mass_post})
     drop(*f);
+  std::vector<signed char>().swap(cf.pure_slot);
   auto& nf = nodes_;
   for (auto* f : {&nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u, &nf.ua_v,
                   &nf.ke_loss, &nf.u_new, &nf.v_new})
