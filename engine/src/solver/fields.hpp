@@ -3,6 +3,7 @@
 // (Grid::c), node arrays likewise (Grid::n). Each material slot keeps its own volume, density,
 // specific internal energy and, only if it has strength, deviatoric stress and equivalent
 // plastic strain. Void is the material with no mass: its volume is what the solid slots leave.
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -69,6 +70,12 @@ struct CellFields {
   // tolerance (-1: none), plus kAloneFlag when no other material and no void share the cell.
   std::vector<signed char> pure_slot;
   static constexpr signed char kAloneFlag = 64;  // so at most 64 slots (checked on build)
+  // Remap scratch, per face of the current sweep: bit m set when slot m crosses the face. The
+  // flux arrays of a slot are written and read only where its bit is set (most faces carry one
+  // material of several), so they hold stale values elsewhere. Slots from kMaskedSlots on have
+  // no bit and are always written and read.
+  std::vector<std::uint16_t> flux_slots;
+  static constexpr std::size_t kMaskedSlots = 16;
 };
 
 struct NodeFields {

@@ -118,6 +118,20 @@ void Solver::sweep(bool along_x) {
     const signed char f = pure_slot[c];
     return f < 0 ? -1 : (f & (kAlone - 1));
   };
+  // Whether slot m's flux arrays hold a flux at face k this sweep (CellFields::flux_slots), and
+  // the flux itself (zero where the slot does not cross).
+  auto& flux_slots = cf.flux_slots;
+  constexpr std::size_t kMasked = CellFields::kMaskedSlots;
+  auto crosses = [&](std::size_t m, std::size_t k) {
+    return m >= kMasked || ((flux_slots[k] >> m) & 1u) != 0;
+  };
+  auto flux_at = [&](const std::vector<double>& f, std::size_t m, std::size_t k) {
+    return crosses(m, k) ? f[k] : 0.0;
+  };
+  auto zero_fluxes = [](MaterialSlot& s, std::size_t k) {
+    s.f_vol[k] = s.f_mass[k] = s.f_energy[k] = 0;
+    if (s.has_strength()) s.f_sxx[k] = s.f_syy[k] = s.f_sxy[k] = s.f_szz[k] = s.f_eps[k] = 0;
+  };
 
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int fj = 0; fj < fj_end; ++fj) {
@@ -128,11 +142,8 @@ void Solver::sweep(bool along_x) {
       // Neighbours along the sweep: offset k cells from the face's high-side cell.
       auto cell_at = [&](int k) { return along_x ? g.c(fi + k, fj) : g.c(fi, fj + k); };
       if (flux == 0) {
-        for (auto& s : slots_) {
-          s.f_vol[cface] = s.f_mass[cface] = s.f_energy[cface] = 0;
-          if (s.has_strength())
-            s.f_sxx[cface] = s.f_syy[cface] = s.f_sxy[cface] = s.f_szz[cface] = s.f_eps[cface] = 0;
-        }
+        flux_slots[cface] = 0;
+        for (std::size_t m = kMasked; m < nslot; ++m) zero_fluxes(slots_[m], cface);
         cf.f_void[cface] = 0;
         (along_x ? cf.mfx : cf.mfy)[cface] = 0;
         continue;
@@ -213,15 +224,15 @@ void Solver::sweep(bool along_x) {
         }
       }
       double mass_flux = 0;
+      std::uint16_t crossing = 0;
       for (std::size_t m = 0; m < nslot; ++m) {
         auto& s = slots_[m];
         const double fv = fvol[m];
         if (fv <= 0) {
-          s.f_vol[cface] = s.f_mass[cface] = s.f_energy[cface] = 0;
-          if (s.has_strength())
-            s.f_sxx[cface] = s.f_syy[cface] = s.f_sxy[cface] = s.f_szz[cface] = s.f_eps[cface] = 0;
+          if (m >= kMasked) zero_fluxes(s, cface);
           continue;
         }
+        if (m < kMasked) crossing |= static_cast<std::uint16_t>(1u << m);
         // MUSCL face values where the three-cell stencil is pure in this material; the donor
         // value in mixed regions (a slope across an interface would mix unrelated states).
         const int mi = static_cast<int>(m);
@@ -246,6 +257,7 @@ void Solver::sweep(bool along_x) {
         }
         mass_flux += sgn * fm;
       }
+      flux_slots[cface] = crossing;
       cf.f_void[cface] = sgn * fvol[nslot];
       (along_x ? cf.mfx : cf.mfy)[cface] = mass_flux;
     }
@@ -256,24 +268,28 @@ void Solver::sweep(bool along_x) {
   const double vp = piston_velocity_now();
   if (along_x) {
     for (int j = 0; j < j_end; ++j) {
-      for (const auto& s : slots_) {
-        m_in += s.f_mass[g.c(0, j)] - s.f_mass[g.c(g.nx, j)];
-        e_in += s.f_energy[g.c(0, j)] - s.f_energy[g.c(g.nx, j)];
+      const std::size_t lo = g.c(0, j), hi = g.c(g.nx, j);
+      for (std::size_t m = 0; m < nslot; ++m) {
+        const auto& s = slots_[m];
+        m_in += flux_at(s.f_mass, m, lo) - flux_at(s.f_mass, m, hi);
+        e_in += flux_at(s.f_energy, m, lo) - flux_at(s.f_energy, m, hi);
       }
     }
   } else {
     for (int i = 0; i < g.nx; ++i) {
-      for (const auto& s : slots_) {
-        const double mb = s.f_mass[g.c(i, 0)];
+      const std::size_t lo = g.c(i, 0), hi = g.c(i, g.ny);
+      for (std::size_t m = 0; m < nslot; ++m) {
+        const auto& s = slots_[m];
+        const double mb = flux_at(s.f_mass, m, lo);
         m_in += mb;
-        e_in += s.f_energy[g.c(i, 0)] + 0.5 * mb * vp * vp * (bottom_ == Boundary::kPiston);
+        e_in += flux_at(s.f_energy, m, lo) + 0.5 * mb * vp * vp * (bottom_ == Boundary::kPiston);
         if (j_end == g.ny) {
-          const double mt = s.f_mass[g.c(i, g.ny)];
+          const double mt = flux_at(s.f_mass, m, hi);
           m_in -= mt;
           // Its kinetic energy is counted by remap_momentum, from the momentum fluxes that
           // leave the top nodes (a velocity that varies along the edge, as in a jet, carries
           // more than the face-mean velocity says).
-          e_in -= s.f_energy[g.c(i, g.ny)];
+          e_in -= flux_at(s.f_energy, m, hi);
         }
       }
     }
@@ -292,9 +308,16 @@ void Solver::sweep(bool along_x) {
       const std::size_t c = g.c(i, j);
       const std::size_t hi = along_x ? g.c(i + 1, j) : g.c(i, j + 1);
       double mass_post = 0;
-      for (auto& s : slots_) {
-        const double dvol = s.f_vol[c] - s.f_vol[hi];
-        const double dmass = s.f_mass[c] - s.f_mass[hi];
+      for (std::size_t m = 0; m < nslot; ++m) {
+        auto& s = slots_[m];
+        const bool in_lo = crosses(m, c), in_hi = crosses(m, hi);
+        if (!in_lo && !in_hi && !(s.vol[c] > 0)) continue;  // absent, and nothing comes in
+        // A flux array's value through the low face (in) and the high face (out), zero where
+        // the slot does not cross; the sums below keep the order of a plain flux update.
+        auto in = [&](const std::vector<double>& f) { return in_lo ? f[c] : 0.0; };
+        auto out = [&](const std::vector<double>& f) { return in_hi ? f[hi] : 0.0; };
+        const double dvol = in(s.f_vol) - out(s.f_vol);
+        const double dmass = in(s.f_mass) - out(s.f_mass);
         if (s.vol[c] <= 0 && dvol <= 0) continue;
         // A material entering a cell it was absent from brings its whole state with it: the
         // stale values kept for an empty slot must not leak in (0 * inf is NaN).
@@ -310,20 +333,20 @@ void Solver::sweep(bool along_x) {
         if (vol_new <= kSliver * vcell || m_new <= kMinDensityRatio * s.params.rho0 * vol_new) {
           const double e_gone =
               std::max(m_new, 0.0) *
-              (m_new > 0 ? (m_old * s.e[c] + s.f_energy[c] - s.f_energy[hi]) / m_new : 0.0);
+              (m_new > 0 ? (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new : 0.0);
           row_removed_mass[j] += std::max(m_new, 0.0);
           row_removed_energy[j] += e_gone;
           s.vol[c] = 0;
           continue;
         }
-        const double e_new = (m_old * s.e[c] + s.f_energy[c] - s.f_energy[hi]) / m_new;
+        const double e_new = (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new;
         if (s.has_strength()) {
           const double v_old = s.vol[c];
-          s.sxx[c] = (s.sxx[c] * v_old + s.f_sxx[c] - s.f_sxx[hi]) / vol_new;
-          s.syy[c] = (s.syy[c] * v_old + s.f_syy[c] - s.f_syy[hi]) / vol_new;
-          s.sxy[c] = (s.sxy[c] * v_old + s.f_sxy[c] - s.f_sxy[hi]) / vol_new;
-          s.szz[c] = (s.szz[c] * v_old + s.f_szz[c] - s.f_szz[hi]) / vol_new;
-          s.eps[c] = (s.eps[c] * m_old + s.f_eps[c] - s.f_eps[hi]) / m_new;
+          s.sxx[c] = (s.sxx[c] * v_old + in(s.f_sxx) - out(s.f_sxx)) / vol_new;
+          s.syy[c] = (s.syy[c] * v_old + in(s.f_syy) - out(s.f_syy)) / vol_new;
+          s.sxy[c] = (s.sxy[c] * v_old + in(s.f_sxy) - out(s.f_sxy)) / vol_new;
+          s.szz[c] = (s.szz[c] * v_old + in(s.f_szz) - out(s.f_szz)) / vol_new;
+          s.eps[c] = (s.eps[c] * m_old + in(s.f_eps) - out(s.f_eps)) / m_new;
         }
         s.vol[c] = vol_new;
         s.rho[c] = m_new / vol_new;

@@ -57,6 +57,7 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
     f->assign(nc, 0.0);
   cf.open.assign(nc, 0);
   cf.pure_slot.assign(nc, -1);
+  cf.flux_slots.assign(nc, 0);
   if (slots_.size() > static_cast<std::size_t>(CellFields::kAloneFlag))
     throw std::invalid_argument("solver: at most 64 material slots");
   auto& nf = nodes_;
@@ -315,6 +316,7 @@ void Solver::release_scratch() {
        {&cf.p_force, &cf.vol_lag, &cf.vfx, &cf.vfy, &cf.mfx, &cf.mfy, &cf.f_void, &cf.mass_post})
     drop(*f);
   std::vector<signed char>().swap(cf.pure_slot);
+  std::vector<std::uint16_t>().swap(cf.flux_slots);
   auto& nf = nodes_;
   for (auto* f : {&nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u, &nf.ua_v,
                   &nf.ke_loss, &nf.u_new, &nf.v_new})
