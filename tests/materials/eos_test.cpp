@@ -247,6 +247,24 @@ TEST(MieGruneisen, MeltTemperatureAndEnergy) {
   }
 }
 
+// The strength model reads melt energy and temperature through the combined call; it must give
+// the very same numbers as the two separate ones (bit for bit: it shares their isentrope
+// evaluation, nothing else), across compression, tension and hot states.
+TEST(MieGruneisen, MeltAndTemperatureMatchTheSeparateCalls) {
+  for (const char* name : {"ni-alloy-1", "stainless-steel", "ni-alloy-1-heavy"}) {
+    const auto m = get(name);
+    const MieGruneisenEos eos(m);
+    for (double eta : {0.45, 0.8, 1.0, 1.07, 1.5, 3.2})
+      for (double e : {-5e4, 0.0, 2e5, 1.5e6}) {
+        const double rho = m.rho0 * eta;
+        const auto both = eos.melt_and_temperature(rho, e);
+        EXPECT_EQ(both.melt_energy_volumetric, eos.melt_energy_volumetric(rho / m.rho0))
+            << name << " eta " << eta << " e " << e;
+        EXPECT_EQ(both.temperature, eos.temperature(rho, e)) << name << " eta " << eta;
+      }
+  }
+}
+
 TEST(MieGruneisen, RejectsNonMieGruneisenOrInvalid) {
   EXPECT_THROW(MieGruneisenEos(mesoshock::ideal_gas(1.4)), std::invalid_argument);
   auto m = get("ni-alloy-1");

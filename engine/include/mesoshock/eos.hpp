@@ -40,6 +40,13 @@ class MieGruneisenEos final : public Eos {
   double melt_temperature(double eta) const;
   // Melt energy E_m = E_c + c_p T_m of eq (22), per unit initial volume (Pa).
   double melt_energy_volumetric(double eta) const;
+  // The melt energy of eq (22) (per unit initial volume, Pa) and the temperature of eq (25), K,
+  // of one state at once: both read the isentrope at the same compression, which is evaluated
+  // once. The same values as melt_energy_volumetric(rho / rho0) and temperature(rho, e).
+  struct MeltAndTemperature {
+    double melt_energy_volumetric = 0, temperature = 0;
+  };
+  MeltAndTemperature melt_and_temperature(double rho, double e) const;
   const MaterialParams& params() const { return m_; }
 
  private:

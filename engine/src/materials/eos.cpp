@@ -247,6 +247,19 @@ double MieGruneisenEos::melt_energy_volumetric(double eta) const {
   return cold_energy_volumetric(eta) + m_.cp_volumetric * melt_temperature(eta);  // eq (22)
 }
 
+MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double rho,
+                                                                          double e) const {
+  // The expressions of cold_energy_volumetric, melt_energy_volumetric and temperature, with the
+  // isentrope energy and temperature factor shared.
+  const double eta = rho / m_.rho0;
+  const double E = m_.rho0 * e;
+  const double es = isentrope_energy(eta);
+  const double theta = isentrope_theta(m_, eta);
+  const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
+  return {cold + m_.cp_volumetric * melt_temperature(eta),
+          (E - es) / m_.cp_volumetric + m_.t_ref * theta};
+}
+
 std::unique_ptr<Eos> make_eos(const MaterialParams& m) {
   switch (m.eos) {
     case EosKind::kMieGruneisen:

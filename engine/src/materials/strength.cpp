@@ -29,10 +29,11 @@ StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double e
   if (!m_.has_strength() || !(rho > 0.0)) return {};  // fluid (Y0 = 0) or void
   const double eta = rho / m_.rho0;
   const double E = m_.rho0 * e;  // per unit initial volume, as in eqs (19)-(22)
-  const double e_melt = eos_.melt_energy_volumetric(eta);
+  const MieGruneisenEos::MeltAndTemperature state = eos_.melt_and_temperature(rho, e);
+  const double e_melt = state.melt_energy_volumetric;
   if (E >= e_melt) return {};  // molten, eq (22)
 
-  const double t = eos_.temperature(rho, e);
+  const double t = state.temperature;
   const double eta13 = std::cbrt(eta);
   // Melt softening exp(-f E / (E_m - E)). E is measured from the 300 K reference state, so cold
   // tension gives E < 0 and a factor above 1; it is clamped to 1 (no strengthening from the
