@@ -60,9 +60,11 @@ double Solver::compute_timestep() const {
   const auto& cf = cells_;
   const double vcell = g.cell_volume();
   const double h = std::min(g.dx, g.dy);
-  double dt = std::numeric_limits<double>::max();
+  // The largest signal speed, then one division: h / max(s) is exactly min(h / s), since a
+  // correctly rounded division is monotonic in its divisor.
+  double fastest = 0;
   const int j_end = std::min(g.ny, active_rows_);
-#pragma omp parallel for reduction(min : dt) schedule(static) num_threads(threads_)
+#pragma omp parallel for reduction(max : fastest) schedule(static) num_threads(threads_)
   for (int j = 0; j < j_end; ++j) {
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
@@ -74,9 +76,10 @@ double Solver::compute_timestep() const {
       double uc, vc;
       cell_velocity(i, j, uc, vc);
       const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
-      if (speed > 0) dt = std::min(dt, h / speed);
+      fastest = std::max(fastest, speed);
     }
   }
+  const double dt = fastest > 0 ? h / fastest : std::numeric_limits<double>::max();
   return cfl_ * dt;
 }
 
