@@ -160,6 +160,10 @@ std::size_t solver_array_bytes(const solver::Solver& s) {
   for_each_array(s, [&](const std::string&, const std::vector<double>& v) {
     bytes += v.capacity() * sizeof(double);
   });
+  // The per-cell flags: open pore space, and the remap's purity flags and crossing masks.
+  const auto& cf = s.cells();
+  bytes += cf.open.capacity() + cf.pure_slot.capacity() +
+           cf.flux_slots.capacity() * sizeof(std::uint16_t);
   return bytes;
 }
 
