@@ -113,9 +113,12 @@ void Solver::face_volume_fluxes(double dt) {
 // expansion while present (a solid does not go into tension next to open pore space); what is
 // left is shared by the solids in proportion to their volumes (equal volumetric strain, which
 // keeps sum p_m dV_m = p dV in void-free cells so each material does its own PdV work).
-// Inline (called per cell by the predictor and the corrector, both in this file).
+// Inline (called per cell by the predictor and the corrector, both in this file); kSlots as
+// for lagrange_step_slots.
+template <std::size_t kSlots>
 inline void Solver::partition_volume_change(std::size_t c, double d_vol, double* d_vol_m,
                                             double& d_void) const {
+  const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
   const double vvoid = cells_.void_vol[c];
   double rest = d_vol;
   d_void = 0;
@@ -130,19 +133,27 @@ inline void Solver::partition_volume_change(std::size_t c, double d_vol, double*
     rest = d_vol - d_void;
   }
   double vs = 0;
-  for (const auto& s : slots_) vs += s.vol[c];
-  for (std::size_t m = 0; m < slots_.size(); ++m)
-    d_vol_m[m] = vs > 0 ? rest * slots_[m].vol[c] / vs : 0.0;
+  for (std::size_t m = 0; m < nslot; ++m) vs += slots_[m].vol[c];
+  for (std::size_t m = 0; m < nslot; ++m) d_vol_m[m] = vs > 0 ? rest * slots_[m].vol[c] / vs : 0.0;
   if (vs <= 0) d_void = d_vol;
 }
 
 void Solver::lagrange_step(double dt) {
+  // A single-material scene takes a body compiled for one slot.
+  if (slots_.size() == 1)
+    lagrange_step_slots<1>(dt);
+  else
+    lagrange_step_slots<0>(dt);
+}
+
+template <std::size_t kSlots>
+void Solver::lagrange_step_slots(double dt) {
   const auto& g = grid_;
   auto& cf = cells_;
   auto& nf = nodes_;
   const double vcell = g.cell_volume();
   const int j_end = std::min(g.ny, active_rows_);
-  const std::size_t nslot = slots_.size();
+  const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
 
   // 1. Predictor: half-step material states with the start-of-step velocities, to centre the
   //    pressure that accelerates the nodes.
@@ -173,7 +184,7 @@ void Solver::lagrange_step(double dt) {
         const std::size_t c = g.c(i, j);
         const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
         double dvoid;
-        partition_volume_change(c, dv, dvm.data(), dvoid);
+        partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid);
         for (std::size_t m = 0; m < nslot; ++m) dvm_row[m * nx + i] = dvm[m];
       }
       for (std::size_t m = 0; m < nslot; ++m) {
@@ -199,8 +210,10 @@ void Solver::lagrange_step(double dt) {
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
         double p = 0;
-        for (const auto& s : slots_)
+        for (std::size_t m = 0; m < nslot; ++m) {
+          const auto& s = slots_[m];
           if (s.vol[c] > 0) p += s.p_half[c] * s.vol[c];
+        }
         // Open pore space: no stress on the nodes (kOpenPoreFraction).
         cf.p_force[c] = cf.open[c] ? 0.0 : p / vcell;
       }
@@ -344,7 +357,7 @@ void Solver::lagrange_step(double dt) {
           -(cf.p_force[c] + cf.q[c]) * dv +
           (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
       double dvoid;
-      partition_volume_change(c, dv, dvm.data(), dvoid);
+      partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid);
       double w_own = 0;
       const bool open = cf.open[c];
       for (std::size_t m = 0; m < nslot; ++m) {
@@ -364,8 +377,8 @@ void Solver::lagrange_step(double dt) {
       // ran out within the step) is shared by mass, so the cell's energy matches the work its
       // nodes did.
       const double rest = (w_cell - w_own) / mass;
-      for (auto& s : slots_)
-        if (s.vol[c] > 0) s.e[c] += rest;
+      for (std::size_t m = 0; m < nslot; ++m)
+        if (slots_[m].vol[c] > 0) slots_[m].e[c] += rest;
       cf.void_vol[c] += dvoid;
     }
   }

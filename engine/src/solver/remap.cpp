@@ -71,10 +71,19 @@ void Solver::remap(bool x_first) {
 }
 
 void Solver::sweep(bool along_x) {
+  // A single-material scene (the gas problems) takes a body compiled for one slot.
+  if (slots_.size() == 1)
+    sweep_slots<1>(along_x);
+  else
+    sweep_slots<0>(along_x);
+}
+
+template <std::size_t kSlots>
+void Solver::sweep_slots(bool along_x) {
   const auto& g = grid_;
   auto& cf = cells_;
   const int j_end = std::min(g.ny, active_rows_);
-  const std::size_t nslot = slots_.size();
+  const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
   // Face index ranges: x faces i in [0, nx] of rows [0, j_end); y faces j in [0, j_end] of
   // columns [0, nx).
   const int fi_end = along_x ? g.nx + 1 : g.nx;

@@ -82,9 +82,17 @@ class Solver {
   void compute_viscosity();
   double compute_timestep() const;
   void lagrange_step(double dt);
+  // The Lagrange step's body for a fixed slot count (kSlots > 0) or any (kSlots == 0), as
+  // sweep_slots.
+  template <std::size_t kSlots>
+  void lagrange_step_slots(double dt);
   void update_strength(double dt);
   void remap(bool x_first);
   void sweep(bool along_x);
+  // The sweep's body, compiled for a fixed slot count (kSlots > 0: the slot loops are unrolled
+  // and the mask tests fold away) or for any (kSlots == 0); the same arithmetic either way.
+  template <std::size_t kSlots>
+  void sweep_slots(bool along_x);
   void remap_momentum(bool along_x);
   void deposit_kinetic_energy_loss();
   void apply_cell_boundaries();
@@ -113,6 +121,7 @@ class Solver {
             (vc[n10] + vc[n11] - vc[n00] - vc[n01]) / (2 * g.dx)};
   }
   void face_volume_fluxes(double dt);
+  template <std::size_t kSlots>
   void partition_volume_change(std::size_t c, double d_vol, double* d_vol_m, double& d_void) const;
 
   Grid grid_;
