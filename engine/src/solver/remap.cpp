@@ -532,7 +532,6 @@ void Solver::remap_momentum(bool along_x) {
       ua_v[n] = face_value(v[up], v[dn], v[dw], sigma);
     }
   }
-  auto mom_flux = [&](const std::vector<double>& ua, std::size_t n) { return nf.flux[n] * ua[n]; };
   auto ke_flux = [&](const std::vector<double>& ua, std::size_t n) {
     return 0.5 * nf.flux[n] * ua[n] * ua[n];
   };
@@ -560,19 +559,25 @@ void Solver::remap_momentum(bool along_x) {
       const std::size_t n = g.n(i, j);
       const std::size_t prev = n - off;
       const double m_post = 0.25 * mass4[n];
-      const double m_pre = m_post - nf.flux[prev] + nf.flux[n];
-      // Loss of this sweep (the deposit reads only these nodes).
-      nf.ke_loss[n] = 0;
+      // The node's two dual fluxes, read once (the stores below may alias them for the
+      // compiler).
+      const double f_in = nf.flux[prev], f_out = nf.flux[n];
+      const double m_pre = m_post - f_in + f_out;
       if (!(m_post > m_floor)) {
         // A node in void carries no momentum; what little its fluxes carried is dropped
         // rather than deposited as heat in the slivers of material around it.
         u_new[n] = v_new[n] = 0;
+        nf.ke_loss[n] = 0;
         continue;
       }
+      // Loss of this sweep (the deposit reads only these nodes).
+      double loss = 0;
       // One component's conservative update; what it loses of the kinetic energy it carried
-      // goes to the node's loss (heat, deposit_kinetic_energy_loss).
+      // goes to the node's loss (heat, deposit_kinetic_energy_loss). The momentum flux is
+      // f ua and the kinetic-energy flux f ua^2 / 2, as ke_flux forms it.
       auto update = [&](const std::vector<double>& q, const std::vector<double>& ua, bool held) {
-        double un = (q[n] * m_pre + mom_flux(ua, prev) - mom_flux(ua, n)) / m_post;
+        const double qn = q[n], ua_in = ua[prev], ua_out = ua[n];
+        double un = (qn * m_pre + f_in * ua_in - f_out * ua_out) / m_post;
         // A light node (a sliver's, under 1e-3 of a full solid node) gets fluxes far larger
         // than its mass, and the ratio is not to be trusted: its velocity stays within the
         // range of the velocities it exchanges with (a top corner node of a steel bed
@@ -585,12 +590,13 @@ void Solver::remap_momentum(bool along_x) {
         // A symmetry plane holds this component at zero: the plane takes the momentum, and
         // the kinetic energy that goes with it counts as lost here (eq 15).
         if (held) un = 0;
-        nf.ke_loss[n] +=
-            0.5 * m_pre * q[n] * q[n] + ke_flux(ua, prev) - ke_flux(ua, n) - 0.5 * m_post * un * un;
+        loss += 0.5 * m_pre * qn * qn + 0.5 * f_in * ua_in * ua_in - 0.5 * f_out * ua_out * ua_out -
+                0.5 * m_post * un * un;
         return un;
       };
       u_new[n] = update(u, ua_u, u_held(i));
       v_new[n] = update(v, ua_v, v_held(j));
+      nf.ke_loss[n] = loss;
     }
   }
 #pragma omp parallel for schedule(static) num_threads(threads_)
