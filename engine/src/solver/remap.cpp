@@ -71,15 +71,18 @@ void Solver::remap(bool x_first) {
 }
 
 void Solver::sweep(bool along_x) {
-  // A single-material scene (the gas problems) takes a body compiled for one slot.
-  if (slots_.size() == 1)
-    sweep_slots<1>(along_x);
+  // A single-material scene (the gas problems) takes a body compiled for one slot; each is
+  // compiled per direction, so the index arithmetic of the direction folds away.
+  const bool one = slots_.size() == 1;
+  if (along_x)
+    one ? sweep_slots<1, true>() : sweep_slots<0, true>();
   else
-    sweep_slots<0>(along_x);
+    one ? sweep_slots<1, false>() : sweep_slots<0, false>();
 }
 
-template <std::size_t kSlots>
-void Solver::sweep_slots(bool along_x) {
+template <std::size_t kSlots, bool kAlongX>
+void Solver::sweep_slots() {
+  constexpr bool along_x = kAlongX;
   const auto& g = grid_;
   auto& cf = cells_;
   const int j_end = std::min(g.ny, active_rows_);

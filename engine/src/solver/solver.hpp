@@ -90,9 +90,10 @@ class Solver {
   void remap(bool x_first);
   void sweep(bool along_x);
   // The sweep's body, compiled for a fixed slot count (kSlots > 0: the slot loops are unrolled
-  // and the mask tests fold away) or for any (kSlots == 0); the same arithmetic either way.
-  template <std::size_t kSlots>
-  void sweep_slots(bool along_x);
+  // and the mask tests fold away) or for any (kSlots == 0), and for one direction; the same
+  // arithmetic either way.
+  template <std::size_t kSlots, bool kAlongX>
+  void sweep_slots();
   void remap_momentum(bool along_x);
   void deposit_kinetic_energy_loss();
   void apply_cell_boundaries();
