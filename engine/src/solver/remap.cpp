@@ -378,6 +378,16 @@ void Solver::sweep_slots() {
 }
 
 void Solver::remap_momentum(bool along_x) {
+  // Compiled per direction: the index arithmetic of the direction folds away.
+  if (along_x)
+    remap_momentum_along<true>();
+  else
+    remap_momentum_along<false>();
+}
+
+template <bool kAlongX>
+void Solver::remap_momentum_along() {
+  constexpr bool along_x = kAlongX;
   const auto& g = grid_;
   auto& cf = cells_;
   auto& nf = nodes_;
@@ -625,23 +635,30 @@ void Solver::deposit_kinetic_energy_loss() {
   const auto& cf = cells_;
   const int j_end = std::min(g.ny, active_rows_);
   const bool driven_bottom = bottom_ == Boundary::kPiston;
+  const std::size_t node_row = static_cast<std::size_t>(g.node_stride());
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j < j_end; ++j) {
+    // Prescribed velocity on a driven bottom: nothing was lost at those nodes.
+    const bool skip_bottom_nodes = j == 0 && driven_bottom;
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
       const double mc = cf.mass_post[c];
       if (mc <= 0) continue;
       double gain = 0;
-      for (int dj = 0; dj <= 1; ++dj)
-        for (int di = 0; di <= 1; ++di) {
-          const int ni = i + di, nj = j + dj;
-          if (nj == 0 && driven_bottom) continue;  // prescribed velocity: nothing was lost
-          // The node's whole mass, ghost cells included: a wall node's loss belongs to the
-          // interior only in the share of mass the interior gives it. (remap_momentum left
-          // the sum of its four cells in mass_pre.)
-          const double m_node = nf.mass_pre[g.n(ni, nj)];
-          if (m_node > 0) gain += nf.ke_loss[g.n(ni, nj)] * mc / m_node;
-        }
+      // The node's whole mass, ghost cells included: a wall node's loss belongs to the interior
+      // only in the share of mass the interior gives it. (remap_momentum left the sum of its
+      // four cells in mass_pre.) Nodes in the order (i, j), (i+1, j), (i, j+1), (i+1, j+1).
+      auto take = [&](std::size_t n) {
+        const double m_node = nf.mass_pre[n];
+        if (m_node > 0) gain += nf.ke_loss[n] * mc / m_node;
+      };
+      const std::size_t n0 = g.n(i, j), n1 = n0 + node_row;
+      if (!skip_bottom_nodes) {
+        take(n0);
+        take(n0 + 1);
+      }
+      take(n1);
+      take(n1 + 1);
       if (gain == 0) continue;
       const double de = gain / mc;
       for (auto& s : slots_)

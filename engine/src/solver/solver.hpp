@@ -95,6 +95,8 @@ class Solver {
   template <std::size_t kSlots, bool kAlongX>
   void sweep_slots();
   void remap_momentum(bool along_x);
+  template <bool kAlongX>
+  void remap_momentum_along();
   void deposit_kinetic_energy_loss();
   void apply_cell_boundaries();
   void apply_node_boundaries(std::vector<double>& u, std::vector<double>& v) const;
