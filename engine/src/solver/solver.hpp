@@ -79,6 +79,8 @@ class Solver {
  private:
   // Phases of one step, in order.
   void update_eos();
+  template <std::size_t kSlots>
+  void update_eos_slots();
   void compute_viscosity();
   double compute_timestep() const;
   void lagrange_step(double dt);

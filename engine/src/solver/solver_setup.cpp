@@ -119,6 +119,15 @@ double Solver::closing_volume(int i, int j) const {
 }
 
 void Solver::update_eos() {
+  // A single-material scene takes a body compiled for one slot (as sweep_slots).
+  if (slots_.size() == 1)
+    update_eos_slots<1>();
+  else
+    update_eos_slots<0>();
+}
+
+template <std::size_t kSlots>
+void Solver::update_eos_slots() {
   const auto& g = grid_;
   const double vcell = g.cell_volume();
   const int j_end = std::min(g.ny + Grid::kGhost, active_rows_ + Grid::kGhost);
@@ -128,7 +137,7 @@ void Solver::update_eos() {
   // mixture state follows at once; the materials' sound speeds are kept for that row only
   // (the mixture keeps their maximum), which saves a mesh array per material.
   const std::size_t stride = static_cast<std::size_t>(g.cell_stride());
-  const std::size_t nslot = slots_.size();
+  const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
   auto& cf = cells_;
 #pragma omp parallel num_threads(threads_)
   {
