@@ -91,8 +91,6 @@ void Solver::sweep_slots() {
   // columns [0, nx).
   const int fi_end = along_x ? g.nx + 1 : g.nx;
   const int fj_end = along_x ? j_end : j_end + 1;
-  const double h_face = along_x ? g.dy : g.dx;  // face length
-  (void)h_face;
 
   auto vf_of = [&](const MaterialSlot& s, std::size_t c) {
     const double v = cf.vol_lag[c];
