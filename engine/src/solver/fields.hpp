@@ -69,7 +69,7 @@ struct CellFields {
   // Remap scratch, per sweep: the slot that fills the cell to within the remap's purity
   // tolerance (-1: none), plus kAloneFlag when no other material and no void share the cell.
   std::vector<signed char> pure_slot;
-  static constexpr signed char kAloneFlag = 64;  // so at most 64 slots (checked on build)
+  static constexpr signed char kAloneFlag = 64;  // so at most 64 slots (the constructor checks)
   // Remap scratch, per face of the current sweep: bit m set when slot m crosses the face. The
   // flux arrays of a slot are written and read only where its bit is set (most faces carry one
   // material of several), so they hold stale values elsewhere. Slots from kMaskedSlots on have
