@@ -399,6 +399,12 @@ void Solver::update_strength(double dt) {
         const double tr = (dudx + dvdy) / 3.0;  // plane strain: d_zz = 0
         const double dxx = dudx - tr, dyy = dvdy - tr, dzz = -tr, dxy = 0.5 * (dudy + dvdx);
         const double w = 0.5 * (dvdx - dudy);  // spin, eq (37)
+        // Material at rest and unstressed (ahead of the front) stays so: the trial deviator
+        // is zero, the return leaves it zero and adds no plastic strain. Skipping it gives the
+        // same bits and saves the strength model's transcendental functions.
+        if (dudx == 0 && dvdy == 0 && dudy == 0 && dvdx == 0 && s.sxx[c] == 0 && s.syy[c] == 0 &&
+            s.szz[c] == 0 && s.sxy[c] == 0)
+          continue;
         const StrengthState st = s.strength->evaluate(s.rho[c], s.e[c], s.p_half[c], s.eps[c]);
         if (!(st.shear_modulus > 1e-6 * s.params.g0)) {
           // At the melt energy G and Y vanish (eqs 19-20): a liquid carries no deviator, and
