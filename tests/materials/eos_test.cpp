@@ -248,8 +248,11 @@ TEST(MieGruneisen, MeltTemperatureAndEnergy) {
 }
 
 // The strength model reads melt energy and temperature through the combined call; it must give
-// the very same numbers as the two separate ones (bit for bit: it shares their isentrope
-// evaluation, nothing else), across compression, tension and hot states.
+// the numbers of the two separate ones across compression, tension and hot states. The
+// temperature shares their arithmetic and is equal bit for bit. The melt energy forms eq (23)
+// as T_m0 theta^2 / eta^(2/3) in place of its own exp and pow: equal to a few ulp of the melt
+// energy (the tolerance, 1e-14 relative, is about 50 ulp; a wrong exponent in the identity
+// would be off by percents at eta = 0.8 or 1.5). eta_cbrt is cbrt(eta) exactly.
 TEST(MieGruneisen, MeltAndTemperatureMatchTheSeparateCalls) {
   for (const char* name : {"ni-alloy-1", "stainless-steel", "ni-alloy-1-heavy"}) {
     const auto m = get(name);
@@ -258,8 +261,10 @@ TEST(MieGruneisen, MeltAndTemperatureMatchTheSeparateCalls) {
       for (double e : {-5e4, 0.0, 2e5, 1.5e6}) {
         const double rho = m.rho0 * eta;
         const auto both = eos.melt_and_temperature(rho, e);
-        EXPECT_EQ(both.melt_energy_volumetric, eos.melt_energy_volumetric(rho / m.rho0))
+        const double want = eos.melt_energy_volumetric(rho / m.rho0);
+        EXPECT_NEAR(both.melt_energy_volumetric, want, 1e-14 * std::abs(want))
             << name << " eta " << eta << " e " << e;
+        EXPECT_EQ(both.eta_cbrt, std::cbrt(rho / m.rho0)) << name << " eta " << eta;
         EXPECT_EQ(both.temperature, eos.temperature(rho, e)) << name << " eta " << eta;
       }
   }

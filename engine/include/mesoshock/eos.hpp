@@ -42,9 +42,12 @@ class MieGruneisenEos final : public Eos {
   double melt_energy_volumetric(double eta) const;
   // The melt energy of eq (22) (per unit initial volume, Pa) and the temperature of eq (25), K,
   // of one state at once: both read the isentrope at the same compression, which is evaluated
-  // once. The same values as melt_energy_volumetric(rho / rho0) and temperature(rho, e).
+  // once, and the melt temperature of eq (23) is formed from the isentrope's temperature
+  // factor (T_m / T_m0 = theta^2 / eta^(2/3), the same function). The values equal those of
+  // melt_energy_volumetric(rho / rho0) and temperature(rho, e) to round-off. eta^(1/3), which
+  // the strength model's eqs (19)-(20) need too, is returned with them.
   struct MeltAndTemperature {
-    double melt_energy_volumetric = 0, temperature = 0;
+    double melt_energy_volumetric = 0, temperature = 0, eta_cbrt = 1;
   };
   MeltAndTemperature melt_and_temperature(double rho, double e) const;
   const MaterialParams& params() const { return m_; }

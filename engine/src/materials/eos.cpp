@@ -256,8 +256,11 @@ MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double
   const double es = isentrope_energy(eta);
   const double theta = isentrope_theta(m_, eta);
   const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
-  return {cold + m_.cp_volumetric * melt_temperature(eta),
-          (E - es) / m_.cp_volumetric + m_.t_ref * theta};
+  // Eq (23): T_m0 exp[2a(1 - 1/eta)] eta^(2(gamma0 - a - 1/3)) = T_m0 theta^2 / eta^(2/3), which
+  // saves an exp and a pow per call (the strength model calls it per cell and material).
+  const double eta13 = std::cbrt(eta);
+  const double t_melt = m_.t_m0 * (theta * theta) / (eta13 * eta13);
+  return {cold + m_.cp_volumetric * t_melt, (E - es) / m_.cp_volumetric + m_.t_ref * theta, eta13};
 }
 
 std::unique_ptr<Eos> make_eos(const MaterialParams& m) {

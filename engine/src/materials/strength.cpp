@@ -27,14 +27,13 @@ SteinbergGuinan::SteinbergGuinan(const MaterialParams& m)
 
 StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double eps_p) const {
   if (!m_.has_strength() || !(rho > 0.0)) return {};  // fluid (Y0 = 0) or void
-  const double eta = rho / m_.rho0;
   const double E = m_.rho0 * e;  // per unit initial volume, as in eqs (19)-(22)
   const MieGruneisenEos::MeltAndTemperature state = eos_.melt_and_temperature(rho, e);
   const double e_melt = state.melt_energy_volumetric;
   if (E >= e_melt) return {};  // molten, eq (22)
 
   const double t = state.temperature;
-  const double eta13 = std::cbrt(eta);
+  const double eta13 = state.eta_cbrt;
   // Melt softening exp(-f E / (E_m - E)). E is measured from the 300 K reference state, so cold
   // tension gives E < 0 and a factor above 1; it is clamped to 1 (no strengthening from the
   // softening term). The unclamped factor would differ by f |E| / (E_m - E), below 1e-3 for
