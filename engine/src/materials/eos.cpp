@@ -65,6 +65,7 @@ constexpr double kTensionCutoffFraction = 0.1;
 
 struct MgCoeffs {
   double rho0, k, s1, s2, s3, gamma0, a, mu_cap, ref_cap, dref_cap, c2_floor;
+  bool linear_us_up;  // S2 = S3 = 0: Us linear in up
 };
 
 double denominator(const MgCoeffs& c, double mu) {
@@ -73,13 +74,21 @@ double denominator(const MgCoeffs& c, double mu) {
 }
 
 // Reference curve R(mu) and its derivative for the compression branch, uncapped.
-void reference_compression(const MgCoeffs& c, double mu, double& r, double& dr) {
-  const double mp1 = mu + 1.0;
+inline void reference_compression(const MgCoeffs& c, double mu, double& r, double& dr) {
   const double num = mu * (2.0 + (2.0 - c.gamma0) * mu - (c.gamma0 - c.a) * mu * mu);
   const double dnum = 2.0 + 2.0 * (2.0 - c.gamma0) * mu - 3.0 * (c.gamma0 - c.a) * mu * mu;
-  const double d = denominator(c, mu);
-  const double dd = -(c.s1 - 1.0) - c.s2 * mu * (mu + 2.0) / (mp1 * mp1) -
-                    c.s3 * mu * mu * (mu + 3.0) / (mp1 * mp1 * mp1);
+  double d, dd;
+  if (c.linear_us_up) {
+    // S2 = S3 = 0 (every library material): the S2 and S3 terms are +0 for mu >= 0, so
+    // dropping them gives the same bits and saves four divisions.
+    d = 1.0 - (c.s1 - 1.0) * mu;
+    dd = -(c.s1 - 1.0);
+  } else {
+    const double mp1 = mu + 1.0;
+    d = denominator(c, mu);
+    dd = -(c.s1 - 1.0) - c.s2 * mu * (mu + 2.0) / (mp1 * mp1) -
+         c.s3 * mu * mu * (mu + 3.0) / (mp1 * mp1 * mp1);
+  }
   const double d2 = d * d;
   r = 0.5 * c.k * num / d2;
   dr = 0.5 * c.k * (dnum / d2 - 2.0 * num * dd / (d2 * d));
@@ -109,8 +118,10 @@ inline void mg_state(const MgCoeffs& c, double mu, double E, double& p, double& 
 
 MgCoeffs coeffs_of(const MaterialParams& m, double mu_cap, double ref_cap, double dref_cap) {
   const double floor = kSoundFloorFraction * m.c0;
-  return {m.rho0,   m.rho0 * m.c0 * m.c0, m.s1, m.s2, m.s3, m.gamma0, m.a, mu_cap, ref_cap,
-          dref_cap, floor * floor};
+  MgCoeffs c{m.rho0,   m.rho0 * m.c0 * m.c0, m.s1, m.s2, m.s3, m.gamma0, m.a, mu_cap, ref_cap,
+             dref_cap, floor * floor,        false};
+  c.linear_us_up = m.s2 == 0.0 && m.s3 == 0.0;
+  return c;
 }
 
 // Smallest mu > 0 with D(mu) = kDenominatorCap, or +inf if D stays above it up to mu = 10
