@@ -135,7 +135,7 @@ void for_each_array(const solver::Solver& s, F&& f) {
   f("node.flux", n.flux);
   f("node.ua_u", n.ua_u);
   f("node.ua_v", n.ua_v);
-  f("node.ke_loss", n.ke_loss);
+  f("node.ke_loss_specific", n.ke_loss_specific);
   f("node.u_new", n.u_new);
   f("node.v_new", n.v_new);
 }

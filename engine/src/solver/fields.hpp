@@ -84,8 +84,10 @@ struct NodeFields {
   std::vector<double> uc, vc;          // time-centred velocity of the step, (u0 + u) / 2
   std::vector<double> mass_pre, flux;  // momentum remap scratch: 4 x dual mass, dual mass flux
   std::vector<double> ua_u, ua_v;      // momentum remap scratch: face velocities of u and v
-  std::vector<double> ke_loss;         // kinetic energy the momentum remap lost at each node
-  std::vector<double> u_new, v_new;    // scratch: remapped velocity components
+  // Kinetic energy the momentum remap lost at each node, per unit of the summed mass of its
+  // four cells (J/kg): the specific heating it gives each of them.
+  std::vector<double> ke_loss_specific;
+  std::vector<double> u_new, v_new;  // scratch: remapped velocity components
 };
 
 }  // namespace mesoshock::solver

@@ -133,8 +133,20 @@ inline void Solver::partition_volume_change(std::size_t c, double d_vol, double*
     rest = d_vol - d_void;
   }
   double vs = 0;
-  for (std::size_t m = 0; m < nslot; ++m) vs += slots_[m].vol[c];
-  for (std::size_t m = 0; m < nslot; ++m) d_vol_m[m] = vs > 0 ? rest * slots_[m].vol[c] / vs : 0.0;
+  std::size_t present = 0, last = 0;
+  for (std::size_t m = 0; m < nslot; ++m) {
+    const double v = slots_[m].vol[c];
+    vs += v;
+    if (v > 0) ++present, last = m;
+  }
+  if (present == 1) {
+    // A single solid takes the whole change (exactly: no share to round).
+    for (std::size_t m = 0; m < nslot; ++m) d_vol_m[m] = 0.0;
+    d_vol_m[last] = rest;
+  } else {
+    const double share = vs > 0 ? rest / vs : 0.0;  // one division per cell, not per slot
+    for (std::size_t m = 0; m < nslot; ++m) d_vol_m[m] = slots_[m].vol[c] * share;
+  }
   if (vs <= 0) d_void = d_vol;
 }
 

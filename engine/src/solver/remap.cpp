@@ -578,7 +578,7 @@ void Solver::remap_momentum_along() {
         // A node in void carries no momentum; what little its fluxes carried is dropped
         // rather than deposited as heat in the slivers of material around it.
         u_new[n] = v_new[n] = 0;
-        nf.ke_loss[n] = 0;
+        nf.ke_loss_specific[n] = 0;
         continue;
       }
       // Loss of this sweep (the deposit reads only these nodes).
@@ -607,7 +607,8 @@ void Solver::remap_momentum_along() {
       };
       u_new[n] = update(u, ua_u, u_held(i));
       v_new[n] = update(v, ua_v, v_held(j));
-      nf.ke_loss[n] = loss;
+      // Per unit of the four cells' mass, as the deposit shares it (m_post > m_floor > 0).
+      nf.ke_loss_specific[n] = loss / mass4[n];
     }
   }
 #pragma omp parallel for schedule(static) num_threads(threads_)
@@ -640,25 +641,17 @@ void Solver::deposit_kinetic_energy_loss() {
     const bool skip_bottom_nodes = j == 0 && driven_bottom;
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
-      const double mc = cf.mass_post[c];
-      if (mc <= 0) continue;
-      double gain = 0;
-      // The node's whole mass, ghost cells included: a wall node's loss belongs to the interior
-      // only in the share of mass the interior gives it. (remap_momentum left the sum of its
-      // four cells in mass_pre.) Nodes in the order (i, j), (i+1, j), (i, j+1), (i+1, j+1).
-      auto take = [&](std::size_t n) {
-        const double m_node = nf.mass_pre[n];
-        if (m_node > 0) gain += nf.ke_loss[n] * mc / m_node;
-      };
+      if (cf.mass_post[c] <= 0) continue;
+      // Each node's loss is shared among its four cells in proportion to their masses, ghost
+      // cells included (a wall node's loss belongs to the interior only in the share of mass
+      // the interior gives it): the cell of mass m_c gains m_c * loss / (sum of the four
+      // masses), i.e. the specific energy ke_loss_specific of each of its four nodes. Nodes in
+      // the order (i, j), (i+1, j), (i, j+1), (i+1, j+1).
       const std::size_t n0 = g.n(i, j), n1 = n0 + node_row;
-      if (!skip_bottom_nodes) {
-        take(n0);
-        take(n0 + 1);
-      }
-      take(n1);
-      take(n1 + 1);
-      if (gain == 0) continue;
-      const double de = gain / mc;
+      double de = 0;
+      if (!skip_bottom_nodes) de += nf.ke_loss_specific[n0] + nf.ke_loss_specific[n0 + 1];
+      de += nf.ke_loss_specific[n1] + nf.ke_loss_specific[n1 + 1];
+      if (de == 0) continue;
       for (auto& s : slots_)
         if (s.vol[c] > 0) s.e[c] += de;
     }

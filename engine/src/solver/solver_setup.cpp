@@ -62,7 +62,7 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
     throw std::invalid_argument("solver: at most 64 material slots");
   auto& nf = nodes_;
   for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u,
-                  &nf.ua_v, &nf.ke_loss, &nf.u_new, &nf.v_new})
+                  &nf.ua_v, &nf.ke_loss_specific, &nf.u_new, &nf.v_new})
     f->assign(nn, 0.0);
   // Initial nodal velocity: mean of the adjacent interior cells' velocities.
   for (int j = 0; j <= grid_.ny; ++j) {
@@ -130,6 +130,7 @@ template <std::size_t kSlots>
 void Solver::update_eos_slots() {
   const auto& g = grid_;
   const double vcell = g.cell_volume();
+  const double inv_vcell = 1.0 / vcell;  // volume averages by multiplication
   const int j_end = std::min(g.ny + Grid::kGhost, active_rows_ + Grid::kGhost);
   // The EOS is evaluated only where a material is present: batched over each row, one
   // dispatch per material and row, on the cells of the row that hold it (gathered when the row
@@ -189,7 +190,7 @@ void Solver::update_eos_slots() {
         }
         // Eq (34): volume-fraction weighted pressure; void contributes nothing.
         cf.mass[c] = mass;
-        cf.pressure[c] = p_mix / vcell;
+        cf.pressure[c] = p_mix * inv_vcell;
         cf.void_vol[c] = std::max(0.0, vcell - vs);
         // A cell that still holds open pore space is stress-free on its nodes (see
         // kOpenPoreFraction): its stress deviator does not load the mesh. One the coming step
@@ -198,9 +199,9 @@ void Solver::update_eos_slots() {
                           cf.void_vol[c] - kOpenPoreFraction * vcell > closing_volume(i, j);
         cf.open[c] = open;
         cf.cs[c] = open ? 0.0 : cs_max;
-        cf.sxx[c] = open ? 0.0 : sxx / vcell;
-        cf.syy[c] = open ? 0.0 : syy / vcell;
-        cf.sxy[c] = open ? 0.0 : sxy / vcell;
+        cf.sxx[c] = open ? 0.0 : sxx * inv_vcell;
+        cf.syy[c] = open ? 0.0 : syy * inv_vcell;
+        cf.sxy[c] = open ? 0.0 : sxy * inv_vcell;
         cf.shear_speed2[c] = open ? 0.0 : shear2;
       }
     }
@@ -328,7 +329,7 @@ void Solver::release_scratch() {
   std::vector<std::uint16_t>().swap(cf.flux_slots);
   auto& nf = nodes_;
   for (auto* f : {&nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u, &nf.ua_v,
-                  &nf.ke_loss, &nf.u_new, &nf.v_new})
+                  &nf.ke_loss_specific, &nf.u_new, &nf.v_new})
     drop(*f);
   scratch_released_ = true;
 }
