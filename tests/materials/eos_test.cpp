@@ -250,9 +250,10 @@ TEST(MieGruneisen, MeltTemperatureAndEnergy) {
 // The strength model reads melt energy and temperature through the combined call; it must give
 // the numbers of the two separate ones across compression, tension and hot states. The
 // temperature shares their arithmetic and is equal bit for bit. The melt energy forms eq (23)
-// as T_m0 theta^2 / eta^(2/3) in place of its own exp and pow: equal to a few ulp of the melt
-// energy (the tolerance, 1e-14 relative, is about 50 ulp; a wrong exponent in the identity
-// would be off by percents at eta = 0.8 or 1.5). eta_cbrt is cbrt(eta) exactly.
+// as T_m0 theta^2 / eta^(2/3) with the tabulated theta in place of the formula's own exp and
+// pow: equal to 1e-12 relative (theta's table is good to 1e-13, see the test below; a wrong
+// exponent in the identity would be off by percents at eta = 0.8 or 1.5). eta_cbrt is
+// cbrt(eta) exactly.
 TEST(MieGruneisen, MeltAndTemperatureMatchTheSeparateCalls) {
   for (const char* name : {"ni-alloy-1", "stainless-steel", "ni-alloy-1-heavy"}) {
     const auto m = get(name);
@@ -262,11 +263,27 @@ TEST(MieGruneisen, MeltAndTemperatureMatchTheSeparateCalls) {
         const double rho = m.rho0 * eta;
         const auto both = eos.melt_and_temperature(rho, e);
         const double want = eos.melt_energy_volumetric(rho / m.rho0);
-        EXPECT_NEAR(both.melt_energy_volumetric, want, 1e-14 * std::abs(want))
+        EXPECT_NEAR(both.melt_energy_volumetric, want, 1e-12 * std::abs(want))
             << name << " eta " << eta << " e " << e;
         EXPECT_EQ(both.eta_cbrt, std::cbrt(rho / m.rho0)) << name << " eta " << eta;
         EXPECT_EQ(both.temperature, eos.temperature(rho, e)) << name << " eta " << eta;
       }
+  }
+}
+
+// theta(eta) = exp(a (1 - 1/eta)) eta^(gamma0 - a) is read from a cubic Hermite table with
+// exact slopes on a 0.001 grid in eta: its error is O(h^4 theta'''') ~ 1e-14. The tolerance,
+// 1e-12 relative, leaves room for rounding; slopes off by 0.1% give errors of 2e-8
+// between nodes. Outside [0.5, 3] the formula itself is used.
+TEST(MieGruneisen, TabulatedTemperatureFactorMatchesItsFormula) {
+  for (const char* name : {"ni-alloy-1", "stainless-steel"}) {
+    const auto m = get(name);
+    const MieGruneisenEos eos(m);
+    for (double eta = 0.3; eta <= 3.4; eta += 0.000737) {
+      const double want = std::exp(m.a * (1.0 - 1.0 / eta)) * std::pow(eta, m.gamma0 - m.a);
+      ASSERT_NEAR(eos.isentrope_temperature_factor(eta), want, 1e-12 * want)
+          << name << " eta " << eta;
+    }
   }
 }
 

@@ -44,26 +44,38 @@ class MieGruneisenEos final : public Eos {
   // of one state at once: both read the isentrope at the same compression, which is evaluated
   // once, and the melt temperature of eq (23) is formed from the isentrope's temperature
   // factor (T_m / T_m0 = theta^2 / eta^(2/3), the same function). The values equal those of
-  // melt_energy_volumetric(rho / rho0) and temperature(rho, e) to round-off. eta^(1/3), which
-  // the strength model's eqs (19)-(20) need too, is returned with them.
+  // melt_energy_volumetric(rho / rho0) and temperature(rho, e) to 1e-13 (the tabulated
+  // theta). eta^(1/3), which the strength model's eqs (19)-(20) need too, is returned with
+  // them.
   struct MeltAndTemperature {
     double melt_energy_volumetric = 0, temperature = 0, eta_cbrt = 1;
   };
   MeltAndTemperature melt_and_temperature(double rho, double e) const;
+  // The isentrope's temperature factor theta = T_s / T_ref = exp(a(1-1/eta)) eta^(gamma0-a)
+  // as the EOS evaluates it (tabulated within [0.5, 3], the formula outside).
+  double isentrope_temperature_factor(double eta) const { return isentrope_at(eta).theta; }
   const MaterialParams& params() const { return m_; }
 
  private:
   MaterialParams m_;
   // Principal 300 K isentrope energy E_s(eta), tabulated on a uniform eta grid at construction
-  // (eq 27's integral); E_c = E_s - 300 c_p exp(a(1-1/eta)) eta^(gamma0-a).
+  // (eq 27's integral); E_c = E_s - 300 c_p theta(eta), theta = exp(a(1-1/eta)) eta^(gamma0-a)
+  // the isentrope's temperature factor, tabulated on the same grid: the strength model reads
+  // both per cell, and one Hermite interpolation replaces an exp and a pow (theta is smooth:
+  // the cubic's error on this grid is below 1e-13 of theta).
   double eta_min_ = 0.5, eta_max_ = 3.0, deta_ = 0;
   std::vector<double> isentrope_energy_;
   std::vector<double> isentrope_slope_;  // dE_s/deta = P(eta, E_s)/eta^2 at the nodes
+  std::vector<double> theta_, theta_slope_;
+  struct IsentropePoint {
+    double energy, theta;
+  };
+  // E_s and theta at eta: cubic Hermite in the table, outside it E_s on its end tangent and
+  // theta from its formula.
+  IsentropePoint isentrope_at(double eta) const;
   // Beyond mu_cap_ (where the eq-28 denominator has fallen to 1/4) the reference curve is
   // continued linearly from its value and slope there, so P stays finite near mu = 1/(S1-1).
   double mu_cap_ = 0, ref_cap_ = 0, dref_cap_ = 0;
-  // E_s(eta) by cubic Hermite interpolation of the table (linear outside [eta_min, eta_max]).
-  double isentrope_energy(double eta) const;
 };
 
 class IdealGasEos final : public Eos {

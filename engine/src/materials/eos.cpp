@@ -190,30 +190,40 @@ MieGruneisenEos::MieGruneisenEos(const MaterialParams& m) : m_(m) {
   };
   sweep(+1);
   sweep(-1);
+  theta_.assign(intervals + 1, 0.0);
+  theta_slope_.assign(intervals + 1, 0.0);
   for (int i = 0; i <= intervals; ++i) {
-    isentrope_slope_[i] = rhs(1.0 + (i - i1) * deta_, isentrope_energy_[i]);
+    const double eta = 1.0 + (i - i1) * deta_;
+    isentrope_slope_[i] = rhs(eta, isentrope_energy_[i]);
+    theta_[i] = isentrope_theta(m_, eta);
+    // d theta / d eta = theta (a / eta^2 + (gamma0 - a) / eta)
+    theta_slope_[i] = theta_[i] * (m_.a / (eta * eta) + (m_.gamma0 - m_.a) / eta);
   }
 }
 
-double MieGruneisenEos::isentrope_energy(double eta) const {
+MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta) const {
   const int last = static_cast<int>(isentrope_energy_.size()) - 1;
   // Outside the table the isentrope is continued along its end tangent: such states (eta < 0.5
   // is a failed/void cell, eta > 3 beyond 10 TPa) only feed the temperature estimate.
   if (eta <= eta_min_) {
-    return isentrope_energy_[0] + isentrope_slope_[0] * (eta - eta_min_);
+    return {isentrope_energy_[0] + isentrope_slope_[0] * (eta - eta_min_),
+            isentrope_theta(m_, eta)};
   }
   if (eta >= eta_max_) {
-    return isentrope_energy_[last] + isentrope_slope_[last] * (eta - eta_max_);
+    return {isentrope_energy_[last] + isentrope_slope_[last] * (eta - eta_max_),
+            isentrope_theta(m_, eta)};
   }
   const double x = (eta - eta_min_) / deta_;
   const int i = std::min(static_cast<int>(x), last - 1);
   const double t = x - i;
-  // Cubic Hermite with the ODE slopes at both nodes: O(deta^4) like the RK4 table itself.
+  // Cubic Hermite with the exact slopes at both nodes: O(deta^4) like the RK4 table itself.
   const double t2 = t * t, t3 = t2 * t;
-  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t;
-  const double h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
-  return h00 * isentrope_energy_[i] + h10 * deta_ * isentrope_slope_[i] +
-         h01 * isentrope_energy_[i + 1] + h11 * deta_ * isentrope_slope_[i + 1];
+  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = (t3 - 2 * t2 + t) * deta_;
+  const double h01 = -2 * t3 + 3 * t2, h11 = (t3 - t2) * deta_;
+  return {
+      h00 * isentrope_energy_[i] + h10 * isentrope_slope_[i] + h01 * isentrope_energy_[i + 1] +
+          h11 * isentrope_slope_[i + 1],
+      h00 * theta_[i] + h10 * theta_slope_[i] + h01 * theta_[i + 1] + h11 * theta_slope_[i + 1]};
 }
 
 void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e,
@@ -237,7 +247,8 @@ void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, cons
 }
 
 double MieGruneisenEos::cold_energy_volumetric(double eta) const {
-  return isentrope_energy(eta) - m_.t_ref * m_.cp_volumetric * isentrope_theta(m_, eta);
+  const IsentropePoint s = isentrope_at(eta);
+  return s.energy - m_.t_ref * m_.cp_volumetric * s.theta;
 }
 
 double MieGruneisenEos::temperature(double rho, double e) const {
@@ -245,7 +256,8 @@ double MieGruneisenEos::temperature(double rho, double e) const {
   // state (rho0, e = 0) gives T_ref exactly. The paper's 300 K is T_ref (300 K by default).
   const double eta = rho / m_.rho0;
   const double E = m_.rho0 * e;
-  return (E - isentrope_energy(eta)) / m_.cp_volumetric + m_.t_ref * isentrope_theta(m_, eta);
+  const IsentropePoint s = isentrope_at(eta);
+  return (E - s.energy) / m_.cp_volumetric + m_.t_ref * s.theta;
 }
 
 double MieGruneisenEos::melt_temperature(double eta) const {
@@ -264,8 +276,8 @@ MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double
   // isentrope energy and temperature factor shared.
   const double eta = rho / m_.rho0;
   const double E = m_.rho0 * e;
-  const double es = isentrope_energy(eta);
-  const double theta = isentrope_theta(m_, eta);
+  const IsentropePoint s = isentrope_at(eta);
+  const double es = s.energy, theta = s.theta;
   const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
   // Eq (23): T_m0 exp[2a(1 - 1/eta)] eta^(2(gamma0 - a - 1/3)) = T_m0 theta^2 / eta^(2/3), which
   // saves an exp and a pow per call (the strength model calls it per cell and material).
