@@ -1,5 +1,8 @@
 #pragma once
 // Steinberg-Guinan shear modulus and yield, eqs (19)-(22), and J2 radial return, eqs (16)-(18).
+#include <algorithm>
+#include <cmath>
+
 #include "mesoshock/eos.hpp"
 #include "mesoshock/material.hpp"
 
@@ -11,7 +14,7 @@ struct Deviator {
   double xx = 0, yy = 0, xy = 0, zz = 0;
   double j2() const { return 0.5 * (xx * xx + yy * yy + zz * zz) + xy * xy; }
   // von Mises equivalent stress, eq (18): sqrt(3/2 s:s) = sqrt(3 J2).
-  double von_mises() const;
+  double von_mises() const { return std::sqrt(3.0 * j2()); }
 };
 
 struct StrengthState {
@@ -40,7 +43,26 @@ struct ReturnResult {
 
 // Radial return (Krieg and Key): if sqrt(3 J2(trial)) > yield, scale the deviator back onto
 // the yield surface; the equivalent plastic strain increment is (sigma_vm - Y)/(3 G).
-// Pure function. With yield <= 0 the deviator returns to zero (fluid / melted).
-ReturnResult radial_return(const Deviator& trial, double yield, double shear_modulus);
+// Pure function. With yield <= 0 the deviator returns to zero (fluid / melted). Inline: the
+// strength update calls it per cell and material.
+inline ReturnResult radial_return(const Deviator& trial, double yield, double shear_modulus) {
+  ReturnResult r;
+  const double vm = trial.von_mises();
+  const double y = std::max(yield, 0.0);
+  // A relative slack of 1e-12 makes the return idempotent: a deviator already returned onto
+  // the surface (von Mises = Y up to rounding) is left alone.
+  if (vm <= y * (1.0 + 1e-12)) {
+    r.s = trial;
+    return r;
+  }
+  // Eq (16) integrated with the elastic predictor: the plastic corrector is radial in deviator
+  // space, s = s_trial Y / sigma_vm, and the plastic strain increment of eq (17) is
+  // (sigma_vm - Y) / (3 G). Scaling keeps the trace (zero) of the deviator.
+  const double scale = y / vm;
+  r.s = {trial.xx * scale, trial.yy * scale, trial.xy * scale, trial.zz * scale};
+  r.d_eps_p = shear_modulus > 0.0 ? (vm - y) / (3.0 * shear_modulus) : 0.0;
+  r.plastic = true;
+  return r;
+}
 
 }  // namespace mesoshock

@@ -1,15 +1,11 @@
-// Steinberg-Guinan shear modulus and yield strength, eqs (19)-(22), and the J2 radial return of
-// eqs (16)-(18) (Krieg and Key 1976).
+// Steinberg-Guinan shear modulus and yield strength, eqs (19)-(22). The J2 radial return of
+// eqs (16)-(18) (Krieg and Key 1976) is inline in the header.
 #include "mesoshock/strength.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 namespace mesoshock {
-
-double Deviator::von_mises() const {
-  return std::sqrt(3.0 * j2());
-}
 
 namespace {
 // The strength model reads temperature and melt energy from a Mie-Grueneisen EOS. A material
@@ -48,26 +44,6 @@ StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double e
       std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + std::max(eps_p, 0.0)), m_.n), m_.y_max);
   s.yield = std::max(0.0, hardening * (1.0 + m_.a_y * p / eta13 - thermal) * soft);  // (20)
   return s;
-}
-
-ReturnResult radial_return(const Deviator& trial, double yield, double shear_modulus) {
-  ReturnResult r;
-  const double vm = trial.von_mises();
-  const double y = std::max(yield, 0.0);
-  // A relative slack of 1e-12 makes the return idempotent: a deviator already returned onto
-  // the surface (von Mises = Y up to rounding) is left alone.
-  if (vm <= y * (1.0 + 1e-12)) {
-    r.s = trial;
-    return r;
-  }
-  // Eq (16) integrated with the elastic predictor: the plastic corrector is radial in deviator
-  // space, s = s_trial Y / sigma_vm, and the plastic strain increment of eq (17) is
-  // (sigma_vm - Y) / (3 G). Scaling keeps the trace (zero) of the deviator.
-  const double scale = y / vm;
-  r.s = {trial.xx * scale, trial.yy * scale, trial.xy * scale, trial.zz * scale};
-  r.d_eps_p = shear_modulus > 0.0 ? (vm - y) / (3.0 * shear_modulus) : 0.0;
-  r.plastic = true;
-  return r;
 }
 
 }  // namespace mesoshock

@@ -235,14 +235,38 @@ void Solver::apply_cell_boundaries() {
       copy_cell(g.c(g.nx - 1 + k, j), g.c(rs ? g.nx - k : g.nx - 1, j), rs);
     }
   }
-  for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
-    for (int k = 1; k <= Grid::kGhost; ++k) {
-      const bool bs = bottom_ == Boundary::kSymmetry;
-      copy_cell(g.c(i, -k), g.c(i, bs ? k - 1 : 0), bs);
-      if (j_top == g.ny) {
-        const bool ts = top_ == Boundary::kSymmetry;
-        copy_cell(g.c(i, g.ny - 1 + k), g.c(i, ts ? g.ny - k : g.ny - 1), ts);
+  // Ghost rows: whole rows (ghost columns included) copied array by array, the same values
+  // as copy_cell per cell, in contiguous runs.
+  const std::size_t row = static_cast<std::size_t>(g.cell_stride());
+  auto copy_row = [&](int dst_j, int src_j, bool flip_xy) {
+    const std::size_t dst = g.c(-Grid::kGhost, dst_j), src = g.c(-Grid::kGhost, src_j);
+    auto copy = [&](std::vector<double>& f) {
+      std::copy(f.begin() + src, f.begin() + src + row, f.begin() + dst);
+    };
+    for (auto& s : slots_) {
+      copy(s.vol);
+      copy(s.rho);
+      copy(s.e);
+      copy(s.p);
+      if (s.has_strength()) {
+        copy(s.sxx);
+        copy(s.syy);
+        copy(s.szz);
+        copy(s.eps);
+        if (flip_xy) {
+          for (std::size_t k = 0; k < row; ++k) s.sxy[dst + k] = -s.sxy[src + k];
+        } else {
+          copy(s.sxy);
+        }
       }
+    }
+  };
+  for (int k = 1; k <= Grid::kGhost; ++k) {
+    const bool bs = bottom_ == Boundary::kSymmetry;
+    copy_row(-k, bs ? k - 1 : 0, bs);
+    if (j_top == g.ny) {
+      const bool ts = top_ == Boundary::kSymmetry;
+      copy_row(g.ny - 1 + k, ts ? g.ny - k : g.ny - 1, ts);
     }
   }
 }
