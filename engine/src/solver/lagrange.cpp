@@ -269,7 +269,11 @@ void Solver::lagrange_step_slots(double dt) {
   }
 
   // 2. Accelerate: nodal forces from the stress of the four surrounding cells, F = -int sigma
-  //    grad N dA for bilinear N; sigma = -(p + q) I + s.
+  //    grad N dA for bilinear N; sigma = -(p + q) I + s. Without a material with strength the
+  //    cell deviators s are zero everywhere (update_eos writes them so), and the forces are
+  //    those of the pressure alone: -(-pq ax + 0 ay) is pq ax, the same value.
+  bool deviators = false;
+  for (const auto& s : slots_) deviators = deviators || s.has_strength();
   double full_node_mass = 0;
   for (const auto& s : slots_) full_node_mass = std::max(full_node_mass, s.params.rho0);
   full_node_mass *= vcell;
@@ -287,8 +291,13 @@ void Solver::lagrange_step_slots(double dt) {
       for (int k = 0; k < 4; ++k) {
         const std::size_t c = g.c(cis[k], cjs[k]);
         const double pq = cf.p_force[c] + cf.q[c];
-        const double sxx = cf.sxx[c] - pq, syy = cf.syy[c] - pq, sxy = cf.sxy[c];
         const double ax = sxs[k] * 0.5 * g.dy, ay = sys[k] * 0.5 * g.dx;
+        if (!deviators) {
+          fx += pq * ax;
+          fy += pq * ay;
+          continue;
+        }
+        const double sxx = cf.sxx[c] - pq, syy = cf.syy[c] - pq, sxy = cf.sxy[c];
         const double ffx = -(sxx * ax + sxy * ay), ffy = -(sxy * ax + syy * ay);
         fx += ffx;
         fy += ffy;
@@ -360,14 +369,18 @@ void Solver::lagrange_step_slots(double dt) {
         cf.void_vol[c] += dv;
         continue;
       }
-      // Time-centred strain rate, the same discrete gradient as the nodal forces.
-      const VelocityGradient gr = centred_gradient(i, j);
-      const double dudx = gr.dudx, dvdy = gr.dvdy;
-      const double dxy = 0.5 * (gr.dudy + gr.dvdx);
-      // Cell work: -(p + q) dV + s:d V dt, exactly what the nodal forces did.
-      const double w_cell =
-          -(cf.p_force[c] + cf.q[c]) * dv +
-          (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
+      // Cell work: -(p + q) dV + s:d V dt, exactly what the nodal forces did. The deviator's
+      // part needs the time-centred strain rate, the same discrete gradient as the nodal
+      // forces; without deviators it is zero (and so is every material's, below).
+      double w_cell = -(cf.p_force[c] + cf.q[c]) * dv;
+      double dudx = 0, dvdy = 0, dxy = 0;
+      if (deviators) {
+        const VelocityGradient gr = centred_gradient(i, j);
+        dudx = gr.dudx;
+        dvdy = gr.dvdy;
+        dxy = 0.5 * (gr.dudy + gr.dvdx);
+        w_cell += (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
+      }
       double dvoid;
       partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid);
       double w_own = 0;
