@@ -618,10 +618,7 @@ void Solver::remap_momentum_along() {
       nf.u[n] = u_new[n];
       nf.v[n] = v_new[n];
     }
-  deposit_kinetic_energy_loss();
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j < j_end; ++j)
-    for (int i = 0; i < g.nx; ++i) cf.mass[g.c(i, j)] = cf.mass_post[g.c(i, j)];
+  deposit_kinetic_energy_loss();  // also moves mass_post into mass, in the same pass
   apply_node_boundaries(nf.u, nf.v);
 }
 
@@ -631,7 +628,7 @@ void Solver::remap_momentum_along() {
 void Solver::deposit_kinetic_energy_loss() {
   const auto& g = grid_;
   auto& nf = nodes_;
-  const auto& cf = cells_;
+  auto& cf = cells_;
   const int j_end = std::min(g.ny, active_rows_);
   const bool driven_bottom = bottom_ == Boundary::kPiston;
   const std::size_t node_row = static_cast<std::size_t>(g.node_stride());
@@ -641,6 +638,7 @@ void Solver::deposit_kinetic_energy_loss() {
     const bool skip_bottom_nodes = j == 0 && driven_bottom;
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
+      cf.mass[c] = cf.mass_post[c];  // the sweep's cell mass becomes the cell's mass
       if (cf.mass_post[c] <= 0) continue;
       // Each node's loss is shared among its four cells in proportion to their masses, ghost
       // cells included (a wall node's loss belongs to the interior only in the share of mass

@@ -99,6 +99,8 @@ class Solver {
   void remap_momentum(bool along_x);
   template <bool kAlongX>
   void remap_momentum_along();
+  // The momentum remap's kinetic-energy loss as heat in the cells around each node; in the
+  // same pass the sweep's cell masses (mass_post) become the cells' masses.
   void deposit_kinetic_energy_loss();
   void apply_cell_boundaries();
   void apply_node_boundaries(std::vector<double>& u, std::vector<double>& v) const;
