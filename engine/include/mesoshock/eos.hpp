@@ -44,7 +44,7 @@ class MieGruneisenEos final : public Eos {
   // of one state at once: both read the isentrope at the same compression, which is evaluated
   // once, and the melt temperature of eq (23) is formed from the isentrope's temperature
   // factor (T_m / T_m0 = theta^2 / eta^(2/3), the same function). The values equal those of
-  // melt_energy_volumetric(rho / rho0) and temperature(rho, e) to 1e-13 (the tabulated
+  // melt_energy_volumetric(rho / rho0) and temperature(rho, e) to 1e-12 (the tabulated
   // theta). eta^(1/3), which the strength model's eqs (19)-(20) need too, is returned with
   // them.
   struct MeltAndTemperature {
@@ -62,7 +62,7 @@ class MieGruneisenEos final : public Eos {
   // (eq 27's integral); E_c = E_s - 300 c_p theta(eta), theta = exp(a(1-1/eta)) eta^(gamma0-a)
   // the isentrope's temperature factor, tabulated on the same grid: the strength model reads
   // both per cell, and one Hermite interpolation replaces an exp and a pow (theta is smooth:
-  // the cubic's error on this grid is below 1e-13 of theta).
+  // the cubic is within 1e-12 of the formula on this grid, tested).
   double eta_min_ = 0.5, eta_max_ = 3.0, deta_ = 0;
   std::vector<double> isentrope_energy_;
   std::vector<double> isentrope_slope_;  // dE_s/deta = P(eta, E_s)/eta^2 at the nodes

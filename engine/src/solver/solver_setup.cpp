@@ -212,36 +212,11 @@ void Solver::update_eos_slots() {
 // traction, eq 15), zero-gradient copies at transmitting and driven (inflow) boundaries.
 void Solver::apply_cell_boundaries() {
   const auto& g = grid_;
-  auto copy_cell = [&](std::size_t dst, std::size_t src, bool flip_xy) {
-    for (auto& s : slots_) {
-      s.vol[dst] = s.vol[src];
-      s.rho[dst] = s.rho[src];
-      s.e[dst] = s.e[src];
-      s.p[dst] = s.p[src];
-      if (s.has_strength()) {
-        s.sxx[dst] = s.sxx[src];
-        s.syy[dst] = s.syy[src];
-        s.sxy[dst] = flip_xy ? -s.sxy[src] : s.sxy[src];
-        s.szz[dst] = s.szz[src];
-        s.eps[dst] = s.eps[src];
-      }
-    }
-  };
-  const int j_top = std::min(active_rows_, g.ny);
-  for (int j = 0; j < j_top; ++j) {
-    for (int k = 1; k <= Grid::kGhost; ++k) {
-      const bool ls = left_ == Boundary::kSymmetry, rs = right_ == Boundary::kSymmetry;
-      copy_cell(g.c(-k, j), g.c(ls ? k - 1 : 0, j), ls);
-      copy_cell(g.c(g.nx - 1 + k, j), g.c(rs ? g.nx - k : g.nx - 1, j), rs);
-    }
-  }
-  // Ghost rows: whole rows (ghost columns included) copied array by array, the same values
-  // as copy_cell per cell, in contiguous runs.
-  const std::size_t row = static_cast<std::size_t>(g.cell_stride());
-  auto copy_row = [&](int dst_j, int src_j, bool flip_xy) {
-    const std::size_t dst = g.c(-Grid::kGhost, dst_j), src = g.c(-Grid::kGhost, src_j);
+  // Copies n consecutive cells from src to dst in every slot's fields: one ghost cell of a
+  // column (n = 1) or a whole ghost row, ghost columns included (n = the row stride).
+  auto copy_run = [&](std::size_t dst, std::size_t src, std::size_t n, bool flip_xy) {
     auto copy = [&](std::vector<double>& f) {
-      std::copy(f.begin() + src, f.begin() + src + row, f.begin() + dst);
+      std::copy(f.begin() + src, f.begin() + src + n, f.begin() + dst);
     };
     for (auto& s : slots_) {
       copy(s.vol);
@@ -254,19 +229,30 @@ void Solver::apply_cell_boundaries() {
         copy(s.szz);
         copy(s.eps);
         if (flip_xy) {
-          for (std::size_t k = 0; k < row; ++k) s.sxy[dst + k] = -s.sxy[src + k];
+          for (std::size_t k = 0; k < n; ++k) s.sxy[dst + k] = -s.sxy[src + k];
         } else {
           copy(s.sxy);
         }
       }
     }
   };
+  const int j_top = std::min(active_rows_, g.ny);
+  for (int j = 0; j < j_top; ++j) {
+    for (int k = 1; k <= Grid::kGhost; ++k) {
+      const bool ls = left_ == Boundary::kSymmetry, rs = right_ == Boundary::kSymmetry;
+      copy_run(g.c(-k, j), g.c(ls ? k - 1 : 0, j), 1, ls);
+      copy_run(g.c(g.nx - 1 + k, j), g.c(rs ? g.nx - k : g.nx - 1, j), 1, rs);
+    }
+  }
+  // Ghost rows after the ghost columns, so their corners copy the source rows' ghost cells.
+  const std::size_t row = static_cast<std::size_t>(g.cell_stride());
   for (int k = 1; k <= Grid::kGhost; ++k) {
     const bool bs = bottom_ == Boundary::kSymmetry;
-    copy_row(-k, bs ? k - 1 : 0, bs);
+    copy_run(g.c(-Grid::kGhost, -k), g.c(-Grid::kGhost, bs ? k - 1 : 0), row, bs);
     if (j_top == g.ny) {
       const bool ts = top_ == Boundary::kSymmetry;
-      copy_row(g.ny - 1 + k, ts ? g.ny - k : g.ny - 1, ts);
+      copy_run(g.c(-Grid::kGhost, g.ny - 1 + k), g.c(-Grid::kGhost, ts ? g.ny - k : g.ny - 1), row,
+               ts);
     }
   }
 }
