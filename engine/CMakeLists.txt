@@ -8,4 +8,10 @@ target_link_libraries(mesoshock_engine
   PRIVATE mesoshock_warnings ${HDF5_C_LIBRARIES} PNG::PNG)
 target_include_directories(mesoshock_engine PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_options(mesoshock_engine PRIVATE $<$<CONFIG:Release>:-O3>)
+# No code here reads floating-point exception flags or errno, so the compiler may evaluate both
+# arms of a select and keep one (a branch becomes a vector blend) and inline sqrt without its
+# errno call. Neither option changes a computed value: both leave IEEE rounding, operation order
+# and signed zeros alone (unlike -ffast-math); the solver's checksums are the same with and
+# without them.
+target_compile_options(mesoshock_engine PRIVATE -fno-trapping-math -fno-math-errno)
 set_target_properties(mesoshock_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -30,27 +30,32 @@ void Solver::compute_viscosity() {
   const double vcell = g.cell_volume();
   const double len = std::sqrt(g.dx * g.dy);
   const int j_end = std::min(g.ny, active_rows_);
+  const double two_dx = 2 * g.dx, two_dy = 2 * g.dy;
+  // Row by row through plain pointers, the branch as a select: the loop vectorises.
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j < j_end; ++j) {
+    const double* u_lo = &u[g.n(0, j)];
+    const double* u_hi = &u[g.n(0, j + 1)];
+    const double* v_lo = &v[g.n(0, j)];
+    const double* v_hi = &v[g.n(0, j + 1)];
+    const double* mass = &cf.mass[g.c(0, j)];
+    const double* cs = &cf.cs[g.c(0, j)];
+    const unsigned char* open = &cf.open[g.c(0, j)];
+    double* q = &cf.q[g.c(0, j)];
+#pragma omp simd
     for (int i = 0; i < g.nx; ++i) {
-      const std::size_t c = g.c(i, j);
-      const double dudx =
-          (u[g.n(i + 1, j)] + u[g.n(i + 1, j + 1)] - u[g.n(i, j)] - u[g.n(i, j + 1)]) / (2 * g.dx);
-      const double dvdy =
-          (v[g.n(i, j + 1)] + v[g.n(i + 1, j + 1)] - v[g.n(i, j)] - v[g.n(i + 1, j)]) / (2 * g.dy);
+      const double dudx = (u_lo[i + 1] + u_hi[i + 1] - u_lo[i] - u_hi[i]) / two_dx;
+      const double dvdy = (v_hi[i] + v_hi[i + 1] - v_lo[i] - v_lo[i + 1]) / two_dy;
       const double div = dudx + dvdy;
-      const double rho = cf.mass[c] / vcell;
+      const double rho = mass[i] / vcell;
       // No viscosity while the cell has open pore space: the mixed-cell closure closes the void
       // first, so the solid is not being compressed and there is no shock in it to spread.
       // (Otherwise the collapse of a nearly empty cell would deposit q dV in the sliver of
       // solid it holds, heating it without bound.) Dissipation comes when the pore has closed
       // and the solids meet.
-      if (div < 0 && rho > 0 && !cf.open[c]) {
-        const double dl = len * div;
-        cf.q[c] = rho * (kQuadraticQ * dl * dl - kLinearQ * cf.cs[c] * dl);
-      } else {
-        cf.q[c] = 0;
-      }
+      const double dl = len * div;
+      const double q_shock = rho * (kQuadraticQ * dl * dl - kLinearQ * cs[i] * dl);
+      q[i] = ((div < 0) & (rho > 0) & (open[i] == 0)) ? q_shock : 0.0;
     }
   }
 }
@@ -64,20 +69,32 @@ double Solver::compute_timestep() const {
   // correctly rounded division is monotonic in its divisor.
   double fastest = 0;
   const int j_end = std::min(g.ny, active_rows_);
+  // Row by row through plain pointers, an empty cell as a zero speed: the loop vectorises.
+  // (Every speed is >= 0, so a zero changes no maximum.)
 #pragma omp parallel for reduction(max : fastest) schedule(static) num_threads(threads_)
   for (int j = 0; j < j_end; ++j) {
+    const double* mass = &cf.mass[g.c(0, j)];
+    const double* cs = &cf.cs[g.c(0, j)];
+    const double* shear2 = &cf.shear_speed2[g.c(0, j)];
+    const double* q = &cf.q[g.c(0, j)];
+    const double* u_lo = &nodes_.u[g.n(0, j)];
+    const double* u_hi = &nodes_.u[g.n(0, j + 1)];
+    const double* v_lo = &nodes_.v[g.n(0, j)];
+    const double* v_hi = &nodes_.v[g.n(0, j + 1)];
+    double row_fastest = 0;
+#pragma omp simd reduction(max : row_fastest)
     for (int i = 0; i < g.nx; ++i) {
-      const std::size_t c = g.c(i, j);
-      if (cf.mass[c] <= 0) continue;
-      const double rho = cf.mass[c] / vcell;
+      const double rho = mass[i] / vcell;
       // Cells with open pore space carry no stress (cs = 0 there): only their motion counts.
       // Signal speed: sound, elastic shear stiffening (4G/3 rho) and viscosity (2q/rho).
-      const double c2 = cf.cs[c] * cf.cs[c] + cf.shear_speed2[c] + 2.0 * cf.q[c] / rho;
-      double uc, vc;
-      cell_velocity(i, j, uc, vc);
+      const double c2 = cs[i] * cs[i] + shear2[i] + 2.0 * q[i] / rho;
+      // The cell's velocity: the mean of its four nodes (cell_velocity).
+      const double uc = 0.25 * (u_lo[i] + u_lo[i + 1] + u_hi[i] + u_hi[i + 1]);
+      const double vc = 0.25 * (v_lo[i] + v_lo[i + 1] + v_hi[i] + v_hi[i + 1]);
       const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
-      fastest = std::max(fastest, speed);
+      row_fastest = std::max(row_fastest, mass[i] > 0 ? speed : 0.0);
     }
+    fastest = std::max(fastest, row_fastest);
   }
   const double dt = fastest > 0 ? h / fastest : std::numeric_limits<double>::max();
   return cfl_ * dt;
@@ -92,19 +109,26 @@ void Solver::face_volume_fluxes(double dt) {
   const auto& u1 = nodes_.u;
   const auto& v1 = nodes_.v;
   const int j_end = std::min(g.ny, active_rows_);
+  const double kx = 0.25 * dt * g.dy, ky = 0.25 * dt * g.dx;
+  // Two plain row loops (x faces of rows [0, j_end), y faces of rows [0, j_end]): they
+  // vectorise.
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j <= j_end; ++j) {
-    for (int i = 0; i <= g.nx; ++i) {
-      const std::size_t c = g.c(i, j);
-      if (j < j_end) {
-        const std::size_t a = g.n(i, j), b = g.n(i, j + 1);
-        cf.vfx[c] = 0.25 * dt * g.dy * (u0[a] + u1[a] + u0[b] + u1[b]);
-      }
-      if (i < g.nx) {
-        const std::size_t a = g.n(i, j), b = g.n(i + 1, j);
-        cf.vfy[c] = 0.25 * dt * g.dx * (v0[a] + v1[a] + v0[b] + v1[b]);
-      }
+    if (j < j_end) {
+      const double* u0_lo = &u0[g.n(0, j)];
+      const double* u1_lo = &u1[g.n(0, j)];
+      const double* u0_hi = &u0[g.n(0, j + 1)];
+      const double* u1_hi = &u1[g.n(0, j + 1)];
+      double* vfx = &cf.vfx[g.c(0, j)];
+#pragma omp simd
+      for (int i = 0; i <= g.nx; ++i) vfx[i] = kx * (u0_lo[i] + u1_lo[i] + u0_hi[i] + u1_hi[i]);
     }
+    const double* v0_row = &v0[g.n(0, j)];
+    const double* v1_row = &v1[g.n(0, j)];
+    double* vfy = &cf.vfy[g.c(0, j)];
+#pragma omp simd
+    for (int i = 0; i < g.nx; ++i)
+      vfy[i] = ky * (v0_row[i] + v1_row[i] + v0_row[i + 1] + v1_row[i + 1]);
   }
 }
 
@@ -279,39 +303,79 @@ void Solver::lagrange_step_slots(double dt) {
   full_node_mass *= vcell;
   const double m_floor = kVoidNodeMassFraction * full_node_mass;
   double injected = 0;
+  if (!deviators) {
+    // Pressure alone, row by row through plain pointers: the loop vectorises. Each node sums
+    // its four cells' p + q times their face-normal halves in the order of the general loop
+    // below (cells (i-1, j-1), (i, j-1), (i-1, j), (i, j), signs as there), so the forces are
+    // the same to the bit.
+    const double hx = 0.5 * g.dx, hy = 0.5 * g.dy;
 #pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j <= j_end; ++j) {
-    for (int i = 0; i <= g.nx; ++i) {
-      double fx = 0, fy = 0;
-      // Cells around node (i, j): (ci, cj) with the node at corner signs (sx, sy).
-      const int cis[4] = {i - 1, i, i - 1, i};
-      const int cjs[4] = {j - 1, j - 1, j, j};
-      const double sxs[4] = {+1, -1, +1, -1};
-      const double sys[4] = {+1, +1, -1, -1};
-      for (int k = 0; k < 4; ++k) {
-        const std::size_t c = g.c(cis[k], cjs[k]);
-        const double pq = cf.p_force[c] + cf.q[c];
-        const double ax = sxs[k] * 0.5 * g.dy, ay = sys[k] * 0.5 * g.dx;
-        if (!deviators) {
-          fx += pq * ax;
-          fy += pq * ay;
-          continue;
-        }
-        const double sxx = cf.sxx[c] - pq, syy = cf.syy[c] - pq, sxy = cf.sxy[c];
-        const double ffx = -(sxx * ax + sxy * ay), ffy = -(sxy * ax + syy * ay);
-        fx += ffx;
-        fy += ffy;
+    for (int j = 0; j <= j_end; ++j) {
+      const double* p_lo = &cf.p_force[g.c(-1, j - 1)];
+      const double* p_hi = &cf.p_force[g.c(-1, j)];
+      const double* q_lo = &cf.q[g.c(-1, j - 1)];
+      const double* q_hi = &cf.q[g.c(-1, j)];
+      const double* m_lo = &cf.mass[g.c(-1, j - 1)];
+      const double* m_hi = &cf.mass[g.c(-1, j)];
+      const double* u0 = &nf.u0[g.n(0, j)];
+      const double* v0 = &nf.v0[g.n(0, j)];
+      double* u = &nf.u[g.n(0, j)];
+      double* v = &nf.v[g.n(0, j)];
+#pragma omp simd
+      for (int i = 0; i <= g.nx; ++i) {
+        // Index i is cell i - 1 of the row, i + 1 cell i.
+        const double pq0 = p_lo[i] + q_lo[i], pq1 = p_lo[i + 1] + q_lo[i + 1];
+        const double pq2 = p_hi[i] + q_hi[i], pq3 = p_hi[i + 1] + q_hi[i + 1];
+        double fx = 0, fy = 0;
+        fx += pq0 * hy;
+        fy += pq0 * hx;
+        fx += pq1 * -hy;
+        fy += pq1 * hx;
+        fx += pq2 * hy;
+        fy += pq2 * -hx;
+        fx += pq3 * -hy;
+        fy += pq3 * -hx;
+        const double m = 0.25 * (m_lo[i] + m_lo[i + 1] + m_hi[i] + m_hi[i + 1]);
+        // A node without mass is set to rest. Written as arithmetic on selects of constants so
+        // that the compiler cannot sink the force sums into a branch (it would not then
+        // vectorise): keep * x + 0.0 is x where the node moves (x + 0.0 only turns -0 into +0)
+        // and +0 where it does not.
+        const bool moves = m > m_floor;
+        const double keep = moves ? 1.0 : 0.0, m_div = moves ? m : 1.0;
+        u[i] = keep * (u0[i] + dt * fx / m_div) + 0.0;
+        v[i] = keep * (v0[i] + dt * fy / m_div) + 0.0;
       }
-      const std::size_t n = g.n(i, j);
-      // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
-      const double m = 0.25 * (cf.mass[g.c(i - 1, j - 1)] + cf.mass[g.c(i, j - 1)] +
-                               cf.mass[g.c(i - 1, j)] + cf.mass[g.c(i, j)]);
-      if (m > m_floor) {
-        nf.u[n] = nf.u0[n] + dt * fx / m;
-        nf.v[n] = nf.v0[n] + dt * fy / m;
-      } else {
-        nf.u[n] = 0;
-        nf.v[n] = 0;
+    }
+  } else {
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int j = 0; j <= j_end; ++j) {
+      for (int i = 0; i <= g.nx; ++i) {
+        double fx = 0, fy = 0;
+        // Cells around node (i, j): (ci, cj) with the node at corner signs (sx, sy).
+        const int cis[4] = {i - 1, i, i - 1, i};
+        const int cjs[4] = {j - 1, j - 1, j, j};
+        const double sxs[4] = {+1, -1, +1, -1};
+        const double sys[4] = {+1, +1, -1, -1};
+        for (int k = 0; k < 4; ++k) {
+          const std::size_t c = g.c(cis[k], cjs[k]);
+          const double pq = cf.p_force[c] + cf.q[c];
+          const double ax = sxs[k] * 0.5 * g.dy, ay = sys[k] * 0.5 * g.dx;
+          const double sxx = cf.sxx[c] - pq, syy = cf.syy[c] - pq, sxy = cf.sxy[c];
+          const double ffx = -(sxx * ax + sxy * ay), ffy = -(sxy * ax + syy * ay);
+          fx += ffx;
+          fy += ffy;
+        }
+        const std::size_t n = g.n(i, j);
+        // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
+        const double m = 0.25 * (cf.mass[g.c(i - 1, j - 1)] + cf.mass[g.c(i, j - 1)] +
+                                 cf.mass[g.c(i - 1, j)] + cf.mass[g.c(i, j)]);
+        if (m > m_floor) {
+          nf.u[n] = nf.u0[n] + dt * fx / m;
+          nf.v[n] = nf.v0[n] + dt * fy / m;
+        } else {
+          nf.u[n] = 0;
+          nf.v[n] = 0;
+        }
       }
     }
   }
