@@ -351,7 +351,10 @@ void Solver::check_state() const {
                              std::to_string(value) + ") at cell (" + std::to_string(i) + ", " +
                              std::to_string(j) + ") in step " + std::to_string(steps_));
   };
-  for (int j = 0; j < g.ny; ++j)
+  // Rows no wave has reached are not updated (active_rows_): after the first step, which
+  // checks every row, they hold a state already checked, so only the advanced rows can go bad.
+  const int j_end = steps_ <= 1 ? g.ny : std::min(g.ny, active_rows_);
+  for (int j = 0; j < j_end; ++j)
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
       for (const auto& s : slots_) {
