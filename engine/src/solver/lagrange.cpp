@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "solver/solver.hpp"
 
@@ -303,38 +304,46 @@ void Solver::lagrange_step_slots(double dt) {
   full_node_mass *= vcell;
   const double m_floor = kVoidNodeMassFraction * full_node_mass;
   double injected = 0;
-  if (!deviators) {
-    // Pressure alone, row by row through plain pointers: the loop vectorises. Each node sums
-    // its four cells' p + q times their face-normal halves in the order of the general loop
-    // below (cells (i-1, j-1), (i, j-1), (i-1, j), (i, j), signs as there), so the forces are
-    // the same to the bit.
-    const double hx = 0.5 * g.dx, hy = 0.5 * g.dy;
+  // Row by row through plain pointers: the loops vectorise. Node (i, j) sums over its cells
+  // (i-1, j-1), (i, j-1), (i-1, j), (i, j), whose face-normal halves (ax, ay) are
+  // (+dy/2, +dx/2), (-dy/2, +dx/2), (+dy/2, -dx/2), (-dy/2, -dx/2).
+  const double hx = 0.5 * g.dx, hy = 0.5 * g.dy;
+  auto accelerate = [&](auto with_deviators) {
+    constexpr bool kDeviators = decltype(with_deviators)::value;
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (int j = 0; j <= j_end; ++j) {
-      const double* p_lo = &cf.p_force[g.c(-1, j - 1)];
-      const double* p_hi = &cf.p_force[g.c(-1, j)];
-      const double* q_lo = &cf.q[g.c(-1, j - 1)];
-      const double* q_hi = &cf.q[g.c(-1, j)];
-      const double* m_lo = &cf.mass[g.c(-1, j - 1)];
-      const double* m_hi = &cf.mass[g.c(-1, j)];
+      // Rows of the cells below (lo) and above (hi) the node row; index i is cell i - 1.
+      const std::size_t lo = g.c(-1, j - 1), hi = g.c(-1, j);
+      const double* p_force = cf.p_force.data();
+      const double* q = cf.q.data();
+      const double* sxx = cf.sxx.data();
+      const double* syy = cf.syy.data();
+      const double* sxy = cf.sxy.data();
+      const double* m_lo = &cf.mass[lo];
+      const double* m_hi = &cf.mass[hi];
       const double* u0 = &nf.u0[g.n(0, j)];
       const double* v0 = &nf.v0[g.n(0, j)];
       double* u = &nf.u[g.n(0, j)];
       double* v = &nf.v[g.n(0, j)];
 #pragma omp simd
       for (int i = 0; i <= g.nx; ++i) {
-        // Index i is cell i - 1 of the row, i + 1 cell i.
-        const double pq0 = p_lo[i] + q_lo[i], pq1 = p_lo[i + 1] + q_lo[i + 1];
-        const double pq2 = p_hi[i] + q_hi[i], pq3 = p_hi[i + 1] + q_hi[i + 1];
         double fx = 0, fy = 0;
-        fx += pq0 * hy;
-        fy += pq0 * hx;
-        fx += pq1 * -hy;
-        fy += pq1 * hx;
-        fx += pq2 * hy;
-        fy += pq2 * -hx;
-        fx += pq3 * -hy;
-        fy += pq3 * -hx;
+        auto add_cell = [&](std::size_t c, double ax, double ay) {
+          const double pq = p_force[c] + q[c];
+          if constexpr (kDeviators) {
+            const double sxx_c = sxx[c] - pq, syy_c = syy[c] - pq, sxy_c = sxy[c];
+            fx += -(sxx_c * ax + sxy_c * ay);
+            fy += -(sxy_c * ax + syy_c * ay);
+          } else {
+            fx += pq * ax;
+            fy += pq * ay;
+          }
+        };
+        add_cell(lo + i, hy, hx);
+        add_cell(lo + i + 1, -hy, hx);
+        add_cell(hi + i, hy, -hx);
+        add_cell(hi + i + 1, -hy, -hx);
+        // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
         const double m = 0.25 * (m_lo[i] + m_lo[i + 1] + m_hi[i] + m_hi[i + 1]);
         // A node without mass is set to rest. Written as arithmetic on selects of constants so
         // that the compiler cannot sink the force sums into a branch (it would not then
@@ -346,39 +355,11 @@ void Solver::lagrange_step_slots(double dt) {
         v[i] = keep * (v0[i] + dt * fy / m_div) + 0.0;
       }
     }
-  } else {
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (int j = 0; j <= j_end; ++j) {
-      for (int i = 0; i <= g.nx; ++i) {
-        double fx = 0, fy = 0;
-        // Cells around node (i, j): (ci, cj) with the node at corner signs (sx, sy).
-        const int cis[4] = {i - 1, i, i - 1, i};
-        const int cjs[4] = {j - 1, j - 1, j, j};
-        const double sxs[4] = {+1, -1, +1, -1};
-        const double sys[4] = {+1, +1, -1, -1};
-        for (int k = 0; k < 4; ++k) {
-          const std::size_t c = g.c(cis[k], cjs[k]);
-          const double pq = cf.p_force[c] + cf.q[c];
-          const double ax = sxs[k] * 0.5 * g.dy, ay = sys[k] * 0.5 * g.dx;
-          const double sxx = cf.sxx[c] - pq, syy = cf.syy[c] - pq, sxy = cf.sxy[c];
-          const double ffx = -(sxx * ax + sxy * ay), ffy = -(sxy * ax + syy * ay);
-          fx += ffx;
-          fy += ffy;
-        }
-        const std::size_t n = g.n(i, j);
-        // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
-        const double m = 0.25 * (cf.mass[g.c(i - 1, j - 1)] + cf.mass[g.c(i, j - 1)] +
-                                 cf.mass[g.c(i - 1, j)] + cf.mass[g.c(i, j)]);
-        if (m > m_floor) {
-          nf.u[n] = nf.u0[n] + dt * fx / m;
-          nf.v[n] = nf.v0[n] + dt * fy / m;
-        } else {
-          nf.u[n] = 0;
-          nf.v[n] = 0;
-        }
-      }
-    }
-  }
+  };
+  if (deviators)
+    accelerate(std::true_type{});
+  else
+    accelerate(std::false_type{});
   apply_node_boundaries(nf.u, nf.v);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j <= j_end; ++j)
