@@ -564,40 +564,45 @@ void Solver::remap_momentum_along() {
   }
   auto& u_new = nf.u_new;
   auto& v_new = nf.v_new;
+  const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(off);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j <= j_end; ++j) {
-    for (int i = 0; i <= g.nx; ++i) {
-      const std::size_t n = g.n(i, j);
-      const std::size_t prev = n - off;
-      const double m_post = 0.25 * mass4[n];
-      // The node's two dual fluxes, read once (the stores below may alias them for the
-      // compiler).
-      const double f_in = nf.flux[prev], f_out = nf.flux[n];
+    // Plain pointers into node row j; index i is node (i, j), i - o and i + o its neighbours
+    // along the sweep.
+    const std::size_t row = g.n(0, j);
+    const double* m4 = &mass4[row];
+    const double* fl = &nf.flux[row];
+    const double* ur = &u[row];
+    const double* vr = &v[row];
+    const double* ua_ur = &ua_u[row];
+    const double* ua_vr = &ua_v[row];
+    double* u_out = &u_new[row];
+    double* v_out = &v_new[row];
+    double* loss_out = &nf.ke_loss_specific[row];
+    // The update of node i, whole: it reads only the sweep's inputs and writes only node i's
+    // results, so a node may be updated again (the held end nodes below).
+    auto update_node = [&](int i, bool u_is_held, bool v_is_held) {
+      const double m_post = 0.25 * m4[i];
+      const double f_in = fl[i - o], f_out = fl[i];
       const double m_pre = m_post - f_in + f_out;
-      if (!(m_post > m_floor)) {
-        // A node in void carries no momentum; what little its fluxes carried is dropped
-        // rather than deposited as heat in the slivers of material around it.
-        u_new[n] = v_new[n] = 0;
-        nf.ke_loss_specific[n] = 0;
-        continue;
-      }
       // Loss of this sweep (the deposit reads only these nodes).
       double loss = 0;
       // One component's conservative update; what it loses of the kinetic energy it carried
       // goes to the node's loss (heat, deposit_kinetic_energy_loss). The momentum flux is
       // f ua and the kinetic-energy flux f ua^2 / 2, as ke_flux forms it.
-      auto update = [&](const std::vector<double>& q, const std::vector<double>& ua, bool held) {
-        const double qn = q[n], ua_in = ua[prev], ua_out = ua[n];
+      auto update = [&](const double* q, const double* ua, bool held) {
+        const double q_prev = q[i - o], qn = q[i], q_next = q[i + o];
+        const double ua_in = ua[i - o], ua_out = ua[i];
         double un = (qn * m_pre + f_in * ua_in - f_out * ua_out) / m_post;
         // A light node (a sliver's, under 1e-3 of a full solid node) gets fluxes far larger
         // than its mass, and the ratio is not to be trusted: its velocity stays within the
         // range of the velocities it exchanges with (a top corner node of a steel bed
         // reached -53 km/s otherwise). What that clips is counted in the kinetic-energy loss.
-        if (m_post < m_light) {
-          const double lo = std::min({q[n - off], q[n], q[n + off]});
-          const double hi = std::max({q[n - off], q[n], q[n + off]});
-          un = std::clamp(un, lo, hi);
-        }
+        // (A select, as std::clamp would write it: the loop vectorises.)
+        const double lo = std::min(std::min(q_prev, qn), q_next);
+        const double hi = std::max(std::max(q_prev, qn), q_next);
+        const double clipped = un < lo ? lo : (hi < un ? hi : un);
+        un = m_post < m_light ? clipped : un;
         // A symmetry plane holds this component at zero: the plane takes the momentum, and
         // the kinetic energy that goes with it counts as lost here (eq 15).
         if (held) un = 0;
@@ -605,11 +610,28 @@ void Solver::remap_momentum_along() {
                 0.5 * m_post * un * un;
         return un;
       };
-      u_new[n] = update(u, ua_u, u_held(i));
-      v_new[n] = update(v, ua_v, v_held(j));
-      // Per unit of the four cells' mass, as the deposit shares it (m_post > m_floor > 0).
-      nf.ke_loss_specific[n] = loss / mass4[n];
+      u_out[i] = update(ur, ua_ur, u_is_held);
+      v_out[i] = update(vr, ua_vr, v_is_held);
+      // Per unit of the four cells' mass, as the deposit shares it.
+      loss_out[i] = loss / m4[i];
+      if (!(m_post > m_floor)) {
+        // A node in void carries no momentum; what little its fluxes carried is dropped
+        // rather than deposited as heat in the slivers of material around it. (Its values
+        // above, divided by a zero mass, are overwritten.)
+        u_out[i] = v_out[i] = 0;
+        loss_out[i] = 0;
+      }
+    };
+    if (v_held(j)) {
+      for (int i = 0; i <= g.nx; ++i) update_node(i, u_held(i), true);
+      continue;
     }
+    // A row with no held v: every node as if nothing were held (this loop vectorises), then
+    // the end nodes again where a symmetry plane holds u.
+#pragma omp simd
+    for (int i = 0; i <= g.nx; ++i) update_node(i, false, false);
+    if (u_held(0)) update_node(0, true, false);
+    if (u_held(g.nx)) update_node(g.nx, true, false);
   }
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j <= j_end; ++j)
