@@ -654,26 +654,40 @@ void Solver::deposit_kinetic_energy_loss() {
   const int j_end = std::min(g.ny, active_rows_);
   const bool driven_bottom = bottom_ == Boundary::kPiston;
   const std::size_t node_row = static_cast<std::size_t>(g.node_stride());
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j < j_end; ++j) {
-    // Prescribed velocity on a driven bottom: nothing was lost at those nodes.
-    const bool skip_bottom_nodes = j == 0 && driven_bottom;
-    for (int i = 0; i < g.nx; ++i) {
-      const std::size_t c = g.c(i, j);
-      cf.mass[c] = cf.mass_post[c];  // the sweep's cell mass becomes the cell's mass
-      if (cf.mass_post[c] <= 0) continue;
+  const int nx = g.nx;
+#pragma omp parallel num_threads(threads_)
+  {
+    std::vector<double> de_row(static_cast<std::size_t>(nx));
+#pragma omp for schedule(static)
+    for (int j = 0; j < j_end; ++j) {
+      // Prescribed velocity on a driven bottom: nothing was lost at those nodes.
+      const bool skip_bottom_nodes = j == 0 && driven_bottom;
       // Each node's loss is shared among its four cells in proportion to their masses, ghost
       // cells included (a wall node's loss belongs to the interior only in the share of mass
       // the interior gives it): the cell of mass m_c gains m_c * loss / (sum of the four
       // masses), i.e. the specific energy ke_loss_specific of each of its four nodes. Nodes in
-      // the order (i, j), (i+1, j), (i, j+1), (i+1, j+1).
-      const std::size_t n0 = g.n(i, j), n1 = n0 + node_row;
-      double de = 0;
-      if (!skip_bottom_nodes) de += nf.ke_loss_specific[n0] + nf.ke_loss_specific[n0 + 1];
-      de += nf.ke_loss_specific[n1] + nf.ke_loss_specific[n1 + 1];
-      if (de == 0) continue;
-      for (auto& s : slots_)
-        if (s.vol[c] > 0) s.e[c] += de;
+      // the order (i, j), (i+1, j), (i, j+1), (i+1, j+1). Plain row loops: they vectorise.
+      const double* loss_lo = &nf.ke_loss_specific[g.n(0, j)];
+      const double* loss_hi = loss_lo + node_row;
+      const std::size_t c0 = g.c(0, j);
+      double* mass = &cf.mass[c0];
+      const double* mass_post = &cf.mass_post[c0];
+      double* de = de_row.data();
+#pragma omp simd
+      for (int i = 0; i < nx; ++i) {
+        mass[i] = mass_post[i];  // the sweep's cell mass becomes the cell's mass
+        double d = 0;
+        if (!skip_bottom_nodes) d += loss_lo[i] + loss_lo[i + 1];
+        d += loss_hi[i] + loss_hi[i + 1];
+        // An empty cell gains nothing (and a zero gain leaves every energy as it was).
+        de[i] = mass_post[i] > 0 ? d : 0.0;
+      }
+      for (auto& s : slots_) {
+        double* e = &s.e[c0];
+        const double* vol = &s.vol[c0];
+#pragma omp simd
+        for (int i = 0; i < nx; ++i) e[i] = ((vol[i] > 0) & (de[i] != 0)) ? e[i] + de[i] : e[i];
+      }
     }
   }
 }
