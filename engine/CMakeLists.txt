@@ -14,4 +14,12 @@ target_compile_options(mesoshock_engine PRIVATE $<$<CONFIG:Release>:-O3>)
 # and signed zeros alone (unlike -ffast-math); the solver's checksums are the same with and
 # without them.
 target_compile_options(mesoshock_engine PRIVATE -fno-trapping-math -fno-math-errno)
+# No fused multiply-add, whatever the target: the baseline and AVX2 builds of the hot loops
+# (src/hot_loops.hpp), and a build with -march=native, give the same bits.
+target_compile_options(mesoshock_engine PRIVATE -ffp-contract=off)
+option(MESOSHOCK_BASELINE_ONLY
+       "Compile the hot loops for baseline x86-64 only (no AVX2 clones, no ifunc dispatch)" OFF)
+if(MESOSHOCK_BASELINE_ONLY)
+  target_compile_definitions(mesoshock_engine PRIVATE MESOSHOCK_BASELINE_ONLY)
+endif()
 set_target_properties(mesoshock_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

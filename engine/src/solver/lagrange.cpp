@@ -23,7 +23,7 @@ constexpr double kLinearQ = 0.15;
 constexpr double kVoidNodeMassFraction = 1e-6;
 }  // namespace
 
-void Solver::compute_viscosity() {
+MESOSHOCK_HOT_LOOPS void Solver::compute_viscosity() {
   const auto& g = grid_;
   auto& cf = cells_;
   const auto& u = nodes_.u;
@@ -61,7 +61,7 @@ void Solver::compute_viscosity() {
   }
 }
 
-double Solver::compute_timestep() const {
+MESOSHOCK_HOT_LOOPS double Solver::compute_timestep() const {
   const auto& g = grid_;
   const auto& cf = cells_;
   const double vcell = g.cell_volume();
@@ -101,7 +101,7 @@ double Solver::compute_timestep() const {
   return cfl_ * dt;
 }
 
-void Solver::face_volume_fluxes(double dt) {
+MESOSHOCK_HOT_LOOPS void Solver::face_volume_fluxes(double dt) {
   // Volume swept by each face during the step, with the time-centred nodal velocities.
   const auto& g = grid_;
   auto& cf = cells_;
@@ -308,58 +308,60 @@ void Solver::lagrange_step_slots(double dt) {
   // (i-1, j-1), (i, j-1), (i-1, j), (i, j), whose face-normal halves (ax, ay) are
   // (+dy/2, +dx/2), (-dy/2, +dx/2), (+dy/2, -dx/2), (-dy/2, -dx/2).
   const double hx = 0.5 * g.dx, hy = 0.5 * g.dy;
-  auto accelerate = [&](auto with_deviators) {
+  // One node row. Inlined into the parallel loops below, so that it is compiled with them
+  // (MESOSHOCK_HOT_LOOPS).
+  auto accelerate_row = [&](int j, auto with_deviators) __attribute__((always_inline)) {
     constexpr bool kDeviators = decltype(with_deviators)::value;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (int j = 0; j <= j_end; ++j) {
-      // Rows of the cells below (lo) and above (hi) the node row; index i is cell i - 1.
-      const std::size_t lo = g.c(-1, j - 1), hi = g.c(-1, j);
-      const double* p_force = cf.p_force.data();
-      const double* q = cf.q.data();
-      const double* sxx = cf.sxx.data();
-      const double* syy = cf.syy.data();
-      const double* sxy = cf.sxy.data();
-      const double* m_lo = &cf.mass[lo];
-      const double* m_hi = &cf.mass[hi];
-      const double* u0 = &nf.u0[g.n(0, j)];
-      const double* v0 = &nf.v0[g.n(0, j)];
-      double* u = &nf.u[g.n(0, j)];
-      double* v = &nf.v[g.n(0, j)];
+    // Rows of the cells below (lo) and above (hi) the node row; index i is cell i - 1.
+    const std::size_t lo = g.c(-1, j - 1), hi = g.c(-1, j);
+    const double* p_force = cf.p_force.data();
+    const double* q = cf.q.data();
+    const double* sxx = cf.sxx.data();
+    const double* syy = cf.syy.data();
+    const double* sxy = cf.sxy.data();
+    const double* m_lo = &cf.mass[lo];
+    const double* m_hi = &cf.mass[hi];
+    const double* u0 = &nf.u0[g.n(0, j)];
+    const double* v0 = &nf.v0[g.n(0, j)];
+    double* u = &nf.u[g.n(0, j)];
+    double* v = &nf.v[g.n(0, j)];
 #pragma omp simd
-      for (int i = 0; i <= g.nx; ++i) {
-        double fx = 0, fy = 0;
-        auto add_cell = [&](std::size_t c, double ax, double ay) {
-          const double pq = p_force[c] + q[c];
-          if constexpr (kDeviators) {
-            const double sxx_c = sxx[c] - pq, syy_c = syy[c] - pq, sxy_c = sxy[c];
-            fx += -(sxx_c * ax + sxy_c * ay);
-            fy += -(sxy_c * ax + syy_c * ay);
-          } else {
-            fx += pq * ax;
-            fy += pq * ay;
-          }
-        };
-        add_cell(lo + i, hy, hx);
-        add_cell(lo + i + 1, -hy, hx);
-        add_cell(hi + i, hy, -hx);
-        add_cell(hi + i + 1, -hy, -hx);
-        // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
-        const double m = 0.25 * (m_lo[i] + m_lo[i + 1] + m_hi[i] + m_hi[i + 1]);
-        // A node without mass is set to rest. Written as arithmetic on selects of constants so
-        // that the compiler cannot sink the force sums into a branch (it would not then
-        // vectorise): keep * x + 0.0 is x where the node moves (x + 0.0 only turns -0 into +0)
-        // and +0 where it does not.
-        const bool moves = m > m_floor;
-        const double keep = moves ? 1.0 : 0.0, m_div = moves ? m : 1.0;
-        u[i] = keep * (u0[i] + dt * fx / m_div) + 0.0;
-        v[i] = keep * (v0[i] + dt * fy / m_div) + 0.0;
-      }
+    for (int i = 0; i <= g.nx; ++i) {
+      double fx = 0, fy = 0;
+      auto add_cell = [&](std::size_t c, double ax, double ay) {
+        const double pq = p_force[c] + q[c];
+        if constexpr (kDeviators) {
+          const double sxx_c = sxx[c] - pq, syy_c = syy[c] - pq, sxy_c = sxy[c];
+          fx += -(sxx_c * ax + sxy_c * ay);
+          fy += -(sxy_c * ax + syy_c * ay);
+        } else {
+          fx += pq * ax;
+          fy += pq * ay;
+        }
+      };
+      add_cell(lo + i, hy, hx);
+      add_cell(lo + i + 1, -hy, hx);
+      add_cell(hi + i, hy, -hx);
+      add_cell(hi + i + 1, -hy, -hx);
+      // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
+      const double m = 0.25 * (m_lo[i] + m_lo[i + 1] + m_hi[i] + m_hi[i + 1]);
+      // A node without mass is set to rest. Written as arithmetic on selects of constants so
+      // that the compiler cannot sink the force sums into a branch (it would not then
+      // vectorise): keep * x + 0.0 is x where the node moves (x + 0.0 only turns -0 into +0)
+      // and +0 where it does not.
+      const bool moves = m > m_floor;
+      const double keep = moves ? 1.0 : 0.0, m_div = moves ? m : 1.0;
+      u[i] = keep * (u0[i] + dt * fx / m_div) + 0.0;
+      v[i] = keep * (v0[i] + dt * fy / m_div) + 0.0;
     }
   };
-  if (deviators)
-    accelerate(std::true_type{});
-  else
-    accelerate(std::false_type{});
+  if (deviators) {
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int j = 0; j <= j_end; ++j) accelerate_row(j, std::true_type{});
+  } else {
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int j = 0; j <= j_end; ++j) accelerate_row(j, std::false_type{});
+  }
   apply_node_boundaries(nf.u, nf.v);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j <= j_end; ++j)
@@ -454,7 +456,7 @@ void Solver::lagrange_step_slots(double dt) {
   }
 }
 
-void Solver::update_strength(double dt) {
+MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
   const auto& g = grid_;
   const int j_end = std::min(g.ny, active_rows_);
   for (auto& s : slots_) {

@@ -29,7 +29,7 @@ inline double van_leer_slope(double up, double mid, double down) {
 
 }  // namespace
 
-void Solver::remap(bool x_first) {
+MESOSHOCK_HOT_LOOPS void Solver::remap(bool x_first) {
   const auto& g = grid_;
   const double vcell = g.cell_volume();
   // Ghost cells keep the Eulerian volume; interior cells start from their Lagrangian volume.
@@ -647,7 +647,7 @@ void Solver::remap_momentum_along() {
 // The kinetic energy the momentum remap dissipates becomes heat where it was lost (the usual
 // kinetic-energy fix of staggered Lagrange-remap codes), so the remap conserves total energy.
 // Each node's loss goes to its interior cells in proportion to the mass they give the node.
-void Solver::deposit_kinetic_energy_loss() {
+MESOSHOCK_HOT_LOOPS void Solver::deposit_kinetic_energy_loss() {
   const auto& g = grid_;
   auto& nf = nodes_;
   auto& cf = cells_;

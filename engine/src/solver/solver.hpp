@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "hot_loops.hpp"
 #include "mesoshock/general_scene.hpp"
 #include "solver/fields.hpp"
 
@@ -80,14 +81,14 @@ class Solver {
   // Phases of one step, in order.
   void update_eos();
   template <std::size_t kSlots>
-  void update_eos_slots();
+  MESOSHOCK_HOT_LOOPS void update_eos_slots();
   void compute_viscosity();
   double compute_timestep() const;
   void lagrange_step(double dt);
   // The Lagrange step's body for a fixed slot count (kSlots > 0) or any (kSlots == 0), as
   // sweep_slots.
   template <std::size_t kSlots>
-  void lagrange_step_slots(double dt);
+  MESOSHOCK_HOT_LOOPS void lagrange_step_slots(double dt);
   void update_strength(double dt);
   void remap(bool x_first);
   void sweep(bool along_x);
@@ -95,10 +96,10 @@ class Solver {
   // and the mask tests fold away) or for any (kSlots == 0), and for one direction; the same
   // arithmetic either way.
   template <std::size_t kSlots, bool kAlongX>
-  void sweep_slots();
+  MESOSHOCK_HOT_LOOPS void sweep_slots();
   void remap_momentum(bool along_x);
   template <bool kAlongX>
-  void remap_momentum_along();
+  MESOSHOCK_HOT_LOOPS void remap_momentum_along();
   // The momentum remap's kinetic-energy loss as heat in the cells around each node; in the
   // same pass the sweep's cell masses (mass_post) become the cells' masses.
   void deposit_kinetic_energy_loss();
