@@ -528,19 +528,38 @@ void Solver::remap_momentum_along() {
     }
     return q_dn + (1 - sigma) * limiter;
   };
+  // Row by row through plain pointers. The donor's neighbours are read on both sides and
+  // selected by the flux's sign (loads, then selects, where there were indexed loads): the loop
+  // vectorises, and each node's arithmetic is what it was.
+  const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(off);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = nj_lo; j < nj_hi; ++j) {
+    const std::size_t row = g.n(0, j);
+    const double* fl = &nf.flux[row];
+    const double* m4 = &mass4[row];
+    const double* ur = &u[row];
+    const double* vr = &v[row];
+    double* ua_ur = &ua_u[row];
+    double* ua_vr = &ua_v[row];
+#pragma omp simd
     for (int i = ni_lo; i < ni_hi; ++i) {
-      const std::size_t n = g.n(i, j);
-      const double f = nf.flux[n];
-      // Along the sweep: the donor node dn, its upwind and downwind neighbours.
-      const std::size_t dn = f >= 0 ? n : n + off;
-      const std::size_t up = f >= 0 ? n - off : n + 2 * off, dw = f >= 0 ? n + off : n;
-      const double m_donor_post = 0.25 * mass4[dn];
-      const double m_donor_pre = m_donor_post - nf.flux[dn - off] + nf.flux[dn];
-      const double sigma = m_donor_pre > 0 ? std::min(std::abs(f) / m_donor_pre, 1.0) : 0.0;
-      ua_u[n] = face_value(u[up], u[dn], u[dw], sigma);
-      ua_v[n] = face_value(v[up], v[dn], v[dw], sigma);
+      const double f = fl[i];
+      // The donor node dn is this node (f >= 0) or the next one along the sweep; up and dw are
+      // its upwind and downwind neighbours.
+      const bool positive = f >= 0;
+      const double f_prev = fl[i - o], f_next = fl[i + o];
+      const double m4_here = m4[i], m4_next = m4[i + o];
+      const double m_donor_post = 0.25 * (positive ? m4_here : m4_next);
+      const double m_donor_pre = m_donor_post - (positive ? f_prev : f) + (positive ? f : f_next);
+      const double courant = std::min(std::abs(f) / m_donor_pre, 1.0);
+      const double sigma = m_donor_pre > 0 ? courant : 0.0;
+      auto limited = [&](const double* q, double* ua) {
+        const double q_prev = q[i - o], q_here = q[i], q_next = q[i + o], q_far = q[i + 2 * o];
+        ua[i] = face_value(positive ? q_prev : q_far, positive ? q_here : q_next,
+                           positive ? q_next : q_here, sigma);
+      };
+      limited(ur, ua_ur);
+      limited(vr, ua_vr);
     }
   }
   auto ke_flux = [&](const std::vector<double>& ua, std::size_t n) {
@@ -564,7 +583,6 @@ void Solver::remap_momentum_along() {
   }
   auto& u_new = nf.u_new;
   auto& v_new = nf.v_new;
-  const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(off);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = 0; j <= j_end; ++j) {
     // Plain pointers into node row j; index i is node (i, j), i - o and i + o its neighbours
