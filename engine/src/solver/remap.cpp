@@ -26,6 +26,13 @@ inline double van_leer_slope(double up, double mid, double down) {
   if (a * b <= 0) return 0;
   return 2 * a * b / (a + b);
 }
+// The same slope with the extremum test as a select, for loops that vectorise: the quotient is
+// formed either way (a + b may then be zero) and dropped at an extremum.
+inline double van_leer_slope_select(double up, double mid, double down) {
+  const double a = mid - up, b = down - mid;
+  const double slope = 2 * a * b / (a + b);
+  return a * b <= 0 ? 0.0 : slope;
+}
 
 }  // namespace
 
@@ -143,10 +150,94 @@ void Solver::sweep_slots() {
     if (s.has_strength()) s.f_sxx[k] = s.f_syy[k] = s.f_sxy[k] = s.f_szz[k] = s.f_eps[k] = 0;
   };
 
+  // One fluid (kSlots == 1, no strength): a face row whose every stencil cell holds it alone
+  // (pure_slot == kAlone) takes the general loop's pure-donor, smooth-stencil branch at every
+  // face. That branch is written here as a row loop on plain pointers, with the donor and its
+  // neighbours loaded on both sides and selected by the flux's sign: it vectorises. The
+  // arithmetic per face is the general loop's, to the bit.
+  // Faces [pure_lo, pure_hi) of a row, whose stencils stay on the mesh: along x the faces
+  // whose four cells are interior (the edge faces read ghost cells, which hold the wall copy at
+  // the mesh volume and are rarely pure), along y every face of the row.
+  const int pure_lo = along_x ? Grid::kGhost : 0;
+  const int pure_hi = along_x ? g.nx - 1 : g.nx;
+  auto single_material_row_is_pure = [&](int fj) __attribute__((always_inline)) {
+    if (slots_[0].has_strength()) return false;  // a solid's stress fluxes: the general loop
+    if (pure_hi <= pure_lo) return false;
+    const int rows_lo = along_x ? fj : fj - Grid::kGhost, rows_hi = along_x ? fj : fj + 1;
+    bool pure = true;
+    for (int j = rows_lo; j <= rows_hi; ++j) {
+      const signed char* ps = &pure_slot[g.c(0, j)];
+      for (int i = 0; i < g.nx; ++i) pure = pure & (ps[i] == kAlone);
+    }
+    return pure;
+  };
+  auto pure_row_fluxes = [&](int fj) __attribute__((always_inline)) {
+    auto& s = slots_[0];
+    // Cell k along the sweep from face fi's high-side cell, as a pointer offset.
+    const std::ptrdiff_t step = along_x ? 1 : g.cell_stride();
+    const std::size_t row = g.c(0, fj);
+    const double* vf = &(along_x ? cf.vfx : cf.vfy)[row];
+    const double* vol_lag = &cf.vol_lag[row];
+    const double* vol = &s.vol[row];
+    const double* rho = &s.rho[row];
+    const double* e = &s.e[row];
+    double* f_vol = &s.f_vol[row];
+    double* f_mass = &s.f_mass[row];
+    double* f_energy = &s.f_energy[row];
+    double* f_void = &cf.f_void[row];
+    double* m_flux = &(along_x ? cf.mfx : cf.mfy)[row];
+    std::uint16_t* crossing = &flux_slots[row];
+#pragma omp simd
+    for (int fi = pure_lo; fi < pure_hi; ++fi) {
+      const double flux = vf[fi];
+      const bool positive = flux > 0;
+      // Donor d, acceptor a, upwind up: cells -1, 0, -2 for a positive flux, 0, -1, +1 else.
+      const double vl_m1 = vol_lag[fi - step], vl_0 = vol_lag[fi];
+      const double v_m1 = vol[fi - step], v_0 = vol[fi];
+      const double vd = positive ? vl_m1 : vl_0;
+      const double w = std::min(std::abs(flux) / vd, 1.0);
+      const double aflux = std::abs(flux), sgn = positive ? 1.0 : -1.0;
+      const double fv = std::min(aflux, positive ? v_m1 : v_0);
+      // MUSCL face value: van Leer's slope through (up, d, a) for a positive flux, (a, d, up)
+      // otherwise; the four cells are read whatever the sign.
+      auto face = [&](const double* q) __attribute__((always_inline)) {
+        const double q_m2 = q[fi - 2 * step], q_m1 = q[fi - step], q_0 = q[fi], q_p1 = q[fi + step];
+        const double q_d = positive ? q_m1 : q_0;
+        const double first = positive ? q_m2 : q_m1;
+        const double last = positive ? q_0 : q_p1;
+        const double slope = van_leer_slope_select(first, q_d, last);
+        return q_d + 0.5 * (1.0 - w) * slope;
+      };
+      const double rho_f = face(rho);
+      const double fm = fv * rho_f;
+      f_vol[fi] = sgn * fv;
+      f_mass[fi] = sgn * fm;
+      f_energy[fi] = sgn * fm * face(e);
+      // A face with no flux carries nothing: no bit, no void, no mass (the general loop's
+      // first branch); its slot fluxes above are never read.
+      const bool moving = flux != 0;
+      crossing[fi] = moving ? 1 : 0;
+      f_void[fi] = moving ? sgn * 0.0 : 0.0;
+      m_flux[fi] = moving ? 0.0 + sgn * fm : 0.0;
+    }
+  };
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int fj = 0; fj < fj_end; ++fj) {
+    // Faces [done_lo, done_hi) of the row taken by the single-material row loop, if any.
+    int done_lo = fi_end, done_hi = fi_end;
+    if constexpr (kSlots == 1) {
+      if (single_material_row_is_pure(fj)) {
+        pure_row_fluxes(fj);
+        done_lo = pure_lo;
+        done_hi = pure_hi;
+      }
+    }
     std::vector<double> frac(nslot + 1), fvol_scratch(nslot + 1);
     for (int fi = 0; fi < fi_end; ++fi) {
+      if (fi == done_lo) {
+        fi = done_hi - 1;
+        continue;
+      }
       const std::size_t cface = g.c(fi, fj);  // the face is the low face of this cell
       const double flux = along_x ? cf.vfx[cface] : cf.vfy[cface];
       // Neighbours along the sweep: offset k cells from the face's high-side cell.
