@@ -344,7 +344,7 @@ void Solver::release_scratch() {
   scratch_released_ = true;
 }
 
-void Solver::check_state() const {
+MESOSHOCK_HOT_LOOPS void Solver::check_state() const {
   const auto& g = grid_;
   auto fail = [&](const char* what, int i, int j, double value) {
     throw std::runtime_error(std::string("solver state became invalid (") + what + " " +
@@ -354,7 +354,8 @@ void Solver::check_state() const {
   // Rows no wave has reached are not updated (active_rows_): after the first step, which
   // checks every row, they hold a state already checked, so only the advanced rows can go bad.
   const int j_end = steps_ <= 1 ? g.ny : std::min(g.ny, active_rows_);
-  for (int j = 0; j < j_end; ++j)
+  // Where the first bad value is, and what it is: read only for a row that failed the test.
+  auto find_failure = [&](int j) {
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
       for (const auto& s : slots_) {
@@ -367,6 +368,31 @@ void Solver::check_state() const {
       if (!std::isfinite(nodes_.u[n]) || !std::isfinite(nodes_.v[n]))
         fail("velocity", i, j, nodes_.u[n]);
     }
+  };
+  // The test itself, a row at a time without branches (it runs after every step): a finite
+  // value x has x - x == 0; an infinity or a NaN gives NaN.
+  auto finite = [](double x) { return x - x == 0; };
+  for (int j = 0; j < j_end; ++j) {
+    const std::size_t c0 = g.c(0, j), n0 = g.n(0, j);
+    int bad = 0;
+    for (const auto& s : slots_) {
+      const double* vol = &s.vol[c0];
+      const double* rho = &s.rho[c0];
+      const double* e = &s.e[c0];
+#pragma omp simd reduction(+ : bad)
+      for (int i = 0; i < g.nx; ++i) {
+        const bool vol_ok = finite(vol[i]) & (vol[i] >= 0);
+        const bool state_ok = (vol[i] == 0) | (finite(rho[i]) & (rho[i] > 0) & finite(e[i]));
+        bad += (vol_ok & state_ok) ? 0 : 1;
+      }
+    }
+    const double* u = &nodes_.u[n0];
+    const double* v = &nodes_.v[n0];
+#pragma omp simd reduction(+ : bad)
+    for (int i = 0; i < g.nx; ++i) bad += (finite(u[i]) & finite(v[i])) ? 0 : 1;
+    const bool ok = bad == 0;
+    if (!ok) find_failure(j);
+  }
 }
 
 double Solver::cell_mass(std::size_t c) const {
