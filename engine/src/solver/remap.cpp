@@ -403,60 +403,122 @@ void Solver::sweep_slots() {
   const double vcell = g.cell_volume();
   std::vector<double> row_removed_mass(static_cast<std::size_t>(std::max(j_end, 1)), 0.0);
   std::vector<double> row_removed_energy(row_removed_mass.size(), 0.0);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j < j_end; ++j) {
+  // One fluid (kSlots == 1, no strength): a row where the fluid fills every cell before and
+  // after the sweep, and no cell's remainder is a sliver to remove, takes the general loop's
+  // update as a row loop on plain pointers (it vectorises), to the bit. A first pass finds out
+  // whether the row qualifies; it writes nothing, so a row that does not is left whole to the
+  // general loop.
+  // The new volume, mass and energy of a row go to row buffers first (they stay in cache); the
+  // state arrays are read once and written once.
+  auto single_fluid_row_update = [&](int j, double* vol_new, double* m_new, double* e_new)
+      __attribute__((always_inline)) {
+    auto& s = slots_[0];
+    if (s.has_strength()) return false;
+    const std::ptrdiff_t step = along_x ? 1 : g.cell_stride();
+    const std::size_t row = g.c(0, j);
+    const std::uint16_t* bits = &flux_slots[row];
+    const double* f_vol = &s.f_vol[row];
+    const double* f_mass = &s.f_mass[row];
+    const double* f_energy = &s.f_energy[row];
+    const double* f_void = &cf.f_void[row];
+    const double* vf = &(along_x ? cf.vfx : cf.vfy)[row];
+    double* vol = &s.vol[row];
+    double* rho = &s.rho[row];
+    double* e = &s.e[row];
+    double* void_vol = &cf.void_vol[row];
+    double* vol_lag = &cf.vol_lag[row];
+    double* mass_post = &cf.mass_post[row];
+    const double sliver = kSliver * vcell, density_floor = kMinDensityRatio * s.params.rho0;
+    // A slot flux through a face, zero where the slot's bit is clear (its value is stale).
+    auto through = [&](const double* f, std::ptrdiff_t k) __attribute__((always_inline)) {
+      return (bits[k] & 1u) != 0 ? f[k] : 0.0;
+    };
+    int general = 0;
+#pragma omp simd reduction(+ : general)
     for (int i = 0; i < g.nx; ++i) {
-      const std::size_t c = g.c(i, j);
-      const std::size_t hi = along_x ? g.c(i + 1, j) : g.c(i, j + 1);
-      double mass_post = 0;
-      for (std::size_t m = 0; m < nslot; ++m) {
-        auto& s = slots_[m];
-        const bool in_lo = crosses(m, c), in_hi = crosses(m, hi);
-        if (!in_lo && !in_hi && !(s.vol[c] > 0)) continue;  // absent, and nothing comes in
-        // A flux array's value through the low face (in) and the high face (out), zero where
-        // the slot does not cross; the sums below keep the order of a plain flux update.
-        auto in = [&](const std::vector<double>& f) { return in_lo ? f[c] : 0.0; };
-        auto out = [&](const std::vector<double>& f) { return in_hi ? f[hi] : 0.0; };
-        const double dvol = in(s.f_vol) - out(s.f_vol);
-        const double dmass = in(s.f_mass) - out(s.f_mass);
-        if (s.vol[c] <= 0 && dvol <= 0) continue;
-        // A material entering a cell it was absent from brings its whole state with it: the
-        // stale values kept for an empty slot must not leak in (0 * inf is NaN).
-        const bool had = s.vol[c] > 0;
-        if (!had) {
-          s.vol[c] = 0;
-          s.e[c] = 0;
-          if (s.has_strength()) s.sxx[c] = s.syy[c] = s.sxy[c] = s.szz[c] = s.eps[c] = 0;
-        }
-        const double m_old = had ? s.rho[c] * s.vol[c] : 0.0;
-        const double vol_new = s.vol[c] + dvol;
-        const double m_new = m_old + dmass;
-        if (vol_new <= kSliver * vcell || m_new <= kMinDensityRatio * s.params.rho0 * vol_new) {
-          const double e_gone =
-              std::max(m_new, 0.0) *
-              (m_new > 0 ? (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new : 0.0);
-          row_removed_mass[j] += std::max(m_new, 0.0);
-          row_removed_energy[j] += e_gone;
-          s.vol[c] = 0;
-          continue;
-        }
-        const double e_new = (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new;
-        if (s.has_strength()) {
-          const double v_old = s.vol[c];
-          s.sxx[c] = (s.sxx[c] * v_old + in(s.f_sxx) - out(s.f_sxx)) / vol_new;
-          s.syy[c] = (s.syy[c] * v_old + in(s.f_syy) - out(s.f_syy)) / vol_new;
-          s.sxy[c] = (s.sxy[c] * v_old + in(s.f_sxy) - out(s.f_sxy)) / vol_new;
-          s.szz[c] = (s.szz[c] * v_old + in(s.f_szz) - out(s.f_szz)) / vol_new;
-          s.eps[c] = (s.eps[c] * m_old + in(s.f_eps) - out(s.f_eps)) / m_new;
-        }
-        s.vol[c] = vol_new;
-        s.rho[c] = m_new / vol_new;
-        s.e[c] = e_new;
-        mass_post += m_new;
+      const double dvol = through(f_vol, i) - through(f_vol, i + step);
+      const double dmass = through(f_mass, i) - through(f_mass, i + step);
+      const double m_old = rho[i] * vol[i];
+      vol_new[i] = vol[i] + dvol;
+      m_new[i] = m_old + dmass;
+      e_new[i] = (m_old * e[i] + through(f_energy, i) - through(f_energy, i + step)) / m_new[i];
+      const bool removed = (vol_new[i] <= sliver) | (m_new[i] <= density_floor * vol_new[i]);
+      general += ((vol[i] > 0) & !removed) ? 0 : 1;
+    }
+    if (general > 0) return false;
+#pragma omp simd
+    for (int i = 0; i < g.nx; ++i) {
+      vol[i] = vol_new[i];
+      rho[i] = m_new[i] / vol_new[i];
+      e[i] = e_new[i];
+      void_vol[i] = std::max(0.0, void_vol[i] + f_void[i] - f_void[i + step]);
+      vol_lag[i] += vf[i] - vf[i + step];
+      mass_post[i] = 0.0 + m_new[i];
+    }
+    return true;
+  };
+#pragma omp parallel num_threads(threads_)
+  {
+    std::vector<double> vol_row(kSlots == 1 ? g.nx : 0), m_row(vol_row.size()),
+        e_row(vol_row.size());
+#pragma omp for schedule(static)
+    for (int j = 0; j < j_end; ++j) {
+      if constexpr (kSlots == 1) {
+        if (single_fluid_row_update(j, vol_row.data(), m_row.data(), e_row.data())) continue;
       }
-      cf.void_vol[c] = std::max(0.0, cf.void_vol[c] + cf.f_void[c] - cf.f_void[hi]);
-      cf.vol_lag[c] += (along_x ? cf.vfx[c] - cf.vfx[hi] : cf.vfy[c] - cf.vfy[hi]);
-      cf.mass_post[c] = mass_post;
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t c = g.c(i, j);
+        const std::size_t hi = along_x ? g.c(i + 1, j) : g.c(i, j + 1);
+        double mass_post = 0;
+        for (std::size_t m = 0; m < nslot; ++m) {
+          auto& s = slots_[m];
+          const bool in_lo = crosses(m, c), in_hi = crosses(m, hi);
+          if (!in_lo && !in_hi && !(s.vol[c] > 0)) continue;  // absent, and nothing comes in
+          // A flux array's value through the low face (in) and the high face (out), zero where
+          // the slot does not cross; the sums below keep the order of a plain flux update.
+          auto in = [&](const std::vector<double>& f) { return in_lo ? f[c] : 0.0; };
+          auto out = [&](const std::vector<double>& f) { return in_hi ? f[hi] : 0.0; };
+          const double dvol = in(s.f_vol) - out(s.f_vol);
+          const double dmass = in(s.f_mass) - out(s.f_mass);
+          if (s.vol[c] <= 0 && dvol <= 0) continue;
+          // A material entering a cell it was absent from brings its whole state with it: the
+          // stale values kept for an empty slot must not leak in (0 * inf is NaN).
+          const bool had = s.vol[c] > 0;
+          if (!had) {
+            s.vol[c] = 0;
+            s.e[c] = 0;
+            if (s.has_strength()) s.sxx[c] = s.syy[c] = s.sxy[c] = s.szz[c] = s.eps[c] = 0;
+          }
+          const double m_old = had ? s.rho[c] * s.vol[c] : 0.0;
+          const double vol_new = s.vol[c] + dvol;
+          const double m_new = m_old + dmass;
+          if (vol_new <= kSliver * vcell || m_new <= kMinDensityRatio * s.params.rho0 * vol_new) {
+            const double e_gone =
+                std::max(m_new, 0.0) *
+                (m_new > 0 ? (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new : 0.0);
+            row_removed_mass[j] += std::max(m_new, 0.0);
+            row_removed_energy[j] += e_gone;
+            s.vol[c] = 0;
+            continue;
+          }
+          const double e_new = (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new;
+          if (s.has_strength()) {
+            const double v_old = s.vol[c];
+            s.sxx[c] = (s.sxx[c] * v_old + in(s.f_sxx) - out(s.f_sxx)) / vol_new;
+            s.syy[c] = (s.syy[c] * v_old + in(s.f_syy) - out(s.f_syy)) / vol_new;
+            s.sxy[c] = (s.sxy[c] * v_old + in(s.f_sxy) - out(s.f_sxy)) / vol_new;
+            s.szz[c] = (s.szz[c] * v_old + in(s.f_szz) - out(s.f_szz)) / vol_new;
+            s.eps[c] = (s.eps[c] * m_old + in(s.f_eps) - out(s.f_eps)) / m_new;
+          }
+          s.vol[c] = vol_new;
+          s.rho[c] = m_new / vol_new;
+          s.e[c] = e_new;
+          mass_post += m_new;
+        }
+        cf.void_vol[c] = std::max(0.0, cf.void_vol[c] + cf.f_void[c] - cf.f_void[hi]);
+        cf.vol_lag[c] += (along_x ? cf.vfx[c] - cf.vfx[hi] : cf.vfy[c] - cf.vfy[hi]);
+        cf.mass_post[c] = mass_post;
+      }
     }
   }
   for (std::size_t j = 0; j < row_removed_mass.size(); ++j) {
