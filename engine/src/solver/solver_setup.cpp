@@ -140,6 +140,8 @@ void Solver::update_eos_slots() {
   const std::size_t stride = static_cast<std::size_t>(g.cell_stride());
   const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
   auto& cf = cells_;
+  bool any_strength = false;
+  for (const auto& s : slots_) any_strength = any_strength || s.has_strength();
 #pragma omp parallel num_threads(threads_)
   {
     std::vector<std::size_t> idx(stride);
@@ -199,10 +201,14 @@ void Solver::update_eos_slots() {
                           cf.void_vol[c] - kOpenPoreFraction * vcell > closing_volume(i, j);
         cf.open[c] = open;
         cf.cs[c] = open ? 0.0 : cs_max;
-        cf.sxx[c] = open ? 0.0 : sxx * inv_vcell;
-        cf.syy[c] = open ? 0.0 : syy * inv_vcell;
-        cf.sxy[c] = open ? 0.0 : sxy * inv_vcell;
-        cf.shear_speed2[c] = open ? 0.0 : shear2;
+        // Without a material with strength these four are zero, as the constructor left them:
+        // not storing them again saves a quarter of this loop's memory traffic.
+        if (any_strength) {
+          cf.sxx[c] = open ? 0.0 : sxx * inv_vcell;
+          cf.syy[c] = open ? 0.0 : syy * inv_vcell;
+          cf.sxy[c] = open ? 0.0 : sxy * inv_vcell;
+          cf.shear_speed2[c] = open ? 0.0 : shear2;
+        }
       }
     }
   }
