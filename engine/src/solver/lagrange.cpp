@@ -363,13 +363,17 @@ void Solver::lagrange_step_slots(double dt) {
     for (int j = 0; j <= j_end; ++j) accelerate_row(j, std::false_type{});
   }
   apply_node_boundaries(nf.u, nf.v);
+  // The time-centred velocity feeds only the strain rate (centred_gradient) of the deviators'
+  // work below and of the strength update: a scene without strength has no use for it.
+  if (deviators) {
 #pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j <= j_end; ++j)
-    for (int i = 0; i <= g.nx; ++i) {
-      const std::size_t n = g.n(i, j);
-      nf.uc[n] = 0.5 * (nf.u0[n] + nf.u[n]);
-      nf.vc[n] = 0.5 * (nf.v0[n] + nf.v[n]);
-    }
+    for (int j = 0; j <= j_end; ++j)
+      for (int i = 0; i <= g.nx; ++i) {
+        const std::size_t n = g.n(i, j);
+        nf.uc[n] = 0.5 * (nf.u0[n] + nf.u[n]);
+        nf.vc[n] = 0.5 * (nf.v0[n] + nf.v[n]);
+      }
+  }
   // Energy put in by the boundaries during the Lagrange step: the change of nodal kinetic
   // energy not paid for by the interior cells' forces (prescribed and externally loaded nodes).
   for (int j = 0; j <= j_end; ++j) {
