@@ -5,6 +5,7 @@
 // reconstruction. Nodal momentum is remapped conservatively on the dual mesh.
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "solver/plic.hpp"
 #include "solver/solver.hpp"
@@ -804,13 +805,12 @@ void Solver::remap_momentum_along() {
     if (u_held(0)) update_node(0, true, false);
     if (u_held(g.nx)) update_node(g.nx, true, false);
   }
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j <= j_end; ++j)
-    for (int i = 0; i <= g.nx; ++i) {
-      const std::size_t n = g.n(i, j);
-      nf.u[n] = u_new[n];
-      nf.v[n] = v_new[n];
-    }
+  // The remapped velocities become the velocities by exchanging the arrays, not by copying.
+  // The exchange is exact where the update wrote (nodes (0..nx, 0..j_end)); elsewhere the two
+  // arrays agree or are rewritten at once: ghost nodes by apply_node_boundaries below, and the
+  // nodes above the active rows are at rest in both (neither is ever written there).
+  std::swap(nf.u, nf.u_new);
+  std::swap(nf.v, nf.v_new);
   deposit_kinetic_energy_loss();  // also moves mass_post into mass, in the same pass
   apply_node_boundaries(nf.u, nf.v);
 }
