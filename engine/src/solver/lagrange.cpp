@@ -408,54 +408,108 @@ void Solver::lagrange_step_slots(double dt) {
 
   // 3. Corrector: volumes and energies with the time-centred velocities.
   face_volume_fluxes(dt);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j < j_end; ++j) {
-    std::vector<double> dvm(nslot);
+  // One fluid (kSlots == 1, no deviators): a row where every cell holds the fluid with mass and
+  // no void takes the loop below as a row loop on plain pointers (it vectorises), to the bit:
+  // the whole volume change is the fluid's (partition_volume_change with one material present
+  // and no void) and there is no deviator work. The new state goes to row buffers first; a row
+  // that does not qualify is left whole to the general loop.
+  auto single_fluid_row = [&](int j, double* vol_new, double* rho_new, double* e_new)
+      __attribute__((always_inline)) {
+    auto& s = slots_[0];
+    const std::size_t c0 = g.c(0, j);
+    const std::ptrdiff_t up = g.cell_stride();
+    const double* vfx = &cf.vfx[c0];
+    const double* vfy = &cf.vfy[c0];
+    const double* mass = &cf.mass[c0];
+    const double* p_force = &cf.p_force[c0];
+    const double* q = &cf.q[c0];
+    const double* void_vol = &cf.void_vol[c0];
+    const double* p_half = &s.p_half[c0];
+    double* vol = &s.vol[c0];
+    double* rho = &s.rho[c0];
+    double* e = &s.e[c0];
+    double* vol_lag = &cf.vol_lag[c0];
+    int general = 0;
+#pragma omp simd reduction(+ : general)
     for (int i = 0; i < g.nx; ++i) {
-      const std::size_t c = g.c(i, j);
-      const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
-      cf.vol_lag[c] = vcell + dv;
-      const double mass = cf.mass[c];
-      if (mass <= 0) {
-        cf.void_vol[c] += dv;
-        continue;
+      const double dv = vfx[i + 1] - vfx[i] + vfy[i + up] - vfy[i];
+      const double w_cell = -(p_force[i] + q[i]) * dv;
+      const double w = -p_half[i] * dv;
+      const double dvm = std::max(dv, -0.999 * vol[i]);
+      const double mm = rho[i] * vol[i];
+      vol_new[i] = vol[i] + dvm;
+      rho_new[i] = mm / vol_new[i];
+      const double w_own = 0.0 + w;
+      e_new[i] = e[i] + w / mm + (w_cell - w_own) / mass[i];
+      general += ((mass[i] > 0) & (vol[i] > 0) & !(void_vol[i] > 0)) ? 0 : 1;
+    }
+    if (general > 0) return false;
+#pragma omp simd
+    for (int i = 0; i < g.nx; ++i) {
+      vol_lag[i] = vcell + (vfx[i + 1] - vfx[i] + vfy[i + up] - vfy[i]);
+      vol[i] = vol_new[i];
+      rho[i] = rho_new[i];
+      e[i] = e_new[i];
+    }
+    return true;
+  };
+#pragma omp parallel num_threads(threads_)
+  {
+    std::vector<double> vol_row(kSlots == 1 && !deviators ? g.nx : 0), rho_row(vol_row.size()),
+        e_row(vol_row.size());
+#pragma omp for schedule(static)
+    for (int j = 0; j < j_end; ++j) {
+      if constexpr (kSlots == 1) {
+        if (!deviators && single_fluid_row(j, vol_row.data(), rho_row.data(), e_row.data()))
+          continue;
       }
-      // Cell work: -(p + q) dV + s:d V dt, exactly what the nodal forces did. The deviator's
-      // part needs the time-centred strain rate, the same discrete gradient as the nodal
-      // forces; without deviators it is zero (and so is every material's, below).
-      double w_cell = -(cf.p_force[c] + cf.q[c]) * dv;
-      double dudx = 0, dvdy = 0, dxy = 0;
-      if (deviators) {
-        const VelocityGradient gr = centred_gradient(i, j);
-        dudx = gr.dudx;
-        dvdy = gr.dvdy;
-        dxy = 0.5 * (gr.dudy + gr.dvdx);
-        w_cell += (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
+      std::vector<double> dvm(nslot);
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t c = g.c(i, j);
+        const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
+        cf.vol_lag[c] = vcell + dv;
+        const double mass = cf.mass[c];
+        if (mass <= 0) {
+          cf.void_vol[c] += dv;
+          continue;
+        }
+        // Cell work: -(p + q) dV + s:d V dt, exactly what the nodal forces did. The deviator's
+        // part needs the time-centred strain rate, the same discrete gradient as the nodal
+        // forces; without deviators it is zero (and so is every material's, below).
+        double w_cell = -(cf.p_force[c] + cf.q[c]) * dv;
+        double dudx = 0, dvdy = 0, dxy = 0;
+        if (deviators) {
+          const VelocityGradient gr = centred_gradient(i, j);
+          dudx = gr.dudx;
+          dvdy = gr.dvdy;
+          dxy = 0.5 * (gr.dudy + gr.dvdx);
+          w_cell += (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
+        }
+        double dvoid;
+        partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid);
+        double w_own = 0;
+        const bool open = cf.open[c];
+        for (std::size_t m = 0; m < nslot; ++m) {
+          auto& s = slots_[m];
+          if (s.vol[c] <= 0) continue;
+          double w = -s.p_half[c] * dvm[m];
+          if (s.has_strength() && !open)
+            w += (s.sxx[c] * dudx + s.syy[c] * dvdy + 2 * s.sxy[c] * dxy) * s.vol[c] * dt;
+          dvm[m] = std::max(dvm[m], -0.999 * s.vol[c]);
+          const double mm = s.rho[c] * s.vol[c];
+          s.vol[c] += dvm[m];
+          s.rho[c] = mm / s.vol[c];
+          s.e[c] += w / mm;
+          w_own += w;
+        }
+        // What the materials' own work does not account for (viscous heating; a cell whose void
+        // ran out within the step) is shared by mass, so the cell's energy matches the work its
+        // nodes did.
+        const double rest = (w_cell - w_own) / mass;
+        for (std::size_t m = 0; m < nslot; ++m)
+          if (slots_[m].vol[c] > 0) slots_[m].e[c] += rest;
+        cf.void_vol[c] += dvoid;
       }
-      double dvoid;
-      partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid);
-      double w_own = 0;
-      const bool open = cf.open[c];
-      for (std::size_t m = 0; m < nslot; ++m) {
-        auto& s = slots_[m];
-        if (s.vol[c] <= 0) continue;
-        double w = -s.p_half[c] * dvm[m];
-        if (s.has_strength() && !open)
-          w += (s.sxx[c] * dudx + s.syy[c] * dvdy + 2 * s.sxy[c] * dxy) * s.vol[c] * dt;
-        dvm[m] = std::max(dvm[m], -0.999 * s.vol[c]);
-        const double mm = s.rho[c] * s.vol[c];
-        s.vol[c] += dvm[m];
-        s.rho[c] = mm / s.vol[c];
-        s.e[c] += w / mm;
-        w_own += w;
-      }
-      // What the materials' own work does not account for (viscous heating; a cell whose void
-      // ran out within the step) is shared by mass, so the cell's energy matches the work its
-      // nodes did.
-      const double rest = (w_cell - w_own) / mass;
-      for (std::size_t m = 0; m < nslot; ++m)
-        if (slots_[m].vol[c] > 0) slots_[m].e[c] += rest;
-      cf.void_vol[c] += dvoid;
     }
   }
 }
