@@ -215,8 +215,50 @@ void Solver::lagrange_step_slots(double dt) {
     std::vector<double> dvm_row(nslot * nx), dvm(nslot);
     std::vector<std::size_t> at(nx);
     std::vector<double> rho_h(nx), e_h(nx), p_h(nx), c_h(nx);
+    // One material (kSlots == 1): a row where it fills every cell, with no void, takes the
+    // loops below as row loops on plain pointers (they vectorise) and one EOS call on the whole
+    // row, to the bit: its volume change is the cell's (partition_volume_change with one
+    // material present and no void). A row that does not qualify goes to the general loops,
+    // which rewrite the row buffers.
+    auto single_material_row = [&](int j) __attribute__((always_inline)) {
+      auto& s = slots_[0];
+      const std::size_t c0 = g.c(0, j);
+      const std::ptrdiff_t up = g.cell_stride();
+      const double* vfx = &cf.vfx[c0];
+      const double* vfy = &cf.vfy[c0];
+      const double* void_vol = &cf.void_vol[c0];
+      const double* vol = &s.vol[c0];
+      const double* rho = &s.rho[c0];
+      const double* e = &s.e[c0];
+      const double* p = &s.p[c0];
+      const double* q = &cf.q[c0];
+      double* rho_half = rho_h.data();
+      double* e_half = e_h.data();
+      int general = 0;
+#pragma omp simd reduction(+ : general)
+      for (int i = 0; i < g.nx; ++i) {
+        const double d = vfx[i + 1] - vfx[i] + vfy[i + up] - vfy[i];
+        const double mass = rho[i] * vol[i];
+        const double vol_half = std::max(vol[i] + d, 1e-3 * vol[i]);
+        rho_half[i] = mass / vol_half;
+        e_half[i] = e[i] - (p[i] + q[i]) * d / std::max(mass, 1e-300);
+        general += ((vol[i] > 0) & !(void_vol[i] > 0)) ? 0 : 1;
+      }
+      if (general > 0) return false;
+      double* p_half = &s.p_half[c0];
+      s.eos->pressure_soundspeed(nx, rho_half, e_half, p_half, c_h.data());
+      const unsigned char* open = &cf.open[c0];
+      double* p_force = &cf.p_force[c0];
+#pragma omp simd
+      for (int i = 0; i < g.nx; ++i)
+        p_force[i] = open[i] ? 0.0 : (0.0 + p_half[i] * vol[i]) / vcell;
+      return true;
+    };
 #pragma omp for schedule(static)
     for (int j = 0; j < j_pred; ++j) {
+      if constexpr (kSlots == 1) {
+        if (single_material_row(j)) continue;
+      }
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
         const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
