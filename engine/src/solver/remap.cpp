@@ -5,6 +5,7 @@
 // reconstruction. Nodal momentum is remapped conservatively on the dual mesh.
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 #include "solver/plic.hpp"
@@ -151,31 +152,29 @@ void Solver::sweep_slots() {
     if (s.has_strength()) s.f_sxx[k] = s.f_syy[k] = s.f_sxy[k] = s.f_szz[k] = s.f_eps[k] = 0;
   };
 
-  // One fluid (kSlots == 1, no strength): a face row whose every stencil cell holds it alone
-  // (pure_slot == kAlone) takes the general loop's pure-donor, smooth-stencil branch at every
-  // face. That branch is written here as a row loop on plain pointers, with the donor and its
-  // neighbours loaded on both sides and selected by the flux's sign: it vectorises. The
-  // arithmetic per face is the general loop's, to the bit.
-  // Faces [pure_lo, pure_hi) of a row, whose stencils stay on the mesh: along x the faces
-  // whose four cells are interior (the edge faces read ghost cells, which hold the wall copy at
-  // the mesh volume and are rarely pure), along y every face of the row.
-  const int pure_lo = along_x ? Grid::kGhost : 0;
-  const int pure_hi = along_x ? g.nx - 1 : g.nx;
-  auto single_material_row_is_pure = [&](int fj) __attribute__((always_inline)) {
-    if (slots_[0].has_strength()) return false;  // a solid's stress fluxes: the general loop
-    if (pure_hi <= pure_lo) return false;
-    const int rows_lo = along_x ? fj : fj - Grid::kGhost, rows_hi = along_x ? fj : fj + 1;
-    bool pure = true;
-    for (int j = rows_lo; j <= rows_hi; ++j) {
-      const signed char* ps = &pure_slot[g.c(0, j)];
-      for (int i = 0; i < g.nx; ++i) pure = pure & (ps[i] == kAlone);
-    }
-    return pure;
+  // Runs of faces whose four-cell stencil (the donor, the acceptor and the upwind cell, for
+  // either sign of the flux) holds one material alone (pure_slot == kAlone | m) take the general
+  // loop's pure-donor, smooth-stencil branch at every face. That branch is written here as a
+  // loop on plain pointers over the run, with the donor and its neighbours loaded on both sides
+  // and selected by the flux's sign: it vectorises. The arithmetic per face is the general
+  // loop's, to the bit. In a gas scene a run is a whole row (less the edge faces along x, whose
+  // stencils reach the ghost cells); in a powder bed it is a stretch across a particle.
+  const std::ptrdiff_t sweep_step = along_x ? 1 : g.cell_stride();
+  // Shorter runs go to the general loop (the vector loop's set-up would not pay).
+  constexpr int kMinRun = 8;
+  const bool runs_allowed = nslot <= kMasked;  // every slot has a bit in flux_slots
+  // The slot whose material alone fills face fi's stencil, or -1.
+  auto stencil_slot = [&](int fi, int fj) __attribute__((always_inline)) {
+    const signed char* ps = &pure_slot[g.c(fi, fj)];
+    const signed char f = ps[-2 * sweep_step];
+    const bool same = (f >= kAlone) & (ps[-sweep_step] == f) & (ps[0] == f) & (ps[sweep_step] == f);
+    return same ? f - kAlone : -1;
   };
-  auto pure_row_fluxes = [&](int fj) __attribute__((always_inline)) {
-    auto& s = slots_[0];
-    // Cell k along the sweep from face fi's high-side cell, as a pointer offset.
-    const std::ptrdiff_t step = along_x ? 1 : g.cell_stride();
+  auto pure_run_fluxes = [&](int fj, std::size_t m, int f_lo, int f_hi, auto with_strength)
+      __attribute__((always_inline)) {
+    constexpr bool kStrength = decltype(with_strength)::value;
+    auto& s = slots_[m];
+    const std::ptrdiff_t step = sweep_step;
     const std::size_t row = g.c(0, fj);
     const double* vf = &(along_x ? cf.vfx : cf.vfy)[row];
     const double* vol_lag = &cf.vol_lag[row];
@@ -188,8 +187,20 @@ void Solver::sweep_slots() {
     double* f_void = &cf.f_void[row];
     double* m_flux = &(along_x ? cf.mfx : cf.mfy)[row];
     std::uint16_t* crossing = &flux_slots[row];
+    const std::uint16_t bit = static_cast<std::uint16_t>(1u << m);
+    // Strength fields (kStrength only).
+    const double* sxx = kStrength ? &s.sxx[row] : nullptr;
+    const double* syy = kStrength ? &s.syy[row] : nullptr;
+    const double* sxy = kStrength ? &s.sxy[row] : nullptr;
+    const double* szz = kStrength ? &s.szz[row] : nullptr;
+    const double* eps = kStrength ? &s.eps[row] : nullptr;
+    double* f_sxx = kStrength ? &s.f_sxx[row] : nullptr;
+    double* f_syy = kStrength ? &s.f_syy[row] : nullptr;
+    double* f_sxy = kStrength ? &s.f_sxy[row] : nullptr;
+    double* f_szz = kStrength ? &s.f_szz[row] : nullptr;
+    double* f_eps = kStrength ? &s.f_eps[row] : nullptr;
 #pragma omp simd
-    for (int fi = pure_lo; fi < pure_hi; ++fi) {
+    for (int fi = f_lo; fi < f_hi; ++fi) {
       const double flux = vf[fi];
       const bool positive = flux > 0;
       // Donor d, acceptor a, upwind up: cells -1, 0, -2 for a positive flux, 0, -1, +1 else.
@@ -214,154 +225,180 @@ void Solver::sweep_slots() {
       f_vol[fi] = sgn * fv;
       f_mass[fi] = sgn * fm;
       f_energy[fi] = sgn * fm * face(e);
+      if constexpr (kStrength) {
+        f_sxx[fi] = sgn * fv * face(sxx);
+        f_syy[fi] = sgn * fv * face(syy);
+        f_sxy[fi] = sgn * fv * face(sxy);
+        f_szz[fi] = sgn * fv * face(szz);
+        f_eps[fi] = sgn * fm * face(eps);
+      }
       // A face with no flux carries nothing: no bit, no void, no mass (the general loop's
       // first branch); its slot fluxes above are never read.
       const bool moving = flux != 0;
-      crossing[fi] = moving ? 1 : 0;
+      crossing[fi] = moving ? bit : std::uint16_t{0};
       f_void[fi] = moving ? sgn * 0.0 : 0.0;
       m_flux[fi] = moving ? 0.0 + sgn * fm : 0.0;
     }
   };
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int fj = 0; fj < fj_end; ++fj) {
-    // Faces [done_lo, done_hi) of the row taken by the single-material row loop, if any.
-    int done_lo = fi_end, done_hi = fi_end;
-    if constexpr (kSlots == 1) {
-      if (single_material_row_is_pure(fj)) {
-        pure_row_fluxes(fj);
-        done_lo = pure_lo;
-        done_hi = pure_hi;
-      }
-    }
-    std::vector<double> frac(nslot + 1), fvol_scratch(nslot + 1);
-    for (int fi = 0; fi < fi_end; ++fi) {
-      if (fi == done_lo) {
-        fi = done_hi - 1;
-        continue;
-      }
-      const std::size_t cface = g.c(fi, fj);  // the face is the low face of this cell
-      const double flux = along_x ? cf.vfx[cface] : cf.vfy[cface];
-      // Neighbours along the sweep: offset k cells from the face's high-side cell.
-      auto cell_at = [&](int k) { return along_x ? g.c(fi + k, fj) : g.c(fi, fj + k); };
-      if (flux == 0) {
-        flux_slots[cface] = 0;
-        for (std::size_t m = kMasked; m < nslot; ++m) zero_fluxes(slots_[m], cface);
-        cf.f_void[cface] = 0;
-        (along_x ? cf.mfx : cf.mfy)[cface] = 0;
-        continue;
-      }
-      const bool positive = flux > 0;
-      const int kd = positive ? -1 : 0, ka = positive ? 0 : -1, ku = positive ? -2 : 1;
-      const std::size_t d = cell_at(kd), a = cell_at(ka), up = cell_at(ku);
-      const double vd = cf.vol_lag[d];
-      const double w = std::min(std::abs(flux) / vd, 1.0);  // swept fraction of the donor
-      // Youngs' normal from the 3x3 volume-fraction stencil around the donor.
-      const int di = along_x ? fi + kd : fi, dj = along_x ? fj : fj + kd;
-      auto strip = [&](auto&& vf_at) {
-        const double f = vf_at(g.c(di, dj));
-        if (f <= 0) return 0.0;
-        if (f >= kPure) return 1.0;
-        const double gx =
-            (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di + 1, dj)) + vf_at(g.c(di + 1, dj - 1)) -
-             vf_at(g.c(di - 1, dj + 1)) - 2 * vf_at(g.c(di - 1, dj)) - vf_at(g.c(di - 1, dj - 1))) /
-            (8 * g.dx);
-        const double gy =
-            (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di, dj + 1)) + vf_at(g.c(di - 1, dj + 1)) -
-             vf_at(g.c(di + 1, dj - 1)) - 2 * vf_at(g.c(di, dj - 1)) - vf_at(g.c(di - 1, dj - 1))) /
-            (8 * g.dy);
-        // Outward normal (towards less material) in unit-cell coordinates.
-        const double nx = -gx * g.dx, ny = -gy * g.dy;
-        return along_x ? plic_strip_fraction(f, nx, ny, w, positive)
-                       : plic_strip_fraction(f, ny, nx, w, positive);
-      };
-      const double aflux = std::abs(flux), sgn = positive ? 1.0 : -1.0;
-      double* fvol = fvol_scratch.data();
-      // A pure donor (one material full to within kPure, no other material, no void) gives
-      // that material alone, at most what it holds: the sharing below reduces to exactly this
-      // (a strip fraction of 1, nothing to renormalise or redistribute), and most faces of a
-      // scene have a pure donor, so they skip its divisions.
-      const bool pure = pure_slot[d] >= kAlone;
-      const std::size_t only = pure ? static_cast<std::size_t>(pure_slot[d] - kAlone) : nslot;
-      if (pure) {
-        std::fill(fvol, fvol + nslot + 1, 0.0);
-        fvol[only] = std::min(aflux, slots_[only].vol[d]);
-      } else {
-        double total = 0;
-        for (std::size_t m = 0; m < nslot; ++m) {
-          const auto& s = slots_[m];
-          frac[m] = s.vol[d] > 0 ? strip([&](std::size_t c) { return vf_of(s, c); }) : 0.0;
-          total += frac[m];
-        }
-        frac[nslot] = cf.void_vol[d] > 0 ? strip(void_vf) : 0.0;
-        total += frac[nslot];
-        if (total <= 0) {
-          // Degenerate donor: share by volume fractions.
-          total = 0;
-          for (std::size_t m = 0; m < nslot; ++m) total += (frac[m] = vf_of(slots_[m], d));
-          total += (frac[nslot] = void_vf(d));
-          if (total <= 0) {
-            // A donor with no volume left to share: what the face swept is void.
-            std::fill(frac.begin(), frac.end(), 0.0);
-            frac[nslot] = total = 1.0;
+#pragma omp parallel num_threads(threads_)
+  {
+    // Per row: the runs taken by pure_run_fluxes, as [start, end) pairs in face order.
+    std::vector<int> run_bounds;
+#pragma omp for schedule(static)
+    for (int fj = 0; fj < fj_end; ++fj) {
+      run_bounds.clear();
+      if (runs_allowed) {
+        int fi = 0;
+        while (fi < fi_end) {
+          const int m = stencil_slot(fi, fj);
+          int end = fi + 1;
+          if (m >= 0)
+            while (end < fi_end && stencil_slot(end, fj) == m) ++end;
+          if (m >= 0 && end - fi >= kMinRun) {
+            const std::size_t slot = static_cast<std::size_t>(m);
+            if (slots_[slot].has_strength())
+              pure_run_fluxes(fj, slot, fi, end, std::true_type{});
+            else
+              pure_run_fluxes(fj, slot, fi, end, std::false_type{});
+            run_bounds.push_back(fi);
+            run_bounds.push_back(end);
           }
-        }
-        for (std::size_t m = 0; m <= nslot; ++m) frac[m] /= total;
-        // Volumes leaving the donor: the PLIC share of each material (void included), never more
-        // than the donor holds; what the caps cut off goes to the materials that have room, in
-        // proportion to that room. The shares then add up to the swept volume exactly, so no
-        // cell is over- or under-filled.
-        double taken = 0, room = 0;
-        for (std::size_t m = 0; m <= nslot; ++m) {
-          const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
-          fvol[m] = std::min(aflux * frac[m], have);
-          taken += fvol[m];
-          room += have - fvol[m];
-        }
-        const double deficit = aflux - taken;
-        if (deficit > 0 && room > 0) {
-          for (std::size_t m = 0; m <= nslot; ++m) {
-            const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
-            fvol[m] += deficit * (have - fvol[m]) / room;
-          }
+          fi = end;
         }
       }
-      double mass_flux = 0;
-      std::uint16_t crossing = 0;
-      for (std::size_t m = 0; m < nslot; ++m) {
-        auto& s = slots_[m];
-        const double fv = fvol[m];
-        if (fv <= 0) {
-          if (m >= kMasked) zero_fluxes(s, cface);
+      run_bounds.push_back(fi_end);  // sentinel: no run starts at a real face after the last
+      std::size_t next_run = 0;
+      std::vector<double> frac(nslot + 1), fvol_scratch(nslot + 1);
+      for (int fi = 0; fi < fi_end; ++fi) {
+        if (fi == run_bounds[next_run]) {
+          fi = run_bounds[next_run + 1] - 1;
+          next_run += 2;
           continue;
         }
-        if (m < kMasked) crossing |= static_cast<std::uint16_t>(1u << m);
-        // MUSCL face values where the three-cell stencil is pure in this material; the donor
-        // value in mixed regions (a slope across an interface would mix unrelated states).
-        const int mi = static_cast<int>(m);
-        const bool smooth = full_slot(up) == mi && full_slot(d) == mi && full_slot(a) == mi;
-        auto face = [&](const std::vector<double>& q) {
-          if (!smooth) return q[d];
-          const double slope =
-              positive ? van_leer_slope(q[up], q[d], q[a]) : van_leer_slope(q[a], q[d], q[up]);
-          return q[d] + 0.5 * (1.0 - w) * slope;
-        };
-        const double rho_f = face(s.rho);
-        const double fm = fv * rho_f;
-        s.f_vol[cface] = sgn * fv;
-        s.f_mass[cface] = sgn * fm;
-        s.f_energy[cface] = sgn * fm * face(s.e);
-        if (s.has_strength()) {
-          s.f_sxx[cface] = sgn * fv * face(s.sxx);
-          s.f_syy[cface] = sgn * fv * face(s.syy);
-          s.f_sxy[cface] = sgn * fv * face(s.sxy);
-          s.f_szz[cface] = sgn * fv * face(s.szz);
-          s.f_eps[cface] = sgn * fm * face(s.eps);
+        const std::size_t cface = g.c(fi, fj);  // the face is the low face of this cell
+        const double flux = along_x ? cf.vfx[cface] : cf.vfy[cface];
+        // Neighbours along the sweep: offset k cells from the face's high-side cell.
+        auto cell_at = [&](int k) { return along_x ? g.c(fi + k, fj) : g.c(fi, fj + k); };
+        if (flux == 0) {
+          flux_slots[cface] = 0;
+          for (std::size_t m = kMasked; m < nslot; ++m) zero_fluxes(slots_[m], cface);
+          cf.f_void[cface] = 0;
+          (along_x ? cf.mfx : cf.mfy)[cface] = 0;
+          continue;
         }
-        mass_flux += sgn * fm;
+        const bool positive = flux > 0;
+        const int kd = positive ? -1 : 0, ka = positive ? 0 : -1, ku = positive ? -2 : 1;
+        const std::size_t d = cell_at(kd), a = cell_at(ka), up = cell_at(ku);
+        const double vd = cf.vol_lag[d];
+        const double w = std::min(std::abs(flux) / vd, 1.0);  // swept fraction of the donor
+        // Youngs' normal from the 3x3 volume-fraction stencil around the donor.
+        const int di = along_x ? fi + kd : fi, dj = along_x ? fj : fj + kd;
+        auto strip = [&](auto&& vf_at) {
+          const double f = vf_at(g.c(di, dj));
+          if (f <= 0) return 0.0;
+          if (f >= kPure) return 1.0;
+          const double gx = (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di + 1, dj)) +
+                             vf_at(g.c(di + 1, dj - 1)) - vf_at(g.c(di - 1, dj + 1)) -
+                             2 * vf_at(g.c(di - 1, dj)) - vf_at(g.c(di - 1, dj - 1))) /
+                            (8 * g.dx);
+          const double gy = (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di, dj + 1)) +
+                             vf_at(g.c(di - 1, dj + 1)) - vf_at(g.c(di + 1, dj - 1)) -
+                             2 * vf_at(g.c(di, dj - 1)) - vf_at(g.c(di - 1, dj - 1))) /
+                            (8 * g.dy);
+          // Outward normal (towards less material) in unit-cell coordinates.
+          const double nx = -gx * g.dx, ny = -gy * g.dy;
+          return along_x ? plic_strip_fraction(f, nx, ny, w, positive)
+                         : plic_strip_fraction(f, ny, nx, w, positive);
+        };
+        const double aflux = std::abs(flux), sgn = positive ? 1.0 : -1.0;
+        double* fvol = fvol_scratch.data();
+        // A pure donor (one material full to within kPure, no other material, no void) gives
+        // that material alone, at most what it holds: the sharing below reduces to exactly this
+        // (a strip fraction of 1, nothing to renormalise or redistribute), and most faces of a
+        // scene have a pure donor, so they skip its divisions.
+        const bool pure = pure_slot[d] >= kAlone;
+        const std::size_t only = pure ? static_cast<std::size_t>(pure_slot[d] - kAlone) : nslot;
+        if (pure) {
+          std::fill(fvol, fvol + nslot + 1, 0.0);
+          fvol[only] = std::min(aflux, slots_[only].vol[d]);
+        } else {
+          double total = 0;
+          for (std::size_t m = 0; m < nslot; ++m) {
+            const auto& s = slots_[m];
+            frac[m] = s.vol[d] > 0 ? strip([&](std::size_t c) { return vf_of(s, c); }) : 0.0;
+            total += frac[m];
+          }
+          frac[nslot] = cf.void_vol[d] > 0 ? strip(void_vf) : 0.0;
+          total += frac[nslot];
+          if (total <= 0) {
+            // Degenerate donor: share by volume fractions.
+            total = 0;
+            for (std::size_t m = 0; m < nslot; ++m) total += (frac[m] = vf_of(slots_[m], d));
+            total += (frac[nslot] = void_vf(d));
+            if (total <= 0) {
+              // A donor with no volume left to share: what the face swept is void.
+              std::fill(frac.begin(), frac.end(), 0.0);
+              frac[nslot] = total = 1.0;
+            }
+          }
+          for (std::size_t m = 0; m <= nslot; ++m) frac[m] /= total;
+          // Volumes leaving the donor: the PLIC share of each material (void included), never more
+          // than the donor holds; what the caps cut off goes to the materials that have room, in
+          // proportion to that room. The shares then add up to the swept volume exactly, so no
+          // cell is over- or under-filled.
+          double taken = 0, room = 0;
+          for (std::size_t m = 0; m <= nslot; ++m) {
+            const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
+            fvol[m] = std::min(aflux * frac[m], have);
+            taken += fvol[m];
+            room += have - fvol[m];
+          }
+          const double deficit = aflux - taken;
+          if (deficit > 0 && room > 0) {
+            for (std::size_t m = 0; m <= nslot; ++m) {
+              const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
+              fvol[m] += deficit * (have - fvol[m]) / room;
+            }
+          }
+        }
+        double mass_flux = 0;
+        std::uint16_t crossing = 0;
+        for (std::size_t m = 0; m < nslot; ++m) {
+          auto& s = slots_[m];
+          const double fv = fvol[m];
+          if (fv <= 0) {
+            if (m >= kMasked) zero_fluxes(s, cface);
+            continue;
+          }
+          if (m < kMasked) crossing |= static_cast<std::uint16_t>(1u << m);
+          // MUSCL face values where the three-cell stencil is pure in this material; the donor
+          // value in mixed regions (a slope across an interface would mix unrelated states).
+          const int mi = static_cast<int>(m);
+          const bool smooth = full_slot(up) == mi && full_slot(d) == mi && full_slot(a) == mi;
+          auto face = [&](const std::vector<double>& q) {
+            if (!smooth) return q[d];
+            const double slope =
+                positive ? van_leer_slope(q[up], q[d], q[a]) : van_leer_slope(q[a], q[d], q[up]);
+            return q[d] + 0.5 * (1.0 - w) * slope;
+          };
+          const double rho_f = face(s.rho);
+          const double fm = fv * rho_f;
+          s.f_vol[cface] = sgn * fv;
+          s.f_mass[cface] = sgn * fm;
+          s.f_energy[cface] = sgn * fm * face(s.e);
+          if (s.has_strength()) {
+            s.f_sxx[cface] = sgn * fv * face(s.sxx);
+            s.f_syy[cface] = sgn * fv * face(s.syy);
+            s.f_sxy[cface] = sgn * fv * face(s.sxy);
+            s.f_szz[cface] = sgn * fv * face(s.szz);
+            s.f_eps[cface] = sgn * fm * face(s.eps);
+          }
+          mass_flux += sgn * fm;
+        }
+        flux_slots[cface] = crossing;
+        cf.f_void[cface] = sgn * fvol[nslot];
+        (along_x ? cf.mfx : cf.mfy)[cface] = mass_flux;
       }
-      flux_slots[cface] = crossing;
-      cf.f_void[cface] = sgn * fvol[nslot];
-      (along_x ? cf.mfx : cf.mfy)[cface] = mass_flux;
     }
   }
 
