@@ -339,8 +339,7 @@ void Solver::lagrange_step_slots(double dt) {
   //    grad N dA for bilinear N; sigma = -(p + q) I + s. Without a material with strength the
   //    cell deviators s are zero everywhere (update_eos writes them so), and the forces are
   //    those of the pressure alone: -(-pq ax + 0 ay) is pq ax, the same value.
-  bool deviators = false;
-  for (const auto& s : slots_) deviators = deviators || s.has_strength();
+  const bool deviators = any_strength();
   double full_node_mass = 0;
   for (const auto& s : slots_) full_node_mass = std::max(full_node_mass, s.params.rho0);
   full_node_mass *= vcell;
@@ -454,7 +453,7 @@ void Solver::lagrange_step_slots(double dt) {
   // no void takes the loop below as a row loop on plain pointers (it vectorises), to the bit:
   // the whole volume change is the fluid's (partition_volume_change with one material present
   // and no void) and there is no deviator work. The new state goes to row buffers first; a row
-  // that does not qualify is left whole to the general loop.
+  // that does not qualify is left to the general loop, which rewrites all that was stored.
   auto single_fluid_row = [&](int j, double* vol_new, double* rho_new, double* e_new)
       __attribute__((always_inline)) {
     auto& s = slots_[0];
@@ -483,12 +482,13 @@ void Solver::lagrange_step_slots(double dt) {
       rho_new[i] = mm / vol_new[i];
       const double w_own = 0.0 + w;
       e_new[i] = e[i] + w / mm + (w_cell - w_own) / mass[i];
+      // The general loop writes the same Lagrangian volume, so it may be stored already.
+      vol_lag[i] = vcell + dv;
       general += ((mass[i] > 0) & (vol[i] > 0) & !(void_vol[i] > 0)) ? 0 : 1;
     }
     if (general > 0) return false;
 #pragma omp simd
     for (int i = 0; i < g.nx; ++i) {
-      vol_lag[i] = vcell + (vfx[i + 1] - vfx[i] + vfy[i + up] - vfy[i]);
       vol[i] = vol_new[i];
       rho[i] = rho_new[i];
       e[i] = e_new[i];

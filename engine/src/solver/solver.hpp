@@ -108,6 +108,12 @@ class Solver {
   void update_active_rows();
   void update_active_rows_initial();
   double cell_mass(std::size_t c) const;
+  // Whether any material has strength: without, every deviator is zero and stays so.
+  bool any_strength() const {
+    for (const auto& s : slots_)
+      if (s.has_strength()) return true;
+    return false;
+  }
   double closing_volume(int i, int j) const;
 
   // Helpers.

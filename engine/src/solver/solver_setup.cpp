@@ -140,8 +140,7 @@ void Solver::update_eos_slots() {
   const std::size_t stride = static_cast<std::size_t>(g.cell_stride());
   const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
   auto& cf = cells_;
-  bool any_strength = false;
-  for (const auto& s : slots_) any_strength = any_strength || s.has_strength();
+  const bool strength = any_strength();
 #pragma omp parallel num_threads(threads_)
   {
     std::vector<std::size_t> idx(stride);
@@ -203,7 +202,7 @@ void Solver::update_eos_slots() {
         cf.cs[c] = open ? 0.0 : cs_max;
         // Without a material with strength these four are zero, as the constructor left them:
         // not storing them again saves a quarter of this loop's memory traffic.
-        if (any_strength) {
+        if (strength) {
           cf.sxx[c] = open ? 0.0 : sxx * inv_vcell;
           cf.syy[c] = open ? 0.0 : syy * inv_vcell;
           cf.sxy[c] = open ? 0.0 : sxy * inv_vcell;
