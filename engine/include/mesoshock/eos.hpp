@@ -67,8 +67,11 @@ class MieGruneisenEos final : public Eos {
   std::vector<double> isentrope_energy_;
   std::vector<double> isentrope_slope_;  // dE_s/deta = P(eta, E_s)/eta^2 at the nodes
   std::vector<double> theta_, theta_slope_;
+  // eta^(1/3) and its slope at the nodes: the strength model's cube root (eqs 19, 20, 23),
+  // interpolated like theta instead of a libm cbrt per cell and material.
+  std::vector<double> cbrt_, cbrt_slope_;
   struct IsentropePoint {
-    double energy, theta;
+    double energy, theta, eta_cbrt;
   };
   // E_s and theta at eta: cubic Hermite in the table, outside it E_s on its end tangent and
   // theta from its formula.

@@ -31,8 +31,16 @@ class SteinbergGuinan {
   const MaterialParams& params() const { return m_; }
 
  private:
+  // Work hardening of eq (21), y0 (1 + beta (eps_i + eps_p))^n capped at y_max.
+  double hardening(double eps_p) const;
+
   MaterialParams m_;
   MieGruneisenEos eos_;
+  // eq (21) at eps_p = 0 (material that has not yielded yet), computed once by the same
+  // expression, so the shortcut gives the same bits.
+  double hardening_unstrained_ = 0;
+  // A plastic strain at or above which eq (21) is at its cap y_max (see hardening()).
+  double eps_saturated_ = 0;
 };
 
 struct ReturnResult {

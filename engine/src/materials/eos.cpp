@@ -192,12 +192,16 @@ MieGruneisenEos::MieGruneisenEos(const MaterialParams& m) : m_(m) {
   sweep(-1);
   theta_.assign(intervals + 1, 0.0);
   theta_slope_.assign(intervals + 1, 0.0);
+  cbrt_.assign(intervals + 1, 0.0);
+  cbrt_slope_.assign(intervals + 1, 0.0);
   for (int i = 0; i <= intervals; ++i) {
     const double eta = 1.0 + (i - i1) * deta_;
     isentrope_slope_[i] = rhs(eta, isentrope_energy_[i]);
     theta_[i] = isentrope_theta(m_, eta);
     // d theta / d eta = theta (a / eta^2 + (gamma0 - a) / eta)
     theta_slope_[i] = theta_[i] * (m_.a / (eta * eta) + (m_.gamma0 - m_.a) / eta);
+    cbrt_[i] = std::cbrt(eta);
+    cbrt_slope_[i] = cbrt_[i] / (3.0 * eta);
   }
 }
 
@@ -206,24 +210,26 @@ MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta) const 
   // Outside the table the isentrope is continued along its end tangent: such states (eta < 0.5
   // is a failed/void cell, eta > 3 beyond 10 TPa) only feed the temperature estimate.
   if (eta <= eta_min_) {
-    return {isentrope_energy_[0] + isentrope_slope_[0] * (eta - eta_min_),
-            isentrope_theta(m_, eta)};
+    return {isentrope_energy_[0] + isentrope_slope_[0] * (eta - eta_min_), isentrope_theta(m_, eta),
+            std::cbrt(eta)};
   }
   if (eta >= eta_max_) {
     return {isentrope_energy_[last] + isentrope_slope_[last] * (eta - eta_max_),
-            isentrope_theta(m_, eta)};
+            isentrope_theta(m_, eta), std::cbrt(eta)};
   }
   const double x = (eta - eta_min_) / deta_;
   const int i = std::min(static_cast<int>(x), last - 1);
   const double t = x - i;
   // Cubic Hermite with the exact slopes at both nodes: O(deta^4) like the RK4 table itself.
+  // For eta^(1/3) the error bound is deta^4/384 max|d4/deta4 eta^(1/3)| = 2.6e-15 at eta = 1
+  // (deta = 1e-3), 3e-14 at eta = 0.5: round-off for a strength model, and a tenth of a cbrt.
   const double t2 = t * t, t3 = t2 * t;
   const double h00 = 2 * t3 - 3 * t2 + 1, h10 = (t3 - 2 * t2 + t) * deta_;
   const double h01 = -2 * t3 + 3 * t2, h11 = (t3 - t2) * deta_;
-  return {
-      h00 * isentrope_energy_[i] + h10 * isentrope_slope_[i] + h01 * isentrope_energy_[i + 1] +
-          h11 * isentrope_slope_[i + 1],
-      h00 * theta_[i] + h10 * theta_slope_[i] + h01 * theta_[i + 1] + h11 * theta_slope_[i + 1]};
+  return {h00 * isentrope_energy_[i] + h10 * isentrope_slope_[i] + h01 * isentrope_energy_[i + 1] +
+              h11 * isentrope_slope_[i + 1],
+          h00 * theta_[i] + h10 * theta_slope_[i] + h01 * theta_[i + 1] + h11 * theta_slope_[i + 1],
+          h00 * cbrt_[i] + h10 * cbrt_slope_[i] + h01 * cbrt_[i + 1] + h11 * cbrt_slope_[i + 1]};
 }
 
 void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e,
@@ -281,7 +287,7 @@ MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double
   const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
   // Eq (23): T_m0 exp[2a(1 - 1/eta)] eta^(2(gamma0 - a - 1/3)) = T_m0 theta^2 / eta^(2/3), which
   // saves an exp and a pow per call (the strength model calls it per cell and material).
-  const double eta13 = std::cbrt(eta);
+  const double eta13 = s.eta_cbrt;
   const double t_melt = m_.t_m0 * (theta * theta) / (eta13 * eta13);
   return {cold + m_.cp_volumetric * t_melt, (E - es) / m_.cp_volumetric + m_.t_ref * theta, eta13};
 }

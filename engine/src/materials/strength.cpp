@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace mesoshock {
 
@@ -16,10 +17,48 @@ MaterialParams eos_params_for_strength(const MaterialParams& m) {
   if (m.eos == EosKind::kMieGruneisen) return m;
   return *find_material("ni-alloy-1-fluid");
 }
+
+// exp(x) for the melt-softening exponent x = -f E / (E_m - E) of eqs (19)-(20). With Table 1's
+// f = 0.001 it stays within 2^-7 of zero until E is within 11% of the melt energy, where a
+// degree-7 Taylor polynomial is exact to round-off (remainder |x|^8/8! < 1e-21); this is a
+// fifth of a libm exp, called per cell and material. Larger |x| takes std::exp.
+inline double exp_softening(double x) {
+  if (!(std::abs(x) < 0.0078125)) return std::exp(x);
+  double p = 1.0 / 5040;  // Horner, from x^7/7! down
+  for (const double c : {1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 1.0 / 2, 1.0, 1.0}) p = c + x * p;
+  return p;
+}
 }  // namespace
 
 SteinbergGuinan::SteinbergGuinan(const MaterialParams& m)
-    : m_(m), eos_(eos_params_for_strength(m)) {}
+    : m_(m), eos_(eos_params_for_strength(m)) {
+  if (!m_.has_strength()) return;
+  hardening_unstrained_ =
+      std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + 0.0), m_.n), m_.y_max);
+  // The strain where y0 (1 + beta (eps_i + eps))^n reaches y_max, moved up until eq (21)
+  // evaluated there is at the cap. Every step of the expression (sum, product by beta > 0,
+  // pow with n > 0, product by y0 > 0) is monotone under rounding, so any larger strain is at
+  // the cap too and the shortcut returns exactly what the formula would. Without a cap
+  // (y_max <= y0 or no hardening) the shortcut is off.
+  eps_saturated_ = std::numeric_limits<double>::infinity();
+  if (m_.beta > 0 && m_.n > 0 && m_.y0 > 0 && m_.y_max > m_.y0) {
+    double eps = (std::pow(m_.y_max / m_.y0, 1.0 / m_.n) - 1.0) / m_.beta - m_.eps_i;
+    eps = std::max(eps, 0.0) * (1.0 + 1e-12);
+    for (int k = 0; k < 64 && m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps), m_.n) < m_.y_max;
+         ++k)
+      eps = eps * (1.0 + 1e-9) + 1e-15;
+    if (m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps), m_.n) >= m_.y_max) eps_saturated_ = eps;
+  }
+}
+
+double SteinbergGuinan::hardening(double eps_p) const {
+  // Two shortcuts that skip the pow: material not yet yielded (most cells ahead of and at the
+  // front) and material past saturation (most of the compacted bed: IN-718 saturates at 1.3%
+  // plastic strain). A NaN strain takes the formula.
+  if (eps_p <= 0.0) return hardening_unstrained_;
+  if (eps_p >= eps_saturated_) return m_.y_max;
+  return std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps_p), m_.n), m_.y_max);
+}
 
 StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double eps_p) const {
   if (!m_.has_strength() || !(rho > 0.0)) return {};  // fluid (Y0 = 0) or void
@@ -34,15 +73,13 @@ StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double e
   // tension gives E < 0 and a factor above 1; it is clamped to 1 (no strengthening from the
   // softening term). The unclamped factor would differ by f |E| / (E_m - E), below 1e-3 for
   // Table 1's f = 0.001 since |E| < E_m in any tension state.
-  const double soft = std::exp(-m_.f * std::max(E, 0.0) / (e_melt - E));
+  const double soft = exp_softening(-m_.f * std::max(E, 0.0) / (e_melt - E));
   const double thermal = m_.b * (t - m_.t_ref);
 
   StrengthState s;
   s.shear_modulus = std::max(0.0, m_.g0 * (1.0 + m_.a_g * p / eta13 - thermal) * soft);  // (19)
   // Work hardening, eq (21), capped at Y_max.
-  const double hardening =
-      std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + std::max(eps_p, 0.0)), m_.n), m_.y_max);
-  s.yield = std::max(0.0, hardening * (1.0 + m_.a_y * p / eta13 - thermal) * soft);  // (20)
+  s.yield = std::max(0.0, hardening(eps_p) * (1.0 + m_.a_y * p / eta13 - thermal) * soft);  // (20)
   return s;
 }
 

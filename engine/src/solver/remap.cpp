@@ -244,6 +244,8 @@ void Solver::sweep_slots() {
   {
     // Per row: the runs taken by pure_run_fluxes, as [start, end) pairs in face order.
     std::vector<int> run_bounds;
+    // Per face of the general loop: PLIC shares and volumes given, per slot and void.
+    std::vector<double> frac(nslot + 1), fvol_scratch(nslot + 1);
 #pragma omp for schedule(static)
     for (int fj = 0; fj < fj_end; ++fj) {
       run_bounds.clear();
@@ -268,7 +270,6 @@ void Solver::sweep_slots() {
       }
       run_bounds.push_back(fi_end);  // sentinel: no run starts at a real face after the last
       std::size_t next_run = 0;
-      std::vector<double> frac(nslot + 1), fvol_scratch(nslot + 1);
       for (int fi = 0; fi < fi_end; ++fi) {
         if (fi == run_bounds[next_run]) {
           fi = run_bounds[next_run + 1] - 1;
