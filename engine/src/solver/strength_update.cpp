@@ -1,0 +1,132 @@
+// The strength update after the Lagrange step: the hypoelastic deviator with the Jaumann rate,
+// eq (16), and the J2 radial return onto the Steinberg-Guinan yield surface, eqs (17)-(22).
+//
+// Row by row, in three passes over row buffers. The strain rate and spin of each cell, shared
+// by its materials, and the update of the deviators are loops on plain pointers with selects
+// (they vectorise); only the strength model, with its table lookups and transcendental
+// functions, is called cell by cell. The arithmetic per cell is that of the cell-by-cell form
+// (radial_return in mesoshock/strength.hpp), operation for operation, so the bits are the same.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "solver/solver.hpp"
+
+namespace mesoshock::solver {
+namespace {
+// What pass 2 decided for a cell and material, as doubles so that pass 3's selects vectorise.
+constexpr double kUntouched = 0.0;  // absent, or at rest and unstressed: left alone
+constexpr double kElastoplastic = 1.0;
+constexpr double kMolten = 2.0;  // no deviator in a liquid (G and Y vanish, eqs 19-20)
+}  // namespace
+
+MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
+  if (!any_strength()) return;  // fluids: no strength update at all
+  const auto& g = grid_;
+  const int j_end = std::min(g.ny, active_rows_);
+  const std::size_t nx = static_cast<std::size_t>(g.nx);
+  const double two_dx = 2 * g.dx, two_dy = 2 * g.dy;
+#pragma omp parallel num_threads(threads_)
+  {
+    std::vector<double> rows(9 * nx);
+    double* dxx = rows.data();
+    double* dyy = dxx + nx;
+    double* dzz = dyy + nx;
+    double* dxy = dzz + nx;
+    double* spin = dxy + nx;
+    double* still = spin + nx;  // 1 where the velocity gradient is exactly zero
+    double* mode = still + nx;
+    double* shear = mode + nx;
+    double* yield = shear + nx;
+#pragma omp for schedule(static)
+    for (int j = 0; j < j_end; ++j) {
+      // 1. Strain rate and spin of the time-centred velocity (centred_gradient, the nodal
+      //    forces' discrete gradient). Plane strain: d_zz = 0.
+      const double* u_lo = &nodes_.uc[g.n(0, j)];
+      const double* u_hi = &nodes_.uc[g.n(0, j + 1)];
+      const double* v_lo = &nodes_.vc[g.n(0, j)];
+      const double* v_hi = &nodes_.vc[g.n(0, j + 1)];
+#pragma omp simd
+      for (std::size_t i = 0; i < nx; ++i) {
+        const double dudx = (u_lo[i + 1] + u_hi[i + 1] - u_lo[i] - u_hi[i]) / two_dx;
+        const double dvdy = (v_hi[i] + v_hi[i + 1] - v_lo[i] - v_lo[i + 1]) / two_dy;
+        const double dudy = (u_hi[i] + u_hi[i + 1] - u_lo[i] - u_lo[i + 1]) / two_dy;
+        const double dvdx = (v_lo[i + 1] + v_hi[i + 1] - v_lo[i] - v_hi[i]) / two_dx;
+        const double tr = (dudx + dvdy) / 3.0;
+        dxx[i] = dudx - tr;
+        dyy[i] = dvdy - tr;
+        dzz[i] = -tr;
+        dxy[i] = 0.5 * (dudy + dvdx);
+        spin[i] = 0.5 * (dvdx - dudy);  // eq (37)
+        still[i] = (dudx == 0) & (dvdy == 0) & (dudy == 0) & (dvdx == 0) ? 1.0 : 0.0;
+      }
+      for (auto& s : slots_) {
+        if (!s.has_strength()) continue;
+        const std::size_t c0 = g.c(0, j);
+        const double* vol = &s.vol[c0];
+        const double* rho = &s.rho[c0];
+        const double* e = &s.e[c0];
+        const double* p_half = &s.p_half[c0];
+        double* sxx = &s.sxx[c0];
+        double* syy = &s.syy[c0];
+        double* sxy = &s.sxy[c0];
+        double* szz = &s.szz[c0];
+        double* eps = &s.eps[c0];
+        // 2. G and Y where the material is present. Material at rest and unstressed (ahead of
+        //    the front) stays so: the trial deviator is zero, the return leaves it zero and adds
+        //    no plastic strain; it skips the strength model.
+        const double g_min = 1e-6 * s.params.g0;
+        for (std::size_t i = 0; i < nx; ++i) {
+          mode[i] = kUntouched;
+          if (vol[i] <= 0) continue;
+          if (still[i] != 0 && sxx[i] == 0 && syy[i] == 0 && szz[i] == 0 && sxy[i] == 0) continue;
+          const StrengthState st = s.strength->evaluate(rho[i], e[i], p_half[i], eps[i]);
+          // At the melt energy G and Y vanish: the plastic strain increment (vm - Y)/3G would
+          // diverge.
+          mode[i] = st.shear_modulus > g_min ? kElastoplastic : kMolten;
+          shear[i] = st.shear_modulus;
+          yield[i] = st.yield;
+        }
+        // 3. Hypoelastic trial deviator with the Jaumann (objective) rate, eq (16), made
+        //    traceless against round-off, and the radial return (Krieg and Key) when its von
+        //    Mises stress, eq (18), exceeds Y: s = s_trial Y / sigma_vm, with the plastic strain
+        //    increment (sigma_vm - Y) / 3G of eq (17). Cells left alone are rewritten with their
+        //    own values.
+#pragma omp simd
+        for (std::size_t i = 0; i < nx; ++i) {
+          const bool active = mode[i] == kElastoplastic, molten = mode[i] == kMolten;
+          const double G = active ? shear[i] : 1.0;  // 1.0: a harmless divisor elsewhere
+          const double g2 = 2.0 * G, w = spin[i];
+          const double s_xx = sxx[i], s_yy = syy[i], s_xy = sxy[i], s_zz = szz[i];
+          double t_xx = s_xx + dt * (g2 * dxx[i] - 2.0 * w * s_xy);
+          double t_yy = s_yy + dt * (g2 * dyy[i] + 2.0 * w * s_xy);
+          double t_zz = s_zz + dt * g2 * dzz[i];
+          const double t_xy = s_xy + dt * (g2 * dxy[i] + w * (s_xx - s_yy));
+          const double mean = (t_xx + t_yy + t_zz) / 3.0;
+          t_xx -= mean;
+          t_yy -= mean;
+          t_zz -= mean;
+          const double j2 = 0.5 * (t_xx * t_xx + t_yy * t_yy + t_zz * t_zz) + t_xy * t_xy;
+          const double vm = std::sqrt(3.0 * j2);
+          const double y = std::max(active ? yield[i] : 0.0, 0.0);
+          // The same relative slack as radial_return: a deviator already on the surface is
+          // left alone.
+          const bool plastic = !(vm <= y * (1.0 + 1e-12));
+          const double scale = y / vm;
+          const double r_xx = plastic ? t_xx * scale : t_xx;
+          const double r_yy = plastic ? t_yy * scale : t_yy;
+          const double r_xy = plastic ? t_xy * scale : t_xy;
+          const double r_zz = plastic ? t_zz * scale : t_zz;
+          const double d_eps = plastic ? (vm - y) / (3.0 * G) : 0.0;
+          sxx[i] = active ? r_xx : (molten ? 0.0 : s_xx);
+          syy[i] = active ? r_yy : (molten ? 0.0 : s_yy);
+          sxy[i] = active ? r_xy : (molten ? 0.0 : s_xy);
+          szz[i] = active ? r_zz : (molten ? 0.0 : s_zz);
+          eps[i] = active ? eps[i] + d_eps : eps[i];
+        }
+      }
+    }
+  }
+}
+
+}  // namespace mesoshock::solver
