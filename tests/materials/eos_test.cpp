@@ -252,20 +252,23 @@ TEST(MieGruneisen, MeltTemperatureAndEnergy) {
 // temperature shares their arithmetic and is equal bit for bit. The melt energy forms eq (23)
 // as T_m0 theta^2 / eta^(2/3) with the tabulated theta in place of the formula's own exp and
 // pow: equal to 1e-12 relative (theta's table is good to 1e-13, see the test below; a wrong
-// exponent in the identity would be off by percents at eta = 0.8 or 1.5). eta_cbrt is
-// cbrt(eta) exactly.
+// exponent in the identity would be off by percents at eta = 0.8 or 1.5). eta_inv_cbrt is
+// eta^(-1/3) from its own Hermite table, whose error bound is 1.8e-13 at eta = 0.5 (the
+// tolerance, 3e-13 relative, is that bound plus rounding; a slope of the wrong sign gives 1e-7
+// between nodes). The compressions include points between the table's nodes (1.0737, 2.2222).
 TEST(MieGruneisen, MeltAndTemperatureMatchTheSeparateCalls) {
   for (const char* name : {"ni-alloy-1", "stainless-steel", "ni-alloy-1-heavy"}) {
     const auto m = get(name);
     const MieGruneisenEos eos(m);
-    for (double eta : {0.45, 0.8, 1.0, 1.07, 1.5, 3.2})
+    for (double eta : {0.45, 0.5005, 0.8, 1.0, 1.07, 1.0737, 1.5, 2.2222, 3.2})
       for (double e : {-5e4, 0.0, 2e5, 1.5e6}) {
         const double rho = m.rho0 * eta;
         const auto both = eos.melt_and_temperature(rho, e);
         const double want = eos.melt_energy_volumetric(rho / m.rho0);
         EXPECT_NEAR(both.melt_energy_volumetric, want, 1e-12 * std::abs(want))
             << name << " eta " << eta << " e " << e;
-        EXPECT_EQ(both.eta_cbrt, std::cbrt(rho / m.rho0)) << name << " eta " << eta;
+        const double inv_cbrt = 1.0 / std::cbrt(rho / m.rho0);
+        EXPECT_NEAR(both.eta_inv_cbrt, inv_cbrt, 3e-13 * inv_cbrt) << name << " eta " << eta;
         EXPECT_EQ(both.temperature, eos.temperature(rho, e)) << name << " eta " << eta;
       }
   }

@@ -45,10 +45,10 @@ class MieGruneisenEos final : public Eos {
   // once, and the melt temperature of eq (23) is formed from the isentrope's temperature
   // factor (T_m / T_m0 = theta^2 / eta^(2/3), the same function). The values equal those of
   // melt_energy_volumetric(rho / rho0) and temperature(rho, e) to 1e-12 (the tabulated
-  // theta). eta^(1/3), which the strength model's eqs (19)-(20) need too, is returned with
-  // them.
+  // theta). eta^(-1/3), which the strength model's eqs (19)-(20) need too, is returned with
+  // them (tabulated like theta, within 2e-13 of 1/cbrt(eta)).
   struct MeltAndTemperature {
-    double melt_energy_volumetric = 0, temperature = 0, eta_cbrt = 1;
+    double melt_energy_volumetric = 0, temperature = 0, eta_inv_cbrt = 1;
   };
   MeltAndTemperature melt_and_temperature(double rho, double e) const;
   // The isentrope's temperature factor theta = T_s / T_ref = exp(a(1-1/eta)) eta^(gamma0-a)
@@ -63,15 +63,17 @@ class MieGruneisenEos final : public Eos {
   // the isentrope's temperature factor, tabulated on the same grid: the strength model reads
   // both per cell, and one Hermite interpolation replaces an exp and a pow (theta is smooth:
   // the cubic is within 1e-12 of the formula on this grid, tested).
-  double eta_min_ = 0.5, eta_max_ = 3.0, deta_ = 0;
+  double eta_min_ = 0.5, eta_max_ = 3.0, deta_ = 0, inv_deta_ = 0;
+  // 1 / c_p, so that the per-cell calls multiply instead of divide.
+  double inv_cp_volumetric_ = 0;
   std::vector<double> isentrope_energy_;
   std::vector<double> isentrope_slope_;  // dE_s/deta = P(eta, E_s)/eta^2 at the nodes
   std::vector<double> theta_, theta_slope_;
-  // eta^(1/3) and its slope at the nodes: the strength model's cube root (eqs 19, 20, 23),
-  // interpolated like theta instead of a libm cbrt per cell and material.
-  std::vector<double> cbrt_, cbrt_slope_;
+  // eta^(-1/3) and its slope at the nodes: the strength model's cube root (eqs 19, 20, 23),
+  // interpolated like theta instead of a libm cbrt and a division per cell and material.
+  std::vector<double> inv_cbrt_, inv_cbrt_slope_;
   struct IsentropePoint {
-    double energy, theta, eta_cbrt;
+    double energy, theta, inv_cbrt;
   };
   // E_s and theta at eta: cubic Hermite in the table, outside it E_s on its end tangent and
   // theta from its formula.

@@ -68,7 +68,7 @@ StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double e
   if (E >= e_melt) return {};  // molten, eq (22)
 
   const double t = state.temperature;
-  const double eta13 = state.eta_cbrt;
+  const double p_scaled = p * state.eta_inv_cbrt;  // P / eta^(1/3) of eqs (19)-(20)
   // Melt softening exp(-f E / (E_m - E)). E is measured from the 300 K reference state, so cold
   // tension gives E < 0 and a factor above 1; it is clamped to 1 (no strengthening from the
   // softening term). The unclamped factor would differ by f |E| / (E_m - E), below 1e-3 for
@@ -77,9 +77,9 @@ StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double e
   const double thermal = m_.b * (t - m_.t_ref);
 
   StrengthState s;
-  s.shear_modulus = std::max(0.0, m_.g0 * (1.0 + m_.a_g * p / eta13 - thermal) * soft);  // (19)
+  s.shear_modulus = std::max(0.0, m_.g0 * (1.0 + m_.a_g * p_scaled - thermal) * soft);  // (19)
   // Work hardening, eq (21), capped at Y_max.
-  s.yield = std::max(0.0, hardening(eps_p) * (1.0 + m_.a_y * p / eta13 - thermal) * soft);  // (20)
+  s.yield = std::max(0.0, hardening(eps_p) * (1.0 + m_.a_y * p_scaled - thermal) * soft);  // (20)
   return s;
 }
 
