@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -61,6 +62,23 @@ TEST(SteinbergGuinan, WorkHardeningAndCap) {
   EXPECT_EQ(sg.evaluate(m.rho0, 0.0, 0.0, 10.0).yield, m.y_max);
   // The shear modulus does not harden.
   EXPECT_EQ(sg.evaluate(m.rho0, 0.0, 0.0, 10.0).shear_modulus, m.g0);
+}
+
+// Eq (21) is read from a Hermite table between zero strain and saturation: at the reference
+// state (T = 300 K, E = 0, P = 0: no pressure, thermal or softening factor) the yield is the
+// work-hardening term itself, and must match the formula to 1e-12 relative at strains off the
+// table's nodes (the table's error bound is 4e-14 for IN-718; a slope of the wrong sign or an
+// index off by one errs by 1e-6 or more), and be at the cap beyond saturation.
+TEST(SteinbergGuinan, WorkHardeningTableMatchesEq21) {
+  for (const char* name : {"ni-alloy-1", "stainless-steel"}) {
+    const auto m = get(name);
+    const SteinbergGuinan sg(m);
+    for (double eps = 1.37e-5; eps < 1.0; eps *= 1.0731) {
+      const double want = std::min(m.y0 * std::pow(1.0 + m.beta * (m.eps_i + eps), m.n), m.y_max);
+      ASSERT_NEAR(sg.evaluate(m.rho0, 0.0, 0.0, eps).yield, want, kRel * want)
+          << name << " eps " << eps;
+    }
+  }
 }
 
 TEST(SteinbergGuinan, ThermalSofteningAndMelt) {

@@ -2,6 +2,7 @@
 // Steinberg-Guinan shear modulus and yield, eqs (19)-(22), and J2 radial return, eqs (16)-(18).
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "mesoshock/eos.hpp"
 #include "mesoshock/material.hpp"
@@ -33,6 +34,7 @@ class SteinbergGuinan {
  private:
   // Work hardening of eq (21), y0 (1 + beta (eps_i + eps_p))^n capped at y_max.
   double hardening(double eps_p) const;
+  void build_hardening_table();
 
   MaterialParams m_;
   MieGruneisenEos eos_;
@@ -41,6 +43,11 @@ class SteinbergGuinan {
   double hardening_unstrained_ = 0;
   // A plastic strain at or above which eq (21) is at its cap y_max (see hardening()).
   double eps_saturated_ = 0;
+  // Eq (21) and its slope on a uniform grid over (0, eps_saturated_), read by cubic Hermite
+  // interpolation in place of a pow per cell and material; empty when the strain has no cap or
+  // the interpolation misses the formula by more than kHardeningTableTolerance.
+  std::vector<double> hardening_value_, hardening_slope_;
+  double hardening_step_ = 0, inv_hardening_step_ = 0;
 };
 
 struct ReturnResult {

@@ -49,14 +49,61 @@ SteinbergGuinan::SteinbergGuinan(const MaterialParams& m)
       eps = eps * (1.0 + 1e-9) + 1e-15;
     if (m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps), m_.n) >= m_.y_max) eps_saturated_ = eps;
   }
+  build_hardening_table();
+}
+
+namespace {
+// Nodes of the work-hardening table, and how close its interpolant must come to eq (21) at
+// every interval's midpoint (where a cubic Hermite errs most) for the table to be used: the
+// error bound is h^4/384 max|Y''''|, 4e-14 of Y0 for Table 1's IN-718 (beta 2.75, n 0.475,
+// saturating at 72% strain) and below 1e-15 for its steel (beta 43, 1.3%).
+constexpr int kHardeningIntervals = 1024;
+constexpr double kHardeningTableTolerance = 1e-13;
+
+double hermite(const std::vector<double>& f, const std::vector<double>& df, double h, int i,
+               double t) {
+  const double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * f[i] + (t3 - 2 * t2 + t) * h * df[i] +
+         (-2 * t3 + 3 * t2) * f[i + 1] + (t3 - t2) * h * df[i + 1];
+}
+}  // namespace
+
+void SteinbergGuinan::build_hardening_table() {
+  hardening_value_.clear();
+  hardening_slope_.clear();
+  if (!std::isfinite(eps_saturated_) || !(eps_saturated_ > 0)) return;
+  const double h = eps_saturated_ / kHardeningIntervals;
+  auto formula = [&](double eps) {
+    return m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps), m_.n);
+  };
+  std::vector<double> f(kHardeningIntervals + 1), df(kHardeningIntervals + 1);
+  for (int k = 0; k <= kHardeningIntervals; ++k) {
+    const double x = 1.0 + m_.beta * (m_.eps_i + k * h);
+    f[k] = m_.y0 * std::pow(x, m_.n);
+    df[k] = m_.y0 * m_.n * m_.beta * std::pow(x, m_.n - 1.0);  // dY/d eps_p
+  }
+  for (int k = 0; k < kHardeningIntervals; ++k) {
+    const double want = formula((k + 0.5) * h);
+    if (!(std::abs(hermite(f, df, h, k, 0.5) - want) <= kHardeningTableTolerance * want)) return;
+  }
+  hardening_value_ = std::move(f);
+  hardening_slope_ = std::move(df);
+  hardening_step_ = h;
+  inv_hardening_step_ = 1.0 / h;
 }
 
 double SteinbergGuinan::hardening(double eps_p) const {
-  // Two shortcuts that skip the pow: material not yet yielded (most cells ahead of and at the
-  // front) and material past saturation (most of the compacted bed: IN-718 saturates at 1.3%
-  // plastic strain). A NaN strain takes the formula.
+  // No pow per call: material not yet yielded (most cells ahead of and at the front) takes the
+  // value at zero strain, material past saturation the cap (Table 1's steel saturates at 1.3%
+  // plastic strain), and strains between read the table. A NaN strain takes the formula.
   if (eps_p <= 0.0) return hardening_unstrained_;
   if (eps_p >= eps_saturated_) return m_.y_max;
+  if (!hardening_value_.empty() && eps_p > 0.0) {
+    const double x = eps_p * inv_hardening_step_;
+    const int i = std::min(static_cast<int>(x), kHardeningIntervals - 1);
+    return std::min(hermite(hardening_value_, hardening_slope_, hardening_step_, i, x - i),
+                    m_.y_max);
+  }
   return std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps_p), m_.n), m_.y_max);
 }
 
