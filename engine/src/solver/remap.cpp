@@ -298,14 +298,14 @@ void Solver::sweep_slots() {
           const double f = vf_at(g.c(di, dj));
           if (f <= 0) return 0.0;
           if (f >= kPure) return 1.0;
-          const double gx = (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di + 1, dj)) +
-                             vf_at(g.c(di + 1, dj - 1)) - vf_at(g.c(di - 1, dj + 1)) -
-                             2 * vf_at(g.c(di - 1, dj)) - vf_at(g.c(di - 1, dj - 1))) /
-                            (8 * g.dx);
-          const double gy = (vf_at(g.c(di + 1, dj + 1)) + 2 * vf_at(g.c(di, dj + 1)) +
-                             vf_at(g.c(di - 1, dj + 1)) - vf_at(g.c(di + 1, dj - 1)) -
-                             2 * vf_at(g.c(di, dj - 1)) - vf_at(g.c(di - 1, dj - 1))) /
-                            (8 * g.dy);
+          // The eight neighbours, each read once (a read is a division; the corners enter
+          // both components).
+          const double f_ne = vf_at(g.c(di + 1, dj + 1)), f_e = vf_at(g.c(di + 1, dj)),
+                       f_se = vf_at(g.c(di + 1, dj - 1)), f_nw = vf_at(g.c(di - 1, dj + 1)),
+                       f_w = vf_at(g.c(di - 1, dj)), f_sw = vf_at(g.c(di - 1, dj - 1)),
+                       f_n = vf_at(g.c(di, dj + 1)), f_s = vf_at(g.c(di, dj - 1));
+          const double gx = (f_ne + 2 * f_e + f_se - f_nw - 2 * f_w - f_sw) / (8 * g.dx);
+          const double gy = (f_ne + 2 * f_n + f_nw - f_se - 2 * f_s - f_sw) / (8 * g.dy);
           // Outward normal (towards less material) in unit-cell coordinates.
           const double nx = -gx * g.dx, ny = -gy * g.dy;
           return along_x ? plic_strip_fraction(f, nx, ny, w, positive)
