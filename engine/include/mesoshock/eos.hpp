@@ -6,6 +6,7 @@
 // Energy convention: the solver carries specific internal energy e (J/kg) with e = 0 at
 // T = 300 K and rho = rho0. Eqs (19)-(29) of the seed paper use E, energy per unit initial
 // volume: E = rho0 * e. Conversions live inside the EOS.
+#include <algorithm>
 #include <cstddef>
 #include <memory>
 #include <vector>
@@ -75,13 +76,52 @@ class MieGruneisenEos final : public Eos {
   struct IsentropePoint {
     double energy, theta, inv_cbrt;
   };
-  // E_s and theta at eta: cubic Hermite in the table, outside it E_s on its end tangent and
-  // theta from its formula.
+  // E_s and theta at eta: cubic Hermite in the table, outside it (isentrope_outside) E_s on
+  // its end tangent and theta from its formula.
   IsentropePoint isentrope_at(double eta) const;
+  IsentropePoint isentrope_outside(double eta) const;
   // Beyond mu_cap_ (where the eq-28 denominator has fallen to 1/4) the reference curve is
   // continued linearly from its value and slope there, so P stays finite near mu = 1/(S1-1).
   double mu_cap_ = 0, ref_cap_ = 0, dref_cap_ = 0;
 };
+
+// Inline, with isentrope_at: the strength model calls them per cell and material, and a call
+// across files per look-up cost more than the look-up.
+inline MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta) const {
+  if (!(eta > eta_min_ && eta < eta_max_)) return isentrope_outside(eta);
+  const int last = static_cast<int>(isentrope_energy_.size()) - 1;
+  const double x = (eta - eta_min_) * inv_deta_;
+  const int i = std::min(static_cast<int>(x), last - 1);
+  const double t = x - i;
+  // Cubic Hermite with the exact slopes at both nodes: O(deta^4) like the RK4 table itself.
+  // For eta^(-1/3) the error bound is deta^4/384 max|d4/deta4 eta^(-1/3)| = 9e-15 at eta = 1
+  // (deta = 1e-3), 1.8e-13 at eta = 0.5: round-off for a strength model, and a tenth of the
+  // cost of a cbrt and a division.
+  const double t2 = t * t, t3 = t2 * t;
+  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = (t3 - 2 * t2 + t) * deta_;
+  const double h01 = -2 * t3 + 3 * t2, h11 = (t3 - t2) * deta_;
+  return {h00 * isentrope_energy_[i] + h10 * isentrope_slope_[i] + h01 * isentrope_energy_[i + 1] +
+              h11 * isentrope_slope_[i + 1],
+          h00 * theta_[i] + h10 * theta_slope_[i] + h01 * theta_[i + 1] + h11 * theta_slope_[i + 1],
+          h00 * inv_cbrt_[i] + h10 * inv_cbrt_slope_[i] + h01 * inv_cbrt_[i + 1] +
+              h11 * inv_cbrt_slope_[i + 1]};
+}
+
+inline MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double rho,
+                                                                                 double e) const {
+  // The expressions of cold_energy_volumetric, melt_energy_volumetric and temperature, with the
+  // isentrope energy and temperature factor shared.
+  const double eta = rho / m_.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
+  const double E = m_.rho0 * e;
+  const IsentropePoint s = isentrope_at(eta);
+  const double es = s.energy, theta = s.theta;
+  const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
+  // Eq (23): T_m0 exp[2a(1 - 1/eta)] eta^(2(gamma0 - a - 1/3)) = T_m0 theta^2 / eta^(2/3), which
+  // saves an exp and a pow per call (the strength model calls it per cell and material).
+  const double r = s.inv_cbrt;  // eta^(-1/3)
+  const double t_melt = m_.t_m0 * (theta * theta) * (r * r);
+  return {cold + m_.cp_volumetric * t_melt, (E - es) * inv_cp_volumetric_ + m_.t_ref * theta, r};
+}
 
 class IdealGasEos final : public Eos {
  public:

@@ -43,12 +43,75 @@ class SteinbergGuinan {
   double hardening_unstrained_ = 0;
   // A plastic strain at or above which eq (21) is at its cap y_max (see hardening()).
   double eps_saturated_ = 0;
+  static constexpr int kHardeningIntervals = 1024;
   // Eq (21) and its slope on a uniform grid over (0, eps_saturated_), read by cubic Hermite
   // interpolation in place of a pow per cell and material; empty when the strain has no cap or
   // the interpolation misses the formula by more than kHardeningTableTolerance.
   std::vector<double> hardening_value_, hardening_slope_;
   double hardening_step_ = 0, inv_hardening_step_ = 0;
 };
+
+// Inline: the strength update calls evaluate per cell and material, and calls across files
+// cost more than the arithmetic between them.
+namespace detail {
+// exp(x) for the melt-softening exponent x = -f E / (E_m - E) of eqs (19)-(20). With Table 1's
+// f = 0.001 it stays within 2^-7 of zero until E is within 11% of the melt energy, where a
+// degree-7 Taylor polynomial is exact to round-off (remainder |x|^8/8! < 1e-21); this is a
+// fifth of a libm exp, called per cell and material. Larger |x| takes std::exp.
+inline double exp_softening(double x) {
+  if (!(std::abs(x) < 0.0078125)) return std::exp(x);
+  double p = 1.0 / 5040;  // Horner, from x^7/7! down
+  for (const double c : {1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 1.0 / 2, 1.0, 1.0}) p = c + x * p;
+  return p;
+}
+
+// Cubic Hermite interpolation between nodes i and i + 1 of values f and slopes df on a grid of
+// step h, at t in [0, 1].
+inline double hermite(const std::vector<double>& f, const std::vector<double>& df, double h, int i,
+                      double t) {
+  const double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * f[i] + (t3 - 2 * t2 + t) * h * df[i] +
+         (-2 * t3 + 3 * t2) * f[i + 1] + (t3 - t2) * h * df[i + 1];
+}
+}  // namespace detail
+
+inline double SteinbergGuinan::hardening(double eps_p) const {
+  // No pow per call: material not yet yielded (most cells ahead of and at the front) takes the
+  // value at zero strain, material past saturation the cap (Table 1's steel saturates at 1.3%
+  // plastic strain), and strains between read the table. A NaN strain takes the formula.
+  if (eps_p <= 0.0) return hardening_unstrained_;
+  if (eps_p >= eps_saturated_) return m_.y_max;
+  if (!hardening_value_.empty() && eps_p > 0.0) {
+    const double x = eps_p * inv_hardening_step_;
+    const int i = std::min(static_cast<int>(x), kHardeningIntervals - 1);
+    return std::min(detail::hermite(hardening_value_, hardening_slope_, hardening_step_, i, x - i),
+                    m_.y_max);
+  }
+  return std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps_p), m_.n), m_.y_max);
+}
+
+inline StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double eps_p) const {
+  if (!m_.has_strength() || !(rho > 0.0)) return {};  // fluid (Y0 = 0) or void
+  const double E = m_.rho0 * e;  // per unit initial volume, as in eqs (19)-(22)
+  const MieGruneisenEos::MeltAndTemperature state = eos_.melt_and_temperature(rho, e);
+  const double e_melt = state.melt_energy_volumetric;
+  if (E >= e_melt) return {};  // molten, eq (22)
+
+  const double t = state.temperature;
+  const double p_scaled = p * state.eta_inv_cbrt;  // P / eta^(1/3) of eqs (19)-(20)
+  // Melt softening exp(-f E / (E_m - E)). E is measured from the 300 K reference state, so cold
+  // tension gives E < 0 and a factor above 1; it is clamped to 1 (no strengthening from the
+  // softening term). The unclamped factor would differ by f |E| / (E_m - E), below 1e-3 for
+  // Table 1's f = 0.001 since |E| < E_m in any tension state.
+  const double soft = detail::exp_softening(-m_.f * std::max(E, 0.0) / (e_melt - E));
+  const double thermal = m_.b * (t - m_.t_ref);
+
+  StrengthState s;
+  s.shear_modulus = std::max(0.0, m_.g0 * (1.0 + m_.a_g * p_scaled - thermal) * soft);  // (19)
+  // Work hardening, eq (21), capped at Y_max.
+  s.yield = std::max(0.0, hardening(eps_p) * (1.0 + m_.a_y * p_scaled - thermal) * soft);  // (20)
+  return s;
+}
 
 struct ReturnResult {
   Deviator s;          // returned deviator

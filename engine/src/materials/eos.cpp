@@ -207,33 +207,16 @@ MieGruneisenEos::MieGruneisenEos(const MaterialParams& m) : m_(m) {
   }
 }
 
-MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta) const {
-  const int last = static_cast<int>(isentrope_energy_.size()) - 1;
+MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_outside(double eta) const {
   // Outside the table the isentrope is continued along its end tangent: such states (eta < 0.5
   // is a failed/void cell, eta > 3 beyond 10 TPa) only feed the temperature estimate.
+  const int last = static_cast<int>(isentrope_energy_.size()) - 1;
   if (eta <= eta_min_) {
     return {isentrope_energy_[0] + isentrope_slope_[0] * (eta - eta_min_), isentrope_theta(m_, eta),
             1.0 / std::cbrt(eta)};
   }
-  if (eta >= eta_max_) {
-    return {isentrope_energy_[last] + isentrope_slope_[last] * (eta - eta_max_),
-            isentrope_theta(m_, eta), 1.0 / std::cbrt(eta)};
-  }
-  const double x = (eta - eta_min_) * inv_deta_;
-  const int i = std::min(static_cast<int>(x), last - 1);
-  const double t = x - i;
-  // Cubic Hermite with the exact slopes at both nodes: O(deta^4) like the RK4 table itself.
-  // For eta^(-1/3) the error bound is deta^4/384 max|d4/deta4 eta^(-1/3)| = 9e-15 at eta = 1
-  // (deta = 1e-3), 1.8e-13 at eta = 0.5: round-off for a strength model, and a tenth of the
-  // cost of a cbrt and a division.
-  const double t2 = t * t, t3 = t2 * t;
-  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = (t3 - 2 * t2 + t) * deta_;
-  const double h01 = -2 * t3 + 3 * t2, h11 = (t3 - t2) * deta_;
-  return {h00 * isentrope_energy_[i] + h10 * isentrope_slope_[i] + h01 * isentrope_energy_[i + 1] +
-              h11 * isentrope_slope_[i + 1],
-          h00 * theta_[i] + h10 * theta_slope_[i] + h01 * theta_[i + 1] + h11 * theta_slope_[i + 1],
-          h00 * inv_cbrt_[i] + h10 * inv_cbrt_slope_[i] + h01 * inv_cbrt_[i + 1] +
-              h11 * inv_cbrt_slope_[i + 1]};
+  return {isentrope_energy_[last] + isentrope_slope_[last] * (eta - eta_max_),
+          isentrope_theta(m_, eta), 1.0 / std::cbrt(eta)};
 }
 
 void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e,
@@ -278,22 +261,6 @@ double MieGruneisenEos::melt_temperature(double eta) const {
 
 double MieGruneisenEos::melt_energy_volumetric(double eta) const {
   return cold_energy_volumetric(eta) + m_.cp_volumetric * melt_temperature(eta);  // eq (22)
-}
-
-MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double rho,
-                                                                          double e) const {
-  // The expressions of cold_energy_volumetric, melt_energy_volumetric and temperature, with the
-  // isentrope energy and temperature factor shared.
-  const double eta = rho / m_.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
-  const double E = m_.rho0 * e;
-  const IsentropePoint s = isentrope_at(eta);
-  const double es = s.energy, theta = s.theta;
-  const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
-  // Eq (23): T_m0 exp[2a(1 - 1/eta)] eta^(2(gamma0 - a - 1/3)) = T_m0 theta^2 / eta^(2/3), which
-  // saves an exp and a pow per call (the strength model calls it per cell and material).
-  const double r = s.inv_cbrt;  // eta^(-1/3)
-  const double t_melt = m_.t_m0 * (theta * theta) * (r * r);
-  return {cold + m_.cp_volumetric * t_melt, (E - es) * inv_cp_volumetric_ + m_.t_ref * theta, r};
 }
 
 std::unique_ptr<Eos> make_eos(const MaterialParams& m) {

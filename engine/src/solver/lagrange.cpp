@@ -142,7 +142,7 @@ MESOSHOCK_HOT_LOOPS void Solver::face_volume_fluxes(double dt) {
 // for lagrange_step_slots.
 template <std::size_t kSlots>
 inline void Solver::partition_volume_change(std::size_t c, double d_vol, double* d_vol_m,
-                                            double& d_void) const {
+                                            double& d_void, std::size_t& sole) const {
   const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
   const double vvoid = cells_.void_vol[c];
   double rest = d_vol;
@@ -164,6 +164,7 @@ inline void Solver::partition_volume_change(std::size_t c, double d_vol, double*
     vs += v;
     if (v > 0) ++present, last = m;
   }
+  sole = present == 1 ? last : nslot;
   if (present == 1) {
     // A single solid takes the whole change (exactly: no share to round).
     for (std::size_t m = 0; m < nslot; ++m) d_vol_m[m] = 0.0;
@@ -263,7 +264,8 @@ void Solver::lagrange_step_slots(double dt) {
         const std::size_t c = g.c(i, j);
         const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
         double dvoid;
-        partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid);
+        std::size_t sole;
+        partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid, sole);
         for (std::size_t m = 0; m < nslot; ++m) dvm_row[m * nx + i] = dvm[m];
       }
       for (std::size_t m = 0; m < nslot; ++m) {
@@ -499,13 +501,13 @@ void Solver::lagrange_step_slots(double dt) {
   {
     std::vector<double> vol_row(kSlots == 1 && !deviators ? g.nx : 0), rho_row(vol_row.size()),
         e_row(vol_row.size());
+    std::vector<double> dvm(nslot);  // a cell's volume change per material
 #pragma omp for schedule(static)
     for (int j = 0; j < j_end; ++j) {
       if constexpr (kSlots == 1) {
         if (!deviators && single_fluid_row(j, vol_row.data(), rho_row.data(), e_row.data()))
           continue;
       }
-      std::vector<double> dvm(nslot);
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
         const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
@@ -528,12 +530,12 @@ void Solver::lagrange_step_slots(double dt) {
           w_cell += (cf.sxx[c] * dudx + cf.syy[c] * dvdy + 2 * cf.sxy[c] * dxy) * vcell * dt;
         }
         double dvoid;
-        partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid);
+        std::size_t sole;
+        partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid, sole);
         double w_own = 0;
         const bool open = cf.open[c];
-        for (std::size_t m = 0; m < nslot; ++m) {
+        auto material_work = [&](std::size_t m) __attribute__((always_inline)) {
           auto& s = slots_[m];
-          if (s.vol[c] <= 0) continue;
           double w = -s.p_half[c] * dvm[m];
           if (s.has_strength() && !open)
             w += (s.sxx[c] * dudx + s.syy[c] * dvdy + 2 * s.sxy[c] * dxy) * s.vol[c] * dt;
@@ -543,13 +545,25 @@ void Solver::lagrange_step_slots(double dt) {
           s.rho[c] = mm / s.vol[c];
           s.e[c] += w / mm;
           w_own += w;
+        };
+        // A cell of one material (most of them) visits that slot alone; the loop would skip
+        // the others, which hold no volume (and still hold none after it).
+        if (sole < nslot) {
+          material_work(sole);
+        } else {
+          for (std::size_t m = 0; m < nslot; ++m)
+            if (slots_[m].vol[c] > 0) material_work(m);
         }
         // What the materials' own work does not account for (viscous heating; a cell whose void
         // ran out within the step) is shared by mass, so the cell's energy matches the work its
         // nodes did.
         const double rest = (w_cell - w_own) / mass;
-        for (std::size_t m = 0; m < nslot; ++m)
-          if (slots_[m].vol[c] > 0) slots_[m].e[c] += rest;
+        if (sole < nslot) {
+          slots_[sole].e[c] += rest;
+        } else {
+          for (std::size_t m = 0; m < nslot; ++m)
+            if (slots_[m].vol[c] > 0) slots_[m].e[c] += rest;
+        }
         cf.void_vol[c] += dvoid;
       }
     }

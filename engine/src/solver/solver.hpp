@@ -136,7 +136,9 @@ class Solver {
   }
   void face_volume_fluxes(double dt);
   template <std::size_t kSlots>
-  void partition_volume_change(std::size_t c, double d_vol, double* d_vol_m, double& d_void) const;
+  // sole: the one material present, or the slot count when none or several are.
+  void partition_volume_change(std::size_t c, double d_vol, double* d_vol_m, double& d_void,
+                               std::size_t& sole) const;
 
   Grid grid_;
   std::vector<MaterialSlot> slots_;
