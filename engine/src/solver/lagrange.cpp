@@ -213,9 +213,10 @@ void Solver::lagrange_step_slots(double dt) {
 #pragma omp parallel num_threads(threads_)
   {
     const std::size_t nx = static_cast<std::size_t>(g.nx);
-    std::vector<double> dvm_row(nslot * nx), dvm(nslot);
-    std::vector<std::size_t> at(nx);
-    std::vector<double> rho_h(nx), e_h(nx), p_h(nx), c_h(nx);
+    std::vector<double> dvm(nslot);
+    // Per material, its cells of the row and their half-step state ([slot][k]).
+    std::vector<std::size_t> at(nslot * nx), count(nslot), sole_row(nx);
+    std::vector<double> rho_h(nslot * nx), e_h(nslot * nx), p_h(nslot * nx), c_h(nslot * nx);
     // One material (kSlots == 1): a row where it fills every cell, with no void, takes the
     // loops below as row loops on plain pointers (they vectorise) and one EOS call on the whole
     // row, to the bit: its volume change is the cell's (partition_volume_change with one
@@ -260,40 +261,54 @@ void Solver::lagrange_step_slots(double dt) {
       if constexpr (kSlots == 1) {
         if (single_material_row(j)) continue;
       }
+      // Each cell's half-step state goes straight to the list of each material it holds (a cell
+      // of one material, most of them, to that material's alone); absent materials get no
+      // half-step pressure.
+      std::fill(count.begin(), count.end(), std::size_t{0});
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
         const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
         double dvoid;
         std::size_t sole;
         partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid, sole);
-        for (std::size_t m = 0; m < nslot; ++m) dvm_row[m * nx + i] = dvm[m];
-      }
-      for (std::size_t m = 0; m < nslot; ++m) {
-        auto& s = slots_[m];
-        std::size_t k = 0;
-        for (int i = 0; i < g.nx; ++i) {
-          const std::size_t c = g.c(i, j);
-          if (s.vol[c] <= 0) {
-            s.p_half[c] = 0;
-            continue;
-          }
-          const double d = dvm_row[m * nx + i];
+        sole_row[i] = sole;
+        auto half_step = [&](std::size_t m) __attribute__((always_inline)) {
+          auto& s = slots_[m];
+          const double d = dvm[m];
           const double mass = s.rho[c] * s.vol[c];
           const double vol = std::max(s.vol[c] + d, 1e-3 * s.vol[c]);
+          const std::size_t k = m * nx + count[m]++;
           rho_h[k] = mass / vol;
           e_h[k] = s.e[c] - (s.p[c] + cf.q[c]) * d / std::max(mass, 1e-300);
-          at[k++] = c;
+          at[k] = c;
+        };
+        for (std::size_t m = 0; m < nslot; ++m) slots_[m].p_half[c] = 0;
+        if (sole < nslot) {
+          half_step(sole);
+        } else {
+          for (std::size_t m = 0; m < nslot; ++m)
+            if (slots_[m].vol[c] > 0) half_step(m);
         }
+      }
+      for (std::size_t m = 0; m < nslot; ++m) {
+        const std::size_t k = count[m];
         if (k == 0) continue;
-        s.eos->pressure_soundspeed(k, rho_h.data(), e_h.data(), p_h.data(), c_h.data());
-        for (std::size_t q = 0; q < k; ++q) s.p_half[at[q]] = p_h[q];
+        auto& s = slots_[m];
+        const std::size_t o = m * nx;
+        s.eos->pressure_soundspeed(k, &rho_h[o], &e_h[o], &p_h[o], &c_h[o]);
+        for (std::size_t q = 0; q < k; ++q) s.p_half[at[o + q]] = p_h[o + q];
       }
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
         double p = 0;
-        for (std::size_t m = 0; m < nslot; ++m) {
-          const auto& s = slots_[m];
-          if (s.vol[c] > 0) p += s.p_half[c] * s.vol[c];
+        const std::size_t sole = sole_row[i];
+        if (sole < nslot) {
+          p += slots_[sole].p_half[c] * slots_[sole].vol[c];
+        } else {
+          for (std::size_t m = 0; m < nslot; ++m) {
+            const auto& s = slots_[m];
+            if (s.vol[c] > 0) p += s.p_half[c] * s.vol[c];
+          }
         }
         // Open pore space: no stress on the nodes (kOpenPoreFraction).
         cf.p_force[c] = cf.open[c] ? 0.0 : p / vcell;
