@@ -76,10 +76,13 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
         //    the front) stays so: the trial deviator is zero, the return leaves it zero and adds
         //    no plastic strain; it skips the strength model.
         const double g_min = 1e-6 * s.params.g0;
+        std::size_t lo = nx, hi = 0;  // the cells pass 3 must visit: [lo, hi)
         for (std::size_t i = 0; i < nx; ++i) {
           mode[i] = kUntouched;
           if (vol[i] <= 0) continue;
           if (still[i] != 0 && sxx[i] == 0 && syy[i] == 0 && szz[i] == 0 && sxy[i] == 0) continue;
+          lo = std::min(lo, i);
+          hi = i + 1;
           const StrengthState st = s.strength->evaluate(rho[i], e[i], p_half[i], eps[i]);
           // At the melt energy G and Y vanish: the plastic strain increment (vm - Y)/3G would
           // diverge.
@@ -91,9 +94,9 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
         //    traceless against round-off, and the radial return (Krieg and Key) when its von
         //    Mises stress, eq (18), exceeds Y: s = s_trial Y / sigma_vm, with the plastic strain
         //    increment (sigma_vm - Y) / 3G of eq (17). Cells left alone are rewritten with their
-        //    own values.
+        //    own values; the loop spans the cells pass 2 touched.
 #pragma omp simd
-        for (std::size_t i = 0; i < nx; ++i) {
+        for (std::size_t i = lo; i < hi; ++i) {
           const bool active = mode[i] == kElastoplastic, molten = mode[i] == kMolten;
           const double G = active ? shear[i] : 1.0;  // 1.0: a harmless divisor elsewhere
           const double g2 = 2.0 * G, w = spin[i];
