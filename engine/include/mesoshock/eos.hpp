@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "mesoshock/hermite.hpp"
 #include "mesoshock/material.hpp"
 
 namespace mesoshock {
@@ -97,14 +98,9 @@ inline MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta)
   // For eta^(-1/3) the error bound is deta^4/384 max|d4/deta4 eta^(-1/3)| = 9e-15 at eta = 1
   // (deta = 1e-3), 1.8e-13 at eta = 0.5: round-off for a strength model, and a tenth of the
   // cost of a cbrt and a division.
-  const double t2 = t * t, t3 = t2 * t;
-  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = (t3 - 2 * t2 + t) * deta_;
-  const double h01 = -2 * t3 + 3 * t2, h11 = (t3 - t2) * deta_;
-  return {h00 * isentrope_energy_[i] + h10 * isentrope_slope_[i] + h01 * isentrope_energy_[i + 1] +
-              h11 * isentrope_slope_[i + 1],
-          h00 * theta_[i] + h10 * theta_slope_[i] + h01 * theta_[i + 1] + h11 * theta_slope_[i + 1],
-          h00 * inv_cbrt_[i] + h10 * inv_cbrt_slope_[i] + h01 * inv_cbrt_[i + 1] +
-              h11 * inv_cbrt_slope_[i + 1]};
+  const HermiteWeights w(t, deta_);
+  return {w(isentrope_energy_, isentrope_slope_, i), w(theta_, theta_slope_, i),
+          w(inv_cbrt_, inv_cbrt_slope_, i)};
 }
 
 inline MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double rho,

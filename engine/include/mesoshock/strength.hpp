@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "mesoshock/eos.hpp"
+#include "mesoshock/hermite.hpp"
 #include "mesoshock/material.hpp"
 
 namespace mesoshock {
@@ -65,14 +66,6 @@ inline double exp_softening(double x) {
   return p;
 }
 
-// Cubic Hermite interpolation between nodes i and i + 1 of values f and slopes df on a grid of
-// step h, at t in [0, 1].
-inline double hermite(const std::vector<double>& f, const std::vector<double>& df, double h, int i,
-                      double t) {
-  const double t2 = t * t, t3 = t2 * t;
-  return (2 * t3 - 3 * t2 + 1) * f[i] + (t3 - 2 * t2 + t) * h * df[i] +
-         (-2 * t3 + 3 * t2) * f[i + 1] + (t3 - t2) * h * df[i + 1];
-}
 }  // namespace detail
 
 inline double SteinbergGuinan::hardening(double eps_p) const {
@@ -84,7 +77,7 @@ inline double SteinbergGuinan::hardening(double eps_p) const {
   if (!hardening_value_.empty() && eps_p > 0.0) {
     const double x = eps_p * inv_hardening_step_;
     const int i = std::min(static_cast<int>(x), kHardeningIntervals - 1);
-    return std::min(detail::hermite(hardening_value_, hardening_slope_, hardening_step_, i, x - i),
+    return std::min(HermiteWeights(x - i, hardening_step_)(hardening_value_, hardening_slope_, i),
                     m_.y_max);
   }
   return std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps_p), m_.n), m_.y_max);

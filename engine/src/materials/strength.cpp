@@ -67,7 +67,7 @@ void SteinbergGuinan::build_hardening_table() {
   }
   for (int k = 0; k < kHardeningIntervals; ++k) {
     const double want = formula((k + 0.5) * h);
-    if (!(std::abs(detail::hermite(f, df, h, k, 0.5) - want) <= kHardeningTableTolerance * want))
+    if (!(std::abs(HermiteWeights(0.5, h)(f, df, k) - want) <= kHardeningTableTolerance * want))
       return;
   }
   hardening_value_ = std::move(f);
