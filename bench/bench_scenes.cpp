@@ -96,7 +96,6 @@ void for_each_array(const solver::Solver& s, F&& f) {
     f(p + "sxy", sl.sxy);
     f(p + "szz", sl.szz);
     f(p + "eps", sl.eps);
-    f(p + "p_half", sl.p_half);
     f(p + "f_vol", sl.f_vol);
     f(p + "f_mass", sl.f_mass);
     f(p + "f_energy", sl.f_energy);
@@ -131,10 +130,6 @@ void for_each_array(const solver::Solver& s, F&& f) {
   f("node.v0", n.v0);
   f("node.uc", n.uc);
   f("node.vc", n.vc);
-  f("node.mass_pre", n.mass_pre);
-  f("node.flux", n.flux);
-  f("node.ua_u", n.ua_u);
-  f("node.ua_v", n.ua_v);
   f("node.ke_loss_specific", n.ke_loss_specific);
   f("node.u_new", n.u_new);
   f("node.v_new", n.v_new);

@@ -38,11 +38,12 @@ struct MaterialSlot {
 
   // Per cell (with ghosts). vol is the material's volume in the cell (m^2 per unit depth). The
   // material's sound speed is not kept: update_eos folds it into CellFields::cs row by row.
+  // p is the material's pressure from update_eos, except within a step: from the Lagrange
+  // predictor to the end of the step it holds the half-step pressure that the corrector's work
+  // and the strength model read (the start-of-step pressure has then been used up).
   std::vector<double> vol, rho, e, p;
   // Deviatoric stress and equivalent plastic strain: allocated only for slots with strength.
   std::vector<double> sxx, syy, sxy, szz, eps;
-  // Scratch of the Lagrange predictor: half-step pressure.
-  std::vector<double> p_half;
   // Scratch of one remap sweep: fluxes through the low face of each cell (volume, mass,
   // internal energy, stress x volume, plastic strain x mass).
   std::vector<double> f_vol, f_mass, f_energy, f_sxx, f_syy, f_sxy, f_szz, f_eps;
@@ -79,11 +80,12 @@ struct CellFields {
 };
 
 struct NodeFields {
-  std::vector<double> u, v;            // velocity at the end of the step, m/s
-  std::vector<double> u0, v0;          // velocity at the start of the step
-  std::vector<double> uc, vc;          // time-centred velocity of the step, (u0 + u) / 2
-  std::vector<double> mass_pre, flux;  // momentum remap scratch: 4 x dual mass, dual mass flux
-  std::vector<double> ua_u, ua_v;      // momentum remap scratch: face velocities of u and v
+  std::vector<double> u, v;  // velocity at the end of the step, m/s
+  // The next four live from the start of the Lagrange step to the strength update. The
+  // momentum remap then reuses them as its scratch (remap_momentum_along): u0 holds four times
+  // each node's dual mass, v0 the dual mass fluxes, uc and vc the face values of u and v.
+  std::vector<double> u0, v0;  // velocity at the start of the step
+  std::vector<double> uc, vc;  // time-centred velocity of the step, (u0 + u) / 2
   // Kinetic energy the momentum remap lost at each node, per unit of the summed mass of its
   // four cells (J/kg): the specific heating it gives each of them.
   std::vector<double> ke_loss_specific;

@@ -247,7 +247,9 @@ void Solver::lagrange_step_slots(double dt) {
         general += ((vol[i] > 0) & !(void_vol[i] > 0)) ? 0 : 1;
       }
       if (general > 0) return false;
-      double* p_half = &s.p_half[c0];
+      // The half-step pressure replaces the start-of-step one, which nothing reads after the
+      // predictor (update_eos recomputes it at the end of the step).
+      double* p_half = &s.p[c0];
       s.eos->pressure_soundspeed(nx, rho_half, e_half, p_half, c_h.data());
       const unsigned char* open = &cf.open[c0];
       double* p_force = &cf.p_force[c0];
@@ -282,7 +284,6 @@ void Solver::lagrange_step_slots(double dt) {
           e_h[k] = s.e[c] - (s.p[c] + cf.q[c]) * d / std::max(mass, 1e-300);
           at[k] = c;
         };
-        for (std::size_t m = 0; m < nslot; ++m) slots_[m].p_half[c] = 0;
         if (sole < nslot) {
           half_step(sole);
         } else {
@@ -296,18 +297,18 @@ void Solver::lagrange_step_slots(double dt) {
         auto& s = slots_[m];
         const std::size_t o = m * nx;
         s.eos->pressure_soundspeed(k, &rho_h[o], &e_h[o], &p_h[o], &c_h[o]);
-        for (std::size_t q = 0; q < k; ++q) s.p_half[at[o + q]] = p_h[o + q];
+        for (std::size_t q = 0; q < k; ++q) s.p[at[o + q]] = p_h[o + q];
       }
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
         double p = 0;
         const std::size_t sole = sole_row[i];
         if (sole < nslot) {
-          p += slots_[sole].p_half[c] * slots_[sole].vol[c];
+          p += slots_[sole].p[c] * slots_[sole].vol[c];
         } else {
           for (std::size_t m = 0; m < nslot; ++m) {
             const auto& s = slots_[m];
-            if (s.vol[c] > 0) p += s.p_half[c] * s.vol[c];
+            if (s.vol[c] > 0) p += s.p[c] * s.vol[c];
           }
         }
         // Open pore space: no stress on the nodes (kOpenPoreFraction).
@@ -482,7 +483,7 @@ void Solver::lagrange_step_slots(double dt) {
     const double* p_force = &cf.p_force[c0];
     const double* q = &cf.q[c0];
     const double* void_vol = &cf.void_vol[c0];
-    const double* p_half = &s.p_half[c0];
+    const double* p_half = &s.p[c0];  // half-step pressure since the predictor
     double* vol = &s.vol[c0];
     double* rho = &s.rho[c0];
     double* e = &s.e[c0];
@@ -551,7 +552,7 @@ void Solver::lagrange_step_slots(double dt) {
         const bool open = cf.open[c];
         auto material_work = [&](std::size_t m) __attribute__((always_inline)) {
           auto& s = slots_[m];
-          double w = -s.p_half[c] * dvm[m];
+          double w = -s.p[c] * dvm[m];  // half-step pressure
           if (s.has_strength() && !open)
             w += (s.sxx[c] * dudx + s.syy[c] * dvdy + 2 * s.sxy[c] * dxy) * s.vol[c] * dt;
           dvm[m] = std::max(dvm[m], -0.999 * s.vol[c]);

@@ -655,7 +655,11 @@ void Solver::remap_momentum_along() {
   };
   // Sum of the post-sweep masses of the four cells around each node (four times its dual
   // mass), once per sweep: the limiter, the update and the heat deposit all read it.
-  auto& mass4 = nf.mass_pre;
+  // The momentum remap's scratch reuses node arrays whose contents are dead until the next
+  // Lagrange step rewrites them (NodeFields): the start-of-step velocities hold the summed
+  // masses and the dual mass fluxes, the time-centred velocities the face velocities.
+  auto& mass4 = nf.u0;
+  auto& dual_flux = nf.v0;
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = -1; j <= j_end + 1; ++j)
     for (int i = -1; i <= g.nx + 1; ++i)
@@ -675,19 +679,27 @@ void Solver::remap_momentum_along() {
       const bool inside =
           row_inside && (along_x ? (i >= 0 && i + 1 <= g.nx) : (i >= 1 && i <= g.nx - 1));
       if (!inside) {
-        nf.flux[g.n(i, j)] = node_flux(i, j);
+        dual_flux[g.n(i, j)] = node_flux(i, j);
         continue;
       }
       if (along_x) {
         const double* f0 = &mflux[g.c(i, j - 1)];
         const double* f1 = f0 + stride;
-        nf.flux[g.n(i, j)] = 0.25 * (f0[0] + f1[0] + f0[1] + f1[1]);
+        dual_flux[g.n(i, j)] = 0.25 * (f0[0] + f1[0] + f0[1] + f1[1]);
       } else {
         const double* f0 = &mflux[g.c(i - 1, j)];
         const double* f1 = f0 + stride;
-        nf.flux[g.n(i, j)] = 0.25 * (f0[0] + f0[1] + f1[0] + f1[1]);
+        dual_flux[g.n(i, j)] = 0.25 * (f0[0] + f0[1] + f1[0] + f1[1]);
       }
     }
+  }
+  // The limiter below reads one flux beyond each end of every line along the sweep (the
+  // upwind flux of the end nodes' donors): it is zero there. The array is the start-of-step
+  // velocity's, so the zeros are written, not inherited.
+  if (along_x) {
+    for (int j = nj_lo; j < nj_hi; ++j) dual_flux[g.n(ni_lo - 1, j)] = dual_flux[g.n(ni_hi, j)] = 0;
+  } else {
+    for (int i = ni_lo; i < ni_hi; ++i) dual_flux[g.n(i, nj_lo - 1)] = dual_flux[g.n(i, nj_hi)] = 0;
   }
   double full = 0;
   for (const auto& s : slots_) full = std::max(full, s.params.rho0);
@@ -705,8 +717,8 @@ void Solver::remap_momentum_along() {
   // found once for u and v. Each component's arithmetic is exactly that of a separate pass.
   // The face velocities are kept (ua_u, ua_v); the momentum and kinetic-energy fluxes are
   // f * ua and f * ua^2 / 2, formed where they are used.
-  auto& ua_u = nf.ua_u;
-  auto& ua_v = nf.ua_v;
+  auto& ua_u = nf.uc;
+  auto& ua_v = nf.vc;
   const auto& u = nf.u;
   const auto& v = nf.v;
   // Van Leer's monotone face value of one component (upwind, donor, downwind values).
@@ -727,7 +739,7 @@ void Solver::remap_momentum_along() {
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int j = nj_lo; j < nj_hi; ++j) {
     const std::size_t row = g.n(0, j);
-    const double* fl = &nf.flux[row];
+    const double* fl = &dual_flux[row];
     const double* m4 = &mass4[row];
     const double* ur = &u[row];
     const double* vr = &v[row];
@@ -755,7 +767,7 @@ void Solver::remap_momentum_along() {
     }
   }
   auto ke_flux = [&](const std::vector<double>& ua, std::size_t n) {
-    return 0.5 * nf.flux[n] * ua[n] * ua[n];
+    return 0.5 * dual_flux[n] * ua[n] * ua[n];
   };
   // Kinetic energy a component carries out through an open top. The balance counts of each
   // node the share of its dual mass that lies in the mesh: all of it inside, half on a side
@@ -781,7 +793,7 @@ void Solver::remap_momentum_along() {
     // along the sweep.
     const std::size_t row = g.n(0, j);
     const double* m4 = &mass4[row];
-    const double* fl = &nf.flux[row];
+    const double* fl = &dual_flux[row];
     const double* ur = &u[row];
     const double* vr = &v[row];
     const double* ua_ur = &ua_u[row];

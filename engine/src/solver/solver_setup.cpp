@@ -30,7 +30,6 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
     s.rho.assign(nc, 0.0);
     s.e.assign(nc, 0.0);
     s.p.assign(nc, 0.0);
-    s.p_half.assign(nc, 0.0);
     for (auto* f : {&s.f_vol, &s.f_mass, &s.f_energy}) f->assign(nc, 0.0);
     if (s.has_strength()) {
       for (auto* f : {&s.sxx, &s.syy, &s.sxy, &s.szz, &s.eps, &s.f_sxx, &s.f_syy, &s.f_sxy,
@@ -61,8 +60,8 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
   if (slots_.size() > static_cast<std::size_t>(CellFields::kAloneFlag))
     throw std::invalid_argument("solver: at most 64 material slots");
   auto& nf = nodes_;
-  for (auto* f : {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u,
-                  &nf.ua_v, &nf.ke_loss_specific, &nf.u_new, &nf.v_new})
+  for (auto* f :
+       {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.ke_loss_specific, &nf.u_new, &nf.v_new})
     f->assign(nn, 0.0);
   // Initial nodal velocity: mean of the adjacent interior cells' velocities.
   for (int j = 0; j <= grid_.ny; ++j) {
@@ -333,8 +332,8 @@ void Solver::apply_node_boundaries(std::vector<double>& u, std::vector<double>& 
 void Solver::release_scratch() {
   auto drop = [](std::vector<double>& v) { std::vector<double>().swap(v); };
   for (auto& s : slots_)
-    for (auto* f : {&s.p_half, &s.f_vol, &s.f_mass, &s.f_energy, &s.f_sxx, &s.f_syy, &s.f_sxy,
-                    &s.f_szz, &s.f_eps})
+    for (auto* f :
+         {&s.f_vol, &s.f_mass, &s.f_energy, &s.f_sxx, &s.f_syy, &s.f_sxy, &s.f_szz, &s.f_eps})
       drop(*f);
   auto& cf = cells_;
   for (auto* f :
@@ -343,8 +342,7 @@ void Solver::release_scratch() {
   std::vector<signed char>().swap(cf.pure_slot);
   std::vector<std::uint16_t>().swap(cf.flux_slots);
   auto& nf = nodes_;
-  for (auto* f : {&nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.mass_pre, &nf.flux, &nf.ua_u, &nf.ua_v,
-                  &nf.ke_loss_specific, &nf.u_new, &nf.v_new})
+  for (auto* f : {&nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.ke_loss_specific, &nf.u_new, &nf.v_new})
     drop(*f);
   scratch_released_ = true;
 }

@@ -66,7 +66,7 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
         const double* vol = &s.vol[c0];
         const double* rho = &s.rho[c0];
         const double* e = &s.e[c0];
-        const double* p_half = &s.p_half[c0];
+        const double* p_half = &s.p[c0];  // half-step pressure since the predictor
         double* sxx = &s.sxx[c0];
         double* syy = &s.syy[c0];
         double* sxy = &s.sxy[c0];
