@@ -126,10 +126,12 @@ void for_each_array(const solver::Solver& s, F&& f) {
   const auto& n = s.nodes();
   f("node.u", n.u);
   f("node.v", n.v);
-  f("node.u0", n.u0);
-  f("node.v0", n.v0);
-  f("node.uc", n.uc);
-  f("node.vc", n.vc);
+  // After a step these four hold the momentum remap's scratch (NodeFields): summed masses,
+  // dual mass fluxes and face velocities.
+  f("node.u0_mass4", n.u0);
+  f("node.v0_dual_flux", n.v0);
+  f("node.uc_face_u", n.uc);
+  f("node.vc_face_v", n.vc);
   f("node.ke_loss_specific", n.ke_loss_specific);
   f("node.u_new", n.u_new);
   f("node.v_new", n.v_new);

@@ -38,7 +38,8 @@ class Solver {
 
   // Advances one step; returns the step size taken.
   double step(double dt_max);
-  // Frees the scratch arrays of the step (remap fluxes, predictor and momentum-remap scratch):
+  // Frees the scratch arrays of the step (the remap's fluxes and flags, the Lagrange step's
+  // face volumes and forces, the node arrays the Lagrange step and the momentum remap share):
   // about a third of the solver's memory, so that a run's result (snapshot, summary) does not
   // raise its peak. The state stays readable; the solver cannot step again (step throws).
   void release_scratch();
