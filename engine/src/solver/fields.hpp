@@ -40,7 +40,9 @@ struct MaterialSlot {
   // material's sound speed is not kept: update_eos folds it into CellFields::cs row by row.
   // p is the material's pressure from update_eos, except within a step: from the Lagrange
   // predictor to the end of the step it holds the half-step pressure that the corrector's work
-  // and the strength model read (the start-of-step pressure has then been used up).
+  // and the strength model read (the start-of-step pressure has then been used up). update_eos
+  // rewrites every row the predictor wrote (the active rows plus one; it covers the active rows
+  // plus two, and the active region never shrinks), so between steps p is the EOS pressure.
   std::vector<double> vol, rho, e, p;
   // Deviatoric stress and equivalent plastic strain: allocated only for slots with strength.
   std::vector<double> sxx, syy, sxy, szz, eps;
@@ -83,7 +85,8 @@ struct NodeFields {
   std::vector<double> u, v;  // velocity at the end of the step, m/s
   // The next four live from the start of the Lagrange step to the strength update. The
   // momentum remap then reuses them as its scratch (remap_momentum_along): u0 holds four times
-  // each node's dual mass, v0 the dual mass fluxes, uc and vc the face values of u and v.
+  // each node's dual mass, v0 the dual mass fluxes, uc and vc the face values of u and v. So
+  // between steps they hold no velocities: a diagnostic must not read them.
   std::vector<double> u0, v0;  // velocity at the start of the step
   std::vector<double> uc, vc;  // time-centred velocity of the step, (u0 + u) / 2
   // Kinetic energy the momentum remap lost at each node, per unit of the summed mass of its
