@@ -22,4 +22,24 @@ option(MESOSHOCK_BASELINE_ONLY
 if(MESOSHOCK_BASELINE_ONLY)
   target_compile_definitions(mesoshock_engine PRIVATE MESOSHOCK_BASELINE_ONLY)
 endif()
+# Profile-guided optimisation of the engine, in two passes driven by scripts/build_pgo.sh:
+# GENERATE instruments it, a training run writes the profile, USE rebuilds it with the profile
+# (branch layout, inlining and unrolling follow the measured counts). It changes no computed
+# value: the floating-point options above still hold, and the solver's checksums are the same
+# with and without it (docs/performance.md). A profile from older sources only warns.
+set(MESOSHOCK_PGO "OFF" CACHE STRING "Profile-guided optimisation of the engine: OFF, GENERATE or USE")
+set_property(CACHE MESOSHOCK_PGO PROPERTY STRINGS OFF GENERATE USE)
+set(MESOSHOCK_PGO_DIR "${CMAKE_BINARY_DIR}/pgo-profile" CACHE PATH
+    "Directory of the engine's profile (MESOSHOCK_PGO=GENERATE writes it, USE reads it)")
+if(MESOSHOCK_PGO STREQUAL "GENERATE")
+  # Atomic counters: the solver's loops run on several OpenMP threads.
+  target_compile_options(mesoshock_engine PRIVATE -fprofile-generate -fprofile-update=atomic
+                                                  -fprofile-dir=${MESOSHOCK_PGO_DIR})
+  target_link_options(mesoshock_engine INTERFACE -fprofile-generate)  # libgcov, for every user
+elseif(MESOSHOCK_PGO STREQUAL "USE")
+  target_compile_options(mesoshock_engine PRIVATE -fprofile-use -fprofile-dir=${MESOSHOCK_PGO_DIR}
+                                                  -Wno-missing-profile -Wno-error=coverage-mismatch)
+elseif(NOT MESOSHOCK_PGO STREQUAL "OFF")
+  message(FATAL_ERROR "MESOSHOCK_PGO must be OFF, GENERATE or USE (got '${MESOSHOCK_PGO}')")
+endif()
 set_target_properties(mesoshock_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
