@@ -16,6 +16,7 @@ dir="${1:-build-pgo}"
 jobs="$(nproc)"
 profile="$dir/pgo-profile"
 
+bash deploy/bootstrap.sh  # the build dependencies (apt; nothing to do when installed)
 echo "build_pgo: 1/3 instrumented build in $dir" >&2
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release -DMESOSHOCK_BUILD_BENCH=ON -DMESOSHOCK_PGO=GENERATE "$@" >/dev/null
 rm -rf "$profile"
