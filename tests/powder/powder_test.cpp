@@ -72,9 +72,15 @@ TEST(Powder, ThreadCountChangesNoBit) {
   const PowderRunResult one = run_powder(c, nullptr, nullptr);
   c.threads = 2;
   const PowderRunResult two = run_powder(c, nullptr, nullptr);
-  // Every parallel loop writes disjoint cells and the only reduction is a minimum.
+  // Every parallel loop writes disjoint cells and the only reduction is a minimum. Which
+  // thread takes which rows follows the threads' measured speeds (RowBalance), so the two-
+  // and three-thread runs each split the rows their own way, which changes no bit either.
   EXPECT_EQ(one.final_fields.values, two.final_fields.values);
   EXPECT_EQ(one.e_mkin, two.e_mkin);
+  c.threads = 3;
+  const PowderRunResult three = run_powder(c, nullptr, nullptr);
+  EXPECT_EQ(one.final_fields.values, three.final_fields.values);
+  EXPECT_EQ(one.e_mkin, three.e_mkin);
 }
 
 TEST(Powder, StationaryShockInternalEnergyIsHalfUSquared) {

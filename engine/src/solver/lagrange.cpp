@@ -33,30 +33,33 @@ MESOSHOCK_HOT_LOOPS void Solver::compute_viscosity() {
   const int j_end = std::min(g.ny, active_rows_);
   const double two_dx = 2 * g.dx, two_dy = 2 * g.dy;
   // Row by row through plain pointers, the branch as a select: the loop vectorises.
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j < j_end; ++j) {
-    const double* u_lo = &u[g.n(0, j)];
-    const double* u_hi = &u[g.n(0, j + 1)];
-    const double* v_lo = &v[g.n(0, j)];
-    const double* v_hi = &v[g.n(0, j + 1)];
-    const double* mass = &cf.mass[g.c(0, j)];
-    const double* cs = &cf.cs[g.c(0, j)];
-    const unsigned char* open = &cf.open[g.c(0, j)];
-    double* q = &cf.q[g.c(0, j)];
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, 0, j_end);
+    for (int j = share.begin; j < share.end; ++j) {
+      const double* u_lo = &u[g.n(0, j)];
+      const double* u_hi = &u[g.n(0, j + 1)];
+      const double* v_lo = &v[g.n(0, j)];
+      const double* v_hi = &v[g.n(0, j + 1)];
+      const double* mass = &cf.mass[g.c(0, j)];
+      const double* cs = &cf.cs[g.c(0, j)];
+      const unsigned char* open = &cf.open[g.c(0, j)];
+      double* q = &cf.q[g.c(0, j)];
 #pragma omp simd
-    for (int i = 0; i < g.nx; ++i) {
-      const double dudx = (u_lo[i + 1] + u_hi[i + 1] - u_lo[i] - u_hi[i]) / two_dx;
-      const double dvdy = (v_hi[i] + v_hi[i + 1] - v_lo[i] - v_lo[i + 1]) / two_dy;
-      const double div = dudx + dvdy;
-      const double rho = mass[i] / vcell;
-      // No viscosity while the cell has open pore space: the mixed-cell closure closes the void
-      // first, so the solid is not being compressed and there is no shock in it to spread.
-      // (Otherwise the collapse of a nearly empty cell would deposit q dV in the sliver of
-      // solid it holds, heating it without bound.) Dissipation comes when the pore has closed
-      // and the solids meet.
-      const double dl = len * div;
-      const double q_shock = rho * (kQuadraticQ * dl * dl - kLinearQ * cs[i] * dl);
-      q[i] = ((div < 0) & (rho > 0) & (open[i] == 0)) ? q_shock : 0.0;
+      for (int i = 0; i < g.nx; ++i) {
+        const double dudx = (u_lo[i + 1] + u_hi[i + 1] - u_lo[i] - u_hi[i]) / two_dx;
+        const double dvdy = (v_hi[i] + v_hi[i + 1] - v_lo[i] - v_lo[i + 1]) / two_dy;
+        const double div = dudx + dvdy;
+        const double rho = mass[i] / vcell;
+        // No viscosity while the cell has open pore space: the mixed-cell closure closes the void
+        // first, so the solid is not being compressed and there is no shock in it to spread.
+        // (Otherwise the collapse of a nearly empty cell would deposit q dV in the sliver of
+        // solid it holds, heating it without bound.) Dissipation comes when the pore has closed
+        // and the solids meet.
+        const double dl = len * div;
+        const double q_shock = rho * (kQuadraticQ * dl * dl - kLinearQ * cs[i] * dl);
+        q[i] = ((div < 0) & (rho > 0) & (open[i] == 0)) ? q_shock : 0.0;
+      }
     }
   }
 }
@@ -72,30 +75,33 @@ MESOSHOCK_HOT_LOOPS double Solver::compute_timestep() const {
   const int j_end = std::min(g.ny, active_rows_);
   // Row by row through plain pointers, an empty cell as a zero speed: the loop vectorises.
   // (Every speed is >= 0, so a zero changes no maximum.)
-#pragma omp parallel for reduction(max : fastest) schedule(static) num_threads(threads_)
-  for (int j = 0; j < j_end; ++j) {
-    const double* mass = &cf.mass[g.c(0, j)];
-    const double* cs = &cf.cs[g.c(0, j)];
-    const double* shear2 = &cf.shear_speed2[g.c(0, j)];
-    const double* q = &cf.q[g.c(0, j)];
-    const double* u_lo = &nodes_.u[g.n(0, j)];
-    const double* u_hi = &nodes_.u[g.n(0, j + 1)];
-    const double* v_lo = &nodes_.v[g.n(0, j)];
-    const double* v_hi = &nodes_.v[g.n(0, j + 1)];
-    double row_fastest = 0;
+#pragma omp parallel reduction(max : fastest) num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, 0, j_end);
+    for (int j = share.begin; j < share.end; ++j) {
+      const double* mass = &cf.mass[g.c(0, j)];
+      const double* cs = &cf.cs[g.c(0, j)];
+      const double* shear2 = &cf.shear_speed2[g.c(0, j)];
+      const double* q = &cf.q[g.c(0, j)];
+      const double* u_lo = &nodes_.u[g.n(0, j)];
+      const double* u_hi = &nodes_.u[g.n(0, j + 1)];
+      const double* v_lo = &nodes_.v[g.n(0, j)];
+      const double* v_hi = &nodes_.v[g.n(0, j + 1)];
+      double row_fastest = 0;
 #pragma omp simd reduction(max : row_fastest)
-    for (int i = 0; i < g.nx; ++i) {
-      const double rho = mass[i] / vcell;
-      // Cells with open pore space carry no stress (cs = 0 there): only their motion counts.
-      // Signal speed: sound, elastic shear stiffening (4G/3 rho) and viscosity (2q/rho).
-      const double c2 = cs[i] * cs[i] + shear2[i] + 2.0 * q[i] / rho;
-      // The cell's velocity: the mean of its four nodes (cell_velocity).
-      const double uc = 0.25 * (u_lo[i] + u_lo[i + 1] + u_hi[i] + u_hi[i + 1]);
-      const double vc = 0.25 * (v_lo[i] + v_lo[i + 1] + v_hi[i] + v_hi[i + 1]);
-      const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
-      row_fastest = std::max(row_fastest, mass[i] > 0 ? speed : 0.0);
+      for (int i = 0; i < g.nx; ++i) {
+        const double rho = mass[i] / vcell;
+        // Cells with open pore space carry no stress (cs = 0 there): only their motion counts.
+        // Signal speed: sound, elastic shear stiffening (4G/3 rho) and viscosity (2q/rho).
+        const double c2 = cs[i] * cs[i] + shear2[i] + 2.0 * q[i] / rho;
+        // The cell's velocity: the mean of its four nodes (cell_velocity).
+        const double uc = 0.25 * (u_lo[i] + u_lo[i + 1] + u_hi[i] + u_hi[i + 1]);
+        const double vc = 0.25 * (v_lo[i] + v_lo[i + 1] + v_hi[i] + v_hi[i + 1]);
+        const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
+        row_fastest = std::max(row_fastest, mass[i] > 0 ? speed : 0.0);
+      }
+      fastest = std::max(fastest, row_fastest);
     }
-    fastest = std::max(fastest, row_fastest);
   }
   const double dt = fastest > 0 ? h / fastest : std::numeric_limits<double>::max();
   return cfl_ * dt;
@@ -113,23 +119,26 @@ MESOSHOCK_HOT_LOOPS void Solver::face_volume_fluxes(double dt) {
   const double kx = 0.25 * dt * g.dy, ky = 0.25 * dt * g.dx;
   // Two plain row loops (x faces of rows [0, j_end), y faces of rows [0, j_end]): they
   // vectorise.
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j <= j_end; ++j) {
-    if (j < j_end) {
-      const double* u0_lo = &u0[g.n(0, j)];
-      const double* u1_lo = &u1[g.n(0, j)];
-      const double* u0_hi = &u0[g.n(0, j + 1)];
-      const double* u1_hi = &u1[g.n(0, j + 1)];
-      double* vfx = &cf.vfx[g.c(0, j)];
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, 0, j_end + 1);
+    for (int j = share.begin; j < share.end; ++j) {
+      if (j < j_end) {
+        const double* u0_lo = &u0[g.n(0, j)];
+        const double* u1_lo = &u1[g.n(0, j)];
+        const double* u0_hi = &u0[g.n(0, j + 1)];
+        const double* u1_hi = &u1[g.n(0, j + 1)];
+        double* vfx = &cf.vfx[g.c(0, j)];
 #pragma omp simd
-      for (int i = 0; i <= g.nx; ++i) vfx[i] = kx * (u0_lo[i] + u1_lo[i] + u0_hi[i] + u1_hi[i]);
+        for (int i = 0; i <= g.nx; ++i) vfx[i] = kx * (u0_lo[i] + u1_lo[i] + u0_hi[i] + u1_hi[i]);
+      }
+      const double* v0_row = &v0[g.n(0, j)];
+      const double* v1_row = &v1[g.n(0, j)];
+      double* vfy = &cf.vfy[g.c(0, j)];
+#pragma omp simd
+      for (int i = 0; i < g.nx; ++i)
+        vfy[i] = ky * (v0_row[i] + v1_row[i] + v0_row[i + 1] + v1_row[i + 1]);
     }
-    const double* v0_row = &v0[g.n(0, j)];
-    const double* v1_row = &v1[g.n(0, j)];
-    double* vfy = &cf.vfy[g.c(0, j)];
-#pragma omp simd
-    for (int i = 0; i < g.nx; ++i)
-      vfy[i] = ky * (v0_row[i] + v1_row[i] + v0_row[i + 1] + v1_row[i + 1]);
   }
 }
 
@@ -198,11 +207,14 @@ void Solver::lagrange_step_slots(double dt) {
   // Start-of-step velocities, on the active rows (with the ghost nodes around them): the rest
   // of the mesh is at rest, and no loop reads u0, v0 there.
   const int jn_end = std::min(g.ny + Grid::kGhost, j_end + Grid::kGhost);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = -Grid::kGhost; j <= jn_end; ++j) {
-    const std::size_t n0 = g.n(-Grid::kGhost, j), n1 = g.n(g.nx + Grid::kGhost, j) + 1;
-    std::copy(nf.u.begin() + n0, nf.u.begin() + n1, nf.u0.begin() + n0);
-    std::copy(nf.v.begin() + n0, nf.v.begin() + n1, nf.v0.begin() + n0);
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, -Grid::kGhost, jn_end + 1);
+    for (int j = share.begin; j < share.end; ++j) {
+      const std::size_t n0 = g.n(-Grid::kGhost, j), n1 = g.n(g.nx + Grid::kGhost, j) + 1;
+      std::copy(nf.u.begin() + n0, nf.u.begin() + n1, nf.u0.begin() + n0);
+      std::copy(nf.v.begin() + n0, nf.v.begin() + n1, nf.v0.begin() + n0);
+    }
   }
   face_volume_fluxes(0.5 * dt);
   // One row beyond the active region too: its (resting) pressure loads the top active nodes.
@@ -258,8 +270,8 @@ void Solver::lagrange_step_slots(double dt) {
         p_force[i] = open[i] ? 0.0 : (0.0 + p_half[i] * vol[i]) / vcell;
       return true;
     };
-#pragma omp for schedule(static)
-    for (int j = 0; j < j_pred; ++j) {
+    const RowBalance::Share share(row_balance_, 0, j_pred);
+    for (int j = share.begin; j < share.end; ++j) {
       if constexpr (kSlots == 1) {
         if (single_material_row(j)) continue;
       }
@@ -415,23 +427,32 @@ void Solver::lagrange_step_slots(double dt) {
     }
   };
   if (deviators) {
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (int j = 0; j <= j_end; ++j) accelerate_row(j, std::true_type{});
+#pragma omp parallel num_threads(threads_)
+    {
+      const RowBalance::Share share(row_balance_, 0, j_end + 1);
+      for (int j = share.begin; j < share.end; ++j) accelerate_row(j, std::true_type{});
+    }
   } else {
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (int j = 0; j <= j_end; ++j) accelerate_row(j, std::false_type{});
+#pragma omp parallel num_threads(threads_)
+    {
+      const RowBalance::Share share(row_balance_, 0, j_end + 1);
+      for (int j = share.begin; j < share.end; ++j) accelerate_row(j, std::false_type{});
+    }
   }
   apply_node_boundaries(nf.u, nf.v);
   // The time-centred velocity feeds only the strain rate (centred_gradient) of the deviators'
   // work below and of the strength update: a scene without strength has no use for it.
   if (deviators) {
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (int j = 0; j <= j_end; ++j)
-      for (int i = 0; i <= g.nx; ++i) {
-        const std::size_t n = g.n(i, j);
-        nf.uc[n] = 0.5 * (nf.u0[n] + nf.u[n]);
-        nf.vc[n] = 0.5 * (nf.v0[n] + nf.v[n]);
-      }
+#pragma omp parallel num_threads(threads_)
+    {
+      const RowBalance::Share share(row_balance_, 0, j_end + 1);
+      for (int j = share.begin; j < share.end; ++j)
+        for (int i = 0; i <= g.nx; ++i) {
+          const std::size_t n = g.n(i, j);
+          nf.uc[n] = 0.5 * (nf.u0[n] + nf.u[n]);
+          nf.vc[n] = 0.5 * (nf.v0[n] + nf.v[n]);
+        }
+    }
   }
   // Energy put in by the boundaries during the Lagrange step: the change of nodal kinetic
   // energy not paid for by the interior cells' forces (prescribed and externally loaded nodes).
@@ -518,8 +539,8 @@ void Solver::lagrange_step_slots(double dt) {
     std::vector<double> vol_row(kSlots == 1 && !deviators ? g.nx : 0), rho_row(vol_row.size()),
         e_row(vol_row.size());
     std::vector<double> dvm(nslot);  // a cell's volume change per material
-#pragma omp for schedule(static)
-    for (int j = 0; j < j_end; ++j) {
+    const RowBalance::Share share(row_balance_, 0, j_end);
+    for (int j = share.begin; j < share.end; ++j) {
       if constexpr (kSlots == 1) {
         if (!deviators && single_fluid_row(j, vol_row.data(), rho_row.data(), e_row.data()))
           continue;

@@ -42,12 +42,15 @@ MESOSHOCK_HOT_LOOPS void Solver::remap(bool x_first) {
   const auto& g = grid_;
   const double vcell = g.cell_volume();
   // Ghost cells keep the Eulerian volume; interior cells start from their Lagrangian volume.
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = -Grid::kGhost; j < g.ny + Grid::kGhost; ++j)
-    for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
-      const bool interior = i >= 0 && j >= 0 && i < g.nx && j < std::min(g.ny, active_rows_);
-      if (!interior) cells_.vol_lag[g.c(i, j)] = vcell;
-    }
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, -Grid::kGhost, g.ny + Grid::kGhost);
+    for (int j = share.begin; j < share.end; ++j)
+      for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
+        const bool interior = i >= 0 && j >= 0 && i < g.nx && j < std::min(g.ny, active_rows_);
+        if (!interior) cells_.vol_lag[g.c(i, j)] = vcell;
+      }
+  }
   sweep(x_first);
   remap_momentum(x_first);
   sweep(!x_first);
@@ -60,23 +63,26 @@ MESOSHOCK_HOT_LOOPS void Solver::remap(bool x_first) {
   // down to 1e-17 s (1.1 km/s at 24 cells per diameter).
   constexpr double kRoundOff = 1e-9;
   const int j_end = std::min(g.ny, active_rows_);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j < j_end; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const std::size_t c = g.c(i, j);
-      double total = cells_.void_vol[c];
-      for (const auto& s : slots_) total += s.vol[c];
-      cells_.vol_lag[c] = vcell;
-      if (total < (1 - kRoundOff) * vcell) continue;  // also an empty cell (total 0)
-      const double scale = vcell / total;
-      for (auto& s : slots_) {
-        if (s.vol[c] <= 0) continue;
-        const double m = s.rho[c] * s.vol[c];
-        s.vol[c] *= scale;
-        s.rho[c] = m / s.vol[c];
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, 0, j_end);
+    for (int j = share.begin; j < share.end; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t c = g.c(i, j);
+        double total = cells_.void_vol[c];
+        for (const auto& s : slots_) total += s.vol[c];
+        cells_.vol_lag[c] = vcell;
+        if (total < (1 - kRoundOff) * vcell) continue;  // also an empty cell (total 0)
+        const double scale = vcell / total;
+        for (auto& s : slots_) {
+          if (s.vol[c] <= 0) continue;
+          const double m = s.rho[c] * s.vol[c];
+          s.vol[c] *= scale;
+          s.rho[c] = m / s.vol[c];
+        }
+        cells_.void_vol[c] *= scale;
       }
-      cells_.void_vol[c] *= scale;
-    }
+  }
 }
 
 void Solver::sweep(bool along_x) {
@@ -118,20 +124,23 @@ void Solver::sweep_slots() {
   const int pj_lo = along_x ? 0 : -Grid::kGhost;
   const int pj_hi = along_x ? j_end : std::min(j_end + Grid::kGhost, g.ny + Grid::kGhost);
   const int pi_lo = along_x ? -Grid::kGhost : 0, pi_hi = along_x ? g.nx + Grid::kGhost : g.nx;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = pj_lo; j < pj_hi; ++j)
-    for (int i = pi_lo; i < pi_hi; ++i) {
-      const std::size_t c = g.c(i, j);
-      signed char full = -1;
-      std::size_t present = 0;
-      for (std::size_t m = 0; m < nslot; ++m) {
-        if (!(slots_[m].vol[c] > 0)) continue;
-        ++present;
-        if (full < 0 && vf_of(slots_[m], c) >= kPure) full = static_cast<signed char>(m);
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, pj_lo, pj_hi);
+    for (int j = share.begin; j < share.end; ++j)
+      for (int i = pi_lo; i < pi_hi; ++i) {
+        const std::size_t c = g.c(i, j);
+        signed char full = -1;
+        std::size_t present = 0;
+        for (std::size_t m = 0; m < nslot; ++m) {
+          if (!(slots_[m].vol[c] > 0)) continue;
+          ++present;
+          if (full < 0 && vf_of(slots_[m], c) >= kPure) full = static_cast<signed char>(m);
+        }
+        if (full >= 0 && present == 1 && cf.void_vol[c] == 0) full |= kAlone;
+        pure_slot[c] = full;
       }
-      if (full >= 0 && present == 1 && cf.void_vol[c] == 0) full |= kAlone;
-      pure_slot[c] = full;
-    }
+  }
   // The slot filling cell c, or -1.
   auto full_slot = [&](std::size_t c) -> int {
     const signed char f = pure_slot[c];
@@ -246,8 +255,8 @@ void Solver::sweep_slots() {
     std::vector<int> run_bounds;
     // Per face of the general loop: PLIC shares and volumes given, per slot and void.
     std::vector<double> frac(nslot + 1), fvol_scratch(nslot + 1);
-#pragma omp for schedule(static)
-    for (int fj = 0; fj < fj_end; ++fj) {
+    const RowBalance::Share share(row_balance_, 0, fj_end);
+    for (int fj = share.begin; fj < share.end; ++fj) {
       run_bounds.clear();
       if (runs_allowed) {
         int fi = 0;
@@ -500,8 +509,8 @@ void Solver::sweep_slots() {
   {
     std::vector<double> vol_row(kSlots == 1 ? g.nx : 0), m_row(vol_row.size()),
         e_row(vol_row.size());
-#pragma omp for schedule(static)
-    for (int j = 0; j < j_end; ++j) {
+    const RowBalance::Share share(row_balance_, 0, j_end);
+    for (int j = share.begin; j < share.end; ++j) {
       if constexpr (kSlots == 1) {
         if (single_fluid_row_update(j, vol_row.data(), m_row.data(), e_row.data())) continue;
       }
@@ -585,9 +594,12 @@ void Solver::remap_momentum_along() {
   const auto& mflux = along_x ? cf.mfx : cf.mfy;
   // Cells outside the updated region keep their mass; ghost cells then take the post-sweep
   // mass of the cells they mirror or copy, so wall nodes see a consistent mass.
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = j_end; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) cf.mass_post[g.c(i, j)] = cf.mass[g.c(i, j)];
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, j_end, g.ny);
+    for (int j = share.begin; j < share.end; ++j)
+      for (int i = 0; i < g.nx; ++i) cf.mass_post[g.c(i, j)] = cf.mass[g.c(i, j)];
+  }
   const int j_top = std::min(g.ny, j_end + 1);
   for (int j = 0; j < j_top; ++j)
     for (int k = 1; k <= Grid::kGhost; ++k) {
@@ -660,11 +672,14 @@ void Solver::remap_momentum_along() {
   // masses and the dual mass fluxes, the time-centred velocities the face velocities.
   auto& mass4 = nf.u0;
   auto& dual_flux = nf.v0;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = -1; j <= j_end + 1; ++j)
-    for (int i = -1; i <= g.nx + 1; ++i)
-      mass4[g.n(i, j)] = cf.mass_post[g.c(i - 1, j - 1)] + cf.mass_post[g.c(i, j - 1)] +
-                         cf.mass_post[g.c(i - 1, j)] + cf.mass_post[g.c(i, j)];
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, -1, j_end + 1 + 1);
+    for (int j = share.begin; j < share.end; ++j)
+      for (int i = -1; i <= g.nx + 1; ++i)
+        mass4[g.n(i, j)] = cf.mass_post[g.c(i - 1, j - 1)] + cf.mass_post[g.c(i, j - 1)] +
+                           cf.mass_post[g.c(i - 1, j)] + cf.mass_post[g.c(i, j)];
+  }
   // Index offset between neighbouring nodes along the sweep.
   const std::size_t off = along_x ? 1 : static_cast<std::size_t>(g.node_stride());
   const int ni_lo = along_x ? -1 : 0, ni_hi = along_x ? g.nx + 1 : g.nx + 1;
@@ -672,24 +687,27 @@ void Solver::remap_momentum_along() {
   // Node fluxes. Away from the mesh edges the four faces are read directly (the same sum as
   // node_flux); face_flux's clamps and mirrors are needed only at the edges.
   const int stride = g.cell_stride();
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = nj_lo; j < nj_hi; ++j) {
-    const bool row_inside = along_x ? (j >= 1 && j <= j_end - 1) : (j >= 0 && j + 1 <= j_end);
-    for (int i = ni_lo; i < ni_hi; ++i) {
-      const bool inside =
-          row_inside && (along_x ? (i >= 0 && i + 1 <= g.nx) : (i >= 1 && i <= g.nx - 1));
-      if (!inside) {
-        dual_flux[g.n(i, j)] = node_flux(i, j);
-        continue;
-      }
-      if (along_x) {
-        const double* f0 = &mflux[g.c(i, j - 1)];
-        const double* f1 = f0 + stride;
-        dual_flux[g.n(i, j)] = 0.25 * (f0[0] + f1[0] + f0[1] + f1[1]);
-      } else {
-        const double* f0 = &mflux[g.c(i - 1, j)];
-        const double* f1 = f0 + stride;
-        dual_flux[g.n(i, j)] = 0.25 * (f0[0] + f0[1] + f1[0] + f1[1]);
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, nj_lo, nj_hi);
+    for (int j = share.begin; j < share.end; ++j) {
+      const bool row_inside = along_x ? (j >= 1 && j <= j_end - 1) : (j >= 0 && j + 1 <= j_end);
+      for (int i = ni_lo; i < ni_hi; ++i) {
+        const bool inside =
+            row_inside && (along_x ? (i >= 0 && i + 1 <= g.nx) : (i >= 1 && i <= g.nx - 1));
+        if (!inside) {
+          dual_flux[g.n(i, j)] = node_flux(i, j);
+          continue;
+        }
+        if (along_x) {
+          const double* f0 = &mflux[g.c(i, j - 1)];
+          const double* f1 = f0 + stride;
+          dual_flux[g.n(i, j)] = 0.25 * (f0[0] + f1[0] + f0[1] + f1[1]);
+        } else {
+          const double* f0 = &mflux[g.c(i - 1, j)];
+          const double* f1 = f0 + stride;
+          dual_flux[g.n(i, j)] = 0.25 * (f0[0] + f0[1] + f1[0] + f1[1]);
+        }
       }
     }
   }
@@ -736,34 +754,37 @@ void Solver::remap_momentum_along() {
   // selected by the flux's sign (loads, then selects, where there were indexed loads): the loop
   // vectorises, and each node's arithmetic is what it was.
   const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(off);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = nj_lo; j < nj_hi; ++j) {
-    const std::size_t row = g.n(0, j);
-    const double* fl = &dual_flux[row];
-    const double* m4 = &mass4[row];
-    const double* ur = &u[row];
-    const double* vr = &v[row];
-    double* ua_ur = &ua_u[row];
-    double* ua_vr = &ua_v[row];
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, nj_lo, nj_hi);
+    for (int j = share.begin; j < share.end; ++j) {
+      const std::size_t row = g.n(0, j);
+      const double* fl = &dual_flux[row];
+      const double* m4 = &mass4[row];
+      const double* ur = &u[row];
+      const double* vr = &v[row];
+      double* ua_ur = &ua_u[row];
+      double* ua_vr = &ua_v[row];
 #pragma omp simd
-    for (int i = ni_lo; i < ni_hi; ++i) {
-      const double f = fl[i];
-      // The donor node dn is this node (f >= 0) or the next one along the sweep; up and dw are
-      // its upwind and downwind neighbours.
-      const bool positive = f >= 0;
-      const double f_prev = fl[i - o], f_next = fl[i + o];
-      const double m4_here = m4[i], m4_next = m4[i + o];
-      const double m_donor_post = 0.25 * (positive ? m4_here : m4_next);
-      const double m_donor_pre = m_donor_post - (positive ? f_prev : f) + (positive ? f : f_next);
-      const double courant = std::min(std::abs(f) / m_donor_pre, 1.0);
-      const double sigma = m_donor_pre > 0 ? courant : 0.0;
-      auto limited = [&](const double* q, double* ua) {
-        const double q_prev = q[i - o], q_here = q[i], q_next = q[i + o], q_far = q[i + 2 * o];
-        ua[i] = face_value(positive ? q_prev : q_far, positive ? q_here : q_next,
-                           positive ? q_next : q_here, sigma);
-      };
-      limited(ur, ua_ur);
-      limited(vr, ua_vr);
+      for (int i = ni_lo; i < ni_hi; ++i) {
+        const double f = fl[i];
+        // The donor node dn is this node (f >= 0) or the next one along the sweep; up and dw are
+        // its upwind and downwind neighbours.
+        const bool positive = f >= 0;
+        const double f_prev = fl[i - o], f_next = fl[i + o];
+        const double m4_here = m4[i], m4_next = m4[i + o];
+        const double m_donor_post = 0.25 * (positive ? m4_here : m4_next);
+        const double m_donor_pre = m_donor_post - (positive ? f_prev : f) + (positive ? f : f_next);
+        const double courant = std::min(std::abs(f) / m_donor_pre, 1.0);
+        const double sigma = m_donor_pre > 0 ? courant : 0.0;
+        auto limited = [&](const double* q, double* ua) {
+          const double q_prev = q[i - o], q_here = q[i], q_next = q[i + o], q_far = q[i + 2 * o];
+          ua[i] = face_value(positive ? q_prev : q_far, positive ? q_here : q_next,
+                             positive ? q_next : q_here, sigma);
+        };
+        limited(ur, ua_ur);
+        limited(vr, ua_vr);
+      }
     }
   }
   auto ke_flux = [&](const std::vector<double>& ua, std::size_t n) {
@@ -787,73 +808,76 @@ void Solver::remap_momentum_along() {
   }
   auto& u_new = nf.u_new;
   auto& v_new = nf.v_new;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int j = 0; j <= j_end; ++j) {
-    // Plain pointers into node row j; index i is node (i, j), i - o and i + o its neighbours
-    // along the sweep.
-    const std::size_t row = g.n(0, j);
-    const double* m4 = &mass4[row];
-    const double* fl = &dual_flux[row];
-    const double* ur = &u[row];
-    const double* vr = &v[row];
-    const double* ua_ur = &ua_u[row];
-    const double* ua_vr = &ua_v[row];
-    double* u_out = &u_new[row];
-    double* v_out = &v_new[row];
-    double* loss_out = &nf.ke_loss_specific[row];
-    // The update of node i, whole: it reads only the sweep's inputs and writes only node i's
-    // results, so a node may be updated again (the held end nodes below).
-    auto update_node = [&](int i, bool u_is_held, bool v_is_held) {
-      const double m_post = 0.25 * m4[i];
-      const double f_in = fl[i - o], f_out = fl[i];
-      const double m_pre = m_post - f_in + f_out;
-      // Loss of this sweep (the deposit reads only these nodes).
-      double loss = 0;
-      // One component's conservative update; what it loses of the kinetic energy it carried
-      // goes to the node's loss (heat, deposit_kinetic_energy_loss). The momentum flux is
-      // f ua and the kinetic-energy flux f ua^2 / 2, as ke_flux forms it.
-      auto update = [&](const double* q, const double* ua, bool held) {
-        const double q_prev = q[i - o], qn = q[i], q_next = q[i + o];
-        const double ua_in = ua[i - o], ua_out = ua[i];
-        double un = (qn * m_pre + f_in * ua_in - f_out * ua_out) / m_post;
-        // A light node (a sliver's, under 1e-3 of a full solid node) gets fluxes far larger
-        // than its mass, and the ratio is not to be trusted: its velocity stays within the
-        // range of the velocities it exchanges with (a top corner node of a steel bed
-        // reached -53 km/s otherwise). What that clips is counted in the kinetic-energy loss.
-        // (A select, as std::clamp would write it: the loop vectorises.)
-        const double lo = std::min(std::min(q_prev, qn), q_next);
-        const double hi = std::max(std::max(q_prev, qn), q_next);
-        const double clipped = un < lo ? lo : (hi < un ? hi : un);
-        un = m_post < m_light ? clipped : un;
-        // A symmetry plane holds this component at zero: the plane takes the momentum, and
-        // the kinetic energy that goes with it counts as lost here (eq 15).
-        if (held) un = 0;
-        loss += 0.5 * m_pre * qn * qn + 0.5 * f_in * ua_in * ua_in - 0.5 * f_out * ua_out * ua_out -
-                0.5 * m_post * un * un;
-        return un;
+#pragma omp parallel num_threads(threads_)
+  {
+    const RowBalance::Share share(row_balance_, 0, j_end + 1);
+    for (int j = share.begin; j < share.end; ++j) {
+      // Plain pointers into node row j; index i is node (i, j), i - o and i + o its neighbours
+      // along the sweep.
+      const std::size_t row = g.n(0, j);
+      const double* m4 = &mass4[row];
+      const double* fl = &dual_flux[row];
+      const double* ur = &u[row];
+      const double* vr = &v[row];
+      const double* ua_ur = &ua_u[row];
+      const double* ua_vr = &ua_v[row];
+      double* u_out = &u_new[row];
+      double* v_out = &v_new[row];
+      double* loss_out = &nf.ke_loss_specific[row];
+      // The update of node i, whole: it reads only the sweep's inputs and writes only node i's
+      // results, so a node may be updated again (the held end nodes below).
+      auto update_node = [&](int i, bool u_is_held, bool v_is_held) {
+        const double m_post = 0.25 * m4[i];
+        const double f_in = fl[i - o], f_out = fl[i];
+        const double m_pre = m_post - f_in + f_out;
+        // Loss of this sweep (the deposit reads only these nodes).
+        double loss = 0;
+        // One component's conservative update; what it loses of the kinetic energy it carried
+        // goes to the node's loss (heat, deposit_kinetic_energy_loss). The momentum flux is
+        // f ua and the kinetic-energy flux f ua^2 / 2, as ke_flux forms it.
+        auto update = [&](const double* q, const double* ua, bool held) {
+          const double q_prev = q[i - o], qn = q[i], q_next = q[i + o];
+          const double ua_in = ua[i - o], ua_out = ua[i];
+          double un = (qn * m_pre + f_in * ua_in - f_out * ua_out) / m_post;
+          // A light node (a sliver's, under 1e-3 of a full solid node) gets fluxes far larger
+          // than its mass, and the ratio is not to be trusted: its velocity stays within the
+          // range of the velocities it exchanges with (a top corner node of a steel bed
+          // reached -53 km/s otherwise). What that clips is counted in the kinetic-energy loss.
+          // (A select, as std::clamp would write it: the loop vectorises.)
+          const double lo = std::min(std::min(q_prev, qn), q_next);
+          const double hi = std::max(std::max(q_prev, qn), q_next);
+          const double clipped = un < lo ? lo : (hi < un ? hi : un);
+          un = m_post < m_light ? clipped : un;
+          // A symmetry plane holds this component at zero: the plane takes the momentum, and
+          // the kinetic energy that goes with it counts as lost here (eq 15).
+          if (held) un = 0;
+          loss += 0.5 * m_pre * qn * qn + 0.5 * f_in * ua_in * ua_in -
+                  0.5 * f_out * ua_out * ua_out - 0.5 * m_post * un * un;
+          return un;
+        };
+        u_out[i] = update(ur, ua_ur, u_is_held);
+        v_out[i] = update(vr, ua_vr, v_is_held);
+        // Per unit of the four cells' mass, as the deposit shares it.
+        loss_out[i] = loss / m4[i];
+        if (!(m_post > m_floor)) {
+          // A node in void carries no momentum; what little its fluxes carried is dropped
+          // rather than deposited as heat in the slivers of material around it. (Its values
+          // above, divided by a zero mass, are overwritten.)
+          u_out[i] = v_out[i] = 0;
+          loss_out[i] = 0;
+        }
       };
-      u_out[i] = update(ur, ua_ur, u_is_held);
-      v_out[i] = update(vr, ua_vr, v_is_held);
-      // Per unit of the four cells' mass, as the deposit shares it.
-      loss_out[i] = loss / m4[i];
-      if (!(m_post > m_floor)) {
-        // A node in void carries no momentum; what little its fluxes carried is dropped
-        // rather than deposited as heat in the slivers of material around it. (Its values
-        // above, divided by a zero mass, are overwritten.)
-        u_out[i] = v_out[i] = 0;
-        loss_out[i] = 0;
+      if (v_held(j)) {
+        for (int i = 0; i <= g.nx; ++i) update_node(i, u_held(i), true);
+        continue;
       }
-    };
-    if (v_held(j)) {
-      for (int i = 0; i <= g.nx; ++i) update_node(i, u_held(i), true);
-      continue;
-    }
-    // A row with no held v: every node as if nothing were held (this loop vectorises), then
-    // the end nodes again where a symmetry plane holds u.
+      // A row with no held v: every node as if nothing were held (this loop vectorises), then
+      // the end nodes again where a symmetry plane holds u.
 #pragma omp simd
-    for (int i = 0; i <= g.nx; ++i) update_node(i, false, false);
-    if (u_held(0)) update_node(0, true, false);
-    if (u_held(g.nx)) update_node(g.nx, true, false);
+      for (int i = 0; i <= g.nx; ++i) update_node(i, false, false);
+      if (u_held(0)) update_node(0, true, false);
+      if (u_held(g.nx)) update_node(g.nx, true, false);
+    }
   }
   // The remapped velocities become the velocities by exchanging the arrays, not by copying.
   // The exchange is exact where the update wrote (nodes (0..nx, 0..j_end)); elsewhere the two
@@ -879,8 +903,8 @@ MESOSHOCK_HOT_LOOPS void Solver::deposit_kinetic_energy_loss() {
 #pragma omp parallel num_threads(threads_)
   {
     std::vector<double> de_row(static_cast<std::size_t>(nx));
-#pragma omp for schedule(static)
-    for (int j = 0; j < j_end; ++j) {
+    const RowBalance::Share share(row_balance_, 0, j_end);
+    for (int j = share.begin; j < share.end; ++j) {
       // Prescribed velocity on a driven bottom: nothing was lost at those nodes.
       const bool skip_bottom_nodes = j == 0 && driven_bottom;
       // Each node's loss is shared among its four cells in proportion to their masses, ghost

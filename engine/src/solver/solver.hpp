@@ -9,6 +9,7 @@
 #include "hot_loops.hpp"
 #include "mesoshock/general_scene.hpp"
 #include "solver/fields.hpp"
+#include "solver/row_balance.hpp"
 
 namespace mesoshock::solver {
 
@@ -70,7 +71,10 @@ class Solver {
   }
   // Rows [0, active_rows) are advanced; the rest have not been reached by any wave yet.
   int active_rows() const { return active_rows_; }
-  void set_threads(int n) { threads_ = n; }
+  void set_threads(int n) {
+    threads_ = n;
+    row_balance_.reset(n);
+  }
   // Skipping rows no wave has reached (on by default) changes no result, only the work; the
   // switch exists to show that. Call before the first step.
   void set_skip_quiet_rows(bool on) {
@@ -157,6 +161,9 @@ class Solver {
   double removed_mass_ = 0;  // slivers removed by the remap (counted out of mass_in_)
   int active_rows_ = 0;
   int threads_ = 1;
+  // Which rows each thread takes in the parallel loops (timed there, so also from const
+  // members): bookkeeping of the threads' speeds, not of the state.
+  mutable RowBalance row_balance_;
   bool skip_quiet_rows_ = true;
   bool scratch_released_ = false;
   double top_p0_ = 0;  // ambient pressure outside a transmitting top boundary

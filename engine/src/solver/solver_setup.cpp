@@ -145,8 +145,8 @@ void Solver::update_eos_slots() {
     std::vector<std::size_t> idx(stride);
     std::vector<double> rho(stride), e(stride), p(stride), cs(stride);
     std::vector<double> cs_row(nslot * stride);  // [slot][cell of the row]
-#pragma omp for schedule(static)
-    for (int j = -Grid::kGhost; j < j_end; ++j) {
+    const RowBalance::Share share(row_balance_, -Grid::kGhost, j_end);
+    for (int j = share.begin; j < share.end; ++j) {
       const std::size_t c0 = g.c(-Grid::kGhost, j);
       for (std::size_t m = 0; m < nslot; ++m) {
         auto& s = slots_[m];

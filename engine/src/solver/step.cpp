@@ -42,6 +42,7 @@ double Solver::step(double dt_max) {
   update_active_rows();
   apply_cell_boundaries();
   update_eos();
+  row_balance_.rebalance();
   return dt;
 }
 

@@ -38,8 +38,8 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
     double* mode = still + nx;
     double* shear = mode + nx;
     double* yield = shear + nx;
-#pragma omp for schedule(static)
-    for (int j = 0; j < j_end; ++j) {
+    const RowBalance::Share share(row_balance_, 0, j_end);
+    for (int j = share.begin; j < share.end; ++j) {
       // 1. Strain rate and spin of the time-centred velocity (centred_gradient, the nodal
       //    forces' discrete gradient). Plane strain: d_zz = 0.
       const double* u_lo = &nodes_.uc[g.n(0, j)];
