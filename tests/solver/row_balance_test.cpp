@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -52,8 +53,8 @@ TEST(RowBalance, SharesMoveHalfwayTowardsEqualTimes) {
   RowBalance balance;
   balance.reset(2);
   // Thread 1 took twice as long for the same rows: at equal times it would take 1/3.
-  balance.record(0, 1.0);
-  balance.record(1, 2.0);
+  balance.record(0, 60, 1.0);
+  balance.record(1, 60, 2.0);
   balance.rebalance();
   ASSERT_EQ(balance.weights().size(), 2u);
   // Halfway from 1/2 to 2/3 and to 1/3 (exact to round-off of a few operations).
@@ -70,8 +71,8 @@ TEST(RowBalance, NoThreadIsStarved) {
   // A thread that was 1000 times slower (descheduled, say) for several steps keeps half an
   // equal share: 1/4 of the rows with two threads.
   for (int step = 0; step < 10; ++step) {
-    balance.record(0, 1.0);
-    balance.record(1, 1000.0);
+    balance.record(0, 50, 1.0);
+    balance.record(1, 50, 1000.0);
     balance.rebalance();
   }
   EXPECT_NEAR(balance.weights()[0], 0.75, 1e-15);
@@ -82,17 +83,77 @@ TEST(RowBalance, NoThreadIsStarved) {
 TEST(RowBalance, AThreadWithoutTimeLeavesTheShares) {
   RowBalance balance;
   balance.reset(2);
-  balance.record(0, 1.0);  // thread 1 had no rows, so no measure of its speed
+  balance.record(0, 10, 1.0);  // thread 1 recorded nothing: no measure of its speed
+  balance.rebalance();
+  EXPECT_EQ(balance.weights()[0], 0.5);
+  EXPECT_EQ(balance.weights()[1], 0.5);
+  // A thread that took time over no rows (every range it was given was empty) has no
+  // measure either: it is not taken for infinitely fast.
+  balance.record(0, 10, 1.0);
+  balance.record(1, 0, 1e-6);
   balance.rebalance();
   EXPECT_EQ(balance.weights()[0], 0.5);
   EXPECT_EQ(balance.weights()[1], 0.5);
 }
 
+TEST(RowBalance, BoundsHoldForMoreThreads) {
+  // Three and four threads, one of them much faster: it keeps at most 3/2 of an equal share,
+  // the slow ones at least 1/2, and the shares still sum to one.
+  for (const int threads : {3, 4}) {
+    RowBalance balance;
+    balance.reset(threads);
+    for (int step = 0; step < 20; ++step) {
+      balance.record(0, 10, 1.0);
+      for (int k = 1; k < threads; ++k) balance.record(k, 10, 1000.0);
+      balance.rebalance();
+    }
+    const double even = 1.0 / threads;
+    double sum = 0;
+    for (const double w : balance.weights()) {
+      EXPECT_GE(w, 0.5 * even - 1e-15);
+      EXPECT_LE(w, 1.5 * even + 1e-15);
+      sum += w;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-14);
+    // The fast thread at its bound; the others share the rest equally.
+    EXPECT_NEAR(balance.weights()[0], 1.5 * even, 1e-14);
+    for (int k = 1; k < threads; ++k)
+      EXPECT_NEAR(balance.weights()[k], (1 - 1.5 * even) / (threads - 1), 1e-14);
+    expect_contiguous_cover(shares_of(balance, threads, 0, 100), 0, 100);
+  }
+}
+
+TEST(RowBalance, BoundsAndSumHoldForAnyTimes) {
+  // Random rows and times (fixed seed), including threads without rows, for 2 to 8 threads:
+  // after every step each share is within [1/2, 3/2] of an equal one and they sum to 1 (to
+  // round-off of a few additions), and the blocks cover a range once.
+  std::mt19937 random(12345);
+  std::uniform_real_distribution<double> seconds(1e-6, 1.0);
+  std::uniform_int_distribution<int> rows(0, 40);
+  for (int threads = 2; threads <= 8; ++threads) {
+    RowBalance balance;
+    balance.reset(threads);
+    for (int step = 0; step < 200; ++step) {
+      for (int k = 0; k < threads; ++k) balance.record(k, rows(random), seconds(random));
+      balance.rebalance();
+      const double even = 1.0 / threads;
+      double sum = 0;
+      for (const double w : balance.weights()) {
+        ASSERT_GE(w, 0.5 * even - 1e-15);
+        ASSERT_LE(w, 1.5 * even + 1e-15);
+        sum += w;
+      }
+      ASSERT_NEAR(sum, 1.0, 1e-13);
+    }
+    expect_contiguous_cover(shares_of(balance, threads, -2, 37), -2, 37);
+  }
+}
+
 TEST(RowBalance, AnotherThreadCountFallsBackToEqualShares) {
   RowBalance balance;
   balance.reset(2);
-  balance.record(0, 1.0);
-  balance.record(1, 3.0);
+  balance.record(0, 10, 1.0);
+  balance.record(1, 10, 3.0);
   balance.rebalance();
   // Shares sized for two threads do not apply to a region of three.
   const auto shares = shares_of(balance, 3, 0, 30);

@@ -64,7 +64,7 @@ MESOSHOCK_HOT_LOOPS void Solver::compute_viscosity() {
   }
 }
 
-MESOSHOCK_HOT_LOOPS double Solver::compute_timestep() const {
+MESOSHOCK_HOT_LOOPS double Solver::compute_timestep() {
   const auto& g = grid_;
   const auto& cf = cells_;
   const double vcell = g.cell_volume();

@@ -88,7 +88,7 @@ class Solver {
   template <std::size_t kSlots>
   MESOSHOCK_HOT_LOOPS void update_eos_slots();
   void compute_viscosity();
-  double compute_timestep() const;
+  double compute_timestep();
   void lagrange_step(double dt);
   // The Lagrange step's body for a fixed slot count (kSlots > 0) or any (kSlots == 0), as
   // sweep_slots.
@@ -161,9 +161,8 @@ class Solver {
   double removed_mass_ = 0;  // slivers removed by the remap (counted out of mass_in_)
   int active_rows_ = 0;
   int threads_ = 1;
-  // Which rows each thread takes in the parallel loops (timed there, so also from const
-  // members): bookkeeping of the threads' speeds, not of the state.
-  mutable RowBalance row_balance_;
+  // Which rows each thread takes in the parallel loops, from the threads' measured speeds.
+  RowBalance row_balance_;
   bool skip_quiet_rows_ = true;
   bool scratch_released_ = false;
   double top_p0_ = 0;  // ambient pressure outside a transmitting top boundary
