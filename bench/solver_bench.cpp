@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -60,6 +61,50 @@ BENCHMARK(BM_GasStep)
     ->Args({960, 2, 1})
     ->Args({960, 1, 0})
     ->Args({960, 2, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Two threads against one, as pairs: each iteration times kGasSteps steps of the moving gas on
+// one thread and on two, each on a freshly built solver, and the counter two_over_one is the
+// geometric mean over the iterations of the ratio of the two step times. The two runs of a
+// pair are seconds apart; the one- and two-thread rows of BM_GasStep run minutes apart, and on
+// a shared machine the speed moves in between. The iterations alternate which run goes first:
+// on this host a run's speed depends on the run before it (docs/performance.md). With
+// repetitions, read the median of two_over_one.
+void BM_GasThreadRatio(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  double log_ratio_sum = 0;
+  std::int64_t pairs = 0;
+  auto step_time = [&](int threads) {
+    solver::Solver s =
+        run::build_scene_solver(gas_scene(n, threads, kGasSteps, GasFlow::kMovingEverywhere));
+    s.set_threads(threads);
+    s.set_skip_quiet_rows(false);
+    const auto t0 = Clock::now();
+    for (std::int64_t k = 0; k < kGasSteps; ++k) s.step(1e30);
+    benchmark::DoNotOptimize(s.time());
+    return seconds_since(t0);
+  };
+  for (auto _ : state) {
+    double one = 0, two = 0;
+    if (pairs % 2 == 0) {
+      one = step_time(1);
+      two = step_time(2);
+    } else {
+      two = step_time(2);
+      one = step_time(1);
+    }
+    log_ratio_sum += std::log(one / two);
+    ++pairs;
+  }
+  state.counters["two_over_one"] =
+      pairs > 0 ? std::exp(log_ratio_sum / static_cast<double>(pairs)) : 0;
+  state.counters["cells"] = static_cast<double>(n) * n;
+}
+BENCHMARK(BM_GasThreadRatio)
+    ->ArgNames({"n"})
+    ->Arg(960)
+    ->Iterations(4)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

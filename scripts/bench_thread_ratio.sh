@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Two threads against one on the 960² ideal gas, measured as pairs: each pair runs
-# `mesoshock_bench --run gas N STEPS 1` and then `... 2` back to back, and the ratio of their
-# step times is one sample. On a shared machine whose speed moves by tens of per cent from
-# minute to minute, a ratio of two runs seconds apart is far less noisy than one of two
-# Google Benchmark rounds minutes apart. Prints every ratio, the median and the quartiles.
+# `mesoshock_bench --run gas N STEPS 1` and `... 2` back to back, and the ratio of their step
+# times is one sample. On a shared machine whose speed moves by tens of per cent from minute
+# to minute, a ratio of two runs seconds apart is less noisy than one of two Google Benchmark
+# rounds minutes apart. The pairs alternate their order (one thread first, then two threads
+# first): on this host a run's speed depends on what ran just before it (a two-thread run
+# right after a one-thread run is faster than one after another two-thread run), so pairs of
+# one order alone are biased (docs/performance.md, "Two threads against one, in pairs").
+# Prints every ratio, the median of each order and of all pairs, and the quartiles.
 #
 #   scripts/bench_thread_ratio.sh [--pairs P] [--n N] [--steps S] [--bench PATH]
 #
@@ -43,22 +47,44 @@ step_time() {
 }
 ratios=()
 for ((k = 1; k <= pairs; ++k)); do
-  one=$(step_time 1)
-  two=$(step_time 2)
-  ratios+=("$one/$two")
+  if ((k % 2 == 1)); then
+    one=$(step_time 1)
+    two=$(step_time 2)
+    ratios+=("1:$one/$two")
+  else
+    two=$(step_time 2)
+    one=$(step_time 1)
+    ratios+=("2:$one/$two")
+  fi
 done
 python3 - "$n" "$steps" "${ratios[@]}" <<'EOF'
+import math
 import statistics
 import sys
 
 n, steps = sys.argv[1], sys.argv[2]
-pairs = [tuple(float(x) for x in r.split("/")) for r in sys.argv[3:]]
-ratios = sorted(one / two for one, two in pairs)
-print(f"gas {n}x{n}, {steps} steps, {len(ratios)} pairs (one thread, then two)")
-print("ratios (sorted):", " ".join(f"{r:.2f}" for r in ratios))
-if len(ratios) >= 4:
-    q1, _, q3 = statistics.quantiles(ratios, n=4)
-    print(f"two threads / one: median {statistics.median(ratios):.3f}, quartiles {q1:.3f}-{q3:.3f}")
-else:
-    print(f"two threads / one: median {statistics.median(ratios):.3f}")
+samples = []
+for item in sys.argv[3:]:
+    first, times = item.split(":")
+    one, two = (float(x) for x in times.split("/"))
+    samples.append((first, one / two))
+
+
+def summary(ratios):
+    ratios = sorted(ratios)
+    line = f"median {statistics.median(ratios):.3f}"
+    if len(ratios) >= 4:
+        q1, _, q3 = statistics.quantiles(ratios, n=4)
+        line += f", quartiles {q1:.3f}-{q3:.3f}"
+    geometric = math.exp(statistics.fmean(math.log(r) for r in ratios))
+    return line + f", geometric mean {geometric:.3f} ({len(ratios)} pairs)"
+
+
+print(f"gas {n}x{n}, {steps} steps, {len(samples)} pairs, alternating which runs first")
+print("ratios (sorted):", " ".join(f"{r:.2f}" for r in sorted(r for _, r in samples)))
+for first, label in (("1", "one thread first"), ("2", "two threads first")):
+    part = [r for f, r in samples if f == first]
+    if part:
+        print(f"  {label}: {summary(part)}")
+print(f"two threads / one, all pairs: {summary([r for _, r in samples])}")
 EOF
