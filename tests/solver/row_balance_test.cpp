@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cmath>
 #include <random>
 #include <utility>
 #include <vector>
@@ -36,6 +37,23 @@ void expect_contiguous_cover(const std::vector<std::pair<int, int>>& shares, int
     EXPECT_LE(shares[k].first, shares[k].second);
     EXPECT_EQ(shares[k].second, shares[k + 1].first);
   }
+}
+
+// Every weight within [1/2, 3/2] of an equal share (to round-off) and the weights summing to
+// one within sum_tolerance.
+::testing::AssertionResult within_bounds_summing_to_one(const std::vector<double>& weights,
+                                                        double sum_tolerance) {
+  const double even = 1.0 / static_cast<double>(weights.size());
+  double sum = 0;
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    if (weights[k] < 0.5 * even - 1e-15 || weights[k] > 1.5 * even + 1e-15)
+      return ::testing::AssertionFailure() << "weight " << k << " = " << weights[k] << " outside ["
+                                           << 0.5 * even << ", " << 1.5 * even << "]";
+    sum += weights[k];
+  }
+  if (std::abs(sum - 1) > sum_tolerance)
+    return ::testing::AssertionFailure() << "weights sum to " << sum;
+  return ::testing::AssertionSuccess();
 }
 
 TEST(RowBalance, EqualSharesCoverTheRangeOnce) {
@@ -107,14 +125,8 @@ TEST(RowBalance, BoundsHoldForMoreThreads) {
       for (int k = 1; k < threads; ++k) balance.record(k, 10, 1000.0);
       balance.rebalance();
     }
+    EXPECT_TRUE(within_bounds_summing_to_one(balance.weights(), 1e-14));
     const double even = 1.0 / threads;
-    double sum = 0;
-    for (const double w : balance.weights()) {
-      EXPECT_GE(w, 0.5 * even - 1e-15);
-      EXPECT_LE(w, 1.5 * even + 1e-15);
-      sum += w;
-    }
-    EXPECT_NEAR(sum, 1.0, 1e-14);
     // The fast thread at its bound; the others share the rest equally.
     EXPECT_NEAR(balance.weights()[0], 1.5 * even, 1e-14);
     for (int k = 1; k < threads; ++k)
@@ -136,14 +148,8 @@ TEST(RowBalance, BoundsAndSumHoldForAnyTimes) {
     for (int step = 0; step < 200; ++step) {
       for (int k = 0; k < threads; ++k) balance.record(k, rows(random), seconds(random));
       balance.rebalance();
-      const double even = 1.0 / threads;
-      double sum = 0;
-      for (const double w : balance.weights()) {
-        ASSERT_GE(w, 0.5 * even - 1e-15);
-        ASSERT_LE(w, 1.5 * even + 1e-15);
-        sum += w;
-      }
-      ASSERT_NEAR(sum, 1.0, 1e-13);
+      ASSERT_TRUE(within_bounds_summing_to_one(balance.weights(), 1e-13))
+          << threads << " threads, step " << step;
     }
     expect_contiguous_cover(shares_of(balance, threads, -2, 37), -2, 37);
   }
