@@ -41,12 +41,8 @@ if [[ -n "$cli" ]]; then
 else
   if [[ -z "$bench" ]]; then
     # Brought up to date with the tree (incremental when nothing changed).
-    if [[ ! -f build-bench/CMakeCache.txt ]]; then
-      cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DMESOSHOCK_BUILD_SERVICE=OFF \
-        -DMESOSHOCK_BUILD_TESTS=OFF >/dev/null
-    fi
-    cmake --build build-bench --target mesoshock_bench -j2 >&2
-    bench=build-bench/bench/mesoshock_bench
+    source scripts/bench_binary.sh
+    build_bench_binary
   fi
   cmd=("$bench" --run large "$threads")
 fi

@@ -11,8 +11,8 @@
 #
 #   scripts/bench_thread_ratio.sh [--pairs P] [--n N] [--steps S] [--bench PATH]
 #
-# Defaults: 20 pairs of 20 steps on 960 x 960 cells, the bench program of build-bench (built
-# from this tree if missing). About 5 s per pair.
+# Defaults: 20 pairs of 20 steps on 960 x 960 cells, the bench program of build-bench (brought
+# up to date with this tree first). About 5 s per pair.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pairs=20
@@ -36,11 +36,9 @@ for value in "$pairs" "$n" "$steps"; do
   fi
 done
 if [[ -z "$bench" ]]; then
-  bench=build-bench/bench/mesoshock_bench
-  if [[ ! -x "$bench" ]]; then
-    cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release >/dev/null
-    cmake --build build-bench -j "$(nproc)" --target mesoshock_bench >/dev/null
-  fi
+  # Brought up to date with the tree (incremental when nothing changed).
+  source scripts/bench_binary.sh
+  build_bench_binary
 fi
 step_time() {
   "$bench" --run gas "$n" "$steps" "$1" | grep -o 'step_wall_s=[0-9.e+-]*' | cut -d= -f2
