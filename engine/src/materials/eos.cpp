@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "hot_loops.hpp"
+
 namespace mesoshock {
 
 double Eos::pressure(double rho, double e) const {
@@ -73,47 +75,64 @@ double denominator(const MgCoeffs& c, double mu) {
   return 1.0 - (c.s1 - 1.0) * mu - c.s2 * mu * mu / mp1 - c.s3 * mu * mu * mu / (mp1 * mp1);
 }
 
-// Reference curve R(mu) and its derivative for the compression branch, uncapped.
-inline void reference_compression(const MgCoeffs& c, double mu, double& r, double& dr) {
+// Reference curve R(mu) and its derivative for the compression branch, uncapped, from the
+// denominator D(mu) and its derivative.
+__attribute__((always_inline)) inline void reference_from_denominator(const MgCoeffs& c, double mu,
+                                                                      double d, double dd,
+                                                                      double& r, double& dr) {
   const double num = mu * (2.0 + (2.0 - c.gamma0) * mu - (c.gamma0 - c.a) * mu * mu);
   const double dnum = 2.0 + 2.0 * (2.0 - c.gamma0) * mu - 3.0 * (c.gamma0 - c.a) * mu * mu;
-  double d, dd;
-  if (c.linear_us_up) {
-    // S2 = S3 = 0 (every library material): the S2 and S3 terms are +0 for mu >= 0, so
-    // dropping them gives the same bits and saves four divisions.
-    d = 1.0 - (c.s1 - 1.0) * mu;
-    dd = -(c.s1 - 1.0);
-  } else {
-    const double mp1 = mu + 1.0;
-    d = denominator(c, mu);
-    dd = -(c.s1 - 1.0) - c.s2 * mu * (mu + 2.0) / (mp1 * mp1) -
-         c.s3 * mu * mu * (mu + 3.0) / (mp1 * mp1 * mp1);
-  }
   const double d2 = d * d;
   r = 0.5 * c.k * num / d2;
   dr = 0.5 * c.k * (dnum / d2 - 2.0 * num * dd / (d2 * d));
 }
 
-// P, dP/dmu at fixed E, and g = (dP/dE) at fixed mu.
-inline void mg_state(const MgCoeffs& c, double mu, double E, double& p, double& dp_dmu, double& g) {
-  double r, dr, dg;
-  if (mu < 0.0) {
-    r = c.k * mu;
-    dr = c.k;
-    g = c.gamma0;
-    dg = 0.0;
+// The same with D formed for the material: with S2 = S3 = 0 (kLinear, every library material)
+// the S2 and S3 terms are +0 for mu >= 0, so dropping them gives the same bits and saves four
+// divisions.
+template <bool kLinear>
+__attribute__((always_inline)) inline void reference_compression_of(const MgCoeffs& c, double mu,
+                                                                    double& r, double& dr) {
+  if constexpr (kLinear) {
+    reference_from_denominator(c, mu, 1.0 - (c.s1 - 1.0) * mu, -(c.s1 - 1.0), r, dr);
   } else {
-    if (mu <= c.mu_cap) {
-      reference_compression(c, mu, r, dr);
-    } else {
-      r = c.ref_cap + c.dref_cap * (mu - c.mu_cap);
-      dr = c.dref_cap;
-    }
-    g = c.gamma0 + (c.gamma0 - c.a) * mu;
-    dg = c.gamma0 - c.a;
+    const double mp1 = mu + 1.0;
+    const double dd = -(c.s1 - 1.0) - c.s2 * mu * (mu + 2.0) / (mp1 * mp1) -
+                      c.s3 * mu * mu * (mu + 3.0) / (mp1 * mp1 * mp1);
+    reference_from_denominator(c, mu, denominator(c, mu), dd, r, dr);
   }
+}
+
+inline void reference_compression(const MgCoeffs& c, double mu, double& r, double& dr) {
+  if (c.linear_us_up)
+    reference_compression_of<true>(c, mu, r, dr);
+  else
+    reference_compression_of<false>(c, mu, r, dr);
+}
+
+// P, dP/dmu at fixed E, and g = (dP/dE) at fixed mu. Each branch (tension, compression, the
+// reference curve continued beyond D = kDenominatorCap) is formed and the state's own is
+// selected, so that a loop over states vectorises; every state gets its branch's arithmetic.
+template <bool kLinear>
+__attribute__((always_inline)) inline void mg_state_of(const MgCoeffs& c, double mu, double E,
+                                                       double& p, double& dp_dmu, double& g) {
+  double r_ref, dr_ref;
+  reference_compression_of<kLinear>(c, mu, r_ref, dr_ref);
+  const double r_cap = c.ref_cap + c.dref_cap * (mu - c.mu_cap);
+  const bool tension = mu < 0.0, below_cap = mu <= c.mu_cap;
+  const double r = tension ? c.k * mu : (below_cap ? r_ref : r_cap);
+  const double dr = tension ? c.k : (below_cap ? dr_ref : c.dref_cap);
+  g = tension ? c.gamma0 : c.gamma0 + (c.gamma0 - c.a) * mu;
+  const double dg = tension ? 0.0 : c.gamma0 - c.a;
   p = r + g * E;
   dp_dmu = dr + dg * E;
+}
+
+inline void mg_state(const MgCoeffs& c, double mu, double E, double& p, double& dp_dmu, double& g) {
+  if (c.linear_us_up)
+    mg_state_of<true>(c, mu, E, p, dp_dmu, g);
+  else
+    mg_state_of<false>(c, mu, E, p, dp_dmu, g);
 }
 
 MgCoeffs coeffs_of(const MaterialParams& m, double mu_cap, double ref_cap, double dref_cap) {
@@ -219,24 +238,50 @@ MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_outside(double eta) c
           isentrope_theta(m_, eta), 1.0 / std::cbrt(eta)};
 }
 
-void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e,
-                                          double* p, double* cs) const {
-  const MgCoeffs c = coeffs_of(m_, mu_cap_, ref_cap_, dref_cap_);
+namespace {
+
+// P and c of n states, eq (28) or (29) and the sound speed below.
+template <bool kLinear>
+__attribute__((always_inline)) inline void mg_pressure_soundspeed(const MgCoeffs& coeffs,
+                                                                  std::size_t n, const double* rho,
+                                                                  const double* e, double* p,
+                                                                  double* cs) {
+  // A copy the stores below cannot alias, so that the loop vectorises.
+  const MgCoeffs c = coeffs;
   const double inv_rho0 = 1.0 / c.rho0;
+  const double cutoff = -kTensionCutoffFraction * c.k;
+#pragma omp simd
   for (std::size_t i = 0; i < n; ++i) {
     const double mu = rho[i] * inv_rho0 - 1.0;
     const double E = c.rho0 * e[i];
     double pi, dp_dmu, g;
-    mg_state(c, mu, E, pi, dp_dmu, g);
-    p[i] = std::max(pi, -kTensionCutoffFraction * c.k);
+    mg_state_of<kLinear>(c, mu, E, pi, dp_dmu, g);
+    p[i] = std::max(pi, cutoff);
     // c^2 = dP/drho|_e + (P / rho^2) dP/de|_rho, with dP/drho|_e = (dP/dmu|_E) / rho0 and
     // dP/de|_rho = rho0 g. Floored at (0.1 C0)^2: strong tension makes it negative.
-    double c2 = c.c2_floor;
-    if (rho[i] > 0.0) {
-      c2 = dp_dmu * inv_rho0 + pi * c.rho0 * g / (rho[i] * rho[i]);
-    }
+    const double c2_state = dp_dmu * inv_rho0 + pi * c.rho0 * g / (rho[i] * rho[i]);
+    const double c2 = rho[i] > 0.0 ? c2_state : c.c2_floor;
     cs[i] = std::sqrt(std::max(c2, c.c2_floor));
   }
+}
+
+// The library's materials (S2 = S3 = 0), compiled for AVX2 as well (hot_loops.hpp): this
+// loop is a tenth of the paper scene's instructions.
+MESOSHOCK_HOT_LOOPS void mg_pressure_soundspeed_linear(const MgCoeffs& c, std::size_t n,
+                                                       const double* rho, const double* e,
+                                                       double* p, double* cs) {
+  mg_pressure_soundspeed<true>(c, n, rho, e, p, cs);
+}
+
+}  // namespace
+
+void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, const double* e,
+                                          double* p, double* cs) const {
+  const MgCoeffs c = coeffs_of(m_, mu_cap_, ref_cap_, dref_cap_);
+  if (c.linear_us_up)
+    mg_pressure_soundspeed_linear(c, n, rho, e, p, cs);
+  else
+    mg_pressure_soundspeed<false>(c, n, rho, e, p, cs);
 }
 
 double MieGruneisenEos::cold_energy_volumetric(double eta) const {
