@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
+#include <vector>
 
 #include "mesoshock/eos.hpp"
 #include "mesoshock/material.hpp"
@@ -184,4 +186,50 @@ TEST(RadialReturn, ZeroYieldGivesZeroDeviator) {
   EXPECT_EQ(r.d_eps_p, 0.0);  // no shear modulus: no meaningful plastic strain
   // A zero deviator with zero yield is elastic (nothing to return).
   EXPECT_FALSE(radial_return(Deviator{}, 0.0, 0.0).plastic);
+}
+
+// The row form of the model (evaluate_range, which the strength update calls) gives evaluate()'s
+// bits for every wanted cell: states inside the isentrope tables and outside them, void, cold
+// tension, near and beyond the melt energy, and strains unstrained, tabulated, saturated,
+// negative and NaN. Cells not wanted may hold anything, here NaN.
+TEST(SteinbergGuinan, RangeMatchesEvaluateBitForBit) {
+  for (const char* name :
+       {"ni-alloy-1", "stainless-steel", "ni-alloy-1-heavy", "ni-alloy-1-fluid"}) {
+    const auto m = get(name);
+    const SteinbergGuinan sg(m);
+    const mesoshock::MieGruneisenEos eos(m);
+    std::vector<double> rho, e, p, eps, wanted;
+    const double nan = std::nan("");
+    for (int i = 0; i <= 70; ++i)
+      for (int k = 0; k <= 30; ++k)
+        for (const double strain : {nan, -1.0, 0.0, 1e-4, 0.02, 0.3, 0.7, 0.75, 10.0}) {
+          const double eta = 0.05 * i;  // 0 to 3.5: void, below and above the tables
+          const double spec = -3e5 + 1e5 * k * (k < 25 ? 1 : 4);  // J/kg, up to beyond the melt
+          rho.push_back(eta * m.rho0);
+          e.push_back(spec);
+          p.push_back(rho.back() > 0 ? eos.pressure(rho.back(), spec) : 0.0);
+          eps.push_back(strain);
+          wanted.push_back((i + k) % 13 == 0 ? 0.0 : 1.0);
+          if (wanted.back() == 0) rho.back() = nan;  // not wanted: any value
+        }
+    const std::size_t n = rho.size();
+    std::vector<double> shear(n), yield(n);
+    sg.evaluate_range(0, n, wanted.data(), rho.data(), e.data(), p.data(), eps.data(), shear.data(),
+                      yield.data());
+    std::size_t differ = 0, molten = 0, outside = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (wanted[i] == 0) continue;
+      const auto s = sg.evaluate(rho[i], e[i], p[i], eps[i]);
+      differ += std::memcmp(&s.shear_modulus, &shear[i], sizeof(double)) != 0;
+      differ += std::memcmp(&s.yield, &yield[i], sizeof(double)) != 0;
+      molten += s.shear_modulus == 0 && rho[i] > 0;
+      outside += rho[i] > 3.0 * m.rho0 || (rho[i] > 0 && rho[i] < 0.5 * m.rho0);
+    }
+    EXPECT_EQ(differ, 0u) << name;
+    // The grid reaches the branches the row form hands to evaluate().
+    if (m.has_strength()) {
+      EXPECT_GT(molten, 0u) << name;
+      EXPECT_GT(outside, 0u) << name;
+    }
+  }
 }

@@ -53,6 +53,17 @@ class MieGruneisenEos final : public Eos {
     double melt_energy_volumetric = 0, temperature = 0, eta_inv_cbrt = 1;
   };
   MeltAndTemperature melt_and_temperature(double rho, double e) const;
+  // The isentrope tables as values and pointers, for loops that vectorise: a copy that no
+  // store of the loop can alias.
+  struct IsentropeTables {
+    double eta_min, eta_max, deta, inv_deta, rho0, t_ref, cp_volumetric, inv_cp_volumetric, t_m0;
+    int last;  // the last node
+    const double *energy, *energy_slope, *theta, *theta_slope, *inv_cbrt, *inv_cbrt_slope;
+  };
+  IsentropeTables isentrope_tables() const;
+  // melt_and_temperature of a state whose eta = rho / rho0 lies inside the tables
+  // (eta_min < eta < eta_max), with the same arithmetic.
+  static MeltAndTemperature melt_and_temperature_in(const IsentropeTables& t, double rho, double e);
   // The isentrope's temperature factor theta = T_s / T_ref = exp(a(1-1/eta)) eta^(gamma0-a)
   // as the EOS evaluates it (tabulated within [0.5, 3], the formula outside).
   double isentrope_temperature_factor(double eta) const { return isentrope_at(eta).theta; }
@@ -103,18 +114,53 @@ inline MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta)
           w(inv_cbrt_, inv_cbrt_slope_, i)};
 }
 
-inline MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double rho,
-                                                                                 double e) const {
-  // The expressions of cold_energy_volumetric, melt_energy_volumetric and temperature, with the
-  // isentrope energy and temperature factor shared.
-  const double eta = rho / m_.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
-  const double E = m_.rho0 * e;
-  const IsentropePoint s = isentrope_at(eta);
-  const double es = s.energy, theta = s.theta;
-  const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
+inline MieGruneisenEos::IsentropeTables MieGruneisenEos::isentrope_tables() const {
+  return {eta_min_,
+          eta_max_,
+          deta_,
+          inv_deta_,
+          m_.rho0,
+          m_.t_ref,
+          m_.cp_volumetric,
+          inv_cp_volumetric_,
+          m_.t_m0,
+          static_cast<int>(isentrope_energy_.size()) - 1,
+          isentrope_energy_.data(),
+          isentrope_slope_.data(),
+          theta_.data(),
+          theta_slope_.data(),
+          inv_cbrt_.data(),
+          inv_cbrt_slope_.data()};
+}
+
+// The expressions of cold_energy_volumetric, melt_energy_volumetric and temperature, with the
+// isentrope energy and temperature factor shared; isentrope_at's interpolation inside the
+// tables.
+__attribute__((always_inline)) inline MieGruneisenEos::MeltAndTemperature
+MieGruneisenEos::melt_and_temperature_in(const IsentropeTables& t, double rho, double e) {
+  const double eta = rho / t.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
+  const double E = t.rho0 * e;
+  const double x = (eta - t.eta_min) * t.inv_deta;
+  const int i = std::min(static_cast<int>(x), t.last - 1);
+  const HermiteWeights w(x - i, t.deta);
+  const double es = w(t.energy, t.energy_slope, i), theta = w(t.theta, t.theta_slope, i);
+  const double cold = es - t.t_ref * t.cp_volumetric * theta;
   // Eq (23): T_m0 exp[2a(1 - 1/eta)] eta^(2(gamma0 - a - 1/3)) = T_m0 theta^2 / eta^(2/3), which
   // saves an exp and a pow per call (the strength model calls it per cell and material).
-  const double r = s.inv_cbrt;  // eta^(-1/3)
+  const double r = w(t.inv_cbrt, t.inv_cbrt_slope, i);  // eta^(-1/3)
+  const double t_melt = t.t_m0 * (theta * theta) * (r * r);
+  return {cold + t.cp_volumetric * t_melt, (E - es) * t.inv_cp_volumetric + t.t_ref * theta, r};
+}
+
+inline MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double rho,
+                                                                                 double e) const {
+  const double eta = rho / m_.rho0;
+  if (eta > eta_min_ && eta < eta_max_) return melt_and_temperature_in(isentrope_tables(), rho, e);
+  const double E = m_.rho0 * e;
+  const IsentropePoint s = isentrope_outside(eta);
+  const double es = s.energy, theta = s.theta;
+  const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
+  const double r = s.inv_cbrt;
   const double t_melt = m_.t_m0 * (theta * theta) * (r * r);
   return {cold + m_.cp_volumetric * t_melt, (E - es) * inv_cp_volumetric_ + m_.t_ref * theta, r};
 }

@@ -19,6 +19,9 @@ struct HermiteWeights {
   }
   // The interpolant of values f and slopes df between nodes i and i + 1.
   double operator()(const std::vector<double>& f, const std::vector<double>& df, int i) const {
+    return (*this)(f.data(), df.data(), i);
+  }
+  double operator()(const double* f, const double* df, int i) const {
     return h00 * f[i] + h10 * df[i] + h01 * f[i + 1] + h11 * df[i + 1];
   }
 };

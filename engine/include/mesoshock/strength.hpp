@@ -30,6 +30,14 @@ class SteinbergGuinan {
   // G and Y at density rho, specific energy e (J/kg), pressure p and equivalent plastic strain
   // eps_p; both zero at or above the melt energy (eq 22). Work hardening capped at Y_max (21).
   StrengthState evaluate(double rho, double e, double p, double eps_p) const;
+  // evaluate() for the cells i in [lo, hi) of row arrays with wanted[i] != 0, into shear[i]
+  // and yield[i], to the bit; the other cells get values of no meaning. A loop that vectorises
+  // takes the states inside the isentrope tables, below the melt energy, with the softening's
+  // polynomial and a tabulated or capped hardening; evaluate() takes the rest (void, molten,
+  // out of the tables, near the melt). Absent cells may hold any values.
+  void evaluate_range(std::size_t lo, std::size_t hi, const double* wanted, const double* rho,
+                      const double* e, const double* p, const double* eps_p, double* shear,
+                      double* yield) const;
   const MaterialParams& params() const { return m_; }
 
  private:
@@ -59,11 +67,15 @@ namespace detail {
 // f = 0.001 it stays within 2^-7 of zero until E is within 11% of the melt energy, where a
 // degree-7 Taylor polynomial is exact to round-off (remainder |x|^8/8! < 1e-21); this is a
 // fifth of a libm exp, called per cell and material. Larger |x| takes std::exp.
-inline double exp_softening(double x) {
-  if (!(std::abs(x) < 0.0078125)) return std::exp(x);
+constexpr double kExpPolynomialReach = 0.0078125;  // 2^-7
+__attribute__((always_inline)) inline double exp_softening_polynomial(double x) {
   double p = 1.0 / 5040;  // Horner, from x^7/7! down
   for (const double c : {1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 1.0 / 2, 1.0, 1.0}) p = c + x * p;
   return p;
+}
+inline double exp_softening(double x) {
+  if (!(std::abs(x) < kExpPolynomialReach)) return std::exp(x);
+  return exp_softening_polynomial(x);
 }
 
 }  // namespace detail

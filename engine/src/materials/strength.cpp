@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "hot_loops.hpp"
+
 namespace mesoshock {
 
 namespace {
@@ -74,6 +76,66 @@ void SteinbergGuinan::build_hardening_table() {
   hardening_slope_ = std::move(df);
   hardening_step_ = h;
   inv_hardening_step_ = 1.0 / h;
+}
+
+MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::size_t hi,
+                                                         const double* wanted, const double* rho,
+                                                         const double* e, const double* p,
+                                                         const double* eps_p, double* shear,
+                                                         double* yield) const {
+  if (!m_.has_strength() || hardening_value_.empty()) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (wanted[i] == 0) continue;
+      const StrengthState st = evaluate(rho[i], e[i], p[i], eps_p[i]);
+      shear[i] = st.shear_modulus;
+      yield[i] = st.yield;
+    }
+    return;
+  }
+  // Values and pointers in locals, which the stores below cannot alias.
+  const MieGruneisenEos::IsentropeTables tables = eos_.isentrope_tables();
+  const double rho0 = m_.rho0, f = m_.f, b = m_.b, t_ref = m_.t_ref, g0 = m_.g0, a_g = m_.a_g,
+               a_y = m_.a_y, y_max = m_.y_max, unstrained = hardening_unstrained_,
+               saturated = eps_saturated_, step = hardening_step_, inv_step = inv_hardening_step_;
+  const double *h_value = hardening_value_.data(), *h_slope = hardening_slope_.data();
+  std::size_t scalar = 0;  // states the loop could not take
+#pragma omp simd reduction(+ : scalar)
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double r = rho[i], eps = eps_p[i];
+    const double eta = r / rho0;
+    const bool inside = eta > tables.eta_min && eta < tables.eta_max;  // false for r <= 0, NaN
+    // Outside the tables the look-up reads eta = 1 (any node would do): it is not used.
+    const MieGruneisenEos::MeltAndTemperature state =
+        MieGruneisenEos::melt_and_temperature_in(tables, inside ? r : rho0, e[i]);
+    const double E = rho0 * e[i];
+    const double e_melt = state.melt_energy_volumetric;
+    const double x = -f * std::max(E, 0.0) / (e_melt - E);
+    const double soft = detail::exp_softening_polynomial(x);
+    // hardening(): unstrained, capped, or the table (read at strain 0 where not used).
+    const bool tabulated = eps > 0.0 && eps < saturated;
+    const double xe = (tabulated ? eps : 0.0) * inv_step;
+    const int k = std::min(static_cast<int>(xe), kHardeningIntervals - 1);
+    const double from_table = std::min(HermiteWeights(xe - k, step)(h_value, h_slope, k), y_max);
+    const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
+    const double p_scaled = p[i] * state.eta_inv_cbrt;
+    const double thermal = b * (state.temperature - t_ref);
+    shear[i] = std::max(0.0, g0 * (1.0 + a_g * p_scaled - thermal) * soft);
+    yield[i] = std::max(0.0, hard * (1.0 + a_y * p_scaled - thermal) * soft);
+    // evaluate() takes void (r <= 0) and out-of-table states, molten ones (zero G and Y), the
+    // softening's exp near the melt, and a NaN strain (the formula).
+    const bool simple = inside && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
+                        (eps <= 0.0 || eps >= saturated || tabulated);
+    const bool to_scalar = !simple && wanted[i] != 0;
+    scalar += to_scalar ? 1 : 0;
+    shear[i] = to_scalar ? -1.0 : shear[i];  // marks the state for the pass below
+  }
+  if (scalar == 0) return;
+  for (std::size_t i = lo; i < hi; ++i) {
+    if (shear[i] != -1.0 || wanted[i] == 0) continue;
+    const StrengthState st = evaluate(rho[i], e[i], p[i], eps_p[i]);
+    shear[i] = st.shear_modulus;
+    yield[i] = st.yield;
+  }
 }
 
 }  // namespace mesoshock

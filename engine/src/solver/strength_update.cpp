@@ -74,7 +74,9 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
         double* eps = &s.eps[c0];
         // 2. G and Y where the material is present. Material at rest and unstressed (ahead of
         //    the front) stays so: the trial deviator is zero, the return leaves it zero and adds
-        //    no plastic strain; it skips the strength model.
+        //    no plastic strain; it skips the strength model. The model is evaluated over the
+        //    span of the cells that need it at once (a loop that vectorises), the cells in
+        //    the span that do not need it skipped where they would cost.
         const double g_min = 1e-6 * s.params.g0;
         std::size_t lo = nx, hi = 0;  // the cells pass 3 must visit: [lo, hi)
         for (std::size_t i = 0; i < nx; ++i) {
@@ -83,18 +85,18 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
           if (still[i] != 0 && sxx[i] == 0 && syy[i] == 0 && szz[i] == 0 && sxy[i] == 0) continue;
           lo = std::min(lo, i);
           hi = i + 1;
-          const StrengthState st = s.strength->evaluate(rho[i], e[i], p_half[i], eps[i]);
-          // At the melt energy G and Y vanish: the plastic strain increment (vm - Y)/3G would
-          // diverge.
-          mode[i] = st.shear_modulus > g_min ? kElastoplastic : kMolten;
-          shear[i] = st.shear_modulus;
-          yield[i] = st.yield;
+          mode[i] = kElastoplastic;  // for now: wanted
         }
-        // 3. Hypoelastic trial deviator with the Jaumann (objective) rate, eq (16), made
-        //    traceless against round-off, and the radial return (Krieg and Key) when its von
-        //    Mises stress, eq (18), exceeds Y: s = s_trial Y / sigma_vm, with the plastic strain
-        //    increment (sigma_vm - Y) / 3G of eq (17). Cells left alone are rewritten with their
-        //    own values; the loop spans the cells pass 2 touched.
+        s.strength->evaluate_range(lo, hi, mode, rho, e, p_half, eps, shear, yield);
+        // At the melt energy G and Y vanish: the plastic strain increment (vm - Y)/3G would
+        // diverge.
+        for (std::size_t i = lo; i < hi; ++i)
+          if (mode[i] != kUntouched) mode[i] = shear[i] > g_min ? kElastoplastic : kMolten;
+            // 3. Hypoelastic trial deviator with the Jaumann (objective) rate, eq (16), made
+            //    traceless against round-off, and the radial return (Krieg and Key) when its von
+            //    Mises stress, eq (18), exceeds Y: s = s_trial Y / sigma_vm, with the plastic
+            //    strain increment (sigma_vm - Y) / 3G of eq (17). Cells left alone are rewritten
+            //    with their own values; the loop spans the cells pass 2 touched.
 #pragma omp simd
         for (std::size_t i = lo; i < hi; ++i) {
           const bool active = mode[i] == kElastoplastic, molten = mode[i] == kMolten;
