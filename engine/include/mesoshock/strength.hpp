@@ -60,8 +60,8 @@ class SteinbergGuinan {
   double hardening_step_ = 0, inv_hardening_step_ = 0;
 };
 
-// Inline: the strength update calls evaluate per cell and material, and calls across files
-// cost more than the arithmetic between them.
+// Inline: evaluate_range calls evaluate for the states its loop does not take, and the
+// polynomial below from that loop; calls across files cost more than the arithmetic between them.
 namespace detail {
 // exp(x) for the melt-softening exponent x = -f E / (E_m - E) of eqs (19)-(20). With Table 1's
 // f = 0.001 it stays within 2^-7 of zero until E is within 11% of the melt energy, where a

@@ -3,9 +3,10 @@
 //
 // Row by row, in three passes over row buffers. The strain rate and spin of each cell, shared
 // by its materials, and the update of the deviators are loops on plain pointers with selects
-// (they vectorise); only the strength model, with its table lookups and transcendental
-// functions, is called cell by cell. The arithmetic per cell is that of the cell-by-cell form
-// (radial_return in mesoshock/strength.hpp), operation for operation, so the bits are the same.
+// (they vectorise); the strength model is evaluated over the span of a row's cells that need
+// it (SteinbergGuinan::evaluate_range, which vectorises its common states). The arithmetic per
+// cell is that of the cell-by-cell form (evaluate and radial_return in mesoshock/strength.hpp),
+// operation for operation, so the bits are the same.
 #include <algorithm>
 #include <cmath>
 #include <vector>
