@@ -175,9 +175,10 @@ inline void Solver::partition_volume_change(std::size_t c, double d_vol, double*
   }
   sole = present == 1 ? last : nslot;
   if (present == 1) {
-    // A single solid takes the whole change (exactly: no share to round).
-    for (std::size_t m = 0; m < nslot; ++m) d_vol_m[m] = 0.0;
-    d_vol_m[last] = rest;
+    // A single solid takes the whole change (exactly: no share to round). One loop with a
+    // select, not a zeroing loop and a store: the compiler made the zeroing a memset call per
+    // cell.
+    for (std::size_t m = 0; m < nslot; ++m) d_vol_m[m] = m == last ? rest : 0.0;
   } else {
     const double share = vs > 0 ? rest / vs : 0.0;  // one division per cell, not per slot
     for (std::size_t m = 0; m < nslot; ++m) d_vol_m[m] = slots_[m].vol[c] * share;
