@@ -92,6 +92,12 @@ class MieGruneisenEos final : public Eos {
   // its end tangent and theta from its formula.
   IsentropePoint isentrope_at(double eta) const;
   IsentropePoint isentrope_outside(double eta) const;
+  // The interpolation of isentrope_at inside the tables, and the melt energy and temperature
+  // of a state from its isentrope point: the pieces melt_and_temperature and
+  // melt_and_temperature_in share.
+  static IsentropePoint isentrope_in(const IsentropeTables& t, double eta);
+  static MeltAndTemperature melt_and_temperature_of(const IsentropeTables& t,
+                                                    const IsentropePoint& s, double E);
   // Beyond mu_cap_ (where the eq-28 denominator has fallen to 1/4) the reference curve is
   // continued linearly from its value and slope there, so P stays finite near mu = 1/(S1-1).
   double mu_cap_ = 0, ref_cap_ = 0, dref_cap_ = 0;
@@ -99,21 +105,6 @@ class MieGruneisenEos final : public Eos {
 
 // Inline, with isentrope_at: the strength model calls them per cell and material, and a call
 // across files per look-up cost more than the look-up.
-inline MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta) const {
-  if (!(eta > eta_min_ && eta < eta_max_)) return isentrope_outside(eta);
-  const int last = static_cast<int>(isentrope_energy_.size()) - 1;
-  const double x = (eta - eta_min_) * inv_deta_;
-  const int i = std::min(static_cast<int>(x), last - 1);
-  const double t = x - i;
-  // Cubic Hermite with the exact slopes at both nodes: O(deta^4) like the RK4 table itself.
-  // For eta^(-1/3) the error bound is deta^4/384 max|d4/deta4 eta^(-1/3)| = 9e-15 at eta = 1
-  // (deta = 1e-3), 1.8e-13 at eta = 0.5: round-off for a strength model, and a tenth of the
-  // cost of a cbrt and a division.
-  const HermiteWeights w(t, deta_);
-  return {w(isentrope_energy_, isentrope_slope_, i), w(theta_, theta_slope_, i),
-          w(inv_cbrt_, inv_cbrt_slope_, i)};
-}
-
 inline MieGruneisenEos::IsentropeTables MieGruneisenEos::isentrope_tables() const {
   return {eta_min_,
           eta_max_,
@@ -133,36 +124,48 @@ inline MieGruneisenEos::IsentropeTables MieGruneisenEos::isentrope_tables() cons
           inv_cbrt_slope_.data()};
 }
 
-// The expressions of cold_energy_volumetric, melt_energy_volumetric and temperature, with the
-// isentrope energy and temperature factor shared; isentrope_at's interpolation inside the
-// tables.
-__attribute__((always_inline)) inline MieGruneisenEos::MeltAndTemperature
-MieGruneisenEos::melt_and_temperature_in(const IsentropeTables& t, double rho, double e) {
-  const double eta = rho / t.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
-  const double E = t.rho0 * e;
+__attribute__((always_inline)) inline MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_in(
+    const IsentropeTables& t, double eta) {
   const double x = (eta - t.eta_min) * t.inv_deta;
   const int i = std::min(static_cast<int>(x), t.last - 1);
+  // Cubic Hermite with the exact slopes at both nodes: O(deta^4) like the RK4 table itself.
+  // For eta^(-1/3) the error bound is deta^4/384 max|d4/deta4 eta^(-1/3)| = 9e-15 at eta = 1
+  // (deta = 1e-3), 1.8e-13 at eta = 0.5: round-off for a strength model, and a tenth of the
+  // cost of a cbrt and a division.
   const HermiteWeights w(x - i, t.deta);
-  const double es = w(t.energy, t.energy_slope, i), theta = w(t.theta, t.theta_slope, i);
+  return {w(t.energy, t.energy_slope, i), w(t.theta, t.theta_slope, i),
+          w(t.inv_cbrt, t.inv_cbrt_slope, i)};
+}
+
+inline MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta) const {
+  if (!(eta > eta_min_ && eta < eta_max_)) return isentrope_outside(eta);
+  return isentrope_in(isentrope_tables(), eta);
+}
+
+// The expressions of cold_energy_volumetric, melt_energy_volumetric and temperature, with the
+// isentrope energy and temperature factor shared.
+__attribute__((always_inline)) inline MieGruneisenEos::MeltAndTemperature
+MieGruneisenEos::melt_and_temperature_of(const IsentropeTables& t, const IsentropePoint& s,
+                                         double E) {
+  const double es = s.energy, theta = s.theta;
   const double cold = es - t.t_ref * t.cp_volumetric * theta;
   // Eq (23): T_m0 exp[2a(1 - 1/eta)] eta^(2(gamma0 - a - 1/3)) = T_m0 theta^2 / eta^(2/3), which
   // saves an exp and a pow per call (the strength model calls it per cell and material).
-  const double r = w(t.inv_cbrt, t.inv_cbrt_slope, i);  // eta^(-1/3)
+  const double r = s.inv_cbrt;  // eta^(-1/3)
   const double t_melt = t.t_m0 * (theta * theta) * (r * r);
   return {cold + t.cp_volumetric * t_melt, (E - es) * t.inv_cp_volumetric + t.t_ref * theta, r};
 }
 
+__attribute__((always_inline)) inline MieGruneisenEos::MeltAndTemperature
+MieGruneisenEos::melt_and_temperature_in(const IsentropeTables& t, double rho, double e) {
+  const double eta = rho / t.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
+  return melt_and_temperature_of(t, isentrope_in(t, eta), t.rho0 * e);
+}
+
 inline MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double rho,
                                                                                  double e) const {
-  const double eta = rho / m_.rho0;
-  if (eta > eta_min_ && eta < eta_max_) return melt_and_temperature_in(isentrope_tables(), rho, e);
-  const double E = m_.rho0 * e;
-  const IsentropePoint s = isentrope_outside(eta);
-  const double es = s.energy, theta = s.theta;
-  const double cold = es - m_.t_ref * m_.cp_volumetric * theta;
-  const double r = s.inv_cbrt;
-  const double t_melt = m_.t_m0 * (theta * theta) * (r * r);
-  return {cold + m_.cp_volumetric * t_melt, (E - es) * inv_cp_volumetric_ + m_.t_ref * theta, r};
+  const double eta = rho / m_.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
+  return melt_and_temperature_of(isentrope_tables(), isentrope_at(eta), m_.rho0 * e);
 }
 
 class IdealGasEos final : public Eos {

@@ -43,6 +43,13 @@ class SteinbergGuinan {
  private:
   // Work hardening of eq (21), y0 (1 + beta (eps_i + eps_p))^n capped at y_max.
   double hardening(double eps_p) const;
+  // Eq (21) read from its table at 0 < eps_p < eps_saturated_ (the table is not empty).
+  static double hardening_from_table(const double* value, const double* slope, double step,
+                                     double inv_step, double y_max, double eps_p);
+  // G and Y of eqs (19)-(20) from the hardening, P / eta^(1/3), the thermal term B (T - T_ref)
+  // and the melt softening: the last step of evaluate and of evaluate_range.
+  static StrengthState moduli(double g0, double a_g, double a_y, double hardening, double p_scaled,
+                              double thermal, double soft);
   void build_hardening_table();
 
   MaterialParams m_;
@@ -86,13 +93,28 @@ inline double SteinbergGuinan::hardening(double eps_p) const {
   // plastic strain), and strains between read the table. A NaN strain takes the formula.
   if (eps_p <= 0.0) return hardening_unstrained_;
   if (eps_p >= eps_saturated_) return m_.y_max;
-  if (!hardening_value_.empty() && eps_p > 0.0) {
-    const double x = eps_p * inv_hardening_step_;
-    const int i = std::min(static_cast<int>(x), kHardeningIntervals - 1);
-    return std::min(HermiteWeights(x - i, hardening_step_)(hardening_value_, hardening_slope_, i),
-                    m_.y_max);
-  }
+  if (!hardening_value_.empty() && eps_p > 0.0)
+    return hardening_from_table(hardening_value_.data(), hardening_slope_.data(), hardening_step_,
+                                inv_hardening_step_, m_.y_max, eps_p);
   return std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + eps_p), m_.n), m_.y_max);
+}
+
+__attribute__((always_inline)) inline double SteinbergGuinan::hardening_from_table(
+    const double* value, const double* slope, double step, double inv_step, double y_max,
+    double eps_p) {
+  const double x = eps_p * inv_step;
+  const int i = std::min(static_cast<int>(x), kHardeningIntervals - 1);
+  return std::min(HermiteWeights(x - i, step)(value, slope, i), y_max);
+}
+
+__attribute__((always_inline)) inline StrengthState SteinbergGuinan::moduli(
+    double g0, double a_g, double a_y, double hardening, double p_scaled, double thermal,
+    double soft) {
+  StrengthState s;
+  s.shear_modulus = std::max(0.0, g0 * (1.0 + a_g * p_scaled - thermal) * soft);  // (19)
+  // Work hardening, eq (21), capped at Y_max.
+  s.yield = std::max(0.0, hardening * (1.0 + a_y * p_scaled - thermal) * soft);  // (20)
+  return s;
 }
 
 inline StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double eps_p) const {
@@ -111,11 +133,7 @@ inline StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, d
   const double soft = detail::exp_softening(-m_.f * std::max(E, 0.0) / (e_melt - E));
   const double thermal = m_.b * (t - m_.t_ref);
 
-  StrengthState s;
-  s.shear_modulus = std::max(0.0, m_.g0 * (1.0 + m_.a_g * p_scaled - thermal) * soft);  // (19)
-  // Work hardening, eq (21), capped at Y_max.
-  s.yield = std::max(0.0, hardening(eps_p) * (1.0 + m_.a_y * p_scaled - thermal) * soft);  // (20)
-  return s;
+  return moduli(m_.g0, m_.a_g, m_.a_y, hardening(eps_p), p_scaled, thermal, soft);
 }
 
 struct ReturnResult {

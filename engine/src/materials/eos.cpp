@@ -265,8 +265,8 @@ __attribute__((always_inline)) inline void mg_pressure_soundspeed(const MgCoeffs
   }
 }
 
-// The library's materials (S2 = S3 = 0), compiled for AVX2 as well (hot_loops.hpp): this
-// loop is a tenth of the paper scene's instructions.
+// The library's materials (S2 = S3 = 0), compiled for AVX2 as well (hot_loops.hpp): as a
+// scalar loop this was 6 % of the paper scene's instructions.
 MESOSHOCK_HOT_LOOPS void mg_pressure_soundspeed_linear(const MgCoeffs& c, std::size_t n,
                                                        const double* rho, const double* e,
                                                        double* p, double* cs) {

@@ -113,14 +113,14 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::si
     const double soft = detail::exp_softening_polynomial(x);
     // hardening(): unstrained, capped, or the table (read at strain 0 where not used).
     const bool tabulated = eps > 0.0 && eps < saturated;
-    const double xe = (tabulated ? eps : 0.0) * inv_step;
-    const int k = std::min(static_cast<int>(xe), kHardeningIntervals - 1);
-    const double from_table = std::min(HermiteWeights(xe - k, step)(h_value, h_slope, k), y_max);
+    const double from_table =
+        hardening_from_table(h_value, h_slope, step, inv_step, y_max, tabulated ? eps : 0.0);
     const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
     const double p_scaled = p[i] * state.eta_inv_cbrt;
     const double thermal = b * (state.temperature - t_ref);
-    shear[i] = std::max(0.0, g0 * (1.0 + a_g * p_scaled - thermal) * soft);
-    yield[i] = std::max(0.0, hard * (1.0 + a_y * p_scaled - thermal) * soft);
+    const StrengthState st = moduli(g0, a_g, a_y, hard, p_scaled, thermal, soft);
+    shear[i] = st.shear_modulus;
+    yield[i] = st.yield;
     // evaluate() takes void (r <= 0) and out-of-table states, molten ones (zero G and Y), the
     // softening's exp near the melt, and a NaN strain (the formula).
     const bool simple = inside && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
