@@ -6,6 +6,7 @@
 
 #include "log.hpp"
 #include "mesoshock/output.hpp"
+#include "mesoshock/results_revision.hpp"
 
 namespace mesoshock::service {
 
@@ -105,7 +106,7 @@ JobRecord Scheduler::submit(const v1::JobSpec& spec) {
   if (!accepting_) throw ShuttingDown("the server is shutting down; submit again after restart");
   const std::string id = new_job_id();
   if (!spec.fresh()) {
-    if (auto src = store_.find_succeeded(hash)) {
+    if (auto src = store_.find_succeeded(hash, kResultsRevision)) {
       JobRecord r = store_.insert_cached_job(id, spec, hash, *src, now_iso());
       log_info("job_state", {{"job", id}, {"state", "succeeded"}, {"cached_from", src->id}});
       notify(id);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "mesoshock/results_revision.hpp"
 #include "mesoshock/units.hpp"
 #include "sha256.hpp"
 
@@ -547,6 +548,7 @@ v1::JobResult result_to_proto(const PowderRunResult& r) {
   out.set_shock_width_over_d(r.shock_width_over_d);
   out.set_achieved_porosity(r.achieved_porosity);
   out.set_us_km_s(u::m_s_to_km_s(r.us));
+  out.set_results_revision(kResultsRevision);
   stats_to_proto(r.stats, out.mutable_stats());
   summary_to_proto(r.field_summary, out.mutable_field_summary());
   return out;
@@ -554,6 +556,7 @@ v1::JobResult result_to_proto(const PowderRunResult& r) {
 
 v1::JobResult result_to_proto(const SceneRunResult& r) {
   v1::JobResult out;
+  out.set_results_revision(kResultsRevision);
   stats_to_proto(r.stats, out.mutable_stats());
   summary_to_proto(r.field_summary, out.mutable_field_summary());
   return out;

@@ -89,6 +89,11 @@ CREATE TABLE profile_frames (
   PRIMARY KEY (job_id, seq)
 );
 )sql",
+      // v1 -> v2: the engine's results revision of a succeeded job (NULL for results stored
+      // before it was recorded). The result cache answers a spec only from its own revision.
+      R"sql(
+ALTER TABLE jobs ADD COLUMN results_revision INTEGER;
+)sql",
   };
   return m;
 }
@@ -483,10 +488,11 @@ JobRecord Store::insert_cached_job(const std::string& id, const v1::JobSpec& spe
        "UPDATE jobs SET (state, started_at, finished_at, progress, progress_json, from_cache, "
        "cached_from, regime, p_st_gpa, p_cal_gpa, rho_final_g_cc, e_int_kj_kg, e_mkin_kj_kg, "
        "e_d_kj_kg, shock_width_over_d, achieved_porosity, us_km_s, wall_s, cell_updates, "
-       "result_json, hdf5_path) = (SELECT 'succeeded', ?1, ?1, 1.0, s.progress_json, 1, s.id, "
-       "s.regime, s.p_st_gpa, s.p_cal_gpa, s.rho_final_g_cc, s.e_int_kj_kg, s.e_mkin_kj_kg, "
-       "s.e_d_kj_kg, s.shock_width_over_d, s.achieved_porosity, s.us_km_s, s.wall_s, "
-       "s.cell_updates, s.result_json, s.hdf5_path FROM jobs s WHERE s.id = ?2) WHERE id = ?3")
+       "result_json, hdf5_path, results_revision) = (SELECT 'succeeded', ?1, ?1, 1.0, "
+       "s.progress_json, 1, s.id, s.regime, s.p_st_gpa, s.p_cal_gpa, s.rho_final_g_cc, "
+       "s.e_int_kj_kg, s.e_mkin_kj_kg, s.e_d_kj_kg, s.shock_width_over_d, s.achieved_porosity, "
+       "s.us_km_s, s.wall_s, s.cell_updates, s.result_json, s.hdf5_path, s.results_revision "
+       "FROM jobs s WHERE s.id = ?2) WHERE id = ?3")
       .bind(1, now)
       .bind(2, source.id)
       .bind(3, id)
@@ -559,7 +565,7 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
          "UPDATE jobs SET finished_at = ?, progress = 1.0, regime = ?, p_st_gpa = ?, "
          "p_cal_gpa = ?, rho_final_g_cc = ?, e_int_kj_kg = ?, e_mkin_kj_kg = ?, e_d_kj_kg = ?, "
          "shock_width_over_d = ?, achieved_porosity = ?, us_km_s = ?, wall_s = ?, "
-         "cell_updates = ?, result_json = ?, hdf5_path = ? WHERE id = ?");
+         "cell_updates = ?, result_json = ?, hdf5_path = ?, results_revision = ? WHERE id = ?");
   s.bind(1, now);
   if (regime == v1::REGIME_UNSPECIFIED) {
     s.bind_null(2);
@@ -571,7 +577,14 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
   s.bind(9, result.shock_width_over_d()).bind(10, result.achieved_porosity());
   s.bind(11, result.us_km_s()).bind(12, result.stats().wall_s());
   s.bind(13, result.stats().cell_updates());
-  s.bind(14, message_to_json(result, false, true)).bind_opt(15, hdf5_path).bind(16, id);
+  s.bind(14, message_to_json(result, false, true)).bind_opt(15, hdf5_path);
+  // A result that names no revision (0) is stored as unknown, so no cache lookup matches it.
+  if (result.results_revision() > 0) {
+    s.bind(16, static_cast<std::int64_t>(result.results_revision()));
+  } else {
+    s.bind_null(16);
+  }
+  s.bind(17, id);
   s.run();
   tx.commit();
   return true;
@@ -685,13 +698,13 @@ std::vector<JobRecord> Store::list(const JobFilter& f) {
   return out;
 }
 
-std::optional<JobRecord> Store::find_succeeded(const std::string& spec_hash) {
+std::optional<JobRecord> Store::find_succeeded(const std::string& spec_hash, int results_revision) {
   std::lock_guard lock(mu_);
   Stmt s(db_, (std::string("SELECT ") + kJobColumns +
-               " FROM jobs WHERE spec_hash = ? AND state = 'succeeded' AND from_cache = 0 "
-               "ORDER BY seq DESC LIMIT 1")
+               " FROM jobs WHERE spec_hash = ? AND results_revision = ? AND state = 'succeeded' "
+               "AND from_cache = 0 ORDER BY seq DESC LIMIT 1")
                   .c_str());
-  s.bind(1, spec_hash);
+  s.bind(1, spec_hash).bind(2, static_cast<std::int64_t>(results_revision));
   if (!s.step()) return std::nullopt;
   return read_job(s);
 }

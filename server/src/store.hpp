@@ -73,7 +73,7 @@ class StoreError : public std::runtime_error {
 
 class Store {
  public:
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
 
   // Opens (creating if needed) and migrates the database at path. Throws StoreError.
   explicit Store(const std::string& path);
@@ -112,8 +112,9 @@ class Store {
 
   std::optional<JobRecord> get(const std::string& id);
   std::vector<JobRecord> list(const JobFilter& f);
-  // The most recent succeeded job of this spec hash that ran (not itself a cache answer).
-  std::optional<JobRecord> find_succeeded(const std::string& spec_hash);
+  // The most recent succeeded job of this spec hash that ran (not itself a cache answer) and
+  // whose result was computed at this engine results revision (mesoshock/results_revision.hpp).
+  std::optional<JobRecord> find_succeeded(const std::string& spec_hash, int results_revision);
   // Queued jobs in run order: priority descending, then submission order.
   std::vector<JobRecord> queued_in_order();
   std::vector<StoredFrame> frames(const std::string& id, int after_seq = -1);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "../common/client_run.hpp"
+#include "mesoshock/results_revision.hpp"
 
 namespace {
 
@@ -65,6 +66,8 @@ TEST(RunCli, PowderBedReportsEveryResultKey) {
        {"regime", "rho_final_g_cc", "p_st_gpa", "p_cal_gpa", "e_int_kj_kg", "e_mkin_kj_kg",
         "e_d_kj_kg", "shock_width_over_d", "achieved_porosity", "stats"})
     EXPECT_TRUE(j.contains(k)) << k;
+  // Which engine results revision computed it, so results of different engines are told apart.
+  EXPECT_EQ(j.at("results_revision").get<int>(), mesoshock::kResultsRevision);
   // The packing meets the requested porosity to 0.005 (the scenes issue).
   EXPECT_NEAR(j.at("achieved_porosity").get<double>(), 0.4, 0.005);
   // At 1.1 km/s (P_st about 13.5 GPa, far above P_c2) the label is dynamic in the paper and

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mesoshock/output.hpp"
+#include "mesoshock/results_revision.hpp"
 
 namespace {
 
@@ -126,6 +127,8 @@ TEST(WriteHdf5, FieldsAndProfilesReadBackExactly) {
 
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
+  // The root says which engine results revision computed the numbers.
+  EXPECT_EQ(read_int_attr(f, "results_revision"), mesoshock::kResultsRevision);
   for (size_t k = 0; k < snaps.size(); ++k) {
     const std::string gname = "/fields/000" + std::to_string(k);
     const hid_t g = H5Gopen2(f, gname.c_str(), H5P_DEFAULT);

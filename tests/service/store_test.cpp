@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "log.hpp"
+#include "mesoshock/results_revision.hpp"
 #include "temp_dir.hpp"
 
 namespace mesoshock::service {
@@ -69,9 +70,9 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // One migration exists today, so a new file ends at user_version 1.
-  EXPECT_EQ(store.schema_version(), 1);
-  EXPECT_EQ(Store::kSchemaVersion, 1);
+  // Two migrations exist today (v2 adds results_revision), so a new file ends at user_version 2.
+  EXPECT_EQ(store.schema_version(), 2);
+  EXPECT_EQ(Store::kSchemaVersion, 2);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
@@ -207,23 +208,53 @@ TEST_F(StoreTest, CachedJobCopiesTheResultAndFrames) {
   store.add_frame("src", 0, f);
   v1::JobResult res;
   res.set_p_cal_gpa(1.25);
+  res.set_results_revision(kResultsRevision);
   ASSERT_TRUE(store.finish_succeeded("src", res, "/h5/src.h5", "t2"));
 
-  auto found = store.find_succeeded("same");
+  auto found = store.find_succeeded("same", kResultsRevision);
   ASSERT_TRUE(found);
   EXPECT_EQ(found->id, "src");
-  EXPECT_FALSE(store.find_succeeded("other"));
+  EXPECT_FALSE(store.find_succeeded("other", kResultsRevision));
   const JobRecord c = store.insert_cached_job("copy", powder_spec(0.5), "same", *found, "t3");
   EXPECT_EQ(c.state, JobState::kSucceeded);
   EXPECT_TRUE(c.from_cache);
   EXPECT_EQ(c.cached_from, "src");
   EXPECT_EQ(c.result.p_cal_gpa(), 1.25);
+  EXPECT_EQ(c.result.results_revision(), kResultsRevision);
   EXPECT_EQ(c.hdf5_path, "/h5/src.h5");
   const auto frames = store.frames("copy");
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_EQ(frames[0].frame.e_mkin_kj_kg(0), 3.5);
   // A cache answer is never itself the source of the next one: the original stays.
-  EXPECT_EQ(store.find_succeeded("same")->id, "src");
+  EXPECT_EQ(store.find_succeeded("same", kResultsRevision)->id, "src");
+  // The copy carries its source's revision in the column that campaigns filter on.
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("SELECT results_revision FROM jobs WHERE id = 'copy'"),
+            std::to_string(kResultsRevision));
+}
+
+// A result computed by an engine of another results revision may differ in value or meaning
+// (mesoshock/results_revision.hpp), so it must not answer a spec for the running engine; a
+// result that names no revision is stored as unknown and answers none.
+TEST_F(StoreTest, StoredResultOfAnotherRevisionAnswersNoSpec) {
+  Store store(db);
+  store.insert_job("older", powder_spec(0.5), "same", "t0");
+  ASSERT_TRUE(store.mark_running("older", "t1"));
+  v1::JobResult res;
+  res.set_e_mkin_kj_kg(30.9);
+  res.set_results_revision(kResultsRevision - 1);
+  ASSERT_TRUE(store.finish_succeeded("older", res, "", "t2"));
+  store.insert_job("unknown", powder_spec(0.5), "same", "t3");
+  ASSERT_TRUE(store.mark_running("unknown", "t4"));
+  ASSERT_TRUE(store.finish_succeeded("unknown", v1::JobResult(), "", "t5"));
+
+  EXPECT_FALSE(store.find_succeeded("same", kResultsRevision));
+  ASSERT_TRUE(store.find_succeeded("same", kResultsRevision - 1));
+  EXPECT_EQ(store.find_succeeded("same", kResultsRevision - 1)->id, "older");
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("SELECT results_revision FROM jobs WHERE id = 'older'"),
+            std::to_string(kResultsRevision - 1));
+  EXPECT_EQ(raw.scalar("SELECT results_revision FROM jobs WHERE id = 'unknown'"), "<null>");
 }
 
 TEST_F(StoreTest, ListFiltersByStateLabelsMaterialAndPages) {
@@ -347,6 +378,10 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV1) {
   EXPECT_EQ(store.list(f).size(), 1u);
   // New jobs continue the old sequence.
   EXPECT_EQ(store.insert_job("j-new", powder_spec(0.2), "h", "t").seq, 2);
+  // The v1 result names no results revision: it stays readable but answers no new spec.
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("SELECT results_revision FROM jobs WHERE id = 'j-old'"), "<null>");
+  EXPECT_FALSE(store.find_succeeded("abc", kResultsRevision));
 }
 
 TEST_F(StoreTest, RefusesADatabaseFromANewerServer) {
@@ -356,7 +391,7 @@ TEST_F(StoreTest, RefusesADatabaseFromANewerServer) {
   }
   try {
     Store store(db);
-    FAIL() << "a v99 database must not be opened by a v1 server";
+    FAIL() << "a v99 database must not be opened by this server";
   } catch (const StoreError& e) {
     EXPECT_NE(std::string(e.what()).find("v99"), std::string::npos) << e.what();
   }

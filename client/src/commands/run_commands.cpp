@@ -19,6 +19,7 @@
 #include "log.hpp"
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/output.hpp"
+#include "mesoshock/results_revision.hpp"
 #include "mesoshock/run.hpp"
 #include "mesoshock/units.hpp"
 #include "remote/connection.hpp"
@@ -203,6 +204,7 @@ int run_command(RunOptions& o) {
     std::cerr << "mesoshock: run failed: " << e.what() << "\n";
     return remote::kExitJobFailed;
   }
+  out["results_revision"] = kResultsRevision;
   if (store) {
     int seq = 0;
     for (const auto& f : frames)

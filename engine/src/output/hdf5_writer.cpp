@@ -1,4 +1,5 @@
 // HDF5 output of a run (C API, HDF5 1.10):
+//   /                  attributes format and results_revision (mesoshock/results_revision.hpp)
 //   /fields/NNNN/      one group per snapshot; attributes time_s, nx, ny, dx_m, dy_m;
 //                      one float32 dataset [ny][nx] per field
 //   /profiles/NNNN/    one group per profile frame; attribute time_s; float64 datasets y_m,
@@ -15,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mesoshock/results_revision.hpp"
 #include "output/hdf5_common.hpp"
 #include "output/output_internal.hpp"
 
@@ -119,6 +121,8 @@ void check_inputs(const std::string& path, const std::vector<FieldSnapshot>& sna
 void write_contents(const Writer& w, hid_t file, const std::vector<FieldSnapshot>& snapshots,
                     const std::vector<ProfileFrame>& frames) {
   w.attribute(file, "format", std::string("mesoshock fields and profiles, version 1"));
+  // What the numbers mean depends on the engine's results revision, not on the file format.
+  w.attribute(file, "results_revision", kResultsRevision);
   Hid fields = w.group(file, "fields");
   for (size_t k = 0; k < snapshots.size(); ++k) {
     const FieldSnapshot& s = snapshots[k];

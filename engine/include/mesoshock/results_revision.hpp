@@ -1,0 +1,17 @@
+#pragma once
+// The revision of what a run computes. The same spec run at two revisions may give different
+// numbers, or numbers that mean different things, so stored results are compared and reused
+// only within one revision: the server answers a spec from its stored result only if that
+// result was computed at the running revision, and every result (CLI JSON, JobResult, the
+// `results_revision` column of the job database, the HDF5 root attribute) carries it, so a
+// campaign table can be filtered to results that are comparable.
+//
+// Bump it with every change that alters a reported number or its definition, and say why here:
+//   1  results computed before the revision was recorded (stored rows show NULL).
+//   2  the macrokinetic energy of eq (36) from the plain mean of u_y across the row, as the
+//      seed paper prints it (was the mass-weighted mean); E_mkin and the regime label move.
+namespace mesoshock {
+
+inline constexpr int kResultsRevision = 2;
+
+}  // namespace mesoshock
