@@ -101,7 +101,9 @@ def main():
                  "front), averaged over the frames once two diameters are compacted; P_st is eq (38) with that "
                  "rho_f; P_cal = (P_max + P_min)/2 of the row-averaged pressure over the same layer; E_int is the "
                  "internal energy at the row nearest the front where the pores have closed; E_mkin is the peak "
-                 "of the microkinetic energy profile (eq 36) across the front; Delta/d is the 0.1-0.9 rise of the "
+                 "of the microkinetic energy profile (eq 36, its macrokinetic part from the plain mean of u_y "
+                 "across the row, as printed) across the front, averaged over the same frames; Delta/d is the "
+                 "0.1-0.9 rise of the "
                  "mean particle velocity over the mean diameter. Energies are divided by the solid density, as "
                  "the paper's tables.\n")
     open(args.out, "w").write("\n".join(lines) + "\n")
