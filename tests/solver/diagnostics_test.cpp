@@ -18,8 +18,10 @@ constexpr int kNx = 4, kNy = 5;
 constexpr double kV = 2.0;  // m/s, shock direction
 constexpr double kRho = 1.0;
 
-// Columns 0 and 1 gas (rho = 1 kg/m^3) moving at v = kV, columns 2 and 3 void at rest.
-Solver half_void_rows() {
+// Columns 0 and 1 gas (rho = 1 kg/m^3) moving at v = kV; columns 2 and 3 void at rest, or,
+// with `excluded_layer`, a second gas at rest that the diagnostics leave out (as the piston's
+// dense layer is).
+Solver half_void_rows(bool excluded_layer = false) {
   Grid g;
   g.nx = kNx;
   g.ny = kNy;
@@ -35,8 +37,15 @@ Solver half_void_rows() {
       gas.vf[j * kNx + i] = 1.0f;
       vy[j * kNx + i] = static_cast<float>(kV);
     }
+  std::vector<Solver::SlotInit> slots = {gas};
+  if (excluded_layer) {
+    Solver::SlotInit layer = gas;
+    for (float& vf : layer.vf) vf = 1.0f - vf;
+    layer.diagnostic = false;
+    slots.push_back(layer);
+  }
   const std::vector<float> vx(kNx * kNy, 0.0f);
-  return Solver(g, {gas}, vx, vy, Boundary::kSymmetry, Boundary::kSymmetry, Boundary::kSymmetry,
+  return Solver(g, slots, vx, vy, Boundary::kSymmetry, Boundary::kSymmetry, Boundary::kSymmetry,
                 Boundary::kSymmetry, 0.0, 0.0, 0.5);
 }
 
@@ -63,6 +72,24 @@ TEST(Profiles, MacrokineticEnergyUsesThePlainMeanAcrossTheRow) {
   // The mean particle velocity is the gas's momentum over its mass: (1 + 0.75) kV / 2.
   EXPECT_NEAR(f.velocity_m_s[row], 0.875 * kV, 1e-12);
   EXPECT_NEAR(f.porosity[row], 0.5, 1e-12);
+}
+
+// Material the diagnostics leave out (the piston's dense layer) is not part of the row's
+// powder: its cells count neither in the density nor in the plain mean of eq (36), which is
+// then the mean over the gas's two cells, (1 + 0.75) kV / 2.
+TEST(Profiles, ExcludedMaterialIsOutsideTheRowMean) {
+  const Solver s = half_void_rows(/*excluded_layer=*/true);
+  const ProfileFrame f = compute_profiles(s);
+  const std::size_t row = 2;
+  const double e_tkin = 0.5 * kRho * (1.0 + 0.75 * 0.75) * kV * kV / kNx;
+  const double u_plain = 0.875 * kV;
+  const double e_macro = 0.5 * (0.5 * kRho) * u_plain * u_plain;
+  // Tolerance as above: round-off of sums of exact binary values.
+  EXPECT_NEAR(f.density_kg_m3[row], 0.5 * kRho, 1e-12);
+  EXPECT_NEAR(f.e_macro[row], e_macro, 1e-12 * e_macro);
+  // 0.00390625 rho kV^2; counting the layer's cells (at 0.25 kV and 0) would give 0.1328125.
+  EXPECT_NEAR(f.e_mkin[row], 0.00390625 * kRho * kV * kV, 1e-12);
+  EXPECT_NEAR(f.porosity[row], 0.0, 1e-12);
 }
 
 }  // namespace

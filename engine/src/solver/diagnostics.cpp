@@ -37,13 +37,18 @@ ProfileFrame compute_profiles(const Solver& s) {
                   &f.density_kg_m3, &f.spin_1_s, &f.porosity, &f.velocity_m_s, &f.stress_yy_pa})
     q->assign(ny, 0.0);
   for (int j = 0; j < g.ny; ++j) {
-    double mass = 0, mom = 0, v_sum = 0, ke = 0, ie = 0, p = 0, syy = 0, spin = 0, voidf = 0;
+    double mass = 0, mom = 0, v_area = 0, area = 0, ke = 0, ie = 0, p = 0, syy = 0, spin = 0,
+           voidf = 0;
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
-      double m_cell = 0, vs = 0;
+      double m_cell = 0, vs = 0, excluded = 0;
       for (const auto& sl : s.slots()) {
         const double vol = sl.vol[c];
-        if (vol <= 0 || !sl.diagnostic) continue;
+        if (vol <= 0) continue;
+        if (!sl.diagnostic) {
+          excluded += vol;
+          continue;
+        }
         m_cell += sl.rho[c] * vol;
         ie += sl.rho[c] * vol * sl.e[c];  // eq (33) per element: rho_i e_i V_i
         p += sl.p[c] * vol;               // eq (34)
@@ -53,7 +58,11 @@ ProfileFrame compute_profiles(const Solver& s) {
       const CellKinematics k = kinematics(s, i, j);
       mass += m_cell;
       mom += m_cell * k.v;
-      v_sum += k.v;
+      // The cell's share of the row's powder area: all of it but a non-diagnostic slot's
+      // (the piston's dense layer), whose cells are not part of the bed being measured.
+      const double w = std::max(0.0, 1.0 - excluded / vcell);
+      v_area += w * k.v;
+      area += w;
       ke += 0.5 * m_cell * (k.u * k.u + k.v * k.v);  // eq (32)
       if (vs > 0) spin += std::abs(k.spin) * vs;
       voidf += s.cells().void_vol[c];
@@ -67,13 +76,14 @@ ProfileFrame compute_profiles(const Solver& s) {
     f.e_tkin[jj] = ke / row_vol;
     f.e_int[jj] = ie / row_vol;
     // Eq (36): E_Mkin = rho u^2 / 2 with rho the row's mean density (34) and u the plain mean
-    // of u_y over the row's width, (1/l) int u_y dx, every cell counted alike (the printed dy
-    // is a typo for dx). Void carries no momentum and its nodes rest at u = 0 (the momentum
-    // remap sets them so), so in a row with open pores this mean lies below the row's
+    // of u_y over the row's width, (1/l) int u_y dx, every cell counted by its area (the
+    // printed dy is a typo for dx). Void carries no momentum and its nodes rest at u = 0 (the
+    // momentum remap sets them so), so in a row with open pores this mean lies below the row's
     // momentum over its mass. Only the shock-direction component enters, as printed; the
-    // symmetry planes keep the mean of u_x near zero. With this mean E_mkin can in principle
-    // come out negative (fast, light cells beside slow, dense ones); it is floored at zero.
-    const double u_across = v_sum / g.nx;
+    // symmetry planes keep the mean of u_x near zero. With this mean E_mkin can come out
+    // negative where fast, light cells sit beside slow, dense ones (in compacted rows by up to
+    // a few per cent of E_tkin); it is floored at zero.
+    const double u_across = area > 0 ? v_area / area : 0.0;
     f.e_macro[jj] = 0.5 * (mass / row_vol) * u_across * u_across;
     f.e_mkin[jj] = std::max(0.0, f.e_tkin[jj] - f.e_macro[jj]);
     // The mean particle velocity of the profiles (and of the front width) is the row's
