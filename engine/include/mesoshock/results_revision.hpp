@@ -8,8 +8,9 @@
 //
 // Bump it with every change that alters a reported number or its definition, and say why here:
 //   1  results computed before the revision was recorded (stored rows show NULL).
-//   2  the macrokinetic energy of eq (36) from the plain mean of u_y across the row, as the
-//      seed paper prints it (was the mass-weighted mean); E_mkin and the regime label move.
+//   2  the macrokinetic energy of eq (36) from the plain mean of u_y across the row's powder
+//      (each cell by its area, the piston's dense layer left out), as the seed paper prints
+//      it (was the mass-weighted mean); E_mkin and the regime label move.
 namespace mesoshock {
 
 inline constexpr int kResultsRevision = 2;
