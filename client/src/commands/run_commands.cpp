@@ -102,6 +102,7 @@ void print_powder_table(const PowderRunResult& r) {
   row("cell updates/s", r.stats.cell_updates_per_s, "");
   row("mass_error", r.stats.mass_error, "");
   row("energy_error", r.stats.energy_error, "");
+  std::printf("%-22s %12d\n", "results_revision", kResultsRevision);
 }
 
 void write_outputs(const RunOptions& o, const std::vector<ProfileFrame>& frames,
@@ -178,7 +179,6 @@ int run_command(RunOptions& o) {
         out = scene_result_to_json(r);
         proto = service::result_to_proto(r);
         write_outputs(o, r.frames, r.final_fields, job.rho_solid > 0 ? job.rho_solid : 1.0, 0);
-        if (o.output != "json") std::cout << out.dump(2) << "\n";
         frames = std::move(r.frames);
         break;
       }
@@ -193,7 +193,6 @@ int run_command(RunOptions& o) {
                {"field_summary", field_summary_to_json(r.run.field_summary)}};
         proto = service::result_to_proto(r);
         write_outputs(o, r.run.frames, r.run.final_fields, job.slab.material.rho0, 0);
-        if (o.output != "json") std::cout << out.dump(2) << "\n";
         frames = std::move(r.run.frames);
         break;
       }
@@ -205,6 +204,9 @@ int run_command(RunOptions& o) {
     return remote::kExitJobFailed;
   }
   out["results_revision"] = kResultsRevision;
+  // Scenes and slabs have no table of their own: their result is printed as indented JSON.
+  if (o.output != "json" && job.kind != service::EngineJob::Kind::kPowder)
+    std::cout << out.dump(2) << "\n";
   if (store) {
     int seq = 0;
     for (const auto& f : frames)
