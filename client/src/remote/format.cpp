@@ -181,6 +181,8 @@ void print_result_table(std::ostream& out, const v1::JobResult& r) {
   row("wall", r.stats().wall_s(), "s");
   row("steps", static_cast<double>(r.stats().steps()), "");
   row("cell_updates/s", r.stats().cell_updates_per_s(), "");
+  // 0: a result stored before revisions were recorded (or by an older server).
+  if (r.results_revision() > 0) row("results_revision", r.results_revision(), "");
   if (!r.hdf5_path().empty())
     out << std::left << std::setw(22) << "hdf5"
         << " " << r.hdf5_path() << "\n";
