@@ -29,22 +29,14 @@ while [[ $# -gt 0 ]]; do
     *) echo "unknown argument: $1" >&2; exit 2 ;;
   esac
 done
-for value in "$triples" "$n" "$steps"; do
-  if ! [[ "$value" =~ ^[1-9][0-9]*$ ]]; then
-    echo "--triples, --n and --steps take positive integers (got '$value')" >&2
-    exit 2
-  fi
-done
-if [[ -z "$bench" ]]; then
-  source scripts/bench_binary.sh
-  build_bench_binary
-fi
-# step_time THREADS [COMMAND PREFIX...]: the step time of one run, e.g. under taskset.
+source scripts/bench_binary.sh
+require_positive_integers "--triples, --n and --steps" "$triples" "$n" "$steps"
+[[ -n "$bench" ]] || build_bench_binary
+# step_time THREADS [COMMAND PREFIX...], e.g. step_time 1 taskset -c 0.
 step_time() {
   local threads="$1"
   shift
-  "$@" "$bench" --run gas "$n" "$steps" "$threads" | grep -o 'step_wall_s=[0-9.e+-]*' |
-    cut -d= -f2
+  gas_step_time "$n" "$steps" "$threads" "$@"
 }
 samples=()
 for ((k = 0; k < triples; ++k)); do

@@ -29,20 +29,11 @@ while [[ $# -gt 0 ]]; do
     *) echo "unknown argument: $1" >&2; exit 2 ;;
   esac
 done
-for value in "$pairs" "$n" "$steps"; do
-  if ! [[ "$value" =~ ^[1-9][0-9]*$ ]]; then
-    echo "--pairs, --n and --steps take positive integers (got '$value')" >&2
-    exit 2
-  fi
-done
-if [[ -z "$bench" ]]; then
-  # Brought up to date with the tree (incremental when nothing changed).
-  source scripts/bench_binary.sh
-  build_bench_binary
-fi
-step_time() {
-  "$bench" --run gas "$n" "$steps" "$1" | grep -o 'step_wall_s=[0-9.e+-]*' | cut -d= -f2
-}
+source scripts/bench_binary.sh
+require_positive_integers "--pairs, --n and --steps" "$pairs" "$n" "$steps"
+# Brought up to date with the tree (incremental when nothing changed).
+[[ -n "$bench" ]] || build_bench_binary
+step_time() { gas_step_time "$n" "$steps" "$1"; }
 ratios=()
 for ((k = 1; k <= pairs; ++k)); do
   if ((k % 2 == 1)); then
