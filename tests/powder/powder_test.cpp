@@ -105,8 +105,10 @@ TEST(Powder, ScaleInvariance) {
   // flow amplifies round-off (about 1-2% after 300 steps, measured). 5% is well inside the
   // paper's own spread between scenes that should scale (Tables 10 and 11 differ by up to 40%).
   // At 0.22 km/s, in the quasistatic regime: there the flow is laminar and the two runs take
-  // the same 720 steps (e_mkin/E_d 0.05966 for both, equal to 1e-9, measured at e3f0baf with
-  // the CLI's equivalent runs). In the dynamic regime the vortical flow amplifies the
+  // the same 720 steps (e_mkin/E_d 0.05352 for both, equal to 1e-9, measured with the CLI's
+  // equivalent runs at results revision 3; before the packing dropped the slivers at its cut
+  // edges, one sliver's fate turned on round-off and the two sizes ended 2-5% apart). In the
+  // dynamic regime the vortical flow amplifies the
   // round-off differences chaotically: at 1.1 km/s the two sizes
   // ended 7% apart in time with E_mkin 7% apart, a difference of realisation, not of scale.
   PackingRequest req;

@@ -86,6 +86,7 @@ TEST(Profiles, ExcludedMaterialIsOutsideTheRowMean) {
   const double e_macro = 0.5 * (0.5 * kRho) * u_plain * u_plain;
   // Tolerance as above: round-off of sums of exact binary values.
   EXPECT_NEAR(f.density_kg_m3[row], 0.5 * kRho, 1e-12);
+  EXPECT_NEAR(f.e_tkin[row], e_tkin, 1e-12 * e_tkin);
   EXPECT_NEAR(f.e_macro[row], e_macro, 1e-12 * e_macro);
   // 0.00390625 rho kV^2; counting the layer's cells (at 0.25 kV and 0) would give 0.1328125.
   EXPECT_NEAR(f.e_mkin[row], 0.00390625 * kRho * kV * kV, 1e-12);

@@ -11,8 +11,11 @@
 //   2  the macrokinetic energy of eq (36) from the plain mean of u_y across the row's powder
 //      (each cell by its area, the piston's dense layer left out), as the seed paper prints
 //      it (was the mass-weighted mean); E_mkin and the regime label move.
+//   3  powder beds cut from the middle of a wider deposition, without the ordered wall layer
+//      along the side symmetry planes: every packing for a given seed is new, and every powder
+//      result moves (gas, slab and general-scene results without a packed bed do not).
 namespace mesoshock {
 
-inline constexpr int kResultsRevision = 2;
+inline constexpr int kResultsRevision = 3;
 
 }  // namespace mesoshock

@@ -44,16 +44,18 @@ struct Packing {
   // Porosity 0 exactly: a fully dense block [0,width] x [0,height] with no disks (a finite set
   // of disks cannot tile a rectangle). rasterise() fills it with slot 0; n_slots is 1.
   bool solid_bed = false;
-  double packing_porosity = 0;  // porosity of the raw pseudo-gravity packing (S = 1), for reference
+  double packing_porosity = 0;  // porosity of the raw pseudo-gravity packing (S = 1) in the bed
 };
 
 // Throws std::invalid_argument naming the field for an impossible request.
 // Same request and seed give the same packing bit for bit.
 // Choices (details in src/scene/packing.cpp):
-// - Packing box W0 = particles_across * E[d], bed height H0 = particles_along * E[d], E[d] the
-//   expected diameter of the distribution. Disks are deposited until every column of width E[d]
-//   has a disk centre above H0 + E[d], so the packing below H0 is complete; disks wholly above
-//   the bed are dropped, disks crossing its top are clipped by it.
+// - Bed W0 = particles_across * E[d] by H0 = particles_along * E[d], E[d] the expected
+//   diameter of the distribution, cut from the middle of a deposition box two largest diameters
+//   wider on each side (no ordered wall layer along the symmetry planes). Disks are deposited
+//   until every column of width E[d] has a disk centre above H0 + E[d], so the packing below H0
+//   is complete; disks wholly outside the bed are dropped, disks crossing its top or its sides
+//   are clipped by it. The floor (the piston face) is a wall.
 // - The final disks have exactly the drawn diameters; the bed is the packing magnified by S
 //   (width S W0, height S H0), the same geometry as packing S d and shrinking by 1/S.
 // - Porosity above the packing's own (~0.2): S > 1, disjoint disks, exact clipped areas.

@@ -2,11 +2,21 @@
 //
 // 1. Diameters are drawn by Monte Carlo from the requested distribution (uniform on an interval,
 //    or a weighted mixture of intervals).
-// 2. They are packed by pseudo-gravity deposition (deposition.cpp) into a box of width
-//    W0 = particles_across * E[d], until the packing is complete above H0 = particles_along * E[d]
-//    plus one mean diameter (so no later disk could still reach below H0). The bed is the
-//    rectangle [0, W0] x [0, H0]: disks entirely above H0 are dropped, disks crossing it are
-//    clipped by it (the deposited disks stay inside the side walls).
+// 2. They are packed by pseudo-gravity deposition (deposition.cpp) into a box wider than the
+//    bed by two largest diameters on each side, until the packing is complete above
+//    H0 = particles_along * E[d] plus one mean diameter (so no later disk could still reach below
+//    H0). The bed is the window [0, W0] x [0, H0] cut from the middle of that box, with
+//    W0 = particles_across * E[d]: disks wholly outside it are dropped, disks crossing its top or
+//    its sides are clipped by it. Why a window and not the box itself: disks deposited against a
+//    flat side wall stack into an ordered layer with large pores (porosity 0.24-0.40 in the
+//    outermost diameter-wide bands of a 10-across bed at phi = 0.19, against 0.11-0.22 inside),
+//    and the side boundaries are the solver's symmetry planes, which mirror those pores into
+//    channels that a real packing does not have. Section 3.1 warns that pores of sizes absent
+//    from real powders produce spurious jetting; in our runs the wall bands held about half of
+//    the microkinetic energy at a fifth of the width. Cut from the bulk, the bed's porosity is
+//    uniform across its width and the raw packing is at ~80% area fraction as the paper says
+//    (0.19-0.21 porosity, against 0.22-0.25 with the walls). The floor stays a wall: it is the
+//    piston face.
 // 3. The paper packs the distribution scaled by S and rescales the packed diameters by 1/S with
 //    the centres fixed; S is chosen so that the bed has the requested porosity. Equivalently (and
 //    so the final particles have exactly the drawn diameters, as the paper keeps "the original
@@ -99,6 +109,48 @@ double porosity_at(const std::vector<Disk>& packed, double w, double h, double s
   return bed_porosity(d, w, h, s < 1);
 }
 
+// S such that the disks shrunk by 1/S about their centres give the target porosity in the
+// window [0, w0] x [0, h0]. Porosity grows monotonically with S (the disks shrink), so a bracket
+// is found by stepping out from S = 1, then narrowed by the Illinois variant of false position:
+// bracketing like bisection, but ~10 area evaluations instead of ~45 (each one is a union over
+// all disks when S < 1).
+double solve_scale(const std::vector<Disk>& packed, double w0, double h0, double target) {
+  auto f = [&](double s) { return porosity_at(packed, w0, h0, s) - target; };
+  double lo = 1, hi = 1, flo = f(1.0), fhi = flo;
+  if (flo < 0) {
+    while (fhi < 0 && hi < 64) lo = hi, flo = fhi, hi *= 1.25, fhi = f(hi);
+  } else {
+    while (flo > 0 && lo > 0.05) hi = lo, fhi = flo, lo *= 0.8, flo = f(lo);
+  }
+  double s = flo == 0 ? lo : hi;
+  int side = 0;
+  for (int it = 0; it < 200 && flo < 0 && fhi > 0 && hi - lo > 1e-13 * hi; ++it) {
+    s = (lo * fhi - hi * flo) / (fhi - flo);
+    if (!(s > lo && s < hi)) s = 0.5 * (lo + hi);  // rounding at a tiny bracket
+    const double fs = f(s);
+    if (std::abs(fs) < 1e-12) break;
+    if (fs < 0) {
+      lo = s, flo = fs;
+      if (side == -1) fhi *= 0.5;  // Illinois: halve the stale end's weight
+      side = -1;
+    } else {
+      hi = s, fhi = fs;
+      if (side == 1) flo *= 0.5;
+      side = 1;
+    }
+  }
+  return s;
+}
+
+// A disk reaching less than a quarter of its radius into the window at scale s: clipped to a
+// sliver thinner than a cell of the coarsest preset, a speck of material whose fate in the
+// solver turns on round-off (and, mirrored by a symmetry plane, a lens no powder has).
+bool is_sliver(const Disk& d, double w0, double h0, double s) {
+  const double r = d.r / s, depth = 0.25 * r;
+  const bool inside = d.x + r > 0 && d.x - r < w0 && d.y - r < h0;
+  return inside && (d.x + r < depth || w0 - (d.x - r) < depth || h0 - (d.y - r) < depth);
+}
+
 }  // namespace
 
 Packing generate_packing(const PackingRequest& req) {
@@ -128,47 +180,35 @@ Packing generate_packing(const PackingRequest& req) {
   }
 
   scene::Rng rng(req.seed);
-  // ~1.3 area-equivalents of the bed: the bed itself (~across * along disks at 80% area
-  // fraction) plus the layers above H0; the cap only stops a runaway for extreme spreads.
-  const int max_disks = 4 * req.particles_across * (req.particles_along + 3) + 100;
+  // The deposition box: the bed plus a margin on each side, whose wall layers are cut away.
+  const double margin = 2 * sizes.d_max;
+  const double box_width = w0 + 2 * margin;
+  // A few area-equivalents of the box (~across * along disks at 80% area fraction, plus the
+  // layers above H0); the cap only stops a runaway for extreme spreads.
+  const int box_across = static_cast<int>(std::ceil(box_width / sizes.mean));
+  const int max_disks = 4 * box_across * (req.particles_along + 3) + 100;
   std::vector<Disk> packed =
-      scene::deposit_disks(w0, h0 + sizes.mean, sizes.mean, max_disks, 0.5 * sizes.d_max,
+      scene::deposit_disks(box_width, h0 + sizes.mean, sizes.mean, max_disks, 0.5 * sizes.d_max,
                            sizes.mean, rng, [&] { return 0.5 * sizes.draw(rng); });
+  for (Disk& d : packed) d.x -= margin;
+  // Disks that cannot reach the window at any S the root search visits (S >= 0.5 for every
+  // porosity above 0) are left out of the area sums; the rest are trimmed once S is known.
+  std::erase_if(packed, [&](const Disk& d) { return d.x + 2 * d.r <= 0 || d.x - 2 * d.r >= w0; });
 
-  // Root of porosity(S) = target. Porosity grows monotonically with S (the disks shrink), so a
-  // bracket is found by stepping out from S = 1, then narrowed by the Illinois variant of false
-  // position: bracketing like bisection, but ~10 area evaluations instead of ~45 (each one is a
-  // union over all disks when S < 1).
   const double target = req.porosity;
-  const double phi1 = porosity_at(packed, w0, h0, 1.0);
-  auto f = [&](double s) { return porosity_at(packed, w0, h0, s) - target; };
-  double lo = 1, hi = 1, flo = phi1 - target, fhi = flo;
-  if (flo < 0) {
-    while (fhi < 0 && hi < 64) lo = hi, flo = fhi, hi *= 1.25, fhi = f(hi);
-  } else {
-    while (flo > 0 && lo > 0.05) hi = lo, fhi = flo, lo *= 0.8, flo = f(lo);
-  }
-  double s = flo == 0 ? lo : hi;
-  int side = 0;
-  for (int it = 0; it < 200 && flo < 0 && fhi > 0 && hi - lo > 1e-13 * hi; ++it) {
-    s = (lo * fhi - hi * flo) / (fhi - flo);
-    if (!(s > lo && s < hi)) s = 0.5 * (lo + hi);  // rounding at a tiny bracket
-    const double fs = f(s);
-    if (std::abs(fs) < 1e-12) break;
-    if (fs < 0) {
-      lo = s, flo = fs;
-      if (side == -1) fhi *= 0.5;  // Illinois: halve the stale end's weight
-      side = -1;
-    } else {
-      hi = s, fhi = fs;
-      if (side == 1) flo *= 0.5;
-      side = 1;
-    }
-  }
+  double s = solve_scale(packed, w0, h0, target);
+  // Slivers at the cut edges are dropped and S found again without them (the removal is decided
+  // at the first S, so the second search sees a fixed set of disks and a continuous porosity).
+  if (std::erase_if(packed, [&](const Disk& d) { return is_sliver(d, w0, h0, s); }) > 0)
+    s = solve_scale(packed, w0, h0, target);
+  const double phi1 = porosity_at(packed, w0, h0, 1.0);  // the deposited packing's own
 
-  // Disks that end up entirely above the bed are dropped (those crossing it are clipped by it;
-  // they never changed the porosity, which counts only the inside of the rectangle).
-  std::erase_if(packed, [&](const Disk& d) { return d.y - d.r / s >= h0; });
+  // Disks that end up entirely above the bed or beside it are dropped (those crossing its edges
+  // are clipped by it; they never changed the porosity, which counts only the window).
+  std::erase_if(packed, [&](const Disk& d) {
+    const double r = d.r / s;
+    return d.y - r >= h0 || d.x + r <= 0 || d.x - r >= w0;
+  });
   // Magnify the bed by S: the drawn diameters stay, the gaps open (or close for S < 1).
   double dsum = 0;
   for (Disk& d : packed) {
