@@ -175,6 +175,12 @@ EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   }
   c.fidelity = engine_fidelity(spec.fidelity());
 
+  if (!v1::BedSides_IsValid(spec.bed_sides())) {
+    fail("bed_sides", "must be one of BED_SIDES_WALLS, BED_SIDES_CUT (got " +
+                          std::to_string(spec.bed_sides()) + ")");
+  }
+  c.bed_sides = spec.bed_sides() == v1::BED_SIDES_CUT ? BedSides::kCut : BedSides::kWalls;
+
   c.seed = spec.seed() == 0 ? 1 : spec.seed();
   check_range(spec.end_time_us(), 0, env::kEndTimeMaxUs, "end_time_us");
   c.end_time = spec.end_time_us() * 1e-6;
@@ -473,6 +479,9 @@ v1::JobSpec canonical_spec(const v1::JobSpec& spec) {
   if (c.particles_across() == 0) c.set_particles_across(10);
   if (c.particles_along() == 0) c.set_particles_along(5);
   if (c.fidelity() == v1::FIDELITY_UNSPECIFIED) c.set_fidelity(v1::FIDELITY_STANDARD);
+  // The default the other way round: explicit walls hash as the unset field, so the specs
+  // stored before the field existed keep their hashes.
+  if (c.bed_sides() == v1::BED_SIDES_WALLS) c.set_bed_sides(v1::BED_SIDES_UNSPECIFIED);
   for (auto& s : *c.mutable_sizes()) {
     if (s.weight() == 0) s.set_weight(1.0);
     s.set_d_min_um(s.d_min_um() + 0.0);

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -73,6 +74,27 @@ TEST(RunCli, PowderBedReportsEveryResultKey) {
   // At 1.1 km/s (P_st about 13.5 GPa, far above P_c2) the label is dynamic in the paper and
   // for any resolution.
   EXPECT_EQ(j.at("regime").get<std::string>(), "REGIME_DYNAMIC");
+}
+
+TEST(RunCli, BedSidesFlagReachesThePacking) {
+  const std::string scene =
+      "run --material ni-alloy-1 --porosity 0.4 --d-min 0.74 --d-max 0.88 --velocity 1.1 "
+      "--particles-across 4 --particles-along 3 --fidelity fast --output json --no-record";
+  const Output walls = run(scene + " --bed-sides walls");
+  const Output cut = run(scene + " --bed-sides cut");
+  ASSERT_EQ(walls.status, 0) << walls.out;
+  ASSERT_EQ(cut.status, 0) << cut.out;
+  const auto jw = last_json_line(walls.out), jc = last_json_line(cut.out);
+  // Same porosity (to 0.005), another bed: the same seed packs other disks when the bed is cut
+  // from a wider deposition, so the run differs (E_mkin of a dynamic run, far above round-off).
+  EXPECT_NEAR(jc.at("achieved_porosity").get<double>(), 0.4, 0.005);
+  const double ew = jw.at("e_mkin_kj_kg").get<double>(), ec = jc.at("e_mkin_kj_kg").get<double>();
+  EXPECT_GT(std::abs(ew - ec), 1e-6 * ew);
+  // Walls are the default: the same run as without the flag.
+  const Output dflt = run(scene);
+  ASSERT_EQ(dflt.status, 0) << dflt.out;
+  EXPECT_EQ(last_json_line(dflt.out).at("e_mkin_kj_kg").get<double>(), ew);
+  EXPECT_EQ(run(scene + " --bed-sides sides").status, 2);
 }
 
 TEST(RunCli, BadInputExitsTwoAndNamesTheField) {

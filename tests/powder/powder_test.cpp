@@ -97,34 +97,8 @@ TEST(Powder, StationaryShockInternalEnergyIsHalfUSquared) {
   expect_sane_fields(r);
 }
 
-TEST(Powder, ScaleInvariance) {
-  // Section 3.3.3: without a rate-dependent model nothing sets a length scale, so multiplying
-  // every size by 100 gives the same non-dimensional answer. The packing scales exactly (same
-  // seed: positions agree to 1e-12 of a radius); the run does not agree bit for bit, because
-  // lengths and times change by 100 and round differently, and the dynamic regime's vortical
-  // flow amplifies round-off (about 1-2% after 300 steps, measured). 5% is well inside the
-  // paper's own spread between scenes that should scale (Tables 10 and 11 differ by up to 40%).
-  // At 0.22 km/s, in the quasistatic regime: there the flow is laminar and the two runs take
-  // the same 720 steps (e_mkin/E_d 0.05352 for both, equal to 1e-9, measured with the CLI's
-  // equivalent runs at results revision 3; before the packing dropped the slivers at its cut
-  // edges, one sliver's fate turned on round-off and the two sizes ended 2-5% apart). In the
-  // dynamic regime the vortical flow amplifies the
-  // round-off differences chaotically: at 1.1 km/s the two sizes
-  // ended 7% apart in time with E_mkin 7% apart, a difference of realisation, not of scale.
-  PackingRequest req;
-  req.sizes = small_scene(0.75, 0.81).sizes;
-  req.particles_across = 6;
-  req.particles_along = 4;
-  const Packing p_small = generate_packing(req);
-  req.sizes = small_scene(0.75, 81.0).sizes;
-  const Packing p_large = generate_packing(req);
-  ASSERT_EQ(p_small.disks.size(), p_large.disks.size());
-  for (std::size_t k = 0; k < p_small.disks.size(); ++k) {
-    EXPECT_NEAR(p_large.disks[k].x / 100, p_small.disks[k].x, 1e-12 * p_small.disks[k].r);
-    EXPECT_NEAR(p_large.disks[k].y / 100, p_small.disks[k].y, 1e-12 * p_small.disks[k].r);
-  }
-  const PowderRunResult small = run_powder(small_scene(0.22, 0.81), nullptr, nullptr);
-  const PowderRunResult large = run_powder(small_scene(0.22, 81.0), nullptr, nullptr);
+// The 100x-larger run against the small one (Powder.ScaleInvariance says why 5%).
+void expect_same_non_dimensional_run(const PowderRunResult& small, const PowderRunResult& large) {
   EXPECT_EQ(small.regime, large.regime)
       << "e_mkin / E_d: " << small.e_mkin / small.e_d << " vs " << large.e_mkin / large.e_d;
   EXPECT_NEAR(large.e_mkin, small.e_mkin, 0.05 * small.e_mkin);
@@ -150,6 +124,41 @@ TEST(Powder, ScaleInvariance) {
   }
   EXPECT_NEAR(il, is, 0.05 * is);
   EXPECT_NEAR(kl, ks, 0.05 * ks);
+}
+
+TEST(Powder, ScaleInvariance) {
+  // Section 3.3.3: without a rate-dependent model nothing sets a length scale, so multiplying
+  // every size by 100 gives the same non-dimensional answer. The packing scales exactly (same
+  // seed: positions agree to 1e-12 of a radius); the run does not agree bit for bit, because
+  // lengths and times change by 100 and round differently, and the dynamic regime's vortical
+  // flow amplifies round-off (about 1-2% after 300 steps, measured). 5% is well inside the
+  // paper's own spread between scenes that should scale (Tables 10 and 11 differ by up to 40%).
+  // At 0.22 km/s, in the quasistatic regime: there the flow is laminar and the two runs take
+  // the same 720 steps (e_mkin/E_d 0.05966 for both between walls, 0.05352 for both with cut
+  // sides, equal to 1e-9, measured with the CLI's equivalent runs at results revision 3; before
+  // the packing dropped slivers at its clipped edges, one sliver at a cut side turned on
+  // round-off and the two sizes ended 2-5% apart). In the dynamic regime the vortical flow
+  // amplifies the round-off differences chaotically: at 1.1 km/s the two sizes ended 7% apart
+  // in time with E_mkin 7% apart, a difference of realisation, not of scale.
+  PackingRequest req;
+  req.sizes = small_scene(0.75, 0.81).sizes;
+  req.particles_across = 6;
+  req.particles_along = 4;
+  const Packing p_small = generate_packing(req);
+  req.sizes = small_scene(0.75, 81.0).sizes;
+  const Packing p_large = generate_packing(req);
+  ASSERT_EQ(p_small.disks.size(), p_large.disks.size());
+  for (std::size_t k = 0; k < p_small.disks.size(); ++k) {
+    EXPECT_NEAR(p_large.disks[k].x / 100, p_small.disks[k].x, 1e-12 * p_small.disks[k].r);
+    EXPECT_NEAR(p_large.disks[k].y / 100, p_small.disks[k].y, 1e-12 * p_small.disks[k].r);
+  }
+  for (BedSides sides : {BedSides::kWalls, BedSides::kCut}) {
+    SCOPED_TRACE(sides == BedSides::kCut ? "cut sides" : "walls");
+    PowderRunConfig c_small = small_scene(0.22, 0.81), c_large = small_scene(0.22, 81.0);
+    c_small.bed_sides = c_large.bed_sides = sides;
+    expect_same_non_dimensional_run(run_powder(c_small, nullptr, nullptr),
+                                    run_powder(c_large, nullptr, nullptr));
+  }
 }
 
 }  // namespace

@@ -19,8 +19,10 @@ using mesoshock::PackingRequest;
 
 // The paper's small Ni particles: uniform on 0.74-0.88 um.
 PackingRequest paper_request(double porosity, int across = 10, int along = 5,
-                             std::uint64_t seed = 1) {
+                             std::uint64_t seed = 1,
+                             mesoshock::BedSides sides = mesoshock::BedSides::kWalls) {
   PackingRequest r;
+  r.sides = sides;
   r.sizes = {{0.74e-6, 0.88e-6, 1.0}};
   r.porosity = porosity;
   r.particles_across = across;
@@ -89,17 +91,19 @@ INSTANTIATE_TEST_SUITE_P(PaperAndRange, PorosityTarget,
 TEST(Packing, PseudoGravityPacksToAboutEightyPercent) {
   // Section 3.1: "typically packs the particles to a density of approximately 80%". Averaged over
   // a wide bed and a few seeds, the sequential deposition of near-equal disks gives 0.78-0.84
-  // (the floor layer and the clipped top lower it slightly); 0.04 around 0.8 checks the
-  // algorithm.
-  double sum = 0;
-  for (std::uint64_t seed = 1; seed <= 4; ++seed)
-    sum += mesoshock::generate_packing(paper_request(0.4, 20, 10, seed)).packing_porosity;
-  EXPECT_NEAR(1 - sum / 4, 0.80, 0.04);
+  // (the floor layer, the side walls and the clipped top lower it slightly); 0.04 around 0.8
+  // checks the algorithm, with either kind of sides.
+  for (mesoshock::BedSides sides : {mesoshock::BedSides::kWalls, mesoshock::BedSides::kCut}) {
+    double sum = 0;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed)
+      sum += mesoshock::generate_packing(paper_request(0.4, 20, 10, seed, sides)).packing_porosity;
+    EXPECT_NEAR(1 - sum / 4, 0.80, 0.04);
+  }
 }
 
-TEST(Packing, GeometryOfTheBed) {
-  const PackingRequest req = paper_request(0.4);
-  const Packing p = mesoshock::generate_packing(req);
+// The checks every bed passes, walls or cut: drawn diameters, mean, S, size, count, no overlap
+// at S > 1, nothing above the top.
+void expect_bed_geometry(const Packing& p) {
   // Final diameters are the drawn ones (the paper keeps the original size distribution).
   for (const Disk& d : p.disks) {
     EXPECT_GE(2 * d.r, 0.74e-6);
@@ -108,7 +112,7 @@ TEST(Packing, GeometryOfTheBed) {
   // Mean of ~50 draws from U[0.74, 0.88]: sd of the mean 0.04/sqrt(50) = 0.006 um; 0.02 = 3 sd.
   EXPECT_NEAR(p.mean_diameter, 0.81e-6, 0.02e-6);
   // Porosity 0.4 from a ~0.2 packing: S^2 ~ (1 - 0.2) / (1 - 0.4), the area scaling of shrunk
-  // disks; clipping at the top edge makes it inexact, 3% covers that.
+  // disks; clipping at the edges makes it inexact, 3% covers that.
   const double s_expected = std::sqrt((1 - p.packing_porosity) / (1 - p.achieved_porosity));
   EXPECT_GT(p.scale_factor, 1.0);
   EXPECT_NEAR(p.scale_factor, s_expected, 0.03 * s_expected);
@@ -116,21 +120,17 @@ TEST(Packing, GeometryOfTheBed) {
   EXPECT_NEAR(p.width, p.scale_factor * 10 * 0.81e-6, 1e-18);
   EXPECT_NEAR(p.height, p.scale_factor * 5 * 0.81e-6, 1e-18);
   // About across * along particles: 80% area fraction of the unscaled bed holds 1.0 times that
-  // many disks, plus the clipped top row and the disks clipped by the two sides (about along
-  // each, at most 2 * along * 1.1 more); 0.8-1.6 allows for the random edges.
+  // many disks, plus the clipped top row and, cut, the disks clipped by the two sides (about
+  // along each); 0.8-1.6 allows for the random edges.
   const double n = static_cast<double>(p.disks.size());
   EXPECT_GT(n, 0.8 * 50);
   EXPECT_LT(n, 1.6 * 50);
   // With S > 1 the disks are disjoint (1e-9 d: rounding of the contact positions); every disk
-  // reaches into the bed, none lies entirely above it, and the bed is cut from a wider packing,
-  // so disks cross both side edges.
-  int crossing_left = 0, crossing_right = 0;
+  // reaches into the bed and none lies entirely above it.
   for (size_t a = 0; a < p.disks.size(); ++a) {
     const Disk& da = p.disks[a];
     EXPECT_GT(da.x + da.r, 0.0);
     EXPECT_LT(da.x - da.r, p.width);
-    crossing_left += da.x - da.r < 0;
-    crossing_right += da.x + da.r > p.width;
     EXPECT_GE(da.y - da.r, -1e-15);
     EXPECT_LT(da.y - da.r, p.height);
     for (size_t b = a + 1; b < p.disks.size(); ++b) {
@@ -138,8 +138,29 @@ TEST(Packing, GeometryOfTheBed) {
       EXPECT_GE(std::hypot(da.x - db.x, da.y - db.y), da.r + db.r - 1e-9 * p.mean_diameter);
     }
   }
-  EXPECT_GT(crossing_left, 0);
-  EXPECT_GT(crossing_right, 0);
+}
+
+TEST(Packing, GeometryOfTheBedBetweenWalls) {
+  const Packing p = mesoshock::generate_packing(paper_request(0.4));
+  expect_bed_geometry(p);
+  for (const Disk& d : p.disks) {  // inside the side walls
+    EXPECT_GE(d.x - d.r, -1e-15);
+    EXPECT_LE(d.x + d.r, p.width + 1e-15);
+  }
+}
+
+TEST(Packing, GeometryOfTheBedCutFromAWiderDeposition) {
+  const Packing p =
+      mesoshock::generate_packing(paper_request(0.4, 10, 5, 1, mesoshock::BedSides::kCut));
+  expect_bed_geometry(p);
+  int crossing_left = 0, crossing_right = 0;
+  for (const Disk& d : p.disks) {
+    crossing_left += d.x - d.r < 0;
+    crossing_right += d.x + d.r > p.width;
+  }
+  // Cut from the bulk, disks cross both sides (about one per diameter of height: 5 each).
+  EXPECT_GT(crossing_left, 1);
+  EXPECT_GT(crossing_right, 1);
 }
 
 // Porosity of the band x in [x0, x1] of the bed, from volume fractions on a grid of d/16 cells
@@ -155,65 +176,66 @@ double band_porosity(const Packing& p, double x0, double x1) {
   return 1.0 - solid / (static_cast<double>(nx) * ny);
 }
 
-TEST(Packing, NoWallLayerAlongTheSymmetryPlanes) {
-  // Disks deposited against a flat side wall stack into an ordered layer with large pores, which
-  // the side symmetry planes would mirror into channels no real powder has. Deposited in a box
-  // wall-free near the bed, the outermost diameter-wide bands must be as porous as the bed. At
-  // phi = 0.19 the wall layer made them 0.136 more porous than the bed on average over these 8
-  // bands (single bands 0.24-0.40 against 0.19); cut from the bulk they are -0.006. One band holds
-  // ~6 particles, and its porosity scatters with sd ~0.035 from seed to seed; the mean of 8 bands
-  // has sd ~0.012, and 0.04 is about 3 sd.
+// Mean over seeds 1-4 and both sides of (porosity of the outermost diameter-wide band - bed's).
+double side_band_excess(mesoshock::BedSides sides) {
   double excess = 0;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    const Packing p = mesoshock::generate_packing(paper_request(0.19, 10, 5, seed));
+    const Packing p = mesoshock::generate_packing(paper_request(0.19, 10, 5, seed, sides));
     const double d = p.mean_diameter;
     excess +=
         band_porosity(p, 0, d) + band_porosity(p, p.width - d, p.width) - 2 * p.achieved_porosity;
   }
-  EXPECT_NEAR(excess / 8, 0.0, 0.04);
+  return excess / 8;
 }
 
-TEST(Packing, NoSliversAtTheCutEdges) {
+TEST(Packing, CutSidesHaveNoWallLayer) {
+  // Disks deposited against a flat side wall stack into an ordered layer with large pores, which
+  // the side symmetry planes mirror into channels. A cut bed's outermost diameter-wide bands
+  // must be as porous as the bed: one band holds ~6 particles and its porosity scatters with
+  // sd ~0.035 from seed to seed, so the mean of 8 bands has sd ~0.012; 0.04 is about 3 sd
+  // (measured -0.006). Between walls the same bands are 0.136 more porous (single bands
+  // 0.24-0.40 against the bed's 0.19): more than 0.08 says the option changes what it claims to.
+  EXPECT_NEAR(side_band_excess(mesoshock::BedSides::kCut), 0.0, 0.04);
+  EXPECT_GT(side_band_excess(mesoshock::BedSides::kWalls), 0.08);
+}
+
+TEST(Packing, NoSliversAtTheClippedEdges) {
   // A disk clipped to a sliver thinner than a cell is a speck whose fate in the solver turns on
-  // round-off (it broke the 100x scale invariance of a quasistatic run by 2-5%). Every disk must
-  // reach a quarter of its radius into the bed; 0.24 allows for S being found again after the
-  // slivers are dropped (it moves by well under 4%).
-  for (double phi : {0.05, 0.19, 0.4, 0.7})
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      const Packing p = mesoshock::generate_packing(paper_request(phi, 10, 5, seed));
-      for (const Disk& d : p.disks) {
-        const double depth = std::min({d.x + d.r, p.width - (d.x - d.r), p.height - (d.y - d.r)});
-        EXPECT_GE(depth, 0.24 * d.r) << "phi " << phi << " seed " << seed;
+  // round-off (one broke the 100x scale invariance of a quasistatic cut-bed run by 2-5%). Every
+  // disk must reach a quarter of its radius into the bed; 0.24 allows for S being found again
+  // after the slivers are dropped (it moves by well under 4%).
+  for (mesoshock::BedSides sides : {mesoshock::BedSides::kWalls, mesoshock::BedSides::kCut})
+    for (double phi : {0.05, 0.19, 0.4, 0.7})
+      for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        const Packing p = mesoshock::generate_packing(paper_request(phi, 10, 5, seed, sides));
+        for (const Disk& d : p.disks) {
+          const double depth = std::min({d.x + d.r, p.width - (d.x - d.r), p.height - (d.y - d.r)});
+          EXPECT_GE(depth, 0.24 * d.r) << "phi " << phi << " seed " << seed;
+        }
       }
-    }
 }
 
 TEST(Packing, EveryDiskRestsOnSupportsBeforeRescaling) {
-  // Undo the magnification by S to get the deposited packing. A deposited disk is at rest on
-  // the floor, or on two earlier disks within rounding of contact distance; the supports can be
-  // above its centre when it is wedged sideways. Disks within one largest diameter of a side
-  // edge may rest on disks of the margin that was cut away, and are not checked.
+  // Undo the magnification by S to get the deposited packing. Between walls, a deposited disk
+  // is at rest on the floor, or on two supports (earlier disks or a side wall) within rounding
+  // of contact distance; the supports can be above its centre when it is wedged sideways.
   const Packing p = mesoshock::generate_packing(paper_request(0.4));
   const double s = p.scale_factor, w0 = p.width / s, tol = 1e-9 * p.mean_diameter;
-  int checked = 0;
   for (size_t a = 0; a < p.disks.size(); ++a) {
     const Disk& d = p.disks[a];
     const double x = d.x / s, y = d.y / s;
     if (std::abs(y - d.r) < tol) continue;  // on the floor
-    if (x < d.r + 0.88e-6 || x > w0 - d.r - 0.88e-6) continue;
-    ++checked;
-    int supports = 0;
+    int supports = (std::abs(x - d.r) < tol) + (std::abs(x - (w0 - d.r)) < tol);
     for (size_t b = 0; b < p.disks.size(); ++b) {
       const Disk& o = p.disks[b];
       if (b < a && std::abs(std::hypot(x - o.x / s, y - o.y / s) - d.r - o.r) < tol) ++supports;
     }
     EXPECT_GE(supports, 2) << "disk " << a;
   }
-  EXPECT_GT(checked, 25);  // most of the ~50 disks are away from the sides and the floor
   // Asking for the packing's own porosity leaves the packing nearly as deposited: S = 1 to
-  // within what the slivers dropped at the cut edges change. Each is under 7.2% of a disk
+  // within what the slivers dropped at the clipped top change. Each is under 7.2% of a disk
   // (a quarter radius deep), about 0.1% of this bed's area, and moves S by about half that;
-  // 0.005 allows four of them (this request drops disks worth 6e-4 in S).
+  // 0.005 allows four of them.
   const Packing q = mesoshock::generate_packing(paper_request(p.packing_porosity));
   EXPECT_NEAR(q.scale_factor, 1.0, 0.005);
 }

@@ -84,6 +84,20 @@ TEST(SpecTest, FidelityPresetsMapToTheEngineEnum) {
   EXPECT_DOUBLE_EQ(spec_to_engine(s).powder.cells_per_diameter, 0);  // the engine applies it
 }
 
+TEST(SpecTest, BedSidesMapToTheEngineEnumAndWallsHashAsUnset) {
+  auto s = table2_spec();
+  EXPECT_EQ(spec_to_engine(s).powder.bed_sides, BedSides::kWalls);  // unset: walls
+  const std::string unset = spec_hash(s);
+  s.set_bed_sides(v1::BED_SIDES_WALLS);
+  EXPECT_EQ(spec_to_engine(s).powder.bed_sides, BedSides::kWalls);
+  // Explicit walls is the same run as the unset field, and hashes as the specs stored before
+  // the field existed.
+  EXPECT_EQ(spec_hash(s), unset);
+  s.set_bed_sides(v1::BED_SIDES_CUT);
+  EXPECT_EQ(spec_to_engine(s).powder.bed_sides, BedSides::kCut);
+  EXPECT_NE(spec_hash(s), unset);  // another bed
+}
+
 struct BadCase {
   const char* name;
   void (*mutate)(v1::JobSpec&);
@@ -136,6 +150,8 @@ TEST(SpecTest, EveryBadFieldIsNamedWithItsRange) {
        "priority must be in [-1000, 1000] (got 5000)"},
       {"fidelity", [](v1::JobSpec& s) { s.set_fidelity(static_cast<v1::Fidelity>(7)); }, "fidelity",
        "fidelity must be one of FIDELITY_FAST, FIDELITY_STANDARD, FIDELITY_FINE (got 7)"},
+      {"bed sides", [](v1::JobSpec& s) { s.set_bed_sides(static_cast<v1::BedSides>(3)); },
+       "bed_sides", "bed_sides must be one of BED_SIDES_WALLS, BED_SIDES_CUT (got 3)"},
       {"label key", [](v1::JobSpec& s) { (*s.mutable_labels())["bad key"] = "v"; }, "labels",
        "labels keys may use letters, digits and _ - . / only (got 'bad key')"},
       {"cells without slab", [](v1::JobSpec& s) { s.set_cells(100); }, "cells",

@@ -62,7 +62,8 @@ TEST_P(PaperRow, AgreesWithThePaper) {
   EXPECT_LT(r.e_mkin, e_mkin * 2.5) << where;
   // The label. Known difference: the three "quasistatic, dynamic locally" rows at porosity
   // 0.18-0.19 and 0.48 km/s come out dynamic here (our E_mkin is 1.6-2.5x the paper's at that
-  // porosity); see docs/validation.md.
+  // porosity; beds with cut sides bring one of them to QDL at this mesh, but not at fine); see
+  // docs/validation.md and docs/validation-notes.md. The rows run between walls, the default.
   EXPECT_EQ(short_regime(r.regime), row.at("regime").get<std::string>()) << where;
 }
 

@@ -26,6 +26,10 @@ void add_scene_flags(CLI::App* app, SceneFlags& f, bool with_spec_option) {
   app->add_option("--seed", f.seed, "packing seed (default 1)");
   app->add_option("--fidelity", f.fidelity, "resolution preset: fast, standard (default), fine")
       ->check(CLI::IsMember({"fast", "standard", "fine"}));
+  app->add_option("--bed-sides", f.bed_sides,
+                  "the bed's side edges: walls (the deposition box, default) or cut (from the "
+                  "middle of a wider deposition, bulk packing at the sides)")
+      ->check(CLI::IsMember({"walls", "cut"}));
   app->add_option("--end-time-us", f.end_time_us,
                   "simulated time, us (default: until the shock has crossed the bed)");
   app->add_option("--frames", f.frames, "profile frames over the run (default: from the preset)");
@@ -79,6 +83,7 @@ v1::JobSpec build_job_spec(const SceneFlags& f, const std::string& spec_file) {
     if (*f.fidelity == "standard") s.set_fidelity(v1::FIDELITY_STANDARD);
     if (*f.fidelity == "fine") s.set_fidelity(v1::FIDELITY_FINE);
   }
+  if (f.bed_sides) s.set_bed_sides(*f.bed_sides == "cut" ? v1::BED_SIDES_CUT : v1::BED_SIDES_WALLS);
   if (f.end_time_us) s.set_end_time_us(*f.end_time_us);
   if (f.frames) s.set_frames(*f.frames);
   if (f.threads) s.set_threads(*f.threads);

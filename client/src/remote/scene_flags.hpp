@@ -21,7 +21,7 @@ struct SceneFlags {
   std::optional<int> particles_across, particles_along;
   std::optional<double> cells_per_diameter;
   std::optional<std::uint64_t> seed;
-  std::optional<std::string> fidelity;
+  std::optional<std::string> fidelity, bed_sides;
   std::optional<double> end_time_us;
   std::optional<int> frames, threads;
   bool slab = false;

@@ -11,9 +11,10 @@
 //   2  the macrokinetic energy of eq (36) from the plain mean of u_y across the row's powder
 //      (each cell by its area, the piston's dense layer left out), as the seed paper prints
 //      it (was the mass-weighted mean); E_mkin and the regime label move.
-//   3  powder beds cut from the middle of a wider deposition, without the ordered wall layer
-//      along the side symmetry planes: every packing for a given seed is new, and every powder
-//      result moves (gas, slab and general-scene results without a packed bed do not).
+//   3  packing: disks that would reach less than a quarter radius into the bed (slivers at its
+//      clipped top) are dropped and S found again, so the beds of some seeds change and their
+//      results move; new JobSpec option bed_sides (walls, the default and the only kind before,
+//      or cut from a wider deposition).
 namespace mesoshock {
 
 inline constexpr int kResultsRevision = 3;

@@ -69,8 +69,9 @@ struct PowderRunConfig {
   double cells_per_diameter = 0;  // 0: from the fidelity preset
   Fidelity fidelity = Fidelity::kStandard;
   std::uint64_t seed = 1;
-  double end_time = 0;  // s; 0: until the shock has crossed the bed (automatic)
-  int frames = 0;       // profile frames over the run; 0: from the preset
+  BedSides bed_sides = BedSides::kWalls;  // the bed's sides: deposition walls or cut (scene.hpp)
+  double end_time = 0;                    // s; 0: until the shock has crossed the bed (automatic)
+  int frames = 0;                         // profile frames over the run; 0: from the preset
   int threads = 1;
   bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
 };

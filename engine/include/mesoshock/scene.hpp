@@ -14,6 +14,14 @@ struct SizeInterval {
   double weight = 1.0;
 };
 
+// How the bed's sides are made (both are symmetry planes in the solver).
+// kWalls: the bed is the deposition box; disks fall between two flat side walls, as in a
+//   pseudo-gravity box, and the ones against a wall stack into an ordered layer with larger
+//   pores (at porosity 0.19 its diameter-wide bands are 0.136 more porous than the bed).
+// kCut: the bed is cut from the middle of a deposition two largest diameters wider on each
+//   side, so its sides are bulk packing and disks crossing them are clipped.
+enum class BedSides { kWalls, kCut };
+
 struct PackingRequest {
   std::vector<SizeInterval> sizes;
   double porosity = 0.4;      // requested 2D porosity of the bed, 0 <= phi <= 0.7
@@ -25,6 +33,7 @@ struct PackingRequest {
   // one in the deposited packing before the 1/S rescale, so disks that touched when deposited
   // (and collide first under compaction) never share a slot even where the rescale opened them.
   double contact_gap = 0;
+  BedSides sides = BedSides::kWalls;
 };
 
 struct Disk {
@@ -51,11 +60,12 @@ struct Packing {
 // Same request and seed give the same packing bit for bit.
 // Choices (details in src/scene/packing.cpp):
 // - Bed W0 = particles_across * E[d] by H0 = particles_along * E[d], E[d] the expected
-//   diameter of the distribution, cut from the middle of a deposition box two largest diameters
-//   wider on each side (no ordered wall layer along the symmetry planes). Disks are deposited
-//   until every column of width E[d] has a disk centre above H0 + E[d], so the packing below H0
-//   is complete; disks wholly outside the bed are dropped, disks crossing its top or its sides
-//   are clipped by it. The floor (the piston face) is a wall.
+//   diameter of the distribution: the deposition box itself (BedSides::kWalls), or a window cut
+//   from the middle of a box two largest diameters wider on each side (BedSides::kCut). Disks
+//   are deposited until every column of width E[d] has a disk centre above H0 + E[d], so the
+//   packing below H0 is complete; disks wholly outside the bed are dropped, disks crossing its
+//   top (or, cut, its sides) are clipped by it, and disks that would reach less than a quarter
+//   radius into it are dropped. The floor (the piston face) is a wall.
 // - The final disks have exactly the drawn diameters; the bed is the packing magnified by S
 //   (width S W0, height S H0), the same geometry as packing S d and shrinking by 1/S.
 // - Porosity above the packing's own (~0.2): S > 1, disjoint disks, exact clipped areas.

@@ -29,6 +29,7 @@ PowderSetup build_powder_setup(const PowderRunConfig& c) {
   req.particles_across = c.particles_across;
   req.particles_along = c.particles_along;
   req.seed = c.seed;
+  req.sides = c.bed_sides;
   ps.packing = generate_packing(req);
   const Packing& pk = ps.packing;
   ps.mean_diameter = pk.mean_diameter > 0 ? pk.mean_diameter : c.sizes[0].d_min;

@@ -2,21 +2,20 @@
 //
 // 1. Diameters are drawn by Monte Carlo from the requested distribution (uniform on an interval,
 //    or a weighted mixture of intervals).
-// 2. They are packed by pseudo-gravity deposition (deposition.cpp) into a box wider than the
-//    bed by two largest diameters on each side, until the packing is complete above
-//    H0 = particles_along * E[d] plus one mean diameter (so no later disk could still reach below
-//    H0). The bed is the window [0, W0] x [0, H0] cut from the middle of that box, with
-//    W0 = particles_across * E[d]: disks wholly outside it are dropped, disks crossing its top or
-//    its sides are clipped by it. Why a window and not the box itself: disks deposited against a
-//    flat side wall stack into an ordered layer with large pores (porosity 0.24-0.40 in the
-//    outermost diameter-wide bands of a 10-across bed at phi = 0.19, against 0.11-0.22 inside),
-//    and the side boundaries are the solver's symmetry planes, which mirror those pores into
-//    channels that a real packing does not have. Section 3.1 warns that pores of sizes absent
-//    from real powders produce spurious jetting; in our runs the wall bands held about half of
-//    the microkinetic energy at a fifth of the width. Cut from the bulk, the bed's porosity is
-//    uniform across its width and the raw packing is at ~80% area fraction as the paper says
-//    (0.19-0.21 porosity, against 0.22-0.25 with the walls). The floor stays a wall: it is the
-//    piston face.
+// 2. They are packed by pseudo-gravity deposition (deposition.cpp) until the packing is
+//    complete above H0 = particles_along * E[d] plus one mean diameter (so no later disk could
+//    still reach below H0). The bed is [0, W0] x [0, H0] with W0 = particles_across * E[d]:
+//    - BedSides::kWalls (default): the deposition box is the bed, its side walls the solver's
+//      symmetry planes. Disks against a flat wall stack into an ordered layer with large pores
+//      (porosity 0.24-0.40 in the outermost diameter-wide bands of a 10-across bed at
+//      phi = 0.19, against 0.11-0.22 inside), which the symmetry planes mirror into channels.
+//    - BedSides::kCut: the bed is a window cut from the middle of a box two largest diameters
+//      wider on each side, so its sides are bulk packing (section 3.1 rejects pores of sizes
+//      that real powders lack, because they jet); the raw packing is then at 0.19-0.21
+//      porosity, the paper's "approximately 80%" (0.22-0.25 with the walls).
+//    Disks wholly outside the bed are dropped, disks crossing its edges are clipped by it, and
+//    disks reaching less than a quarter radius into it are dropped (slivers: see is_sliver).
+//    The floor stays a wall in both: it is the piston face.
 // 3. The paper packs the distribution scaled by S and rescales the packed diameters by 1/S with
 //    the centres fixed; S is chosen so that the bed has the requested porosity. Equivalently (and
 //    so the final particles have exactly the drawn diameters, as the paper keeps "the original
@@ -180,8 +179,9 @@ Packing generate_packing(const PackingRequest& req) {
   }
 
   scene::Rng rng(req.seed);
-  // The deposition box: the bed plus a margin on each side, whose wall layers are cut away.
-  const double margin = 2 * sizes.d_max;
+  // The deposition box: the bed itself, or (cut) the bed plus a margin on each side whose wall
+  // layers are cut away.
+  const double margin = req.sides == BedSides::kCut ? 2 * sizes.d_max : 0.0;
   const double box_width = w0 + 2 * margin;
   // A few area-equivalents of the box (~across * along disks at 80% area fraction, plus the
   // layers above H0); the cap only stops a runaway for extreme spreads.
