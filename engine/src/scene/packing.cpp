@@ -191,9 +191,9 @@ Packing generate_packing(const PackingRequest& req) {
       scene::deposit_disks(box_width, h0 + sizes.mean, sizes.mean, max_disks, 0.5 * sizes.d_max,
                            sizes.mean, rng, [&] { return 0.5 * sizes.draw(rng); });
   for (Disk& d : packed) d.x -= margin;
-  // Disks that cannot reach the window at any S the root search visits (S >= 0.5 for every
-  // porosity above 0) are left out of the area sums; the rest are trimmed once S is known.
-  std::erase_if(packed, [&](const Disk& d) { return d.x + 2 * d.r <= 0 || d.x - 2 * d.r >= w0; });
+  // Disks that cannot reach the window at any S above 1/3 are left out of the area sums (cut
+  // beds need S >= 0.57 even at porosity 0.0005, measured); the rest are trimmed once S is known.
+  std::erase_if(packed, [&](const Disk& d) { return d.x + 3 * d.r <= 0 || d.x - 3 * d.r >= w0; });
 
   const double target = req.porosity;
   double s = solve_scale(packed, w0, h0, target);
