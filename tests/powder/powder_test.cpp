@@ -140,20 +140,21 @@ TEST(Powder, ScaleInvariance) {
   // round-off and the two sizes ended 2-5% apart). In the dynamic regime the vortical flow
   // amplifies the round-off differences chaotically: at 1.1 km/s the two sizes ended 7% apart
   // in time with E_mkin 7% apart, a difference of realisation, not of scale.
-  PackingRequest req;
-  req.sizes = small_scene(0.75, 0.81).sizes;
-  req.particles_across = 6;
-  req.particles_along = 4;
-  const Packing p_small = generate_packing(req);
-  req.sizes = small_scene(0.75, 81.0).sizes;
-  const Packing p_large = generate_packing(req);
-  ASSERT_EQ(p_small.disks.size(), p_large.disks.size());
-  for (std::size_t k = 0; k < p_small.disks.size(); ++k) {
-    EXPECT_NEAR(p_large.disks[k].x / 100, p_small.disks[k].x, 1e-12 * p_small.disks[k].r);
-    EXPECT_NEAR(p_large.disks[k].y / 100, p_small.disks[k].y, 1e-12 * p_small.disks[k].r);
-  }
   for (BedSides sides : {BedSides::kWalls, BedSides::kCut}) {
     SCOPED_TRACE(sides == BedSides::kCut ? "cut sides" : "walls");
+    PackingRequest req;
+    req.sizes = small_scene(0.75, 0.81).sizes;
+    req.particles_across = 6;
+    req.particles_along = 4;
+    req.sides = sides;
+    const Packing p_small = generate_packing(req);
+    req.sizes = small_scene(0.75, 81.0).sizes;
+    const Packing p_large = generate_packing(req);
+    ASSERT_EQ(p_small.disks.size(), p_large.disks.size());
+    for (std::size_t k = 0; k < p_small.disks.size(); ++k) {
+      EXPECT_NEAR(p_large.disks[k].x / 100, p_small.disks[k].x, 1e-12 * p_small.disks[k].r);
+      EXPECT_NEAR(p_large.disks[k].y / 100, p_small.disks[k].y, 1e-12 * p_small.disks[k].r);
+    }
     PowderRunConfig c_small = small_scene(0.22, 0.81), c_large = small_scene(0.22, 81.0);
     c_small.bed_sides = c_large.bed_sides = sides;
     expect_same_non_dimensional_run(run_powder(c_small, nullptr, nullptr),

@@ -202,15 +202,17 @@ TEST(Packing, CutSidesHaveNoWallLayer) {
 TEST(Packing, NoSliversAtTheClippedEdges) {
   // A disk clipped to a sliver thinner than a cell is a speck whose fate in the solver turns on
   // round-off (one broke the 100x scale invariance of a quasistatic cut-bed run by 2-5%). Every
-  // disk must reach a quarter of its radius into the bed; 0.24 allows for S being found again
-  // after the slivers are dropped (it moves by well under 4%).
+  // disk must reach a quarter of its radius into the bed; the packing ensures it at the final S,
+  // so only rounding (1e-9 r) is allowed. Seeds 1-40: with slivers chosen once, at the first S,
+  // seeds 7 and 10 between walls and 16, 26 and 34 cut kept disks 4e-5 to 1e-3 r deep that had
+  // come in when S was found again.
   for (mesoshock::BedSides sides : {mesoshock::BedSides::kWalls, mesoshock::BedSides::kCut})
-    for (double phi : {0.05, 0.19, 0.4, 0.7})
-      for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    for (double phi : {0.05, 0.19, 0.25, 0.4, 0.7})
+      for (std::uint64_t seed = 1; seed <= 40; ++seed) {
         const Packing p = mesoshock::generate_packing(paper_request(phi, 10, 5, seed, sides));
         for (const Disk& d : p.disks) {
           const double depth = std::min({d.x + d.r, p.width - (d.x - d.r), p.height - (d.y - d.r)});
-          EXPECT_GE(depth, 0.24 * d.r) << "phi " << phi << " seed " << seed;
+          ASSERT_GE(depth, (0.25 - 1e-9) * d.r) << "phi " << phi << " seed " << seed;
         }
       }
 }

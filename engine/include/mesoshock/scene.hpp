@@ -53,7 +53,7 @@ struct Packing {
   // Porosity 0 exactly: a fully dense block [0,width] x [0,height] with no disks (a finite set
   // of disks cannot tile a rectangle). rasterise() fills it with slot 0; n_slots is 1.
   bool solid_bed = false;
-  double packing_porosity = 0;  // porosity of the raw pseudo-gravity packing (S = 1) in the bed
+  double packing_porosity = 0;  // of the deposited packing (S = 1) in the bed, all disks
 };
 
 // Throws std::invalid_argument naming the field for an impossible request.

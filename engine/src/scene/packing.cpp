@@ -185,23 +185,33 @@ Packing generate_packing(const PackingRequest& req) {
   const double box_width = w0 + 2 * margin;
   // A few area-equivalents of the box (~across * along disks at 80% area fraction, plus the
   // layers above H0); the cap only stops a runaway for extreme spreads.
-  const int box_across = static_cast<int>(std::ceil(box_width / sizes.mean));
+  const int box_across =
+      req.particles_across + static_cast<int>(std::ceil(2 * margin / sizes.mean));
   const int max_disks = 4 * box_across * (req.particles_along + 3) + 100;
   std::vector<Disk> packed =
       scene::deposit_disks(box_width, h0 + sizes.mean, sizes.mean, max_disks, 0.5 * sizes.d_max,
                            sizes.mean, rng, [&] { return 0.5 * sizes.draw(rng); });
   for (Disk& d : packed) d.x -= margin;
+  // The deposited packing's own porosity in the bed (S = 1), before anything is dropped.
+  const double phi1 = porosity_at(packed, w0, h0, 1.0);
   // Disks that cannot reach the window at any S above 1/3 are left out of the area sums (cut
-  // beds need S >= 0.57 even at porosity 0.0005, measured); the rest are trimmed once S is known.
+  // beds need S >= 0.57 even at porosity 0.0005, measured); if a bed ever needs S below that,
+  // the search is done again with every disk.
+  const std::vector<Disk> deposited = packed;
   std::erase_if(packed, [&](const Disk& d) { return d.x + 3 * d.r <= 0 || d.x - 3 * d.r >= w0; });
 
   const double target = req.porosity;
   double s = solve_scale(packed, w0, h0, target);
-  // Slivers at the cut edges are dropped and S found again without them (the removal is decided
-  // at the first S, so the second search sees a fixed set of disks and a continuous porosity).
-  if (std::erase_if(packed, [&](const Disk& d) { return is_sliver(d, w0, h0, s); }) > 0)
+  if (s < 1.0 / 3.0) {
+    packed = deposited;
     s = solve_scale(packed, w0, h0, target);
-  const double phi1 = porosity_at(packed, w0, h0, 1.0);  // the deposited packing's own
+  }
+  // Slivers are dropped and S found again without them, until none is left: each search sees a
+  // fixed set of disks (a continuous porosity). Dropping disks raises the porosity at a given S,
+  // so S only falls, the disks kept only reach deeper, and only a disk that was just outside
+  // can come in as a new sliver; the loop ends because disks are finite.
+  while (std::erase_if(packed, [&](const Disk& d) { return is_sliver(d, w0, h0, s); }) > 0)
+    s = solve_scale(packed, w0, h0, target);
 
   // Disks that end up entirely above the bed or beside it are dropped (those crossing its edges
   // are clipped by it; they never changed the porosity, which counts only the window).
