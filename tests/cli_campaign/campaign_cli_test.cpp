@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -100,6 +101,41 @@ TEST_F(CampaignCli, GridOfTwoJobsSucceedsWithRegimesAndPrediction) {
   ASSERT_EQ(p.status, 0) << p.out;
   EXPECT_NE(p.out.find(prefix + "_profiles.png"), std::string::npos) << p.out;
   EXPECT_GT(fs::file_size(prefix + "_profiles.png"), 1000u);
+}
+
+TEST_F(CampaignCli, BedSidesReachTheJobs) {
+  // A campaign of cut beds runs the same job as `mesoshock run --bed-sides cut` locally: the
+  // same E_mkin to the bit (same engine, same spec), and not the walls' (another bed).
+  const std::string scene =
+      "--material ni-alloy-1 --porosity 0.4 --velocity 1.1 --d-min 0.74 --d-max 0.88 "
+      "--fidelity fast --particles-across 3 --particles-along 2 --output json --no-record";
+  const Output cut_local = run("run " + scene + " --bed-sides cut");
+  const Output walls_local = run("run " + scene);
+  ASSERT_EQ(cut_local.status, 0) << cut_local.out;
+  ASSERT_EQ(walls_local.status, 0) << walls_local.out;
+  // `run --output json` prints the result as its last line.
+  auto e_mkin = [](const std::string& out) {
+    const std::string last = out.substr(out.find_last_of('\n', out.size() - 2) + 1);
+    return nlohmann::json::parse(last).at("e_mkin_kj_kg").get<double>();
+  };
+  const double cut_e = e_mkin(cut_local.out), walls_e = e_mkin(walls_local.out);
+  const Output o =
+      run("campaign --materials ni-alloy-1 --porosities 0.4 --velocities 1.1 --sizes 0.74-0.88 "
+          "--fidelity fast --particles-across 3 --particles-along 2 --bed-sides cut --name cut "
+          "--server " +
+          addr_ + " --output json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto jobs = nlohmann::json::parse(o.out).at("jobs");
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0].at("e_mkin_kj_kg").get<double>(), cut_e);
+  EXPECT_NE(jobs[0].at("e_mkin_kj_kg").get<double>(), walls_e);
+  // A campaign file with another value is refused before anything is submitted.
+  const fs::path file = dir_ / "bad_sides.json";
+  std::ofstream(file) << R"({"materials": ["ni-alloy-1"], "porosities": [0.4],
+    "velocities_km_s": [1.1], "sizes_um": [[0.74, 0.88]], "bed_sides": "sides"})";
+  const Output bad = run("campaign " + file.string() + " --server " + addr_, "&1");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("bed_sides must be"), std::string::npos) << bad.out;
 }
 
 TEST_F(CampaignCli, BadInputExitsTwo) {

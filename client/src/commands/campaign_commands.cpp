@@ -2,10 +2,12 @@
 //   mesoshock campaign [FILE.json] [--materials a,b] [--porosities 0.2,0.4]
 //                      [--velocities 0.22,0.75,1.1] [--sizes 0.74-0.88,2.22-2.64] [--seeds 1,2]
 //                      [--fidelity fast|standard|fine] [--particles-across N]
-//                      [--particles-along N] [--name NAME] [--server ADDR] [--no-wait]
+//                      [--particles-along N] [--bed-sides walls|cut] [--name NAME]
+//                      [--server ADDR] [--no-wait]
 //                      [--output table|json]
 // FILE.json: {"name", "materials", "porosities", "velocities_km_s", "sizes_um": [[dmin, dmax]],
-// "seeds", "fidelity", "particles_across", "particles_along"}; flags override the file.
+// "seeds", "fidelity", "particles_across", "particles_along", "bed_sides": "walls"|"cut"};
+// flags override the file.
 // The grid is materials x porosities x velocities x sizes x seeds, one job each, labelled
 // campaign=NAME, material=..., porosity=..., velocity=....
 // Exit codes: 0 all jobs succeeded, 1 some failed, 2 bad input, 3 server unreachable.
@@ -50,7 +52,7 @@ struct CampaignOptions {
   std::vector<double> porosities, velocities;
   std::vector<std::string> sizes;
   std::vector<std::uint64_t> seeds;
-  std::optional<std::string> fidelity;
+  std::optional<std::string> fidelity, bed_sides;
   std::optional<int> particles_across, particles_along;
   std::string name;
   ConnectionFlags conn;
@@ -67,6 +69,7 @@ struct Campaign {
   std::vector<std::uint64_t> seeds{1};
   std::string fidelity = "standard";
   int particles_across = 0, particles_along = 0;
+  std::string bed_sides = "walls";
 };
 
 struct CampaignJob {
@@ -148,6 +151,11 @@ Campaign load_campaign(const CampaignOptions& o) {
           c.particles_across = value.get<int>();
         } else if (key == "particles_along") {
           c.particles_along = value.get<int>();
+        } else if (key == "bed_sides") {
+          c.bed_sides = value.get<std::string>();
+          if (c.bed_sides != "walls" && c.bed_sides != "cut")
+            throw std::invalid_argument("bed_sides must be \"walls\" or \"cut\" (got \"" +
+                                        c.bed_sides + "\")");
         } else {
           throw std::invalid_argument("unknown key '" + key + "'");
         }
@@ -168,6 +176,7 @@ Campaign load_campaign(const CampaignOptions& o) {
   if (o.fidelity) c.fidelity = *o.fidelity;
   if (o.particles_across) c.particles_across = *o.particles_across;
   if (o.particles_along) c.particles_along = *o.particles_along;
+  if (o.bed_sides) c.bed_sides = *o.bed_sides;
 
   if (c.materials.empty()) throw std::invalid_argument("no materials (--materials a,b)");
   if (c.porosities.empty()) throw std::invalid_argument("no porosities (--porosities 0.2,0.4)");
@@ -326,6 +335,7 @@ int campaign_command(const CampaignOptions& o) {
             spec.set_fidelity(parse_fidelity(c.fidelity));
             if (c.particles_across > 0) spec.set_particles_across(c.particles_across);
             if (c.particles_along > 0) spec.set_particles_along(c.particles_along);
+            if (c.bed_sides == "cut") spec.set_bed_sides(v1::BED_SIDES_CUT);
             auto& labels = *spec.mutable_labels();
             labels["campaign"] = c.name;
             labels["material"] = c.materials[m];
@@ -414,7 +424,8 @@ void add_campaign_command(CLI::App& app, CliContext& ctx) {
       "server, wait for them and print the regime map with P_c1, P_c2 and P_st");
   sub->add_option("file", o->file,
                   "campaign file (JSON: name, materials, porosities, velocities_km_s, sizes_um, "
-                  "seeds, fidelity, particles_across, particles_along); flags override it")
+                  "seeds, fidelity, particles_across, particles_along, bed_sides); flags "
+                  "override it")
       ->check(CLI::ExistingFile);
   sub->add_option("--materials", o->materials, "materials (library names or files), a,b")
       ->delimiter(',');
@@ -428,6 +439,8 @@ void add_campaign_command(CLI::App& app, CliContext& ctx) {
       ->check(CLI::IsMember({"fast", "standard", "fine"}));
   sub->add_option("--particles-across", o->particles_across, "particles across the bed");
   sub->add_option("--particles-along", o->particles_along, "particles along the shock");
+  sub->add_option("--bed-sides", o->bed_sides, "the beds' side edges: walls (default) or cut")
+      ->check(CLI::IsMember({"walls", "cut"}));
   sub->add_option("--name", o->name, "campaign label (default campaign-<UTC timestamp>)");
   add_connection_flags(sub, o->conn);
   sub->add_flag("--no-wait", o->no_wait, "submit and print the job ids, do not wait");
