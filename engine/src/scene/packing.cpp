@@ -194,18 +194,9 @@ Packing generate_packing(const PackingRequest& req) {
   for (Disk& d : packed) d.x -= margin;
   // The deposited packing's own porosity in the bed (S = 1), before anything is dropped.
   const double phi1 = porosity_at(packed, w0, h0, 1.0);
-  // Disks that cannot reach the window at any S above 1/3 are left out of the area sums (cut
-  // beds need S >= 0.57 even at porosity 0.0005, measured); if a bed ever needs S below that,
-  // the search is done again with every disk.
-  const std::vector<Disk> deposited = packed;
-  std::erase_if(packed, [&](const Disk& d) { return d.x + 3 * d.r <= 0 || d.x - 3 * d.r >= w0; });
-
   const double target = req.porosity;
+  // Disks of the margin that never reach the window add nothing to the clipped areas.
   double s = solve_scale(packed, w0, h0, target);
-  if (s < 1.0 / 3.0) {
-    packed = deposited;
-    s = solve_scale(packed, w0, h0, target);
-  }
   // Slivers are dropped and S found again without them, until none is left: each search sees a
   // fixed set of disks (a continuous porosity). Dropping disks raises the porosity at a given S,
   // so S only falls, the disks kept only reach deeper, and only a disk that was just outside
