@@ -21,3 +21,8 @@ if(TARGET mesoshock)
             --work ${CMAKE_CURRENT_BINARY_DIR}/smoke)
   set_tests_properties(accuracy.smoke PROPERTIES LABELS accuracy TIMEOUT 300)
 endif()
+
+add_test(NAME accuracy.seed_spread
+  COMMAND ${MESOSHOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/seed_spread_test.py
+          --scripts ${PROJECT_SOURCE_DIR}/scripts)
+set_tests_properties(accuracy.seed_spread PROPERTIES LABELS accuracy TIMEOUT 60)

@@ -104,6 +104,7 @@ struct PowderRunResult {
   double e_d = 0;                // geometrically necessary energy, J/kg
   double e_int_behind = 0;       // J/kg, specific internal energy of the compacted layer
   double e_mkin_collapse = 0;    // J/kg of dense material, at the row of complete pore collapse
+  std::vector<double> e_mkin_frame_peaks;  // J/kg of dense material, each counted frame's peak
   double shock_width_over_d = 0;
   double achieved_porosity = 0;
   double us = 0;  // measured compaction-front speed, m/s

@@ -109,6 +109,7 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
     sum_pcal += 0.5 * (pmax + pmin);
     sum_eint += e_collapse / rho_solid;
     sum_mkin += mkin / rho_solid;
+    pm.e_mkin_frame_peaks.push_back(mkin / rho_solid);
     sum_mkin_collapse += mkin_collapse / rho_solid;
     ++n;
     // Front thickness: the 0.1-0.9 rise of the mean particle velocity across the front

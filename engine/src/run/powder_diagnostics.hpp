@@ -20,6 +20,9 @@ struct PowderMeasures {
   double e_mkin_peak = 0;      // J/kg of dense material
   double e_int_behind = 0;     // J/kg of the material itself, mean over the compacted layer
   double e_mkin_collapse = 0;  // J/kg of dense material, at the row of complete pore collapse
+  // The peak of each frame that counts, in frame order (J/kg of dense material): e_mkin_peak
+  // is their mean. The paper read one moment per run, so its value is one draw from these.
+  std::vector<double> e_mkin_frame_peaks;
   double width_over_d = 0;
   double front_speed = 0;  // m/s
   int frames_used = 0;

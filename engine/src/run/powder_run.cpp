@@ -28,6 +28,29 @@ constexpr double kMinVelocity = 20.0, kMaxVelocity = 5000.0;  // m/s
 constexpr double kMinDiameter = 0.1e-6, kMaxDiameter = 1e-3;  // m
 constexpr double kMaxCells = 2.0e7;
 
+// Quantile q of sorted values, linear between neighbours (the median of an even count is the
+// mean of the middle two).
+double quantile(const std::vector<double>& sorted, double q) {
+  const double at = q * static_cast<double>(sorted.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(at));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (at - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+}
+
+// How the per-frame peak of E_mkin spreads over the frames whose mean is e_mkin_kj_kg.
+nlohmann::json frame_peaks_to_json(std::vector<double> peaks) {
+  nlohmann::json j = {{"frames", peaks.size()}};
+  if (peaks.empty()) return j;
+  std::sort(peaks.begin(), peaks.end());
+  using units::j_kg_to_kj_kg;
+  j["min"] = j_kg_to_kj_kg(peaks.front());
+  j["p25"] = j_kg_to_kj_kg(quantile(peaks, 0.25));
+  j["median"] = j_kg_to_kj_kg(quantile(peaks, 0.5));
+  j["p75"] = j_kg_to_kj_kg(quantile(peaks, 0.75));
+  j["max"] = j_kg_to_kj_kg(peaks.back());
+  return j;
+}
+
 }  // namespace
 
 double fidelity_cells_per_diameter(Fidelity f) {
@@ -112,6 +135,7 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   r.e_mkin = pm.e_mkin_peak;
   r.e_int_behind = pm.e_int_behind;
   r.e_mkin_collapse = pm.e_mkin_collapse;
+  r.e_mkin_frame_peaks = pm.e_mkin_frame_peaks;
   r.shock_width_over_d = pm.width_over_d;
   r.us = pm.front_speed;
   r.p_st = pm.rho_final > rho_00
@@ -134,6 +158,7 @@ nlohmann::json result_to_json(const PowderRunResult& r) {
           {"e_d_kj_kg", j_kg_to_kj_kg(r.e_d)},
           {"e_int_behind_kj_kg", j_kg_to_kj_kg(r.e_int_behind)},
           {"e_mkin_collapse_kj_kg", j_kg_to_kj_kg(r.e_mkin_collapse)},
+          {"e_mkin_frames_kj_kg", frame_peaks_to_json(r.e_mkin_frame_peaks)},
           {"shock_width_over_d", r.shock_width_over_d},
           {"achieved_porosity", r.achieved_porosity},
           {"us_km_s", m_s_to_km_s(r.us)},

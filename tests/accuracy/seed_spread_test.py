@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Unit test of scripts/seed_spread.py's report: synthetic seeds with known labels and energies,
+so the counts, medians, ranges and the paper's own spread it prints can be checked exactly."""
+import argparse
+import sys
+import unittest
+
+ARGS = None
+QS, QDL, D = ("REGIME_QUASISTATIC", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY", "REGIME_DYNAMIC")
+
+
+def paper_row(table, d_min, d_max, u, regime, e_mkin, e_int):
+    return {"table": table, "material": "ni-alloy-1", "porosity": 0.4, "d_min": d_min,
+            "d_max": d_max, "u": u, "along": 5, "regime": regime, "e_mkin": e_mkin, "e_int": e_int}
+
+
+def run(regime, e_mkin, e_int, frame_lo, frame_hi, e_d=50.0):
+    return {"regime": regime, "e_mkin_kj_kg": e_mkin, "e_int_kj_kg": e_int, "e_d_kj_kg": e_d,
+            "e_mkin_frames_kj_kg": {"frames": 10, "min": frame_lo, "max": frame_hi}}
+
+
+def case():
+    rows = [paper_row("2/10", 0.74, 0.88, 0.75, "D", 66.0, 217.0),
+            paper_row("3/11", 2.22, 2.64, 0.75, "D", 44.0, 155.0),  # same condition, 3x the size
+            paper_row("7/16", 0.74, 0.88, 0.48, "QDL", 20.0, 55.0)]
+    per_row = [
+        # D in every seed; the paper's 66 inside [60, 80].
+        [run(D, 60.0, 250.0, 40.0, 90.0), run(D, 70.0, 240.0, 50.0, 95.0), run(D, 80.0, 260.0, 55.0, 99.0)],
+        # The same seeds as the row above (the model has no length scale); the paper's 44 is
+        # below the seeds' range but inside the frames'.
+        [run(D, 60.0, 250.0, 40.0, 90.0), run(D, 70.0, 240.0, 50.0, 95.0), run(D, 80.0, 260.0, 55.0, 99.0)],
+        # Two seeds D, one QDL: majority D, the paper's QDL seen once; 20 below every frame.
+        [run(D, 40.0, 80.0, 30.0, 50.0), run(QDL, 30.0, 70.0, 25.0, 45.0), run(D, 45.0, 90.0, 35.0, 60.0)],
+    ]
+    meta = {"seeds": 3, "first_seed": 1, "fidelity": "standard", "bed_sides": "walls",
+            "commit": "abc1234"}
+    return rows, per_row, meta
+
+
+class SeedSpreadTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        sys.path.insert(0, ARGS.scripts)
+        global seed_spread
+        import seed_spread  # noqa: F401
+
+    def test_counts_ranges_and_frames(self):
+        md = seed_spread.render(*case())
+        self.assertIn("at commit abc1234", md)
+        self.assertIn("our most frequent label on **2 of 3** rows and is given by at least one "
+                      "seed on **3 of 3**", md)
+        self.assertIn("inside our range over the seeds on 1 of 3 rows", md)
+        self.assertIn("highest single frame's peak (over all seeds) on 2 of 3 rows, and below "
+                      "every frame's peak on 1.", md)
+        # Medians and ranges of E_mkin, E_mkin/E_ds (E_ds = 50) and E_int; the frames' extremes.
+        self.assertIn("| 2/10 | ni-alloy-1 | 0.4 | 0.74-0.88 | 0.75 | 5 | D | 0 / 0 / 3 | 66.0 "
+                      "| 70.0 [60.0-80.0] | 40.0-99.0 | 1.32 | 1.40 [1.20-1.60] | 217.0 "
+                      "| 250.0 [240.0-260.0] |", md)
+        # The row whose majority is not the paper's label is marked.
+        self.assertIn("| QDL | **0 / 1 / 2** | 20.0 | 40.0 [30.0-45.0] | 25.0-60.0 | 0.40 |", md)
+
+    def test_paper_spread_pairs_rows_that_differ_only_in_size(self):
+        md = seed_spread.render(*case())
+        self.assertIn("| ni-alloy-1 | 0.4 | 0.75 | 0.74-0.88, 2.22-2.64 | 66.0, 44.0 | 1.50 "
+                      "| 217.0, 155.0 | 1.40 |", md)
+        # The 0.48 km/s row has no partner and gets no line of its own there.
+        self.assertEqual(sum(1 for l in md.splitlines() if l.startswith("| ni-alloy-1 | 0.4 |")), 1)
+
+    def test_failed_seed_is_listed_not_counted(self):
+        rows, per_row, meta = case()
+        per_row[2][1] = {"_failed": "time step collapsed"}
+        md = seed_spread.render(rows, per_row, meta)
+        self.assertIn("- 1 run(s) failed; they are listed in the table and not counted.", md)
+        self.assertIn("| QDL | **0 / 0 / 2 (1 failed: time step collapsed)** | 20.0 "
+                      "| 42.5 [40.0-45.0] |", md)
+        self.assertIn("is given by at least one seed on **2 of 3**", md)
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scripts", required=True)
+    ARGS, rest = ap.parse_known_args()
+    unittest.main(argv=[sys.argv[0]] + rest)
