@@ -17,12 +17,12 @@ import concurrent.futures
 import json
 import os
 import statistics
-import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+from preset_trade import git_head  # noqa: E402
 from validation import REGIME, run_row  # noqa: E402  (one way to run a row, shared)
 
 LABELS = ("QS", "QDL", "D")
@@ -159,14 +159,6 @@ def render(rows, per_row, meta):
                          f"| {g['e_int_ratio']:.2f} |")
         lines.append("")
     return "\n".join(lines) + "\n"
-
-
-def git_head():
-    try:
-        return subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
-                              capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def main():
