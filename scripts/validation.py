@@ -110,6 +110,9 @@ def main():
                  "0.1-0.9 rise of the "
                  "mean particle velocity over the mean diameter. Energies are divided by the solid density, as "
                  "the paper's tables.\n")
+    lines.append("The same rows over packing seeds 1-8, with the spread of single frames and the paper's own "
+                 "spread between rows that differ only in particle size: docs/validation-seeds.md "
+                 "(`python3 scripts/seed_spread.py`). Why three labels differ: docs/validation-notes.md.\n")
     open(args.out, "w").write("\n".join(lines) + "\n")
     print(f"wrote {args.out}: {agree}/{len(rows)} labels match")
     return 0
