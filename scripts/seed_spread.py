@@ -8,7 +8,7 @@ in the same ratio: the model has no length scale, section 3.3.3), which is the s
 itself shows for one condition.
 
     python3 scripts/seed_spread.py [--seeds 8] [--first-seed 1] [--fidelity standard]
-                                   [--bed-sides walls] [--jobs 2] [--out docs/validation-seeds.md]
+                                   [--bed-sides walls|cut] [--jobs 2] [--out FILE.md]
                                    [--json out.json] [--from-json saved.json]
 """
 import argparse
@@ -169,7 +169,8 @@ def main():
     ap.add_argument("--seeds", type=int, default=8, help="how many seeds per row, >= 2")
     ap.add_argument("--first-seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "validation-seeds.md"))
+    ap.add_argument("--out", default="",
+                    help="default docs/validation-seeds.md, docs/validation-seeds-cut.md for cut sides")
     ap.add_argument("--json", default="", help="also save the raw results here")
     ap.add_argument("--from-json", default="", help="render saved results instead of running")
     args = ap.parse_args()
@@ -177,6 +178,9 @@ def main():
         ap.error(f"--seeds must be at least 2 (got {args.seeds})")
     if args.first_seed < 0:
         ap.error(f"--first-seed must be >= 0 (got {args.first_seed})")
+    if not args.out:
+        name = "validation-seeds.md" if args.bed_sides == "walls" else "validation-seeds-cut.md"
+        args.out = os.path.join(ROOT, "docs", name)
     rows = json.load(open(os.path.join(HERE, "paper_rows.json")))["rows"]
     meta = {"seeds": args.seeds, "first_seed": args.first_seed, "fidelity": args.fidelity,
             "bed_sides": args.bed_sides, "commit": git_head()}
