@@ -75,6 +75,36 @@ class SeedSpreadTest(unittest.TestCase):
                       "| 42.5 [40.0-45.0] |", md)
         self.assertIn("is given by at least one seed on **2 of 3**", md)
 
+    def test_a_tie_is_no_match(self):
+        rows, per_row, meta = case()
+        per_row[2] = per_row[2][:2]  # D and QDL once each
+        md = seed_spread.render(rows, per_row, meta)
+        self.assertIn("most frequent label on **2 of 3** rows and is given by at least one seed on "
+                      "**3 of 3**; 1 row(s) have two labels tied for most frequent, which counts as "
+                      "no match.", md)
+        self.assertIn("| QDL | **0 / 1 / 1** |", md)
+
+    def test_a_row_without_any_run_stays_in_the_count(self):
+        rows, per_row, meta = case()
+        per_row[0] = [{"_failed": "bad input"}] * 3
+        md = seed_spread.render(rows, per_row, meta)
+        self.assertIn("most frequent label on **1 of 3** rows", md)
+        self.assertIn("- 3 run(s) failed; they are listed in the table and not counted (1 row(s) "
+                      "have no run at all and count as no match).", md)
+        self.assertIn("| D | 0 / 0 / 0 (3 failed: bad input) | 66.0 | - | - | - | - | 217.0 | - |", md)
+
+    def test_fluid_and_missing_frames(self):
+        rows, per_row, meta = case()
+        # E_ds = 0 (a fluid): no ratio; a result without frame peaks: no single-frame range.
+        per_row[1] = [dict(r, e_d_kj_kg=0.0) for r in per_row[1]]
+        for r in per_row[1]:
+            del r["e_mkin_frames_kj_kg"]
+        md = seed_spread.render(rows, per_row, meta)
+        self.assertIn("| D | 0 / 0 / 3 | 44.0 | 70.0 [60.0-80.0] | - | - | - | 155.0 "
+                      "| 250.0 [240.0-260.0] |", md)
+        self.assertIn("highest single frame's peak (over all seeds) on 1 of 3 rows, and below "
+                      "every frame's peak on 1.", md)
+
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()

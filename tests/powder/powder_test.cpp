@@ -97,8 +97,8 @@ TEST(Powder, StationaryShockInternalEnergyIsHalfUSquared) {
   EXPECT_NEAR(r.e_int_behind, half_u2, 0.15 * half_u2);
   expect_sane_fields(r);
   // The reported peak E_mkin is the mean of the counted frames' peaks, which are kept one per
-  // frame (the JSON's e_mkin_frames_kj_kg): a sum of positive terms, so only round-off of the
-  // summation order may separate them. The front moves through a random bed, so the single
+  // frame (the JSON's e_mkin_frames_kj_kg), summed here in the order the engine sums them: the
+  // same to the last bits (4 ulps allowed). The front moves through a random bed, so the single
   // frames must differ; several frames count once two diameters are compacted.
   const auto& peaks = r.e_mkin_frame_peaks;
   ASSERT_GE(peaks.size(), 5u);
@@ -108,12 +108,12 @@ TEST(Powder, StationaryShockInternalEnergyIsHalfUSquared) {
     lo = std::min(lo, p);
     hi = std::max(hi, p);
   }
-  EXPECT_NEAR(sum / static_cast<double>(peaks.size()), r.e_mkin, 1e-12 * r.e_mkin);
+  EXPECT_DOUBLE_EQ(sum / static_cast<double>(peaks.size()), r.e_mkin);
   EXPECT_GT(hi, 1.05 * lo);
   const nlohmann::json j = result_to_json(r).at("e_mkin_frames_kj_kg");
   EXPECT_EQ(j.at("frames").get<std::size_t>(), peaks.size());
-  EXPECT_NEAR(j.at("min").get<double>(), lo / 1e3, 1e-12 * lo);
-  EXPECT_NEAR(j.at("max").get<double>(), hi / 1e3, 1e-12 * hi);
+  EXPECT_DOUBLE_EQ(j.at("min").get<double>(), lo / 1e3);  // J/kg to kJ/kg
+  EXPECT_DOUBLE_EQ(j.at("max").get<double>(), hi / 1e3);
   EXPECT_LE(j.at("p25").get<double>(), j.at("median").get<double>());
   EXPECT_LE(j.at("median").get<double>(), j.at("p75").get<double>());
 }

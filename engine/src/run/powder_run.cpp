@@ -29,7 +29,7 @@ constexpr double kMinDiameter = 0.1e-6, kMaxDiameter = 1e-3;  // m
 constexpr double kMaxCells = 2.0e7;
 
 // Quantile q of sorted values, linear between neighbours (the median of an even count is the
-// mean of the middle two).
+// mean of the middle two). The values must not be empty.
 double quantile(const std::vector<double>& sorted, double q) {
   const double at = q * static_cast<double>(sorted.size() - 1);
   const auto lo = static_cast<std::size_t>(std::floor(at));
