@@ -105,6 +105,16 @@ class SeedSpreadTest(unittest.TestCase):
         self.assertIn("highest single frame's peak (over all seeds) on 1 of 3 rows, and below "
                       "every frame's peak on 1.", md)
 
+    def test_rows_run_longer_pair_by_the_papers_length(self):
+        rows, per_row, meta = case()
+        # --particles-along 11: every row runs 11 long, the twins are paired by the paper's own
+        # lengths; here the second row's paper length differs, so nothing is paired.
+        rows = [dict(r, along=11, paper_along=5) for r in rows]
+        self.assertIn("| 0.75 | 11 | D |", seed_spread.render(rows, per_row, meta))
+        self.assertIn("## The paper's own spread", seed_spread.render(rows, per_row, meta))
+        rows[1]["paper_along"] = 11
+        self.assertNotIn("## The paper's own spread", seed_spread.render(rows, per_row, meta))
+
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
