@@ -199,11 +199,12 @@ def main():
     rows = json.load(open(os.path.join(HERE, "paper_rows.json")))["rows"]
     meta = {"seeds": args.seeds, "first_seed": args.first_seed, "fidelity": args.fidelity,
             "bed_sides": args.bed_sides, "along": args.particles_along, "commit": git_head()}
-    if args.from_json:
-        saved = json.load(open(args.from_json))
+    saved = json.load(open(args.from_json)) if args.from_json else None
+    if saved:
         meta.update(saved["meta"])
     if meta.get("along"):  # every row as long as asked, not as the paper ran it
         rows = [dict(r, along=meta["along"], paper_along=r["along"]) for r in rows]
+    if saved:
         per_row = saved["per_row"]
     else:
         seeds = range(args.first_seed, args.first_seed + args.seeds)

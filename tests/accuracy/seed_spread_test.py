@@ -115,6 +115,37 @@ class SeedSpreadTest(unittest.TestCase):
         rows[1]["paper_along"] = 11
         self.assertNotIn("## The paper's own spread", seed_spread.render(rows, per_row, meta))
 
+    def test_main_renders_saved_runs_without_running_any(self):
+        # Saved results for all the paper's rows; a binary that does not exist, so any attempt to
+        # run would show up as failed runs in the report. Once as the paper ran the rows, once
+        # all 11 particles long with cut sides.
+        import json
+        import os
+        import subprocess
+        import tempfile
+        with open(os.path.join(ARGS.scripts, "paper_rows.json")) as f:
+            n_rows = len(json.load(f)["rows"])
+        for extra, flags, along in (({}, "--fidelity standard --json ", None),
+                                    ({"bed_sides": "cut", "along": 11},
+                                     "--bed-sides cut --particles-along 11 --json ", 11)):
+            with tempfile.TemporaryDirectory() as tmp:
+                saved = os.path.join(tmp, "saved.json")
+                meta = dict(case()[2], **extra)
+                with open(saved, "w") as f:
+                    json.dump({"meta": meta,
+                               "per_row": [[run(D, 60.0, 250.0, 40.0, 90.0)] * 2] * n_rows}, f)
+                out = os.path.join(tmp, "out.md")
+                subprocess.run([sys.executable, os.path.join(ARGS.scripts, "seed_spread.py"),
+                                "--from-json", saved, "--out", out, "--mesoshock", "/nonexistent"],
+                               check=True, capture_output=True, timeout=30)
+                with open(out) as f:
+                    md = f.read()
+            self.assertNotIn("failed", md)
+            self.assertIn(flags, md)
+            rows = [l for l in md.splitlines() if l.startswith("| ") and "0 / 0 / 2" in l]
+            self.assertEqual(len(rows), n_rows)
+            if along:
+                self.assertTrue(all(f" | {along} | " in l for l in rows))
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
