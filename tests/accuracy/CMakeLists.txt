@@ -26,3 +26,8 @@ add_test(NAME accuracy.seed_spread
   COMMAND ${MESOSHOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/seed_spread_test.py
           --scripts ${PROJECT_SOURCE_DIR}/scripts)
 set_tests_properties(accuracy.seed_spread PROPERTIES LABELS accuracy TIMEOUT 60)
+
+add_test(NAME accuracy.validation_report
+  COMMAND ${MESOSHOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/validation_report_test.py
+          --scripts ${PROJECT_SOURCE_DIR}/scripts)
+set_tests_properties(accuracy.validation_report PROPERTIES LABELS accuracy TIMEOUT 60)

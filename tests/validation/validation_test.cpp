@@ -1,14 +1,18 @@
 // The paper's computed conditions (Tables 2-18, listed in scripts/paper_rows.json, which the
 // report script docs/validation.md is generated from too), run at the standard preset (the
-// paper's resolution) and compared row by row. ctest label `validation`: about 6 minutes on
-// 2 cores. Rows that disagree beyond the paper's spread fail, and are listed as known
+// paper's resolution) and compared row by row. ctest label `validation`: about 13 minutes on
+// 2 cores (88 runs). Rows that disagree beyond the paper's spread fail, and are listed as known
 // differences in docs/validation.md and the README.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "mesoshock/run.hpp"
 
@@ -31,6 +35,21 @@ std::string short_regime(Regime r) {
   }
 }
 
+// How the rows are run: the paper's stationary-shock quantities in a bulk powder. Cut sides
+// (no ordered layer along deposition walls), 20 particles along the shock (the 5-particle bed
+// measures the wave within 2-3.3 diameters of the piston, where E_mkin is still 10-15% above
+// its stationary value; 11 and 20 particles agree within the seed spread), and 4 packings,
+// whose median values and most frequent label are the row's: at the rows on the QDL/D
+// threshold one packing decides the label (docs/validation-notes.md).
+constexpr int kParticlesAlong = 20;
+constexpr int kSeeds = 4;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 class PaperRow : public ::testing::TestWithParam<int> {};
 
 TEST_P(PaperRow, AgreesWithThePaper) {
@@ -40,31 +59,53 @@ TEST_P(PaperRow, AgreesWithThePaper) {
   c.porosity = row.at("porosity").get<double>();
   c.sizes = {{row.at("d_min").get<double>() * 1e-6, row.at("d_max").get<double>() * 1e-6, 1.0}};
   c.piston_velocity = row.at("u").get<double>() * 1e3;
-  c.particles_along = row.at("along").get<int>();
-  const PowderRunResult r = run_powder(c, nullptr, nullptr);
+  c.particles_along = kParticlesAlong;
+  c.bed_sides = BedSides::kCut;
+  std::vector<double> rho_f_s, p_st_s, e_int_s, e_mkin_s;
+  std::map<std::string, int> labels;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    c.seed = static_cast<std::uint64_t>(seed);
+    const PowderRunResult r = run_powder(c, nullptr, nullptr);
+    rho_f_s.push_back(r.rho_final);
+    p_st_s.push_back(r.p_st);
+    e_int_s.push_back(r.e_int);
+    e_mkin_s.push_back(r.e_mkin);
+    ++labels[short_regime(r.regime)];
+  }
   const std::string where = row.at("table").get<std::string>() + " " +
                             row.at("material").get<std::string>() +
                             " u=" + std::to_string(row.at("u").get<double>());
   // Density: the paper reports a 5-10% spread of densities behind the front; its upper end,
   // 10%, since a row's rho_f is one sample of that spread.
   const double rho_f = row.at("rho_f").get<double>() * 1e3;
-  EXPECT_NEAR(r.rho_final, rho_f, 0.10 * rho_f) << where;
+  EXPECT_NEAR(median(rho_f_s), rho_f, 0.10 * rho_f) << where;
   // P_st (eq 38) follows from rho_f and u; the paper's P_cal/P_st spread is 7-34%; 15% here.
   const double p_st = row.at("p_st").get<double>() * 1e9;
-  EXPECT_NEAR(r.p_st, p_st, 0.15 * p_st) << where;
+  EXPECT_NEAR(median(p_st_s), p_st, 0.15 * p_st) << where;
   // Internal energy at pore collapse: the paper's own values for scenes that should scale
   // alike (Tables 10 and 11, the same bed at 3x the size) differ by up to 44%; 60% here.
   const double e_int = row.at("e_int").get<double>() * 1e3;
-  EXPECT_NEAR(r.e_int, e_int, 0.6 * e_int) << where;
+  EXPECT_NEAR(median(e_int_s), e_int, 0.6 * e_int) << where;
   // Peak microkinetic energy: Tables 10 and 11 differ by up to 1.7x; a factor of 2.5 here.
   const double e_mkin = row.at("e_mkin").get<double>() * 1e3;
-  EXPECT_GT(r.e_mkin, e_mkin / 2.5) << where;
-  EXPECT_LT(r.e_mkin, e_mkin * 2.5) << where;
-  // The label. Known difference: the three "quasistatic, dynamic locally" rows at porosity
-  // 0.18-0.19 and 0.48 km/s come out dynamic here (our E_mkin is 1.6-2.5x the paper's at that
-  // porosity; beds with cut sides bring one of them to QDL at this mesh, but not at fine); see
-  // docs/validation.md and docs/validation-notes.md. The rows run between walls, the default.
-  EXPECT_EQ(short_regime(r.regime), row.at("regime").get<std::string>()) << where;
+  EXPECT_GT(median(e_mkin_s), e_mkin / 2.5) << where;
+  EXPECT_LT(median(e_mkin_s), e_mkin * 2.5) << where;
+  // The label: the most frequent over the packings; a tie is no match. Known difference: none
+  // of the labels; Table 13 at 0.67 km/s has E_int 94% above the paper's 87.0, whose own
+  // E_int + E_mkin is 0.59 of u^2/2 (docs/validation.md).
+  std::string top;
+  int top_count = 0, at_top = 0;
+  for (const auto& [label, count] : labels) {
+    if (count > top_count) {
+      top = label;
+      top_count = count;
+      at_top = 1;
+    } else if (count == top_count) {
+      ++at_top;
+    }
+  }
+  EXPECT_EQ(at_top, 1) << where << ": two labels tied";
+  EXPECT_EQ(top, row.at("regime").get<std::string>()) << where;
 }
 
 INSTANTIATE_TEST_SUITE_P(Tables2to18, PaperRow, ::testing::Range(0, 22));
