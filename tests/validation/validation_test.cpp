@@ -1,6 +1,6 @@
 // The paper's computed conditions (Tables 2-18, listed in scripts/paper_rows.json, which the
 // report script docs/validation.md is generated from too), run at the standard preset (the
-// paper's resolution) and compared row by row. ctest label `validation`: about 13 minutes on
+// paper's resolution) and compared row by row. ctest label `validation`: about 12 minutes on
 // 2 cores (88 runs). Rows that disagree beyond the paper's spread fail, and are listed as known
 // differences in docs/validation.md and the README.
 #include <gtest/gtest.h>
