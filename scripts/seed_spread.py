@@ -13,7 +13,6 @@ itself shows for one condition.
 """
 import argparse
 import collections
-import concurrent.futures
 import json
 import os
 import statistics
@@ -23,7 +22,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 from preset_trade import git_head  # noqa: E402
-from validation import REGIME, run_row  # noqa: E402  (one way to run a row, shared)
+from validation import REGIME, run_seeds  # noqa: E402  (one way to run the rows, shared)
 
 LABELS = ("QS", "QDL", "D")
 
@@ -207,14 +206,8 @@ def main():
     if saved:
         per_row = saved["per_row"]
     else:
-        seeds = range(args.first_seed, args.first_seed + args.seeds)
-        tasks = [(i, s) for i in range(len(rows)) for s in seeds]
-        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-            done = list(ex.map(lambda t: run_row(args.mesoshock, rows[t[0]], args.fidelity, t[1],
-                                                 args.bed_sides), tasks))
-        per_row = [[] for _ in rows]
-        for (i, _), res in zip(tasks, done):
-            per_row[i].append(res)
+        per_row = run_seeds(args.mesoshock, rows, args.fidelity,
+                            range(args.first_seed, args.first_seed + args.seeds), args.bed_sides, args.jobs)
     if args.json:
         json.dump({"meta": meta, "per_row": per_row}, open(args.json, "w"), indent=1)
     saved_to = args.json or args.from_json

@@ -44,6 +44,17 @@ def run_row(binary, row, fidelity, seed, bed_sides):
     return res
 
 
+def run_seeds(binary, rows, fidelity, seeds, bed_sides, jobs):
+    """Every row at every seed, `jobs` runs at a time; per row the results in seed order."""
+    tasks = [(i, s) for i in range(len(rows)) for s in seeds]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as ex:
+        done = list(ex.map(lambda t: run_row(binary, rows[t[0]], fidelity, t[1], bed_sides), tasks))
+    per_row = [[] for _ in rows]
+    for (i, _), res in zip(tasks, done):
+        per_row[i].append(res)
+    return per_row
+
+
 MEDIAN_KEYS = ("rho_final_g_cc", "p_st_gpa", "p_cal_gpa", "e_int_kj_kg", "e_mkin_kj_kg",
                "shock_width_over_d")
 
@@ -116,14 +127,9 @@ def main():
             per_row = [x.get("seeds", [x["ours"]]) for x in saved]
             args.seeds = len(per_row[0])
     else:
-        tasks = [(i, s) for i in range(len(rows)) for s in range(args.seed, args.seed + args.seeds)]
         run_rows = [dict(r, along=args.particles_along) if args.particles_along else r for r in rows]
-        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-            done = list(ex.map(lambda t: run_row(args.mesoshock, run_rows[t[0]], args.fidelity, t[1],
-                                                 args.bed_sides), tasks))
-        per_row = [[] for _ in rows]
-        for (i, _), res in zip(tasks, done):
-            per_row[i].append(res)
+        per_row = run_seeds(args.mesoshock, run_rows, args.fidelity,
+                            range(args.seed, args.seed + args.seeds), args.bed_sides, args.jobs)
     results = [combine(runs) if len(runs) > 1 else runs[0] for runs in per_row]
     if args.json:
         json.dump([{"paper": r, "ours": o, "seeds": runs} for r, o, runs in zip(rows, results, per_row)],
