@@ -22,7 +22,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 from preset_trade import git_head  # noqa: E402
-from validation import REGIME, run_seeds  # noqa: E402  (one way to run the rows, shared)
+from validation import REGIME, majority, run_seeds  # noqa: E402  (one way to run the rows, shared)
 
 LABELS = ("QS", "QDL", "D")
 
@@ -63,10 +63,7 @@ def summarise(paper, runs):
         s[name] = (statistics.median(vals), vals[0], vals[-1])
     s["ratio"] = tuple(v / e_d for v in s["e_mkin"]) if e_d > 0 else None
     s["paper_ratio"] = paper["e_mkin"] / e_d if e_d > 0 else None
-    # The most frequent label, or None when two labels share the top count: a tie is no match.
-    top = max(s["labels"][lab] for lab in LABELS)
-    leaders = [lab for lab in LABELS if s["labels"][lab] == top]
-    s["majority"] = leaders[0] if len(leaders) == 1 else None
+    s["majority"] = majority(s["labels"].elements())  # None on a tie: no match
     s["e_mkin_in_range"] = s["e_mkin"][1] <= paper["e_mkin"] <= s["e_mkin"][2]
     # Each run's E_mkin is the mean of its frames' peaks; the paper read one moment. The lowest
     # and highest single frame over all seeds bound what a one-moment reading could give.

@@ -55,6 +55,14 @@ def run_seeds(binary, rows, fidelity, seeds, bed_sides, jobs):
     return per_row
 
 
+def majority(labels):
+    """The most frequent of the labels, or None when two share the top count (no match)."""
+    ranked = collections.Counter(labels).most_common()
+    if not ranked or (len(ranked) > 1 and ranked[1][1] == ranked[0][1]):
+        return None
+    return ranked[0][0]
+
+
 MEDIAN_KEYS = ("rho_final_g_cc", "p_st_gpa", "p_cal_gpa", "e_int_kj_kg", "e_mkin_kj_kg",
                "shock_width_over_d")
 
@@ -68,8 +76,7 @@ def combine(runs):
         return {"_failed": runs[0]["_failed"] if runs else "no run", "_wall": wall}
     out = {k: statistics.median(o[k] for o in ok) for k in MEDIAN_KEYS}
     counts = collections.Counter(o["regime"] for o in ok)
-    ranked = counts.most_common()
-    out["regime"] = ranked[0][0] if len(ranked) == 1 or ranked[1][1] < ranked[0][1] else None
+    out["regime"] = majority(o["regime"] for o in ok)
     out["_labels"] = {REGIME[k]: v for k, v in counts.items()}
     out["_wall"] = wall
     out["_seeds"] = len(ok)

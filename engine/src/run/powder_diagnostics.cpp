@@ -64,7 +64,7 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
   // the piston), or, in a bed shorter than five diameters, 40% of its height.
   const double bed_height = frames[0].y_m.empty() ? 0 : frames[0].y_m.back() - bed_bottom;
   const double min_len = std::min(2.0 * mean_diameter, 0.4 * bed_height);
-  double sum_rho = 0, sum_pcal = 0, sum_eint = 0, sum_mkin = 0, sum_width = 0, sum_behind = 0;
+  double sum_rho = 0, sum_pcal = 0, sum_eint = 0, sum_width = 0, sum_behind = 0;
   double sum_mkin_collapse = 0;
   int n = 0, n_width = 0;
   for (const ProfileFrame& f : frames) {
@@ -108,7 +108,6 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
     sum_behind += rho_f > 0 ? ie / rho_f : 0.0;
     sum_pcal += 0.5 * (pmax + pmin);
     sum_eint += e_collapse / rho_solid;
-    sum_mkin += mkin / rho_solid;
     pm.e_mkin_frame_peaks.push_back(mkin / rho_solid);
     sum_mkin_collapse += mkin_collapse / rho_solid;
     ++n;
@@ -141,7 +140,9 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
   pm.rho_final = sum_rho / n;
   pm.p_cal = sum_pcal / n;
   pm.e_int = sum_eint / n;
-  pm.e_mkin_peak = sum_mkin / n;
+  // The mean of the frames' peaks, summed in frame order.
+  pm.e_mkin_peak =
+      std::accumulate(pm.e_mkin_frame_peaks.begin(), pm.e_mkin_frame_peaks.end(), 0.0) / n;
   pm.e_int_behind = sum_behind / n;
   pm.e_mkin_collapse = sum_mkin_collapse / n;
   pm.width_over_d = n_width ? sum_width / n_width : 0;

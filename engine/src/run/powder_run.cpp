@@ -5,6 +5,7 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "mesoshock/run.hpp"
 #include "mesoshock/units.hpp"
@@ -135,7 +136,7 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   r.e_mkin = pm.e_mkin_peak;
   r.e_int_behind = pm.e_int_behind;
   r.e_mkin_collapse = pm.e_mkin_collapse;
-  r.e_mkin_frame_peaks = pm.e_mkin_frame_peaks;
+  r.e_mkin_frame_peaks = std::move(pm.e_mkin_frame_peaks);
   r.shock_width_over_d = pm.width_over_d;
   r.us = pm.front_speed;
   r.p_st = pm.rho_final > rho_00
