@@ -171,6 +171,15 @@ def render(rows, per_row, meta):
     return "\n".join(lines) + "\n"
 
 
+def default_report_name(meta):
+    """docs/ file name for runs made with these settings, so that reports do not overwrite each
+    other: validation-seeds[-cut][-alongN][-fast|-fine].md."""
+    name = "validation-seeds" + ("" if meta["bed_sides"] == "walls" else "-cut")
+    name += f"-along{meta['along']}" if meta.get("along") else ""
+    name += "" if meta["fidelity"] == "standard" else f"-{meta['fidelity']}"
+    return name + ".md"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--mesoshock", default=os.path.join(ROOT, "build", "client", "mesoshock"))
@@ -182,7 +191,8 @@ def main():
                     help="run every row this many particles long (default: the paper's 5, or 11)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="",
-                    help="default docs/validation-seeds.md, docs/validation-seeds-cut.md for cut sides")
+                    help="default docs/validation-seeds.md, docs/validation-seeds-cut.md for cut sides, "
+                         "-alongN and -fast or -fine added for those runs")
     ap.add_argument("--json", default="", help="also save the raw results here")
     ap.add_argument("--from-json", default="", help="render saved results instead of running")
     args = ap.parse_args()
@@ -210,10 +220,8 @@ def main():
     saved_to = args.json or args.from_json
     if saved_to:
         meta["json"] = os.path.relpath(os.path.abspath(saved_to), ROOT)
-    if not args.out:  # after --from-json: the saved runs' sides choose the default
-        name = "validation-seeds" + ("" if meta["bed_sides"] == "walls" else "-cut")
-        name += (f"-along{meta['along']}" if meta.get("along") else "") + ".md"
-        args.out = os.path.join(ROOT, "docs", name)
+    if not args.out:  # after --from-json: the saved runs' own settings choose the default
+        args.out = os.path.join(ROOT, "docs", default_report_name(meta))
     md = render(rows, per_row, meta)
     open(args.out, "w").write(md)
     print(f"wrote {args.out}")

@@ -115,6 +115,15 @@ class SeedSpreadTest(unittest.TestCase):
         rows[1]["paper_along"] = 11
         self.assertNotIn("## The paper's own spread", seed_spread.render(rows, per_row, meta))
 
+    def test_report_names_keep_runs_of_different_settings_apart(self):
+        meta = case()[2]
+        self.assertEqual(seed_spread.default_report_name(meta), "validation-seeds.md")
+        meta.update(bed_sides="cut", along=20)
+        self.assertEqual(seed_spread.default_report_name(meta), "validation-seeds-cut-along20.md")
+        meta.update(fidelity="fast")
+        self.assertEqual(seed_spread.default_report_name(meta),
+                         "validation-seeds-cut-along20-fast.md")
+
     def test_main_renders_saved_runs_without_running_any(self):
         # Saved results for all the paper's rows; a binary that does not exist, so any attempt to
         # run would show up as failed runs in the report. Once as the paper ran the rows, once
