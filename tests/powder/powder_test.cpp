@@ -46,6 +46,9 @@ TEST(Powder, ConservesMassAndEnergyWithFiniteFields) {
   EXPECT_LT(r.stats.energy_error, 1e-3);
   EXPECT_NEAR(r.achieved_porosity, 0.4, 0.005);
   expect_sane_fields(r);
+  // The mesh as built: `fast` asks 8 cells per mean diameter; the cell count across is rounded
+  // to a whole number (about 6 x 8 = 48 cells), so the built value is within half a cell of 48.
+  EXPECT_NEAR(r.cells_per_diameter, 8.0, 8.0 * 0.5 / 48.0);
 }
 
 TEST(Powder, SkippingQuietRowsChangesNoResult) {

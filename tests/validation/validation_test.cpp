@@ -61,7 +61,7 @@ TEST_P(PaperRow, AgreesWithThePaper) {
   c.piston_velocity = row.at("u").get<double>() * 1e3;
   c.particles_along = kParticlesAlong;
   c.bed_sides = BedSides::kCut;
-  std::vector<double> rho_f_s, p_st_s, e_int_s, e_mkin_s;
+  std::vector<double> rho_f_s, p_st_s, e_int_s, e_mkin_s, width_s;
   std::map<std::string, int> labels;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     c.seed = static_cast<std::uint64_t>(seed);
@@ -70,6 +70,7 @@ TEST_P(PaperRow, AgreesWithThePaper) {
     p_st_s.push_back(r.p_st);
     e_int_s.push_back(r.e_int);
     e_mkin_s.push_back(r.e_mkin);
+    width_s.push_back(r.shock_width_over_d);
     ++labels[short_regime(r.regime)];
   }
   const std::string where = row.at("table").get<std::string>() + " " +
@@ -95,6 +96,16 @@ TEST_P(PaperRow, AgreesWithThePaper) {
   const double e_mkin = row.at("e_mkin").get<double>() * 1e3;
   EXPECT_GT(median(e_mkin_s), e_mkin / 2.5) << where;
   EXPECT_LT(median(e_mkin_s), e_mkin * 2.5) << where;
+  // Front thickness, Table 18's 0.1-0.9 Delta/d, where the paper gives it: a factor of 2.5
+  // either way, as E_mkin's and for the same reason. Table 18's runs of one condition (small
+  // and large particles, short and long beds) differ by up to 1.67x (2.5 against 1.5 at
+  // 0.6 GPa), and like E_mkin it is read on one fluctuating profile. Ours is the narrower:
+  // 0.4-0.5x the paper's at porosity 0.4 from 6.9 GPa (docs/validation-notes.md).
+  if (row.contains("width") && !row.at("width").is_null()) {
+    const double width = row.at("width").get<double>();
+    EXPECT_GT(median(width_s), width / 2.5) << where;
+    EXPECT_LT(median(width_s), width * 2.5) << where;
+  }
   // The label: the most frequent over the packings; a tie is no match. Closest to a tolerance:
   // Table 13 at 0.67 km/s, E_int 1.94x the paper's 87.0, whose own E_int + E_mkin is 0.59 of
   // u^2/2 where ours is 0.98 (docs/validation-notes.md).

@@ -111,8 +111,11 @@ struct PowderRunResult {
   RunStats stats;
   FieldSummary field_summary;
   std::vector<ProfileFrame> frames;
-  FieldSnapshot final_fields;          // cell fields at the end (for HDF5 and the particle map)
-  double mean_diameter = 0;            // m, of the packed particles
+  FieldSnapshot final_fields;  // cell fields at the end (for HDF5 and the particle map)
+  double mean_diameter = 0;    // m, of the packed particles
+  // Mesh cells per mean particle diameter as built (d_mean / dx): E_mkin and so the regime label
+  // depend on it (docs/validation-notes.md, "The mesh in the validation's beds").
+  double cells_per_diameter = 0;
   double rho_solid = 0;                // kg/m^3, of the particle material
   double bed_bottom = 0, bed_top = 0;  // m, the bed's extent along y in the mesh
 };
@@ -132,7 +135,9 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
 
 // The result as the protobuf JSON mapping with snake_case keys: regime, rho_final_g_cc,
 // p_st_gpa, p_cal_gpa, e_int_kj_kg, e_mkin_kj_kg, e_d_kj_kg, shock_width_over_d,
-// achieved_porosity, us_km_s, stats{...}, field_summary{...}.
+// achieved_porosity, us_km_s, stats{...}, field_summary{...}; beside them the local run's
+// diagnostics e_int_behind_kj_kg, e_mkin_collapse_kj_kg, e_mkin_frames_kj_kg{...} and
+// cells_per_diameter (the mesh as built).
 nlohmann::json result_to_json(const PowderRunResult& r);
 nlohmann::json stats_to_json(const RunStats& s);
 nlohmann::json field_summary_to_json(const FieldSummary& f);

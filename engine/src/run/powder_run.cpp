@@ -120,6 +120,7 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   r.cancelled = o.cancelled;
   r.achieved_porosity = pk.achieved_porosity;
   r.mean_diameter = d_mean;
+  r.cells_per_diameter = d_mean / s.grid().dx;
   r.rho_solid = rho_s;
   r.bed_bottom = bed_bottom;
   r.bed_top = bed_top;
@@ -162,6 +163,7 @@ nlohmann::json result_to_json(const PowderRunResult& r) {
           {"e_mkin_frames_kj_kg", frame_peaks_to_json(r.e_mkin_frame_peaks)},
           {"shock_width_over_d", r.shock_width_over_d},
           {"achieved_porosity", r.achieved_porosity},
+          {"cells_per_diameter", r.cells_per_diameter},
           {"us_km_s", m_s_to_km_s(r.us)},
           {"cancelled", r.cancelled},
           {"stats", stats_to_json(r.stats)},
