@@ -1,8 +1,8 @@
 // The paper's computed conditions (Tables 2-18, listed in scripts/paper_rows.json, which the
 // report script docs/validation.md is generated from too), run at the standard preset (the
-// paper's resolution) and compared row by row. ctest label `validation`: about 12 minutes on
-// 2 cores (88 runs). Rows that disagree beyond the paper's spread fail, and are listed as known
-// differences in docs/validation.md and the README.
+// paper's resolution) and compared row by row. ctest label `validation`: about 12-13 minutes on
+// 2 cores (88 runs). A row outside a tolerance fails; none does now, and the closest margins
+// are in docs/validation-notes.md.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -84,11 +84,11 @@ TEST_P(PaperRow, AgreesWithThePaper) {
   const double p_st = row.at("p_st").get<double>() * 1e9;
   EXPECT_NEAR(median(p_st_s), p_st, 0.15 * p_st) << where;
   // Internal energy at pore collapse: a factor of 2 either way, the largest spread the paper
-  // reports between its runs of one condition. Tables 13 and 16 at 0.67 km/s give 87.0 and
-  // 172.0 kJ/kg for one strength model at porosity 0.19 and 0.18 (their densities, 8.9 and
-  // 8.26 g/cm^3, leave the specific energy u^2/2 unchanged); Tables 10 and 11, the same bed at
-  // 3x the size, differ by up to 1.44x. A ratio, not a +-% band, because the spread is
-  // multiplicative (a +-60% band allowed 2.5x low but only 1.6x high).
+  // reports between its runs of nearly one condition. Tables 13 and 16 at 0.67 km/s give 87.0 and
+  // 172.0 kJ/kg for one strength model at porosity 0.19 and 0.18 (nearly one condition: they
+  // also differ in size range, and their densities, 8.9 and 8.26 g/cm^3, leave u^2/2 unchanged);
+  // Tables 10 and 11, the same bed at 3x the size, differ by up to 1.44x. A ratio, not a +-% band,
+  // because the spread is multiplicative (a +-60% band allowed 2.5x low but only 1.6x high).
   const double e_int = row.at("e_int").get<double>() * 1e3;
   EXPECT_GT(median(e_int_s), e_int / 2.0) << where;
   EXPECT_LT(median(e_int_s), e_int * 2.0) << where;
@@ -100,7 +100,7 @@ TEST_P(PaperRow, AgreesWithThePaper) {
   // either way, as E_mkin's and for the same reason. Table 18's runs of one condition (small
   // and large particles, short and long beds) differ by up to 1.67x (2.5 against 1.5 at
   // 0.6 GPa), and like E_mkin it is read on one fluctuating profile. Ours is the narrower:
-  // 0.4-0.5x the paper's at porosity 0.4 from 6.9 GPa (docs/validation-notes.md).
+  // 0.42-0.64x the paper's at porosity 0.4 from 6.9 GPa (docs/validation-notes.md).
   if (row.contains("width") && !row.at("width").is_null()) {
     const double width = row.at("width").get<double>();
     EXPECT_GT(median(width_s), width / 2.5) << where;
