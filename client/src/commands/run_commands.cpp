@@ -97,6 +97,7 @@ void print_powder_table(const PowderRunResult& r) {
   row("e_d (Carroll-Holt)", u::j_kg_to_kj_kg(r.e_d), "kJ/kg");
   row("shock_width/d", r.shock_width_over_d, "");
   row("achieved_porosity", r.achieved_porosity, "");
+  row("cells/diameter", r.cells_per_diameter, "(mesh as built: e_mkin depends on it)");
   row("front speed", u::m_s_to_km_s(r.us), "km/s");
   row("wall", r.stats.wall_s, "s");
   row("cell updates/s", r.stats.cell_updates_per_s, "");
