@@ -50,6 +50,13 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// Ours within a factor of the paper's value either way: the spreads the tolerances come from
+// are ratios between the paper's runs of one condition.
+void expect_within_factor(double ours, double paper, double factor, const std::string& where) {
+  EXPECT_GT(ours, paper / factor) << where;
+  EXPECT_LT(ours, paper * factor) << where;
+}
+
 class PaperRow : public ::testing::TestWithParam<int> {};
 
 TEST_P(PaperRow, AgreesWithThePaper) {
@@ -90,22 +97,17 @@ TEST_P(PaperRow, AgreesWithThePaper) {
   // Tables 10 and 11, the same bed at 3x the size, differ by up to 1.44x. A ratio, not a +-% band,
   // because the spread is multiplicative (a +-60% band allowed 2.5x low but only 1.6x high).
   const double e_int = row.at("e_int").get<double>() * 1e3;
-  EXPECT_GT(median(e_int_s), e_int / 2.0) << where;
-  EXPECT_LT(median(e_int_s), e_int * 2.0) << where;
+  expect_within_factor(median(e_int_s), e_int, 2.0, where);
   // Peak microkinetic energy: Tables 10 and 11 differ by up to 1.7x; a factor of 2.5 here.
   const double e_mkin = row.at("e_mkin").get<double>() * 1e3;
-  EXPECT_GT(median(e_mkin_s), e_mkin / 2.5) << where;
-  EXPECT_LT(median(e_mkin_s), e_mkin * 2.5) << where;
+  expect_within_factor(median(e_mkin_s), e_mkin, 2.5, where);
   // Front thickness, Table 18's 0.1-0.9 Delta/d, where the paper gives it: a factor of 2.5
   // either way, as E_mkin's and for the same reason. Table 18's runs of one condition (small
   // and large particles, short and long beds) differ by up to 1.67x (2.5 against 1.5 at
   // 0.6 GPa), and like E_mkin it is read on one fluctuating profile. Ours is the narrower:
   // 0.42-0.64x the paper's at porosity 0.4 from 6.9 GPa (docs/validation-notes.md).
-  if (row.contains("width") && !row.at("width").is_null()) {
-    const double width = row.at("width").get<double>();
-    EXPECT_GT(median(width_s), width / 2.5) << where;
-    EXPECT_LT(median(width_s), width * 2.5) << where;
-  }
+  if (row.contains("width") && !row.at("width").is_null())
+    expect_within_factor(median(width_s), row.at("width").get<double>(), 2.5, where);
   // The label: the most frequent over the packings; a tie is no match. Closest to a tolerance:
   // Table 13 at 0.67 km/s, E_int 1.94x the paper's 87.0, whose own E_int + E_mkin is 0.59 of
   // u^2/2 where ours is 0.98 (docs/validation-notes.md).
