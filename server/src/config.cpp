@@ -26,6 +26,9 @@ const std::vector<ConfigKey>& config_keys() {
        false},
       {"max-queued", "queued jobs above which submissions are refused", false},
       {"max-cells", "estimated mesh cells above which a job is refused", false},
+      {"max-cell-updates",
+       "estimated cost (mesh cells x time steps) above which a job is refused (0: no limit)",
+       false},
       {"rate-limit", "submissions per second per client address (0: unlimited)", false},
       {"rate-burst", "submissions a client may make at once before the rate applies", false},
       {"max-message-bytes", "largest request or response message", false},
@@ -255,6 +258,7 @@ ServerConfig resolve_config(const std::map<std::string, std::string>& flags,
   }
   L.integer("max-queued", 1, 100000000, &c.max_queued);
   L.number("max-cells", 1, 1e12, &c.max_cells);
+  L.number("max-cell-updates", 0, 1e18, &c.max_cell_updates);
   L.number("rate-limit", 0, 1e9, &c.rate_limit);
   L.number("rate-burst", 1, 1e9, &c.rate_burst);
   L.integer("max-message-bytes", 1024, 1LL << 30, &c.max_message_bytes);

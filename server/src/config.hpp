@@ -28,6 +28,9 @@ struct ServerConfig {
   std::string on_shutdown = "requeue";  // requeue | finish
   long long max_queued = 10000;
   double max_cells = 4.0e6;
+  // Cells x steps per job: about a day of one core of the reference machine (docs/service.md,
+  // "Cost limit", has the measurement).
+  double max_cell_updates = 2.0e11;
   double rate_limit = 50;  // submissions per second per client address; 0: no limit
   double rate_burst = 200;
   long long max_message_bytes = 4 * 1024 * 1024;

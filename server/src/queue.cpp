@@ -3,7 +3,10 @@
 
 #include <filesystem>
 #include <random>
+#include <system_error>
 
+#include "cost_estimate.hpp"
+#include "disk_space.hpp"
 #include "log.hpp"
 #include "mesoshock/output.hpp"
 #include "mesoshock/results_revision.hpp"
@@ -31,6 +34,8 @@ class Scheduler::Observer : public RunObserver {
       last_write_ = now;
       try {
         s_.store_.update_progress(id_, pp);
+      } catch (const StoreFull& e) {
+        stop_for_space(e.what());
       } catch (const std::exception& e) {
         log_warn("progress_write_failed", {{"job", id_}, {"error", e.what()}});
       }
@@ -40,12 +45,24 @@ class Scheduler::Observer : public RunObserver {
 
   void on_frame(const ProfileFrame& f) override {
     std::lock_guard lock(frame_mu_);
-    s_.store_.add_frame(id_, frames_, frame_to_proto(f, rho_solid_));
+    if (!space_error().empty()) return;
+    try {
+      s_.store_.add_frame(id_, frames_, frame_to_proto(f, rho_solid_));
+    } catch (const StoreFull& e) {
+      stop_for_space(e.what());
+      return;
+    }
     ++frames_;
     s_.notify(id_);
   }
 
   int frames() const { return frames_; }
+  // Set when the database had no room for the job's progress or frames: the run is stopped
+  // (through its cancel token) and the job waits for space.
+  std::string space_error() {
+    std::lock_guard lock(space_mu_);
+    return space_error_;
+  }
 
  private:
   Scheduler& s_;
@@ -53,8 +70,18 @@ class Scheduler::Observer : public RunObserver {
   std::shared_ptr<LiveJob> live_;
   double rho_solid_;
   Clock::time_point last_write_{};
+  void stop_for_space(const std::string& why) {
+    {
+      std::lock_guard lock(space_mu_);
+      if (space_error_.empty()) space_error_ = why;
+    }
+    live_->token.cancel();
+  }
+
   std::mutex frame_mu_;
+  std::mutex space_mu_;
   int frames_ = 0;
+  std::string space_error_;
 };
 
 Scheduler::Scheduler(Store& store, SchedulerOptions options)
@@ -66,23 +93,56 @@ Scheduler::~Scheduler() {
   shutdown(ShutdownMode::kRequeue);
 }
 
+std::string Scheduler::db_dir() const {
+  const fs::path parent = fs::path(store_.path()).parent_path();
+  return parent.empty() ? std::string(".") : parent.string();
+}
+
+std::string Scheduler::jobs_dir() const {
+  return (fs::path(opt_.data_dir) / "jobs").string();
+}
+
+void Scheduler::enqueue_locked(const JobRecord& r) {
+  if (!r.joined_to.empty()) {
+    followers_[r.joined_to].push_back(r.id);
+    leader_of_[r.id] = r.joined_to;
+    return;
+  }
+  QueueItem item{r.spec.priority(), r.seq, r.id};
+  queue_.insert(item);
+  queued_ids_.emplace(r.id, item);
+  leader_by_hash_.try_emplace(r.spec_hash, r.id);
+}
+
 void Scheduler::start() {
   fs::create_directories(fs::path(opt_.data_dir) / "jobs");
   for (const auto& id : store_.requeue_interrupted(now_iso())) {
     log_info("job_state", {{"job", id}, {"state", "queued"}, {"reason", "server restarted"}});
   }
   {
+    const auto queued = store_.queued_in_order();
     std::lock_guard lock(mu_);
-    for (const auto& r : store_.queued_in_order()) {
-      QueueItem item{r.spec.priority(), r.seq, r.id};
-      queue_.insert(item);
-      queued_ids_.emplace(r.id, item);
+    for (const auto& r : queued) {
+      if (r.joined_to.empty()) enqueue_locked(r);
+    }
+    // A joined job whose leader is no longer queued (it cannot end without ending its
+    // followers in the same transaction, so only by a hand-edited database) runs itself.
+    for (auto r : queued) {
+      if (r.joined_to.empty()) continue;
+      if (!queued_ids_.count(r.joined_to)) {
+        store_.detach(r.id);
+        r.joined_to.clear();
+      }
+      enqueue_locked(r);
     }
   }
   log_info("queue_loaded", {{"queued", std::to_string(queue_.size())},
+                            {"joined", std::to_string(leader_of_.size())},
                             {"workers", std::to_string(opt_.workers)},
                             {"paused", opt_.paused ? "true" : "false"}});
+  check_free_space();
   for (int i = 0; i < opt_.workers; ++i) threads_.emplace_back([this] { worker_loop(); });
+  space_thread_ = std::thread([this] { space_loop(); });
 }
 
 std::string Scheduler::new_job_id() {
@@ -99,41 +159,54 @@ std::string Scheduler::new_job_id() {
 
 JobRecord Scheduler::submit(const v1::JobSpec& spec) {
   if (!accepting_) throw ShuttingDown("the server is shutting down; submit again after restart");
-  (void)spec_to_engine(spec, opt_.limits);  // throws SpecError naming the field
+  const EngineJob job = spec_to_engine(spec, opt_.limits);  // throws SpecError naming the field
+  const CostEstimate cost = estimate_cost(job);
+  check_cost(cost, opt_.max_cell_updates, spec);
   const std::string hash = spec_hash(spec);
 
   std::lock_guard sub(submit_mu_);
   if (!accepting_) throw ShuttingDown("the server is shutting down; submit again after restart");
-  const std::string id = new_job_id();
-  if (!spec.fresh()) {
-    if (auto src = store_.find_succeeded(hash, kResultsRevision)) {
-      JobRecord r = store_.insert_cached_job(id, spec, hash, *src, now_iso());
-      log_info("job_state", {{"job", id}, {"state", "succeeded"}, {"cached_from", src->id}});
-      notify(id);
-      return r;
+  if (auto why = out_of_space()) throw OutOfSpace(*why);
+  try {
+    const std::string id = new_job_id();
+    if (!spec.fresh()) {
+      if (auto src = store_.find_succeeded(hash, kResultsRevision)) {
+        JobRecord r = store_.insert_cached_job(id, spec, hash, *src, now_iso(), cost.cell_updates);
+        log_info("job_state", {{"job", id}, {"state", "succeeded"}, {"cached_from", src->id}});
+        notify(id);
+        return r;
+      }
     }
-  }
-  {
-    std::lock_guard lock(mu_);
-    if (queue_.size() >= opt_.max_queued) {
-      throw QueueFull("the queue is full (" + std::to_string(opt_.max_queued) +
-                      " queued jobs); retry later");
+    std::string leader;
+    {
+      std::lock_guard lock(mu_);
+      if (queue_.size() + leader_of_.size() >= opt_.max_queued) {
+        throw QueueFull("the queue is full (" + std::to_string(opt_.max_queued) +
+                        " queued jobs); retry later");
+      }
+      // A fresh spec asks for a run of its own; any other joins an identical one in flight.
+      if (!spec.fresh()) {
+        if (auto it = leader_by_hash_.find(hash); it != leader_by_hash_.end()) leader = it->second;
+      }
     }
+    JobRecord r = store_.insert_job(id, spec, hash, now_iso(), cost.cell_updates, leader);
+    {
+      std::lock_guard lock(mu_);
+      enqueue_locked(r);
+    }
+    log_info("job_state", {{"job", id},
+                           {"state", "queued"},
+                           {"priority", std::to_string(spec.priority())},
+                           {"spec_hash", hash.substr(0, 16)},
+                           {"estimated_cell_updates", format_number(cost.cell_updates)},
+                           {"joined", leader.empty() ? "none" : leader}});
+    if (leader.empty()) work_cv_.notify_one();
+    notify(id);
+    return r;
+  } catch (const StoreFull& e) {
+    enter_out_of_space(db_dir(), e.what());
+    throw OutOfSpace(out_of_space().value_or(e.what()));
   }
-  JobRecord r = store_.insert_job(id, spec, hash, now_iso());
-  {
-    std::lock_guard lock(mu_);
-    QueueItem item{spec.priority(), r.seq, id};
-    queue_.insert(item);
-    queued_ids_.emplace(id, item);
-  }
-  log_info("job_state", {{"job", id},
-                         {"state", "queued"},
-                         {"priority", std::to_string(spec.priority())},
-                         {"spec_hash", hash.substr(0, 16)}});
-  work_cv_.notify_one();
-  notify(id);
-  return r;
 }
 
 std::optional<JobRecord> Scheduler::cancel(const std::string& id, std::chrono::milliseconds wait) {
@@ -143,11 +216,6 @@ std::optional<JobRecord> Scheduler::cancel(const std::string& id, std::chrono::m
   std::shared_ptr<LiveJob> live;
   {
     std::lock_guard lock(mu_);
-    auto q = queued_ids_.find(id);
-    if (q != queued_ids_.end()) {
-      queue_.erase(q->second);
-      queued_ids_.erase(q);
-    }
     auto it = running_.find(id);
     if (it != running_.end()) live = it->second;
   }
@@ -158,12 +226,81 @@ std::optional<JobRecord> Scheduler::cancel(const std::string& id, std::chrono::m
     const auto deadline = Clock::now() + wait;
     std::unique_lock lock(mu_);
     change_cv_.wait_until(lock, deadline, [&] { return running_.find(id) == running_.end(); });
-  } else if (store_.cancel_queued(id, "cancelled by request", now_iso())) {
-    // Still queued; if a submit is about to queue it, the worker finds it cancelled and skips.
+    return store_.get(id);
+  }
+  // Queued, joined or held: the row changes first (a full disk refuses it and nothing moves),
+  // then the memory; submissions wait meanwhile, so none joins a job as it is cancelled.
+  std::lock_guard sub(submit_mu_);
+  bool held;
+  {
+    std::lock_guard lock(mu_);
+    held = held_.count(id) > 0;
+  }
+  std::string promoted;
+  bool done = false;
+  try {
+    // Only a held job may be cancelled from running here: any other running one belongs to a
+    // worker, which records its end.
+    done = held ? store_.finish_cancelled(id, "cancelled by request", now_iso(), &promoted)
+                : store_.cancel_queued(id, "cancelled by request", now_iso(), &promoted);
+  } catch (const StoreFull& e) {
+    enter_out_of_space(db_dir(), e.what());
+    throw OutOfSpace(out_of_space().value_or(e.what()));
+  }
+  if (done) {
+    {
+      std::lock_guard lock(mu_);
+      if (auto q = queued_ids_.find(id); q != queued_ids_.end()) {
+        queue_.erase(q->second);
+        queued_ids_.erase(q);
+      }
+      held_.erase(id);
+      if (auto l = leader_of_.find(id); l != leader_of_.end()) {
+        auto& f = followers_[l->second];
+        f.erase(std::remove(f.begin(), f.end(), id), f.end());
+        leader_of_.erase(l);
+      }
+      if (auto h = leader_by_hash_.find(rec->spec_hash);
+          h != leader_by_hash_.end() && h->second == id) {
+        leader_by_hash_.erase(h);
+      }
+    }
     log_info("job_state", {{"job", id}, {"state", "cancelled"}});
+    if (!promoted.empty()) adopt_promoted(id, promoted);
     notify(id);
   }
   return store_.get(id);
+}
+
+void Scheduler::adopt_promoted(const std::string& old_leader, const std::string& promoted) {
+  auto rec = store_.get(promoted);
+  if (!rec) return;
+  std::vector<std::string> moved;
+  {
+    std::lock_guard lock(mu_);
+    auto it = followers_.find(old_leader);
+    if (it != followers_.end()) {
+      moved = std::move(it->second);
+      followers_.erase(it);
+    }
+    leader_of_.erase(promoted);
+    for (const auto& f : moved) {
+      if (f == promoted) continue;
+      followers_[promoted].push_back(f);
+      leader_of_[f] = promoted;
+    }
+    auto h = leader_by_hash_.find(rec->spec_hash);
+    if (h == leader_by_hash_.end() || h->second == old_leader) {
+      leader_by_hash_[rec->spec_hash] = promoted;
+    }
+    QueueItem item{rec->spec.priority(), rec->seq, rec->id};
+    queue_.insert(item);
+    queued_ids_.emplace(rec->id, item);
+  }
+  log_info("job_state",
+           {{"job", promoted}, {"state", "queued"}, {"reason", old_leader + " cancelled"}});
+  work_cv_.notify_one();
+  notify(promoted);
 }
 
 std::optional<v1::Progress> Scheduler::live_progress(const std::string& id) {
@@ -174,16 +311,38 @@ std::optional<v1::Progress> Scheduler::live_progress(const std::string& id) {
 }
 
 JobRecord Scheduler::with_live_progress(JobRecord r) {
+  std::lock_guard lock(mu_);
   if (r.state == JobState::kRunning) {
-    if (auto p = live_progress(r.id)) r.progress = *p;
+    if (auto it = running_.find(r.id); it != running_.end()) {
+      r.progress = it->second->progress;
+    } else if (held_.count(r.id)) {
+      r.state = JobState::kQueued;  // what its row will say once the disk has room
+      r.progress = v1::Progress();
+    }
+  } else if (r.state == JobState::kQueued && !r.joined_to.empty()) {
+    if (auto l = leader_of_.find(r.id); l != leader_of_.end()) {
+      if (auto it = running_.find(l->second); it != running_.end()) {
+        r.state = JobState::kRunning;
+        r.progress = it->second->progress;
+      }
+    }
   }
   return r;
+}
+
+std::string Scheduler::frames_source(const std::string& id) {
+  std::lock_guard lock(mu_);
+  auto l = leader_of_.find(id);
+  return l == leader_of_.end() ? id : l->second;
 }
 
 void Scheduler::notify(const std::string& id) {
   {
     std::lock_guard lock(mu_);
     ++versions_[id];
+    if (auto f = followers_.find(id); f != followers_.end()) {
+      for (const auto& j : f->second) ++versions_[j];
+    }
   }
   change_cv_.notify_all();
 }
@@ -205,12 +364,159 @@ std::uint64_t Scheduler::wait_change(const std::string& id, std::uint64_t seen,
   return current();
 }
 
+// ---------------------------------------------------------------------------------------------
+// Out of space.
+
+std::string Scheduler::space_message_locked() const {
+  if (shortages_.empty()) return "";
+  const Shortage& s = shortages_.front();
+  const std::int64_t free = free_bytes(s.path);
+  const std::int64_t want = std::max(s.needed, std::int64_t{0}) + opt_.min_free_bytes;
+  return "the server is out of disk space on " + s.path + " (" +
+         (free >= 0 ? format_bytes(static_cast<double>(free)) : std::string("unknown")) +
+         " free, " + format_bytes(static_cast<double>(want)) + " needed: " + s.reason +
+         "); it starts no jobs and takes no submissions until space is freed there";
+}
+
+std::optional<std::string> Scheduler::out_of_space() {
+  std::lock_guard lock(mu_);
+  if (shortages_.empty()) return std::nullopt;
+  return space_message_locked();
+}
+
+void Scheduler::enter_out_of_space(const std::string& path, const std::string& reason,
+                                   std::int64_t needed) {
+  bool first = false;
+  {
+    std::lock_guard lock(mu_);
+    first = shortages_.empty();
+    ++shortage_generation_;
+    auto it = std::find_if(shortages_.begin(), shortages_.end(),
+                           [&](const Shortage& s) { return s.path == path; });
+    if (it == shortages_.end()) {
+      shortages_.push_back({path, reason, needed});
+    } else {
+      it->reason = reason;
+      it->needed = std::max(it->needed, needed);
+    }
+  }
+  if (first) {
+    const std::int64_t free = free_bytes(path);
+    log_error("out_of_space", {{"path", path},
+                               {"free_bytes", std::to_string(free)},
+                               {"needed_bytes", std::to_string(needed + opt_.min_free_bytes)},
+                               {"error", reason}});
+    if (opt_.on_space_change) opt_.on_space_change(false);
+  }
+  space_cv_.notify_all();
+}
+
+void Scheduler::hold(const std::string& id, const std::string& path, const std::string& reason,
+                     std::int64_t needed) {
+  log_warn("job_state", {{"job", id}, {"state", "held"}, {"reason", reason}});
+  enter_out_of_space(path, reason, needed);
+  {
+    std::lock_guard lock(mu_);
+    held_.insert(id);
+  }
+  notify(id);
+}
+
+bool Scheduler::check_free_space() {
+  for (const std::string& dir : {jobs_dir(), db_dir()}) {
+    const std::int64_t free = free_bytes(dir);
+    if (free >= 0 && free < opt_.min_free_bytes) {
+      enter_out_of_space(
+          dir, "less than " + format_bytes(static_cast<double>(opt_.min_free_bytes)) + " free");
+      return false;
+    }
+  }
+  return true;
+}
+
+bool Scheduler::recover_held() {
+  std::vector<std::string> ids;
+  {
+    std::lock_guard lock(mu_);
+    ids.assign(held_.begin(), held_.end());
+  }
+  for (const auto& id : ids) {
+    try {
+      auto rec = store_.get(id);
+      if (rec && rec->state == JobState::kRunning) {
+        store_.requeue(id, "requeued: the disk was full", now_iso());
+        rec = store_.get(id);
+      }
+      {
+        std::lock_guard lock(mu_);
+        held_.erase(id);
+        if (rec && rec->state == JobState::kQueued && !queued_ids_.count(id)) {
+          QueueItem item{rec->spec.priority(), rec->seq, rec->id};
+          queue_.insert(item);
+          queued_ids_.emplace(rec->id, item);
+        }
+      }
+      log_info("job_state", {{"job", id},
+                             {"state", rec ? state_name(rec->state) : "gone"},
+                             {"reason", "disk space available"}});
+      notify(id);
+    } catch (const StoreFull& e) {
+      enter_out_of_space(db_dir(), e.what());
+      return false;
+    }
+  }
+  return true;
+}
+
+void Scheduler::space_loop() {
+  std::unique_lock lock(mu_);
+  while (!stopping_) {
+    space_cv_.wait_for(lock, opt_.space_check_interval);
+    if (stopping_) break;
+    if (shortages_.empty()) {
+      const bool retry_held = !held_.empty();
+      lock.unlock();
+      if (check_free_space() && retry_held) recover_held();
+      lock.lock();
+      continue;
+    }
+    const auto shortages = shortages_;
+    const std::uint64_t generation = shortage_generation_;
+    lock.unlock();
+    bool room = true;
+    for (const auto& s : shortages) {
+      const std::int64_t free = free_bytes(s.path);
+      if (free >= 0 && free < s.needed + opt_.min_free_bytes) room = false;
+    }
+    bool resumed = false;
+    if (room && recover_held()) {
+      std::lock_guard relock(mu_);
+      if (shortage_generation_ == generation) {
+        shortages_.clear();
+        resumed = true;
+      }
+    }
+    if (resumed) {
+      log_info("space_available",
+               {{"path", shortages.front().path},
+                {"free_bytes", std::to_string(free_bytes(shortages.front().path))}});
+      if (opt_.on_space_change) opt_.on_space_change(true);
+      work_cv_.notify_all();
+    }
+    lock.lock();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
 void Scheduler::worker_loop() {
   for (;;) {
     std::string id;
     {
       std::unique_lock lock(mu_);
-      work_cv_.wait(lock, [&] { return stopping_ || (!opt_.paused && !queue_.empty()); });
+      work_cv_.wait(lock, [&] {
+        return stopping_ || (!opt_.paused && shortages_.empty() && !queue_.empty());
+      });
       if (stopping_) return;
       auto it = queue_.begin();
       id = it->id;
@@ -222,13 +528,51 @@ void Scheduler::worker_loop() {
     try {
       run_job(id);
     } catch (const std::exception& e) {
-      // Store failures (disk full, ...): the job stays where the store left it and runs again
-      // after a restart if it was left running.
+      // Not a full disk (run_job holds those jobs itself) but a store that failed otherwise:
+      // the job is held, not dropped, and its row is written again at the next space check.
       log_error("job_error", {{"job", id}, {"error", e.what()}});
+      {
+        std::lock_guard lock(mu_);
+        held_.insert(id);
+      }
     }
     notify(id);
   }
 }
+
+template <class Write>
+void Scheduler::finish_leader(const std::string& id, const std::string& hash, Write&& write) {
+  std::vector<std::string> followers;
+  {
+    std::lock_guard sub(submit_mu_);
+    write();
+    std::lock_guard lock(mu_);
+    if (auto h = leader_by_hash_.find(hash); h != leader_by_hash_.end() && h->second == id) {
+      leader_by_hash_.erase(h);
+    }
+    if (auto f = followers_.find(id); f != followers_.end()) {
+      followers = std::move(f->second);
+      followers_.erase(f);
+    }
+    for (const auto& f : followers) leader_of_.erase(f);
+    space_failures_.erase(id);
+  }
+  for (const auto& f : followers) notify(f);
+}
+
+namespace {
+
+// Bytes of the HDF5 file of these snapshots and frames (float32 fields, float64 profiles), for
+// the room a retry needs; the file's own structure adds a few per cent.
+std::int64_t fields_file_bytes(const std::vector<FieldSnapshot>& snapshots,
+                               const std::vector<ProfileFrame>& frames) {
+  double bytes = 0;
+  for (const auto& s : snapshots) bytes += 4.0 * s.nx * s.ny * static_cast<double>(s.names.size());
+  for (const auto& f : frames) bytes += 8.0 * 10.0 * static_cast<double>(f.y_m.size());
+  return static_cast<std::int64_t>(1.1 * bytes) + (64 << 10);
+}
+
+}  // namespace
 
 void Scheduler::run_job(const std::string& id) {
   std::shared_ptr<LiveJob> live;
@@ -246,81 +590,108 @@ void Scheduler::run_job(const std::string& id) {
   } release{*this, id};
 
   auto rec = store_.get(id);
-  if (!rec || !store_.mark_running(id, now_iso())) return;  // cancelled before it started
-  log_info("job_state",
-           {{"job", id}, {"state", "running"}, {"attempt", std::to_string(rec->attempts + 1)}});
-
-  EngineJob job;
-  try {
-    job = spec_to_engine(rec->spec, opt_.limits);
-  } catch (const std::exception& e) {
-    // The limits may have changed since the job was accepted.
-    store_.finish_failed(id, e.what(), now_iso());
-    log_info("job_state", {{"job", id}, {"state", "failed"}, {"error", e.what()}});
+  if (!rec) return;
+  if (!check_free_space()) {
+    hold(id, jobs_dir(), "waiting for disk space before starting");
     return;
   }
-
-  notify(id);
-  Observer observer(*this, id, live, job.rho_solid);
-  // A cancel or shutdown that came between the queue and here is honoured by the engine's
-  // first check of the token.
-
-  v1::JobResult result;
-  std::vector<FieldSnapshot> snapshots;
-  std::vector<ProfileFrame> frames;
-  bool cancelled = false;
-  std::string error;
   try {
-    switch (job.kind) {
-      case EngineJob::Kind::kPowder: {
-        PowderRunResult r = run_powder(job.powder, &observer, &live->token);
-        cancelled = r.cancelled;
-        result = result_to_proto(r);
-        if (r.final_fields.nx > 0) snapshots.push_back(std::move(r.final_fields));
-        frames = std::move(r.frames);
-        break;
-      }
-      case EngineJob::Kind::kScene: {
-        SceneRunResult r = run_scene(job.scene, &observer, &live->token);
-        cancelled = r.cancelled;
-        result = result_to_proto(r);
-        snapshots.push_back(std::move(r.final_fields));
-        frames = std::move(r.frames);
-        break;
-      }
-      case EngineJob::Kind::kSlab: {
-        SlabRunResult r =
-            run_slab(job.slab.material, job.slab.velocity, job.slab.cells, &observer, &live->token);
-        cancelled = r.run.cancelled;
-        result = result_to_proto(r);
-        snapshots.push_back(std::move(r.run.final_fields));
-        frames = std::move(r.run.frames);
-        break;
-      }
-    }
-  } catch (const std::exception& e) {
-    error = e.what();
-    if (error.empty()) error = "engine error";
+    if (!store_.mark_running(id, now_iso())) return;  // cancelled before it started
+  } catch (const StoreFull& e) {
+    hold(id, db_dir(), e.what());
+    return;
   }
+  log_info("job_state",
+           {{"job", id}, {"state", "running"}, {"attempt", std::to_string(rec->attempts + 1)}});
+  const std::string& hash = rec->spec_hash;
+  // Every write from here on may find the database full: the job is then held (its row says
+  // running) and requeued once there is room.
+  try {
+    EngineJob job;
+    try {
+      job = spec_to_engine(rec->spec, opt_.limits);
+      check_cost(estimate_cost(job), opt_.max_cell_updates, rec->spec);
+    } catch (const std::exception& e) {
+      // The limits may have changed since the job was accepted.
+      const std::string error = e.what();
+      finish_leader(id, hash, [&] { store_.finish_failed(id, error, now_iso()); });
+      log_info("job_state", {{"job", id}, {"state", "failed"}, {"error", error}});
+      return;
+    }
 
-  const std::string now = now_iso();
-  if (!error.empty()) {
-    store_.finish_failed(id, error, now);
-    log_info("job_state", {{"job", id}, {"state", "failed"}, {"error", error}});
-  } else if (cancelled) {
-    bool requeue;
-    {
-      std::lock_guard lock(mu_);
-      requeue = live->requeue_on_cancel;
+    notify(id);
+    Observer observer(*this, id, live, job.rho_solid);
+    // A cancel or shutdown that came between the queue and here is honoured by the engine's
+    // first check of the token.
+
+    v1::JobResult result;
+    std::vector<FieldSnapshot> snapshots;
+    std::vector<ProfileFrame> frames;
+    bool cancelled = false;
+    std::string error;
+    try {
+      switch (job.kind) {
+        case EngineJob::Kind::kPowder: {
+          PowderRunResult r = run_powder(job.powder, &observer, &live->token);
+          cancelled = r.cancelled;
+          result = result_to_proto(r);
+          if (r.final_fields.nx > 0) snapshots.push_back(std::move(r.final_fields));
+          frames = std::move(r.frames);
+          break;
+        }
+        case EngineJob::Kind::kScene: {
+          SceneRunResult r = run_scene(job.scene, &observer, &live->token);
+          cancelled = r.cancelled;
+          result = result_to_proto(r);
+          snapshots.push_back(std::move(r.final_fields));
+          frames = std::move(r.frames);
+          break;
+        }
+        case EngineJob::Kind::kSlab: {
+          SlabRunResult r = run_slab(job.slab.material, job.slab.velocity, job.slab.cells,
+                                     &observer, &live->token);
+          cancelled = r.run.cancelled;
+          result = result_to_proto(r);
+          snapshots.push_back(std::move(r.run.final_fields));
+          frames = std::move(r.run.frames);
+          break;
+        }
+      }
+    } catch (const std::exception& e) {
+      error = e.what();
+      if (error.empty()) error = "engine error";
     }
-    if (requeue) {
-      store_.requeue(id, "requeued: the server shut down during the run", now);
-      log_info("job_state", {{"job", id}, {"state", "queued"}, {"reason", "shutdown"}});
-    } else {
-      store_.finish_cancelled(id, "cancelled by request", now);
-      log_info("job_state", {{"job", id}, {"state", "cancelled"}});
+    if (const std::string why = observer.space_error(); !why.empty()) {
+      hold(id, db_dir(), why);
+      return;
     }
-  } else {
+
+    const std::string now = now_iso();
+    if (!error.empty()) {
+      finish_leader(id, hash, [&] { store_.finish_failed(id, error, now); });
+      log_info("job_state", {{"job", id}, {"state", "failed"}, {"error", error}});
+      return;
+    }
+    if (cancelled) {
+      bool requeue;
+      {
+        std::lock_guard lock(mu_);
+        requeue = live->requeue_on_cancel;
+      }
+      if (requeue) {
+        // Still in flight: the jobs that joined it keep waiting for it.
+        store_.requeue(id, "requeued: the server shut down during the run", now);
+        log_info("job_state", {{"job", id}, {"state", "queued"}, {"reason", "shutdown"}});
+      } else {
+        std::string promoted;
+        finish_leader(id, hash,
+                      [&] { store_.finish_cancelled(id, "cancelled by request", now, &promoted); });
+        log_info("job_state", {{"job", id}, {"state", "cancelled"}});
+        if (!promoted.empty()) adopt_promoted(id, promoted);
+      }
+      return;
+    }
+
     // Frames the engine returned but did not report through the observer.
     if (observer.frames() == 0) {
       for (size_t i = 0; i < frames.size(); ++i) {
@@ -329,24 +700,64 @@ void Scheduler::run_job(const std::string& id) {
     }
     std::string h5;
     if (opt_.write_hdf5) {
-      h5 = (fs::path(opt_.data_dir) / "jobs" / (id + ".h5")).string();
+      h5 = (fs::path(jobs_dir()) / (id + ".h5")).string();
       try {
         write_hdf5(h5, snapshots, frames);
       } catch (const std::exception& e) {
+        // write_hdf5 leaves no partial file. A full disk: the job waits for room and runs
+        // again (a few times at most); any other failure fails it, the reason in its error.
         log_error("hdf5_write_failed", {{"job", id}, {"path", h5}, {"error", e.what()}});
-        h5.clear();
+        const auto* sys = dynamic_cast<const std::system_error*>(&e);
+        const bool space = sys && is_space_error(sys->code());
+        const std::int64_t needed = fields_file_bytes(snapshots, frames);
+        const std::int64_t disk = total_bytes(jobs_dir());
+        const bool never_fits = space && disk >= 0 && needed + opt_.min_free_bytes > disk;
+        int failures = 0;
+        if (space && !never_fits) {
+          std::lock_guard lock(mu_);
+          failures = ++space_failures_[id];
+        }
+        if (failures > 0 && failures < opt_.max_space_attempts) {
+          hold(id, jobs_dir(), std::string("its fields file found no room: ") + e.what(), needed);
+          return;
+        }
+        std::string why = std::string(
+                              "the run finished but its fields file could not be "
+                              "written, so no result is kept: ") +
+                          e.what();
+        if (never_fits) {
+          why += " (the file needs about " + format_bytes(static_cast<double>(needed)) +
+                 ", more than the " + format_bytes(static_cast<double>(disk)) + " filesystem of " +
+                 jobs_dir() + " holds)";
+        } else if (failures > 0) {
+          why += " (" + std::to_string(failures) + " attempts; free space in " + jobs_dir() +
+                 " and submit it again)";
+        }
+        finish_leader(id, hash, [&] { store_.finish_failed(id, why, now); });
+        log_info("job_state", {{"job", id}, {"state", "failed"}, {"error", why}});
+        return;
       }
     }
-    store_.finish_succeeded(id, result, h5, now);
+    try {
+      finish_leader(id, hash, [&] { store_.finish_succeeded(id, result, h5, now); });
+    } catch (const StoreFull&) {
+      // The result is not recorded: the job runs again, and its file is written again.
+      std::error_code ec;
+      if (!h5.empty()) {
+        fs::remove(h5, ec);
+        fs::remove(fs::path(h5).replace_extension(".xdmf"), ec);
+      }
+      throw;
+    }
     log_info("job_state", {{"job", id},
                            {"state", "succeeded"},
                            {"regime", v1::Regime_Name(result.regime())},
                            {"wall_s", std::to_string(result.stats().wall_s())},
                            {"cell_updates", std::to_string(result.stats().cell_updates())}});
-  }
-  if (!cancelled && error.empty()) {
     std::lock_guard lock(mu_);
     finished_updates_ += result.stats().cell_updates();
+  } catch (const StoreFull& e) {
+    hold(id, db_dir(), e.what());
   }
 }
 
@@ -367,9 +778,11 @@ void Scheduler::shutdown(ShutdownMode mode) {
     joining_ = true;
   }
   work_cv_.notify_all();
+  space_cv_.notify_all();
   for (auto& t : threads_) {
     if (t.joinable()) t.join();
   }
+  if (space_thread_.joinable()) space_thread_.join();
   stopped_ = true;
   change_cv_.notify_all();
 }
@@ -382,6 +795,8 @@ SchedulerStats Scheduler::stats() {
     s.cell_updates_per_s += live->progress.cell_updates_per_s();
   s.cell_updates_total = finished_updates_;
   s.queued_in_memory = queue_.size();
+  s.held = held_.size();
+  s.joined = leader_of_.size();
   return s;
 }
 

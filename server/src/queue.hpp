@@ -4,10 +4,21 @@
 // profile frame in SQLite and wakes the watchers, and a cancel token. Results are written in
 // one transaction with the state change, so a job killed mid-run is simply run again after a
 // restart (jobs left 'running' go back to 'queued' at start-up) and never counted twice.
+//
+// Identical specs in flight run once: a submission whose spec hash matches a job still queued or
+// running joins it (a job of its own that takes the other's result or failure when it ends).
+// Each spec's cost (cells x steps) is estimated before it is queued and bounded.
+//
+// Out of space: when a write fails for lack of room (the database or a job's fields file), or
+// less than min_free_bytes are free on either disk, the server stops starting jobs and refuses
+// submissions (OutOfSpace), and holds every job whose row it could not bring up to date. When
+// the disks have room again, those rows are written (a job left running goes back to queued)
+// and the work resumes. Nothing is dropped: every job is in the queue, running, held, or done.
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,6 +46,17 @@ struct SchedulerOptions {
   double progress_interval_s = 0.5;  // progress writes to SQLite at most this often per job
   bool paused = false;               // accept and store jobs, start none
   bool write_hdf5 = true;
+  // Estimated cells x steps above which a job is refused (RESOURCE_EXHAUSTED); 0: no limit.
+  double max_cell_updates = 0;
+  // Free bytes below which a disk of the server counts as full.
+  std::int64_t min_free_bytes = std::int64_t{1} << 20;
+  // How often free space is checked (and, once out of space, whether it has come back).
+  std::chrono::milliseconds space_check_interval{500};
+  // A job whose fields file found no room this many times fails instead of waiting again.
+  int max_space_attempts = 3;
+  // Called (from a scheduler thread, no lock held) when the server runs out of disk space
+  // (false) and when it has room again (true): the server's health follows it.
+  std::function<void(bool has_space)> on_space_change;
 };
 
 // Refusals of submit() that are not a bad spec.
@@ -46,12 +68,19 @@ class ShuttingDown : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// A disk the server writes to is full; the message names it (RESOURCE_EXHAUSTED).
+class OutOfSpace : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct SchedulerStats {
   std::map<JobState, std::int64_t> jobs;  // by state, from the store
   double cell_updates_per_s = 0;          // summed over running jobs
   double cell_updates_total = 0;          // finished jobs since start-up
   std::size_t queued_in_memory = 0;
+  std::size_t held = 0;    // jobs waiting for disk space
+  std::size_t joined = 0;  // queued jobs waiting for an identical job in flight
 };
 
 class Scheduler {
@@ -64,9 +93,10 @@ class Scheduler {
   // Requeues jobs a killed server left running, loads the queue, starts the workers.
   void start();
 
-  // Validates and stores the spec, then queues it (or answers it from the cache when an
-  // identical spec has succeeded and spec.fresh is not set). Returns after the commit.
-  // Throws SpecError, QueueFull or ShuttingDown.
+  // Validates the spec, estimates its cost and refuses it above max_cell_updates, stores it, then
+  // queues it; unless spec.fresh is set, an identical spec that has succeeded answers it from the
+  // cache and one queued or running is joined. Returns after the commit.
+  // Throws SpecError, QueueFull, ShuttingDown or OutOfSpace.
   JobRecord submit(const v1::JobSpec& spec);
 
   // A queued job is cancelled at once; a running one is signalled and this waits (up to
@@ -76,8 +106,14 @@ class Scheduler {
 
   // Progress of a running job, fresher than the store's throttled copy.
   std::optional<v1::Progress> live_progress(const std::string& id);
-  // Overlays the live progress on a record of a running job.
+  // Overlays what the scheduler knows and the store does not yet: the live progress of a running
+  // job; a joined job as running while the job it joined runs; a held job as queued.
   JobRecord with_live_progress(JobRecord r);
+  // The job whose stored frames a watcher of `id` sees: the job it joined while joined, else id.
+  std::string frames_source(const std::string& id);
+
+  // Why the server cannot write now (naming the disk), or nullopt when it can.
+  std::optional<std::string> out_of_space();
 
   // Change counter of a job: bumped on every progress, frame and state change.
   std::uint64_t version(const std::string& id);
@@ -109,12 +145,39 @@ class Scheduler {
     bool requeue_on_cancel = false;
     v1::Progress progress;
   };
+  // A disk without room: the directory written to, why, and the bytes a retry needs.
+  struct Shortage {
+    std::string path;
+    std::string reason;
+    std::int64_t needed = 0;
+  };
   class Observer;
 
   void worker_loop();
   void run_job(const std::string& id);
   void notify(const std::string& id);
   std::string new_job_id();
+
+  // Queues a stored queued job (mu_ held): a leader, or attached to the leader it joined.
+  void enqueue_locked(const JobRecord& r);
+  // Records the end of a leader with `write` (a store transition that also ends the jobs that
+  // joined it) and forgets its followers; submissions wait meanwhile, so none joins a job that
+  // has just ended. `promoted`: a follower that becomes a job of its own (a cancelled leader).
+  template <class Write>
+  void finish_leader(const std::string& id, const std::string& hash, Write&& write);
+  void adopt_promoted(const std::string& old_leader, const std::string& promoted);
+
+  // Out of space: the state, the jobs held meanwhile, and the thread that brings them back.
+  void enter_out_of_space(const std::string& path, const std::string& reason,
+                          std::int64_t needed = 0);
+  void hold(const std::string& id, const std::string& path, const std::string& reason,
+            std::int64_t needed = 0);
+  bool check_free_space();  // false (and out of space) when a disk is below min_free_bytes
+  bool recover_held();      // false when a write failed again
+  void space_loop();
+  std::string space_message_locked() const;
+  std::string db_dir() const;
+  std::string jobs_dir() const;
 
   Store& store_;
   SchedulerOptions opt_;
@@ -128,12 +191,21 @@ class Scheduler {
   std::map<std::string, QueueItem> queued_ids_;
   std::map<std::string, std::shared_ptr<LiveJob>> running_;
   std::map<std::string, std::uint64_t> versions_;
+  std::map<std::string, std::string> leader_by_hash_;          // spec hash -> a job of it in flight
+  std::map<std::string, std::vector<std::string>> followers_;  // leader -> jobs that joined it
+  std::map<std::string, std::string> leader_of_;               // joined job -> its leader
+  std::vector<Shortage> shortages_;                            // empty: the disks have room
+  std::uint64_t shortage_generation_ = 0;
+  std::set<std::string> held_;                 // jobs waiting for space to be written again
+  std::map<std::string, int> space_failures_;  // fields files that found no room, per job
   bool stopping_ = false;
   bool joining_ = false;
   double finished_updates_ = 0;
 
-  std::mutex submit_mu_;  // one submission at a time: the queue bound and id uniqueness hold
+  std::mutex submit_mu_;  // one submission (or leader's end) at a time: bound, ids, joins hold
   std::vector<std::thread> threads_;
+  std::condition_variable space_cv_;
+  std::thread space_thread_;
 };
 
 }  // namespace mesoshock::service

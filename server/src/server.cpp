@@ -6,6 +6,7 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
 
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -117,7 +118,17 @@ int run_server(const ServerConfig& cfg) {
   sopt.max_queued = static_cast<std::size_t>(cfg.max_queued);
   sopt.progress_interval_s = cfg.progress_interval_s;
   sopt.paused = cfg.paused;
+  sopt.max_cell_updates = cfg.max_cell_updates;
+  // Health follows the disks: NOT_SERVING while the server is out of space (set once the gRPC
+  // server exists; the scheduler reports only after start()), never again once shutting down.
+  std::atomic<grpc::Server*> health_target{nullptr};
+  std::atomic<bool> stopping{false};
+  sopt.on_space_change = [&](bool has_space) {
+    grpc::Server* s = health_target.load();
+    if (s && !stopping.load()) s->GetHealthCheckService()->SetServingStatus(has_space);
+  };
   Scheduler scheduler(*store, sopt);
+  bool serving = true;  // as last set by the loop below, which reconciles it with the scheduler
 
   ServiceOptions vopt;
   vopt.token = token;
@@ -140,6 +151,7 @@ int run_server(const ServerConfig& cfg) {
               << " (address in use or not valid)\n";
     return 2;
   }
+  health_target = server.get();
   try {
     scheduler.start();
   } catch (const std::exception& e) {
@@ -167,6 +179,12 @@ int run_server(const ServerConfig& cfg) {
     timespec ts{0, 200 * 1000 * 1000};
     sig = sigtimedwait(&signals, nullptr, &ts);
     if (sig == SIGTERM || sig == SIGINT) break;
+    // Two reports from two threads may arrive out of order; the state itself decides.
+    const bool has_space = !scheduler.out_of_space();
+    if (has_space != serving) {
+      serving = has_space;
+      server->GetHealthCheckService()->SetServingStatus(has_space);
+    }
     if (cfg.stats_interval_s > 0 && Clock::now() >= next_stats) {
       log_stats(scheduler);
       next_stats = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -177,6 +195,7 @@ int run_server(const ServerConfig& cfg) {
   ShutdownMode mode = cfg.on_shutdown == "finish" ? ShutdownMode::kFinish : ShutdownMode::kRequeue;
   log_info("shutdown",
            {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}, {"on_shutdown", cfg.on_shutdown}});
+  stopping = true;
   server->GetHealthCheckService()->SetServingStatus(false);
   service.begin_shutdown();
   // The scheduler stops in its own thread so that a second signal can turn "finish" into

@@ -75,6 +75,12 @@ Status guarded(const char* rpc, F&& body) {
     return Status(StatusCode::RESOURCE_EXHAUSTED, e.what());
   } catch (const ShuttingDown& e) {
     return Status(StatusCode::UNAVAILABLE, e.what());
+  } catch (const OutOfSpace& e) {
+    return Status(StatusCode::RESOURCE_EXHAUSTED, e.what());
+  } catch (const StoreFull& e) {
+    log_error("rpc_error", {{"rpc", rpc}, {"error", e.what()}});
+    return Status(StatusCode::RESOURCE_EXHAUSTED,
+                  std::string(rpc) + ": the server's database disk is full: " + e.what());
   } catch (const std::exception& e) {
     log_error("rpc_error", {{"rpc", rpc}, {"error", e.what()}});
     return Status(StatusCode::INTERNAL, std::string(rpc) + ": internal error: " + e.what());
@@ -213,7 +219,7 @@ Status MesoshockService::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRe
     const Status gone(StatusCode::CANCELLED, "the client went away");
     int last_frame = -1;
     auto send_frames = [&]() -> bool {
-      for (auto& f : store_.frames(r.id, last_frame)) {
+      for (auto& f : store_.frames(scheduler_.frames_source(r.id), last_frame)) {
         v1::WatchEvent ev;
         *ev.mutable_frame() = std::move(f.frame);
         if (!writer->Write(ev)) return false;

@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -94,6 +95,13 @@ CREATE TABLE profile_frames (
       R"sql(
 ALTER TABLE jobs ADD COLUMN results_revision INTEGER;
 )sql",
+      // v2 -> v3: the cost estimate (cells x steps) made before a job is queued, and the
+      // identical in-flight job a submission joined instead of running again (NULL: none).
+      R"sql(
+ALTER TABLE jobs ADD COLUMN estimated_cell_updates REAL;
+ALTER TABLE jobs ADD COLUMN joined_to TEXT REFERENCES jobs(id);
+CREATE INDEX jobs_by_joined_to ON jobs(joined_to, state);
+)sql",
   };
   return m;
 }
@@ -158,6 +166,18 @@ std::optional<JobState> state_from_proto(v1::JobState s) {
 
 namespace {
 
+// The error of the last call on db as the exception it stands for: a full disk (SQLite's own
+// SQLITE_FULL, or an I/O error whose errno says so) is StoreFull, the rest StoreError.
+[[noreturn]] void throw_sqlite(sqlite3* db, const std::string& what) {
+  const int rc = sqlite3_errcode(db);
+  const int err = sqlite3_system_errno(db);
+  const std::string msg = what + ": " + sqlite3_errmsg(db);
+  if (rc == SQLITE_FULL || (rc == SQLITE_IOERR && (err == ENOSPC || err == EDQUOT))) {
+    throw StoreFull(msg);
+  }
+  throw StoreError(msg);
+}
+
 bool set_timestamp(const std::string& iso, google::protobuf::Timestamp* ts) {
   return !iso.empty() && google::protobuf::util::TimeUtil::FromString(iso, ts);
 }
@@ -203,7 +223,7 @@ class Stmt {
     const int rc = sqlite3_step(st_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw StoreError(std::string("sqlite step: ") + sqlite3_errmsg(db_));
+    throw_sqlite(db_, "sqlite step");
   }
   void run() {
     while (step()) {
@@ -258,7 +278,8 @@ std::string material_label(const v1::MaterialRef& m) {
 
 constexpr const char* kJobColumns =
     "id, seq, spec_json, spec_hash, state, created_at, started_at, finished_at, error, "
-    "progress_json, result_json, hdf5_path, from_cache, cached_from, attempts, progress";
+    "progress_json, result_json, hdf5_path, from_cache, cached_from, attempts, progress, "
+    "estimated_cell_updates, joined_to";
 
 JobRecord read_job(const Stmt& s) {
   JobRecord r;
@@ -283,6 +304,8 @@ JobRecord read_job(const Stmt& s) {
   r.from_cache = s.integer(12) != 0;
   r.cached_from = s.text(13);
   r.attempts = static_cast<int>(s.integer(14));
+  r.estimated_cell_updates = s.real(16);
+  r.joined_to = s.text(17);
   return r;
 }
 
@@ -305,6 +328,8 @@ v1::Job job_to_proto(const JobRecord& r) {
   }
   j.set_spec_hash(r.spec_hash);
   j.set_cached_from(r.cached_from);
+  j.set_estimated_cell_updates(r.estimated_cell_updates);
+  j.set_joined_to(r.joined_to);
   return j;
 }
 
@@ -325,7 +350,7 @@ class Store::Tx {
   bool done_ = false;
 };
 
-Store::Store(const std::string& path) {
+Store::Store(const std::string& path) : path_(path) {
   const int rc =
       sqlite3_open_v2(path.c_str(), &db_,
                       SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
@@ -356,9 +381,8 @@ Store::~Store() {
 void Store::exec(const char* sql) {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    std::string msg = err ? err : sqlite3_errmsg(db_);
-    sqlite3_free(err);
-    throw StoreError("sqlite: " + msg);
+    sqlite3_free(err);  // the same text as sqlite3_errmsg, which throw_sqlite reads
+    throw_sqlite(db_, "sqlite");
   }
 }
 
@@ -401,8 +425,8 @@ void Store::add_event(const std::string& id, JobState s, const std::string& mess
 }
 
 JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
-                               const std::string& spec_hash, JobState state,
-                               const std::string& now) {
+                               const std::string& spec_hash, JobState state, const std::string& now,
+                               double estimated_cell_updates, const std::string& joined_to) {
   std::int64_t seq = 1;
   {
     Stmt s(db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM jobs");
@@ -420,8 +444,9 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
   Stmt ins(db_,
            "INSERT INTO jobs (id, seq, created_at, state, priority, kind, material, porosity, "
            "d_min_um, d_max_um, velocity_km_s, particles_across, particles_along, "
-           "cells_per_diameter, seed, fidelity, labels, spec_json, spec_hash) "
-           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+           "cells_per_diameter, seed, fidelity, labels, spec_json, spec_hash, "
+           "estimated_cell_updates, joined_to) "
+           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   ins.bind(1, id).bind(2, seq).bind(3, now).bind(4, state_name(state));
   ins.bind(5, spec.priority()).bind(6, kind_name(spec));
   if (spec.has_scene()) {
@@ -449,6 +474,12 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
     if (spec.slab()) ins.bind(11, spec.velocity_km_s());
   }
   ins.bind(17, labels.dump()).bind(18, message_to_json(spec)).bind(19, spec_hash);
+  if (estimated_cell_updates > 0) {
+    ins.bind(20, estimated_cell_updates);
+  } else {
+    ins.bind_null(20);
+  }
+  ins.bind_opt(21, joined_to);
   ins.run();
   for (const auto& [k, v] : spec.labels()) {
     Stmt(db_, "INSERT INTO job_labels (job_id, key, value) VALUES (?, ?, ?)")
@@ -457,7 +488,10 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
         .bind(3, v)
         .run();
   }
-  add_event(id, JobState::kQueued, "submitted", now);
+  add_event(id, JobState::kQueued,
+            joined_to.empty() ? "submitted"
+                              : "submitted; joined " + joined_to + ", identical and in flight",
+            now);
   JobRecord r;
   r.id = id;
   r.seq = seq;
@@ -465,24 +499,36 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
   r.spec_hash = spec_hash;
   r.state = state;
   r.created_at = now;
+  r.estimated_cell_updates = estimated_cell_updates;
+  r.joined_to = joined_to;
   return r;
 }
 
 JobRecord Store::insert_job(const std::string& id, const v1::JobSpec& spec,
-                            const std::string& spec_hash, const std::string& now) {
+                            const std::string& spec_hash, const std::string& now,
+                            double estimated_cell_updates, const std::string& joined_to) {
   std::lock_guard lock(mu_);
   Tx tx(*this);
-  JobRecord r = insert_locked(id, spec, spec_hash, JobState::kQueued, now);
+  JobRecord r =
+      insert_locked(id, spec, spec_hash, JobState::kQueued, now, estimated_cell_updates, joined_to);
   tx.commit();
   return r;
 }
 
 JobRecord Store::insert_cached_job(const std::string& id, const v1::JobSpec& spec,
                                    const std::string& spec_hash, const JobRecord& source,
-                                   const std::string& now) {
+                                   const std::string& now, double estimated_cell_updates) {
   std::lock_guard lock(mu_);
   Tx tx(*this);
-  insert_locked(id, spec, spec_hash, JobState::kQueued, now);
+  insert_locked(id, spec, spec_hash, JobState::kQueued, now, estimated_cell_updates, "");
+  copy_result_locked(id, source.id, now, "answered from the stored result of " + source.id);
+  auto r = get_locked(id);
+  tx.commit();
+  return *r;
+}
+
+void Store::copy_result_locked(const std::string& target, const std::string& source,
+                               const std::string& now, const std::string& message) {
   // The result columns, copied from the source row, and the state change in one statement.
   Stmt(db_,
        "UPDATE jobs SET (state, started_at, finished_at, progress, progress_json, from_cache, "
@@ -494,19 +540,51 @@ JobRecord Store::insert_cached_job(const std::string& id, const v1::JobSpec& spe
        "s.us_km_s, s.wall_s, s.cell_updates, s.result_json, s.hdf5_path, s.results_revision "
        "FROM jobs s WHERE s.id = ?2) WHERE id = ?3")
       .bind(1, now)
-      .bind(2, source.id)
-      .bind(3, id)
+      .bind(2, source)
+      .bind(3, target)
       .run();
   Stmt(db_,
-       "INSERT INTO profile_frames (job_id, seq, time_us, frame_blob) "
+       "INSERT OR REPLACE INTO profile_frames (job_id, seq, time_us, frame_blob) "
        "SELECT ?1, seq, time_us, frame_blob FROM profile_frames WHERE job_id = ?2")
-      .bind(1, id)
-      .bind(2, source.id)
+      .bind(1, target)
+      .bind(2, source)
       .run();
-  add_event(id, JobState::kSucceeded, "answered from the stored result of " + source.id, now);
-  auto r = get_locked(id);
-  tx.commit();
-  return *r;
+  add_event(target, JobState::kSucceeded, message, now);
+}
+
+std::vector<std::string> Store::followers_locked(const std::string& leader) {
+  Stmt s(db_, "SELECT id FROM jobs WHERE joined_to = ? AND state = 'queued' ORDER BY seq");
+  s.bind(1, leader);
+  std::vector<std::string> out;
+  while (s.step()) out.push_back(s.text(0));
+  return out;
+}
+
+std::vector<std::string> Store::followers(const std::string& leader) {
+  std::lock_guard lock(mu_);
+  return followers_locked(leader);
+}
+
+std::string Store::promote_followers_locked(const std::string& leader, const std::string& now) {
+  const auto ids = followers_locked(leader);
+  if (ids.empty()) return "";
+  Stmt(db_, "UPDATE jobs SET joined_to = NULL WHERE id = ?").bind(1, ids.front()).run();
+  add_event(ids.front(), JobState::kQueued,
+            "the job it joined, " + leader + ", was cancelled; runs itself", now);
+  for (size_t i = 1; i < ids.size(); ++i) {
+    Stmt(db_, "UPDATE jobs SET joined_to = ? WHERE id = ?")
+        .bind(1, ids.front())
+        .bind(2, ids[i])
+        .run();
+    add_event(ids[i], JobState::kQueued,
+              "the job it joined, " + leader + ", was cancelled; joined " + ids.front(), now);
+  }
+  return ids.front();
+}
+
+void Store::detach(const std::string& id) {
+  std::lock_guard lock(mu_);
+  Stmt(db_, "UPDATE jobs SET joined_to = NULL WHERE id = ?").bind(1, id).run();
 }
 
 bool Store::transition(const std::string& id, JobState from, JobState to,
@@ -586,6 +664,9 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
   }
   s.bind(17, id);
   s.run();
+  for (const auto& f : followers_locked(id)) {
+    copy_result_locked(f, id, now, "answered by the run of " + id + ", which it joined in flight");
+  }
   tx.commit();
   return true;
 }
@@ -599,12 +680,21 @@ bool Store::finish_failed(const std::string& id, const std::string& error, const
       .bind(2, error)
       .bind(3, id)
       .run();
+  for (const auto& f : followers_locked(id)) {
+    const std::string e = "the identical job it joined, " + id + ", failed: " + error;
+    transition(f, JobState::kQueued, JobState::kFailed, e, now);
+    Stmt(db_, "UPDATE jobs SET finished_at = ?, error = ? WHERE id = ?")
+        .bind(1, now)
+        .bind(2, e)
+        .bind(3, f)
+        .run();
+  }
   tx.commit();
   return true;
 }
 
 bool Store::finish_cancelled(const std::string& id, const std::string& message,
-                             const std::string& now) {
+                             const std::string& now, std::string* promoted) {
   std::lock_guard lock(mu_);
   Tx tx(*this);
   if (!transition(id, JobState::kQueued, JobState::kCancelled, message, now) &&
@@ -612,17 +702,21 @@ bool Store::finish_cancelled(const std::string& id, const std::string& message,
     return false;
   }
   Stmt(db_, "UPDATE jobs SET finished_at = ? WHERE id = ?").bind(1, now).bind(2, id).run();
+  const std::string p = promote_followers_locked(id, now);
   tx.commit();
+  if (promoted) *promoted = p;
   return true;
 }
 
-bool Store::cancel_queued(const std::string& id, const std::string& message,
-                          const std::string& now) {
+bool Store::cancel_queued(const std::string& id, const std::string& message, const std::string& now,
+                          std::string* promoted) {
   std::lock_guard lock(mu_);
   Tx tx(*this);
   if (!transition(id, JobState::kQueued, JobState::kCancelled, message, now)) return false;
   Stmt(db_, "UPDATE jobs SET finished_at = ? WHERE id = ?").bind(1, now).bind(2, id).run();
+  const std::string p = promote_followers_locked(id, now);
   tx.commit();
+  if (promoted) *promoted = p;
   return true;
 }
 

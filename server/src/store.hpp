@@ -43,6 +43,10 @@ struct JobRecord {
   bool from_cache = false;
   std::string cached_from;
   int attempts = 0;  // times the job was started (a restart after a crash starts it again)
+  double estimated_cell_updates = 0;  // cells x steps, estimated before the job was queued
+  // The identical job in flight that this one joined: it waits for that job's run and takes
+  // its result (or its failure) when it ends. Empty for a job that runs itself.
+  std::string joined_to;
 };
 v1::Job job_to_proto(const JobRecord& r);
 
@@ -70,10 +74,16 @@ class StoreError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// A write the disk had no room for (SQLITE_FULL, ENOSPC, EDQUOT): its transaction was rolled
+// back, the database holds what it held before.
+class StoreFull : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
 
 class Store {
  public:
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
 
   // Opens (creating if needed) and migrates the database at path. Throws StoreError.
   explicit Store(const std::string& path);
@@ -82,28 +92,39 @@ class Store {
   Store& operator=(const Store&) = delete;
 
   int schema_version();
+  const std::string& path() const { return path_; }
 
-  // A new queued job, its labels and its first event, in one transaction.
+  // A new queued job, its labels and its first event, in one transaction. joined_to: the
+  // identical job in flight it waits for (empty: it runs itself).
   JobRecord insert_job(const std::string& id, const v1::JobSpec& spec, const std::string& spec_hash,
-                       const std::string& now);
+                       const std::string& now, double estimated_cell_updates = 0,
+                       const std::string& joined_to = "");
   // A new job answered from the stored result of `source` (state succeeded, from_cache): its
   // result and its frames are copied in the same transaction.
   JobRecord insert_cached_job(const std::string& id, const v1::JobSpec& spec,
                               const std::string& spec_hash, const JobRecord& source,
-                              const std::string& now);
+                              const std::string& now, double estimated_cell_updates = 0);
 
   // queued -> running (attempts + 1). False when the job is no longer queued (cancelled).
   bool mark_running(const std::string& id, const std::string& now);
   void update_progress(const std::string& id, const v1::Progress& p);
   void add_frame(const std::string& id, int seq, const v1::ProfileFrame& f);
-  // running -> succeeded with the result, in one transaction. False if not running.
+  // running -> succeeded with the result, in one transaction. False if not running. The jobs
+  // that joined it take the same result (from_cache, cached_from = id) in the same transaction.
   bool finish_succeeded(const std::string& id, const v1::JobResult& result,
                         const std::string& hdf5_path, const std::string& now);
+  // running -> failed; the jobs that joined it fail with the same error, in one transaction.
   bool finish_failed(const std::string& id, const std::string& error, const std::string& now);
-  // queued or running -> cancelled. False if already finished.
-  bool finish_cancelled(const std::string& id, const std::string& message, const std::string& now);
-  // queued -> cancelled only. False if the job is not queued.
-  bool cancel_queued(const std::string& id, const std::string& message, const std::string& now);
+  // queued or running -> cancelled. False if already finished. The jobs that joined it do not
+  // inherit the cancellation: the oldest becomes a job of its own and the others join it, in
+  // the same transaction; *promoted receives its id (empty when none joined).
+  bool finish_cancelled(const std::string& id, const std::string& message, const std::string& now,
+                        std::string* promoted = nullptr);
+  // queued -> cancelled only. False if the job is not queued. Promotes as finish_cancelled.
+  bool cancel_queued(const std::string& id, const std::string& message, const std::string& now,
+                     std::string* promoted = nullptr);
+  // A joined job becomes a job of its own (its leader is gone).
+  void detach(const std::string& id);
   // running -> queued (shutdown with --on-shutdown=requeue); its frames so far are dropped, as
   // the job runs again from the start.
   bool requeue(const std::string& id, const std::string& message, const std::string& now);
@@ -115,6 +136,8 @@ class Store {
   // The most recent succeeded job of this spec hash that ran (not itself a cache answer) and
   // whose result was computed at this engine results revision (mesoshock/results_revision.hpp).
   std::optional<JobRecord> find_succeeded(const std::string& spec_hash, int results_revision);
+  // Queued jobs that joined `leader`, in submission order.
+  std::vector<std::string> followers(const std::string& leader);
   // Queued jobs in run order: priority descending, then submission order.
   std::vector<JobRecord> queued_in_order();
   std::vector<StoredFrame> frames(const std::string& id, int after_seq = -1);
@@ -132,8 +155,15 @@ class Store {
                   const std::string& now);
   std::optional<JobRecord> get_locked(const std::string& id);
   JobRecord insert_locked(const std::string& id, const v1::JobSpec& spec,
-                          const std::string& spec_hash, JobState state, const std::string& now);
+                          const std::string& spec_hash, JobState state, const std::string& now,
+                          double estimated_cell_updates, const std::string& joined_to);
+  // The result columns and frames of `source` copied to `target`, which becomes succeeded.
+  void copy_result_locked(const std::string& target, const std::string& source,
+                          const std::string& now, const std::string& message);
+  std::vector<std::string> followers_locked(const std::string& leader);
+  std::string promote_followers_locked(const std::string& leader, const std::string& now);
 
+  std::string path_;
   sqlite3* db_ = nullptr;
   std::recursive_mutex mu_;
 };

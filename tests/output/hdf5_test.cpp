@@ -2,12 +2,19 @@
 // it; temporary names never left behind; failures reported with the path.
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "mesoshock/output.hpp"
@@ -245,6 +252,83 @@ TEST(WriteHdf5, FailuresNameThePathAndLeaveNothing) {
   ragged.e_int.pop_back();
   EXPECT_THROW(mesoshock::write_hdf5(path, {}, {ragged}), std::runtime_error);
   EXPECT_TRUE(fs::is_empty(dir));  // no half-written or temporary files
+}
+
+// Big enough that its image (about 2 x 4 bytes x 256 x 256 = 512 KiB) cannot fit the limits below.
+FieldSnapshot big_snapshot() {
+  return snapshot(1e-9, 256, 256, 2.0f);
+}
+
+// Files the library has open (any kind of identifier inside a file): none once write_hdf5 has
+// returned or thrown. A file left open is closed again by the library's shutdown at exit.
+ssize_t open_hdf5_objects() {
+  return H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
+}
+
+// The process's file-size limit (RLIMIT_FSIZE) as a disk that refuses bytes: writes past it fail
+// with EFBIG. Needs no privileges; SIGXFSZ is ignored while it holds, so the write only fails.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    getrlimit(RLIMIT_FSIZE, &saved_);
+    old_handler_ = ::signal(SIGXFSZ, SIG_IGN);
+    rlimit l = saved_;
+    l.rlim_cur = bytes;
+    setrlimit(RLIMIT_FSIZE, &l);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &saved_);
+    ::signal(SIGXFSZ, old_handler_);
+  }
+
+ private:
+  rlimit saved_{};
+  sighandler_t old_handler_;
+};
+
+TEST(WriteHdf5, AFileTheDiskRefusesFailsWithErrnoLeavesNothingAndNoOpenFile) {
+  const fs::path dir = fresh_dir("refused");
+  const std::string path = (dir / "run.h5").string();
+  ASSERT_EQ(open_hdf5_objects(), 0);
+  {
+    const FileSizeLimit limit(64 * 1024);  // an eighth of the image
+    try {
+      mesoshock::write_hdf5(path, {big_snapshot()}, {frame(1e-9, 50)});
+      FAIL() << "expected std::system_error";
+    } catch (const std::system_error& e) {
+      EXPECT_EQ(e.code(), std::errc::file_too_large) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+  }
+  // Nothing under the final name nor a temporary, and the library holds no file open (exactly
+  // 0: any identifier left behind is a leak that the library's shutdown trips over).
+  EXPECT_TRUE(fs::is_empty(dir));
+  EXPECT_EQ(open_hdf5_objects(), 0);
+  // The same write succeeds once the disk takes the bytes, and reads back.
+  mesoshock::write_hdf5(path, {big_snapshot()}, {frame(1e-9, 50)});
+  const FieldSnapshot back = mesoshock::read_hdf5_last_fields(path, {"density"});
+  EXPECT_EQ(back.nx, 256);
+  EXPECT_EQ(back.values.at(0), big_snapshot().values[0]);  // float32 bit for bit
+  EXPECT_EQ(open_hdf5_objects(), 0);
+}
+
+// A real full disk: a 256 KiB tmpfs (mounting needs root; the default suite runs as root here).
+TEST(WriteHdf5, AFullDiskFailsWithNoSpaceAndLeavesNothing) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  const fs::path dir = fresh_dir("full_disk");
+  ASSERT_EQ(::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=256k"), 0) << std::strerror(errno);
+  const std::string path = (dir / "run.h5").string();
+  bool threw = false;
+  try {
+    mesoshock::write_hdf5(path, {big_snapshot()}, {});
+  } catch (const std::system_error& e) {
+    threw = true;
+    EXPECT_EQ(e.code(), std::errc::no_space_on_device) << e.what();
+  }
+  EXPECT_TRUE(threw);
+  EXPECT_TRUE(fs::is_empty(dir));
+  EXPECT_EQ(open_hdf5_objects(), 0);
+  ::umount(dir.c_str());
 }
 
 }  // namespace

@@ -26,6 +26,23 @@ TEST(ConfigTest, DefaultsWhenNothingIsGiven) {
   EXPECT_EQ(c.max_message_bytes, 4 * 1024 * 1024);
 }
 
+// The cost limit: a default (about a day of one core, docs/service.md), the config-file key and
+// the flag, 0 for no limit, and a bad value refused with the key and the range named.
+TEST(ConfigTest, MaxCellUpdatesComesFromTheFileOrTheFlag) {
+  EXPECT_EQ(resolve_config({}, {}, {}).max_cell_updates, 2.0e11);
+  const Layer file = parse_config_text("max-cell-updates = 5e9\n", "server.conf");
+  EXPECT_EQ(resolve_config({}, {}, file).max_cell_updates, 5e9);
+  EXPECT_EQ(resolve_config({{"max-cell-updates", "0"}}, {}, file).max_cell_updates, 0.0);
+  try {
+    resolve_config({{"max-cell-updates", "-1"}}, {}, {});
+    FAIL() << "a negative limit must be refused";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--max-cell-updates must be a number in [0, 1e+18]"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ConfigTest, FlagBeatsEnvironmentBeatsFileBeatsDefault) {
   const Layer file = {
       {"listen", "127.0.0.1:1"}, {"workers", "3"}, {"data-dir", "/f"}, {"db", "/f/x.db"}};

@@ -1,10 +1,15 @@
 // The SQLite job store without a server: schema and migrations, transitions, ordering,
-// filtering, the crash-recovery requeue, the cache copy, and opening a database made by v1.
+// filtering, the crash-recovery requeue, the cache copy, jobs that joined an identical one in
+// flight, a full disk, and opening databases made by v1 and v2.
 #include "store.hpp"
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/mount.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -382,6 +387,140 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV1) {
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("SELECT results_revision FROM jobs WHERE id = 'j-old'"), "<null>");
   EXPECT_FALSE(store.find_succeeded("abc", kResultsRevision));
+  // Rows from before the cost estimate and the joining of jobs read as neither.
+  EXPECT_EQ(old->estimated_cell_updates, 0.0);
+  EXPECT_EQ(old->joined_to, "");
+}
+
+// A v2 database (results_revision, no cost estimate, no joined jobs) opened by this server: v3
+// adds the columns, the rows keep their values and read with no estimate and no join.
+TEST_F(StoreTest, OpensADatabaseCreatedByV2) {
+  {
+    RawDb raw(db);
+    raw.exec(schema_migrations().at(0));
+    raw.exec(schema_migrations().at(1));
+    raw.exec("PRAGMA user_version = 2");
+    raw.exec(
+        "INSERT INTO jobs (id, seq, created_at, state, spec_json, spec_hash, labels) VALUES "
+        "('j-v2', 1, 't', 'queued', '{\"slab\":true}', 'h2', '{}')");
+  }
+  Store store(db);
+  EXPECT_EQ(store.schema_version(), 3);
+  auto old = store.get("j-v2");
+  ASSERT_TRUE(old);
+  EXPECT_EQ(old->state, JobState::kQueued);
+  EXPECT_EQ(old->estimated_cell_updates, 0.0);
+  EXPECT_EQ(old->joined_to, "");
+  const JobRecord r = store.insert_job("j-new", powder_spec(0.2), "h", "t", 1.5e9);
+  EXPECT_EQ(store.get("j-new")->estimated_cell_updates, 1.5e9);
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("SELECT estimated_cell_updates FROM jobs WHERE id = 'j-new'"),
+            "1500000000.0");
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM pragma_index_list('jobs') "
+                       "WHERE name = 'jobs_by_joined_to'"),
+            "1");
+}
+
+// Jobs that joined a leader end with it in its transaction: its result (as a cache answer from
+// it, with its frames) when it succeeds, its error when it fails.
+TEST_F(StoreTest, JoinedJobsTakeTheLeadersResultOrFailure) {
+  Store store(db);
+  store.insert_job("lead", powder_spec(0.5), "same", "t0", 2e9);
+  store.insert_job("f1", powder_spec(0.5), "same", "t0", 2e9, "lead");
+  store.insert_job("f2", powder_spec(0.5), "same", "t0", 2e9, "lead");
+  EXPECT_EQ(store.followers("lead"), (std::vector<std::string>{"f1", "f2"}));
+  EXPECT_EQ(store.get("f1")->joined_to, "lead");
+  ASSERT_TRUE(store.mark_running("lead", "t1"));
+  v1::ProfileFrame f;
+  f.set_time_us(0.5);
+  store.add_frame("lead", 0, f);
+  v1::JobResult res;
+  res.set_p_cal_gpa(2.5);
+  res.set_results_revision(kResultsRevision);
+  ASSERT_TRUE(store.finish_succeeded("lead", res, "/h5/lead.h5", "t2"));
+  for (const char* id : {"f1", "f2"}) {
+    const auto r = store.get(id);
+    EXPECT_EQ(r->state, JobState::kSucceeded) << id;
+    EXPECT_EQ(r->result.p_cal_gpa(), 2.5) << id;
+    EXPECT_EQ(r->hdf5_path, "/h5/lead.h5") << id;
+    EXPECT_TRUE(r->from_cache) << id;
+    EXPECT_EQ(r->cached_from, "lead") << id;
+    EXPECT_EQ(store.frames(id).size(), 1u) << id;
+  }
+  EXPECT_TRUE(store.followers("lead").empty());
+  // The cache still answers from the job that ran.
+  EXPECT_EQ(store.find_succeeded("same", kResultsRevision)->id, "lead");
+
+  store.insert_job("bad", powder_spec(0.6), "other", "t3");
+  store.insert_job("f3", powder_spec(0.6), "other", "t3", 0, "bad");
+  ASSERT_TRUE(store.mark_running("bad", "t4"));
+  ASSERT_TRUE(store.finish_failed("bad", "engine error: boom", "t5"));
+  const auto f3 = store.get("f3");
+  EXPECT_EQ(f3->state, JobState::kFailed);
+  EXPECT_EQ(f3->error, "the identical job it joined, bad, failed: engine error: boom");
+}
+
+// A cancelled leader does not cancel the jobs that joined it: the oldest runs itself, the rest
+// join that one, in the cancel's transaction.
+TEST_F(StoreTest, CancellingALeaderPromotesTheOldestJobThatJoinedIt) {
+  Store store(db);
+  store.insert_job("lead", powder_spec(0.5), "same", "t0");
+  store.insert_job("f1", powder_spec(0.5), "same", "t0", 0, "lead");
+  store.insert_job("f2", powder_spec(0.5), "same", "t0", 0, "lead");
+  std::string promoted;
+  ASSERT_TRUE(store.cancel_queued("lead", "cancelled by request", "t1", &promoted));
+  EXPECT_EQ(promoted, "f1");
+  EXPECT_EQ(store.get("lead")->state, JobState::kCancelled);
+  EXPECT_EQ(store.get("f1")->state, JobState::kQueued);
+  EXPECT_EQ(store.get("f1")->joined_to, "");
+  EXPECT_EQ(store.get("f2")->joined_to, "f1");
+  // Running leaders too.
+  ASSERT_TRUE(store.mark_running("f1", "t2"));
+  ASSERT_TRUE(store.finish_cancelled("f1", "cancelled by request", "t3", &promoted));
+  EXPECT_EQ(promoted, "f2");
+  EXPECT_EQ(store.get("f2")->joined_to, "");
+  ASSERT_TRUE(store.cancel_queued("f2", "cancelled by request", "t4", &promoted));
+  EXPECT_EQ(promoted, "");
+}
+
+// A database on a full disk: the write is refused as StoreFull (what the scheduler waits on),
+// nothing of it lands, and writes work again once there is room. A 1 MiB tmpfs (root only).
+TEST_F(StoreTest, AFullDiskRefusesTheWriteAsStoreFullAndKeepsTheDatabaseWhole) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  TempDir mnt;
+  ASSERT_EQ(::mount("tmpfs", mnt.path().c_str(), "tmpfs", 0, "size=1m"), 0) << std::strerror(errno);
+  struct Unmount {
+    std::string p;
+    ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
+  } unmount{mnt.path()};
+  const std::string path = mnt.file("jobs.db");
+  int stored = 0;
+  {
+    Store store(path);
+    // Frames of 64 KiB each until the disk refuses one.
+    store.insert_job("j", powder_spec(0.5), "h", "t0");
+    ASSERT_TRUE(store.mark_running("j", "t1"));
+    v1::ProfileFrame f;
+    for (int k = 0; k < 8192; ++k) f.add_y_um(k);
+    bool full = false;
+    for (int k = 0; k < 64 && !full; ++k) {
+      try {
+        store.add_frame("j", k, f);
+        ++stored;
+      } catch (const StoreFull& e) {
+        full = true;
+        EXPECT_NE(std::string(e.what()).find("full"), std::string::npos) << e.what();
+      }
+    }
+    ASSERT_TRUE(full) << "a 1 MiB disk took 64 frames of 64 KiB";
+    EXPECT_THROW(store.finish_failed("j", "x", "t2"), StoreFull);
+    EXPECT_EQ(store.get("j")->state, JobState::kRunning);  // rolled back whole
+    ASSERT_EQ(::mount("tmpfs", mnt.path().c_str(), "tmpfs", MS_REMOUNT, "size=16m"), 0);
+    EXPECT_TRUE(store.finish_failed("j", "x", "t2"));
+  }
+  Store again(path);
+  EXPECT_EQ(again.get("j")->state, JobState::kFailed);
+  EXPECT_EQ(static_cast<int>(again.frames("j").size()), stored);
 }
 
 TEST_F(StoreTest, RefusesADatabaseFromANewerServer) {

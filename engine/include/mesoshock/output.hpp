@@ -13,7 +13,9 @@ namespace mesoshock {
 
 // Writes PATH (HDF5: /fields/NNNN/<name>, /profiles/NNNN/<quantity>, attributes with units and
 // times) and PATH with extension .xdmf beside it. Writes to a temporary name and renames, so a
-// half-written file is never presented as whole. Throws std::runtime_error on failure.
+// half-written file is never presented as whole. Throws std::runtime_error on failure, leaving
+// neither file nor a temporary behind; when the disk refuses the bytes, the std::system_error
+// subclass carrying errno (std::errc::no_space_on_device on a full disk).
 void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snapshots,
                 const std::vector<ProfileFrame>& frames);
 

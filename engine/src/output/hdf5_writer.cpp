@@ -5,16 +5,16 @@
 //   /profiles/NNNN/    one group per profile frame; attribute time_s; float64 datasets y_m,
 //                      e_tkin, e_int, e_mkin, e_macro, pressure_pa, density_kg_m3, spin_1_s,
 //                      porosity, velocity_m_s
-// Every dataset carries a "units" string attribute. The file is written under a temporary name
-// and renamed when closed; the XDMF index is written beside it the same way.
+// Every dataset carries a "units" string attribute. The file is built in memory, written under a
+// temporary name and renamed when complete; the XDMF index is written beside it the same way.
 #include <hdf5.h>
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "mesoshock/results_revision.hpp"
 #include "output/hdf5_common.hpp"
@@ -163,6 +163,28 @@ void write_contents(const Writer& w, hid_t file, const std::vector<FieldSnapshot
   }
 }
 
+// The whole HDF5 file as bytes: built with the core (memory) driver without a backing store.
+std::vector<unsigned char> hdf5_image(const std::string& path,
+                                      const std::vector<FieldSnapshot>& snapshots,
+                                      const std::vector<ProfileFrame>& frames) {
+  std::lock_guard lock(output::hdf5_mutex());
+  const output::QuietHdf5Errors quiet;
+  const Writer w{path};
+  Hid fapl(w.check(H5Pcreate(H5P_FILE_ACCESS), "create file access list"), H5Pclose);
+  // The image grows in steps of 1 MiB; no backing store: nothing is written by the library.
+  w.check(H5Pset_fapl_core(fapl.get(), std::size_t{1} << 20, 0), "select the memory driver", "");
+  Hid file(w.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "create file"),
+           H5Fclose);
+  write_contents(w, file.get(), snapshots, frames);
+  w.check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush", "");
+  const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+  if (size <= 0) throw std::runtime_error("write_hdf5: " + path + ": cannot size the file image");
+  std::vector<unsigned char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(file.get(), image.data(), image.size()) != size)
+    throw std::runtime_error("write_hdf5: " + path + ": cannot copy the file image");
+  return image;
+}
+
 }  // namespace
 
 namespace output {
@@ -190,37 +212,27 @@ void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snaps
   check_inputs(path, snapshots, frames);
   const std::string xdmf = output::xdmf_path_for(path);
   if (xdmf == path) throw std::runtime_error("write_hdf5: " + path + ": must not end in .xdmf");
+  // The library builds the file in memory and hands over its image: it never meets a failing
+  // disk, so every identifier closes cleanly on every path (a file whose close fails on a full
+  // disk stays open inside the library, and its shutdown at exit then crashes). The image goes
+  // to disk by plain writes, whose errors (ENOSPC, EDQUOT, EFBIG) are reported with errno.
+  const std::vector<unsigned char> image = hdf5_image(path, snapshots, frames);
   const std::string tmp = output::temporary_path(path);
-  {
-    std::lock_guard lock(output::hdf5_mutex());
-    const output::QuietHdf5Errors quiet;
-
-    const Writer w{path};
-    try {
-      const hid_t fid = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-      if (fid < 0) throw std::runtime_error("write_hdf5: cannot create " + tmp);
-      Hid file(fid, H5Fclose);
-      write_contents(w, file.get(), snapshots, frames);
-      if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0)
-        throw std::runtime_error("write_hdf5: " + path + ": cannot flush");
-    } catch (...) {
-      std::remove(tmp.c_str());
-      throw;
-    }
-  }
+  output::write_file(tmp, image.data(), image.size(), "write_hdf5");
   output::publish(tmp, path);
 
+  const std::string text =
+      output::xdmf_document(std::filesystem::path(path).filename().string(), snapshots);
   const std::string xtmp = output::temporary_path(xdmf);
-  {
-    std::ofstream out(xtmp, std::ios::binary | std::ios::trunc);
-    out << output::xdmf_document(std::filesystem::path(path).filename().string(), snapshots);
-    out.close();
-    if (!out) {
-      std::remove(xtmp.c_str());
-      throw std::runtime_error("write_hdf5: cannot write " + xdmf);
-    }
+  try {
+    output::write_file(xtmp, text.data(), text.size(), "write_hdf5");
+    output::publish(xtmp, xdmf);
+  } catch (...) {
+    // Without its index the HDF5 file is not the whole output: neither is left behind.
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    throw;
   }
-  output::publish(xtmp, xdmf);
 }
 
 }  // namespace mesoshock

@@ -1,6 +1,7 @@
 #pragma once
 // Internal pieces of the output writers: publishing a finished file under its final name, the
 // XDMF index, the raster image the PNG figures are drawn on.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -15,6 +16,11 @@ namespace mesoshock::output {
 std::string temporary_path(const std::string& path);
 // Renames tmp to path; on failure removes tmp and throws std::runtime_error naming path.
 void publish(const std::string& tmp, const std::string& path);
+// Writes the bytes to path (created or truncated) and syncs them to the disk, so that a full
+// disk is reported here and not at some later write-back. On failure removes path and throws
+// std::system_error carrying errno (std::errc::no_space_on_device on a full disk), its message
+// "<who>: cannot write <path>: <reason>".
+void write_file(const std::string& path, const void* data, std::size_t size, const char* who);
 
 // PATH with its extension replaced by .xdmf (run.h5 -> run.xdmf).
 std::string xdmf_path_for(const std::string& h5_path);
