@@ -15,11 +15,12 @@ constexpr double kCfl = 0.5;
 // The fastest signal in a material moving at up behind a shock it carries: the Eulerian speed
 // c + |u| of the timestep condition, with c the longitudinal speed sqrt(c_b^2 + 4G/3rho). The
 // bulk speed behind a shock of the linear Us-up law rises as c0 + 2 s1 up (the slope of the
-// Hugoniot, dP/drho, to first order in up). An ideal gas: c^2 = gamma (gamma - 1) e.
+// Hugoniot, dP/drho, to first order in up). An ideal gas: c^2 = gamma (gamma - 1) e, and the
+// flow a pressure jump sets off moves at up to about c itself (a Riemann problem's rarefaction).
 double signal_speed(const MaterialParams& m, double up, double energy) {
   if (m.eos == EosKind::kIdealGas) {
     const double g = m.ideal_gamma;
-    return std::sqrt(std::max(0.0, g * (g - 1.0) * energy)) + up;
+    return 2.0 * std::sqrt(std::max(0.0, g * (g - 1.0) * energy)) + up;
   }
   const double cb = m.c0 + 2.0 * m.s1 * up;
   const double shear = m.rho0 > 0 ? 4.0 * m.g0 / (3.0 * m.rho0) : 0.0;
@@ -49,16 +50,16 @@ CostEstimate powder_cost(const EngineJob& job) {
       c.cells_per_diameter > 0 ? c.cells_per_diameter : fidelity_cells_per_diameter(c.fidelity);
   const double d = mean_diameter(c.sizes);
   const double h = d / cpd;
-  // The engine's automatic end: three times the compaction front's crossing of 85% of the bed
-  // (run/powder_setup.cpp) at the porous-Hugoniot speed (eq 12); the bed as tall as
-  // particles_along diameters over the solid fraction's packing.
+  // The engine's automatic end: the compaction front has crossed 85% of the bed, at the
+  // porous-Hugoniot speed (eq 12), where run_powder stops (its cap, three times that, is
+  // reached only by a front that stalls); the bed as tall as particles_along diameters over
+  // the square root of the solid fraction (disks packed to porosity phi).
   const double up = c.piston_velocity;
   const HugoniotState ph = c.porosity > 0.005 ? porous_hugoniot(c.material, c.porosity, up)
                                               : solid_hugoniot(c.material, up);
   const double bed_height = c.particles_along * d / std::sqrt(1.0 - c.porosity);
-  e.end_time_s = c.end_time > 0 ? c.end_time : 3.0 * 0.85 * bed_height / ph.us;
-  // Jets at the pores move at up to twice the piston speed.
-  e.steps = steps_to(e.end_time_s, h, signal_speed(c.material, 2.0 * up, 0.0));
+  e.end_time_s = c.end_time > 0 ? c.end_time : 0.85 * bed_height / ph.us;
+  e.steps = steps_to(e.end_time_s, h, signal_speed(c.material, up, 0.0));
   e.cell_updates = e.cells * e.steps;
   return e;
 }

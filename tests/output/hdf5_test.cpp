@@ -292,13 +292,17 @@ TEST(WriteHdf5, AFileTheDiskRefusesFailsWithErrnoLeavesNothingAndNoOpenFile) {
   ASSERT_EQ(open_hdf5_objects(), 0);
   {
     const FileSizeLimit limit(64 * 1024);  // an eighth of the image
+    bool threw = false;
     try {
       mesoshock::write_hdf5(path, {big_snapshot()}, {frame(1e-9, 50)});
-      FAIL() << "expected std::system_error";
-    } catch (const std::system_error& e) {
-      EXPECT_EQ(e.code(), std::errc::file_too_large) << e.what();
+    } catch (const std::runtime_error& e) {
+      threw = true;
+      // The errno comes with it, so that a caller can tell a full disk from a bad file.
+      const auto* sys = dynamic_cast<const std::system_error*>(&e);
+      EXPECT_TRUE(sys && sys->code() == std::errc::file_too_large) << e.what();
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     }
+    EXPECT_TRUE(threw);
   }
   // Nothing under the final name nor a temporary, and the library holds no file open (exactly
   // 0: any identifier left behind is a leak that the library's shutdown trips over).
@@ -315,20 +319,27 @@ TEST(WriteHdf5, AFileTheDiskRefusesFailsWithErrnoLeavesNothingAndNoOpenFile) {
 // A real full disk: a 256 KiB tmpfs (mounting needs root; the default suite runs as root here).
 TEST(WriteHdf5, AFullDiskFailsWithNoSpaceAndLeavesNothing) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
-  const fs::path dir = fresh_dir("full_disk");
+  const fs::path dir = fs::path(::testing::TempDir()) / "mesoshock_output_full_disk";
+  ::umount2(dir.c_str(), MNT_DETACH);  // one left by an aborted run
+  fs::remove_all(dir);
+  fs::create_directories(dir);
   ASSERT_EQ(::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=256k"), 0) << std::strerror(errno);
+  struct Unmount {
+    std::string p;
+    ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
+  } unmount{dir.string()};
   const std::string path = (dir / "run.h5").string();
   bool threw = false;
   try {
     mesoshock::write_hdf5(path, {big_snapshot()}, {});
-  } catch (const std::system_error& e) {
+  } catch (const std::runtime_error& e) {
     threw = true;
-    EXPECT_EQ(e.code(), std::errc::no_space_on_device) << e.what();
+    const auto* sys = dynamic_cast<const std::system_error*>(&e);
+    EXPECT_TRUE(sys && sys->code() == std::errc::no_space_on_device) << e.what();
   }
   EXPECT_TRUE(threw);
   EXPECT_TRUE(fs::is_empty(dir));
   EXPECT_EQ(open_hdf5_objects(), 0);
-  ::umount(dir.c_str());
 }
 
 }  // namespace

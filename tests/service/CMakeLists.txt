@@ -9,10 +9,15 @@ mesoshock_add_test(service_spec_test SOURCES spec_test.cpp LIBS mesoshock_servic
                    LABELS service)
 mesoshock_add_test(service_config_test SOURCES config_test.cpp LIBS mesoshock_service
                    LABELS service)
+mesoshock_add_test(service_scheduler_test SOURCES scheduler_test.cpp LIBS mesoshock_service
+                   LABELS service TIMEOUT 300)
 if(TARGET mesoshock-server)
   mesoshock_add_test(service_server_test SOURCES server_test.cpp LIBS mesoshock_service
                      LABELS service TIMEOUT 300)
   add_dependencies(service_server_test mesoshock-server)
+  mesoshock_add_test(service_disk_full_test SOURCES disk_full_test.cpp LIBS mesoshock_service
+                     LABELS service TIMEOUT 300)
+  add_dependencies(service_disk_full_test mesoshock-server)
   if(TARGET mesoshock)
     mesoshock_add_test(service_cli_test SOURCES cli_test.cpp
                        LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
