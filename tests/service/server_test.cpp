@@ -544,6 +544,39 @@ TEST_F(ServerTest, IdenticalSpecIsAnsweredFromTheCacheUnlessFresh) {
   EXPECT_FALSE(fresh.result().from_cache());
 }
 
+// An identical spec submitted while the first runs joins it: its own id, joined_to naming the
+// first; its watcher sees the running state and the first's frames, and the stream ends with
+// the same result. One run in the database.
+TEST_F(ServerTest, IdenticalSpecInFlightJoinsTheRunningJobAndStreamsItsFrames) {
+  auto server = start({"--workers", "1"});
+  auto stub = server->stub();
+  const v1::Job first = submit(*stub, slab_spec(1500));
+  wait_for(*stub, first.id(), v1::JOB_STATE_RUNNING, 30s);
+  auto again = slab_spec(1500);
+  (*again.mutable_labels())["campaign"] = "again";  // labels do not change the result
+  const v1::Job second = submit(*stub, again);
+  EXPECT_NE(second.id(), first.id());
+  EXPECT_EQ(second.joined_to(), first.id());
+  EXPECT_EQ(second.state(), v1::JOB_STATE_QUEUED);
+  EXPECT_GT(second.estimated_cell_updates(), 0);
+  EXPECT_EQ(second.estimated_cell_updates(), first.estimated_cell_updates());
+  EXPECT_EQ(get(*stub, second.id()).state(), v1::JOB_STATE_RUNNING);  // while the first runs
+  const Watched w = watch(*stub, second.id());
+  ASSERT_TRUE(w.status.ok()) << w.status.error_message();
+  ASSERT_FALSE(w.jobs.empty());
+  const v1::Job last = w.jobs.back();
+  EXPECT_EQ(last.state(), v1::JOB_STATE_SUCCEEDED);
+  EXPECT_EQ(w.frames.size(), 10u);  // run_slab's 10 frames, from the job it joined
+  const v1::Job done = get(*stub, first.id());
+  EXPECT_EQ(last.result().p_cal_gpa(), done.result().p_cal_gpa());
+  EXPECT_TRUE(last.result().from_cache());
+  EXPECT_EQ(last.cached_from(), first.id());
+  EXPECT_EQ(last.result().hdf5_path(), done.result().hdf5_path());
+  EXPECT_EQ(last.spec().labels().at("campaign"), "again");
+  EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM job_events WHERE state = 'running'"), "1");
+  EXPECT_EQ(sql(db(), "SELECT joined_to FROM jobs WHERE id = '" + second.id() + "'"), first.id());
+}
+
 TEST_F(ServerTest, HigherPriorityRunsFirst) {
   auto server = start({"--workers", "1"});
   auto stub = server->stub();
