@@ -65,11 +65,6 @@ class Scheduler::Observer : public RunObserver {
   }
 
  private:
-  Scheduler& s_;
-  std::string id_;
-  std::shared_ptr<LiveJob> live_;
-  double rho_solid_;
-  Clock::time_point last_write_{};
   void stop_for_space(const std::string& why) {
     {
       std::lock_guard lock(space_mu_);
@@ -78,6 +73,11 @@ class Scheduler::Observer : public RunObserver {
     live_->token.cancel();
   }
 
+  Scheduler& s_;
+  std::string id_;
+  std::shared_ptr<LiveJob> live_;
+  double rho_solid_;
+  Clock::time_point last_write_{};
   std::mutex frame_mu_;
   std::mutex space_mu_;
   int frames_ = 0;

@@ -66,11 +66,8 @@ struct Reader {
   }
 
   bool is_dataset(hid_t g, const std::string& name) const {
-    const hid_t obj = H5Oopen(g, name.c_str(), H5P_DEFAULT);
-    if (obj < 0) return false;
-    const bool yes = H5Iget_type(obj) == H5I_DATASET;
-    H5Oclose(obj);
-    return yes;
+    const Hid obj(H5Oopen(g, name.c_str(), H5P_DEFAULT), H5Oclose);
+    return obj.get() >= 0 && H5Iget_type(obj.get()) == H5I_DATASET;
   }
 
   std::vector<float> field(hid_t g, const std::string& name, const FieldSnapshot& s,
