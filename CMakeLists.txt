@@ -16,6 +16,23 @@ option(MESOSHOCK_BUILD_TESTS "Build the test suite" ON)
 option(MESOSHOCK_BUILD_BENCH "Build the benchmarks" ON)
 option(MESOSHOCK_BUILD_SERVICE "Build the gRPC server and client" ON)
 
+# Sanitizers for every target, e.g. -DMESOSHOCK_SANITIZE=address,undefined (docs/service.md,
+# "Hostile input"). A finding stops the program (no recovery), so a test under them fails.
+set(MESOSHOCK_SANITIZE "" CACHE STRING
+    "Comma-separated sanitizers to build with: address, undefined, leak, thread (empty: none)")
+if(MESOSHOCK_SANITIZE)
+  string(REPLACE "," ";" _mesoshock_sanitizers "${MESOSHOCK_SANITIZE}")
+  foreach(_s IN LISTS _mesoshock_sanitizers)
+    if(NOT _s MATCHES "^(address|undefined|leak|thread)$")
+      message(FATAL_ERROR "MESOSHOCK_SANITIZE: unknown sanitizer '${_s}' "
+                          "(known: address, undefined, leak, thread)")
+    endif()
+  endforeach()
+  add_compile_options(-fsanitize=${MESOSHOCK_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${MESOSHOCK_SANITIZE})
+endif()
+
 # One warning policy for every target of the project.
 add_library(mesoshock_warnings INTERFACE)
 target_compile_options(mesoshock_warnings INTERFACE -Wall -Wextra -Wpedantic)

@@ -7,3 +7,8 @@ if(TARGET mesoshock_service)
   target_link_libraries(mesoshock PRIVATE mesoshock_service)
 endif()
 install(TARGETS mesoshock RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET mesoshock_service)
+  # The connection probe's TLS handshake (remote/connection_probe.cpp).
+  find_package(OpenSSL REQUIRED)
+  target_link_libraries(mesoshock PRIVATE OpenSSL::SSL)
+endif()

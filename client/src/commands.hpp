@@ -1,7 +1,7 @@
 #pragma once
 // The mesoshock CLI is a set of subcommand groups, each in its own file, registered on one
 // CLI11 app by main.cpp. A command sets ctx.exit_code: 0 success, 1 job failed, 2 bad usage or
-// input, 3 server unreachable.
+// input, 3 server unreachable, 4 the server out of a resource (remote commands).
 #include <CLI/CLI.hpp>
 
 namespace mesoshock::cli {

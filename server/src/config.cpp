@@ -1,6 +1,11 @@
 // Server configuration layers. See config.hpp.
 #include "config.hpp"
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -270,8 +275,35 @@ ServerConfig resolve_config(const std::map<std::string, std::string>& flags,
   return c;
 }
 
-bool is_loopback_address(const std::string& listen) {
-  if (listen.rfind("unix:", 0) == 0 || listen.rfind("unix-abstract:", 0) == 0) return true;
+namespace {
+
+bool loopback_sockaddr(const sockaddr* a) {
+  if (a->sa_family == AF_INET) {
+    const auto* in = reinterpret_cast<const sockaddr_in*>(a);
+    return (ntohl(in->sin_addr.s_addr) >> 24) == 127;  // 127.0.0.0/8
+  }
+  if (a->sa_family == AF_INET6) {
+    const auto& b = reinterpret_cast<const sockaddr_in6*>(a)->sin6_addr;
+    if (IN6_IS_ADDR_LOOPBACK(&b)) return true;
+    return IN6_IS_ADDR_V4MAPPED(&b) && b.s6_addr[12] == 127;  // ::ffff:127.x.y.z
+  }
+  return false;
+}
+
+std::string sockaddr_text(const sockaddr* a, socklen_t len) {
+  char host[NI_MAXHOST];
+  if (getnameinfo(a, len, host, sizeof host, nullptr, 0, NI_NUMERICHOST) != 0) return "?";
+  return host;
+}
+
+}  // namespace
+
+ListenAddressCheck check_listen_address(const std::string& listen) {
+  ListenAddressCheck out;
+  if (listen.rfind("unix:", 0) == 0 || listen.rfind("unix-abstract:", 0) == 0) {
+    out.loopback = true;
+    return out;
+  }
   std::string hostport = listen;
   for (const char* scheme : {"ipv4:", "ipv6:", "dns:///", "dns:"}) {
     if (hostport.rfind(scheme, 0) == 0) {
@@ -282,13 +314,47 @@ bool is_loopback_address(const std::string& listen) {
   std::string host;
   if (!hostport.empty() && hostport.front() == '[') {
     const auto close = hostport.find(']');
-    if (close == std::string::npos) return false;
+    if (close == std::string::npos) {
+      out.detail = "the address " + listen + " has no closing ']'";
+      return out;
+    }
     host = hostport.substr(1, close - 1);
   } else {
     const auto colon = hostport.rfind(':');
     host = colon == std::string::npos ? hostport : hostport.substr(0, colon);
   }
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+  if (host.empty()) {
+    out.detail = "an empty host means every interface";
+    return out;
+  }
+  // The decision is made on the addresses the name stands for, not on how it is spelt: a
+  // name that merely begins "127." may resolve anywhere, or nowhere.
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* res = nullptr;
+  const int rc = getaddrinfo(host.c_str(), nullptr, &hints, &res);
+  if (rc != 0) {
+    out.detail = "the host " + host + " does not resolve (" + gai_strerror(rc) + ")";
+    return out;
+  }
+  out.loopback = true;
+  for (const addrinfo* a = res; a != nullptr; a = a->ai_next) {
+    out.addresses.push_back(sockaddr_text(a->ai_addr, a->ai_addrlen));
+    if (!loopback_sockaddr(a->ai_addr)) out.loopback = false;
+  }
+  freeaddrinfo(res);
+  if (out.addresses.empty()) out.loopback = false;
+  if (!out.loopback) {
+    std::string list;
+    for (const auto& x : out.addresses) list += (list.empty() ? "" : ", ") + x;
+    out.detail = "the host " + host + " resolves to " + list + ", not only loopback addresses";
+  }
+  return out;
+}
+
+bool is_loopback_address(const std::string& listen) {
+  return check_listen_address(listen).loopback;
 }
 
 }  // namespace mesoshock::service

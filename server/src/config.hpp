@@ -59,7 +59,16 @@ ServerConfig resolve_config(const std::map<std::string, std::string>& flags,
                             const std::map<std::string, std::string>& env,
                             const std::map<std::string, std::string>& file);
 
-// True for 127.0.0.0/8, ::1, localhost and unix: sockets.
+// Whether a listen address serves loopback only: the host is resolved and every address it
+// stands for must be in 127.0.0.0/8 or ::1 (unix: sockets are local too). A host that does
+// not resolve, an empty host (every interface) or any other address is not loopback; detail
+// then says why.
+struct ListenAddressCheck {
+  bool loopback = false;
+  std::vector<std::string> addresses;  // numeric, as resolved
+  std::string detail;
+};
+ListenAddressCheck check_listen_address(const std::string& listen);
 bool is_loopback_address(const std::string& listen);
 
 }  // namespace mesoshock::service

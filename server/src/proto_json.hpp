@@ -7,6 +7,20 @@
 
 namespace mesoshock::service {
 
+// User input quoted for an error message, cut to its first max_chars characters (at a UTF-8
+// boundary) with its full length named: 'j-0000...' (9000 bytes). Messages echo input, and an
+// echo without a bound would make the reply itself too large to deliver.
+std::string quote_input(const std::string& s, size_t max_chars = 64);
+
+// A parser's message (which may quote the input at any length) cut to 300 bytes.
+std::string cut_library_message(const std::string& message);
+
+// Throws SpecError naming the first string field (prefix.path, map entries by key) that is not
+// valid UTF-8. Such a message cannot be delivered: the receiving side refuses to parse it.
+void check_utf8_strings(const google::protobuf::Message& m, const std::string& prefix);
+// Whether s is well-formed UTF-8 (no overlong forms, surrogates or values above U+10FFFF).
+bool is_valid_utf8(const std::string& s);
+
 // with_defaults prints fields at their default value too (zeros, empty strings).
 std::string message_to_json(const google::protobuf::Message& m, bool pretty = false,
                             bool with_defaults = false);

@@ -5,8 +5,11 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -15,6 +18,7 @@
 
 #include "log.hpp"
 #include "queue.hpp"
+#include "request_status.hpp"
 #include "service.hpp"
 #include "store.hpp"
 
@@ -37,6 +41,25 @@ std::string read_token(const std::string& path) {
     throw ConfigError("token file " + path + " must hold one token without white space");
   }
   return t;
+}
+
+// Why a database or data directory cannot be used, when the cause is permissions: SQLite
+// says only "unable to open database file".
+std::string unwritable_hint(const ServerConfig& cfg) {
+  std::string hint;
+  auto check = [&](const std::filesystem::path& p, const char* what) {
+    if (!p.empty() && access(p.c_str(), W_OK) != 0) {
+      hint += std::string("; ") + what + " " + p.string() + " is not writable (" +
+              std::strerror(errno) + ")";
+    }
+  };
+  std::filesystem::path dbp(cfg.db);
+  const auto parent = dbp.parent_path().empty() ? std::filesystem::path(".") : dbp.parent_path();
+  std::error_code ec;
+  if (std::filesystem::exists(dbp, ec)) check(dbp, "the database file");
+  check(parent, "its directory");
+  if (std::filesystem::path(cfg.data_dir) != parent) check(cfg.data_dir, "the data directory");
+  return hint;
 }
 
 // The host part of the listen address with the port the server actually got.
@@ -80,10 +103,11 @@ int run_server(const ServerConfig& cfg) {
   try {
     if (!cfg.token_file.empty()) token = read_token(cfg.token_file);
     const bool tls = !cfg.tls_cert.empty();
-    if (!is_loopback_address(cfg.listen) && !(tls && !token.empty()) &&
-        !cfg.insecure_allow_remote) {
-      throw ConfigError("refusing to listen on non-loopback address " + cfg.listen +
-                        " without both TLS (--tls-cert, --tls-key) and a token (--token-file); "
+    const ListenAddressCheck where = check_listen_address(cfg.listen);
+    if (!where.loopback && !(tls && !token.empty()) && !cfg.insecure_allow_remote) {
+      throw ConfigError("refusing to listen on non-loopback address " + cfg.listen + " (" +
+                        where.detail +
+                        ") without both TLS (--tls-cert, --tls-key) and a token (--token-file); "
                         "pass --insecure-allow-remote to do it anyway");
     }
     if (tls) {
@@ -95,6 +119,10 @@ int run_server(const ServerConfig& cfg) {
       creds = grpc::InsecureServerCredentials();
     }
     std::filesystem::create_directories(cfg.data_dir);
+    if (access(cfg.data_dir.c_str(), W_OK) != 0) {
+      throw ConfigError("the data directory " + cfg.data_dir + " is not writable (" +
+                        std::strerror(errno) + "): jobs write their fields there");
+    }
     const auto db_parent = std::filesystem::path(cfg.db).parent_path();
     if (!db_parent.empty()) std::filesystem::create_directories(db_parent);
   } catch (const std::exception& e) {
@@ -106,7 +134,8 @@ int run_server(const ServerConfig& cfg) {
   try {
     store = std::make_unique<Store>(cfg.db);
   } catch (const std::exception& e) {
-    std::cerr << "mesoshock-server: " << e.what() << "\n";
+    std::cerr << "mesoshock-server: cannot open the database " << cfg.db << ": " << e.what()
+              << unwritable_hint(cfg) << "\n";
     return 2;
   }
 
@@ -134,6 +163,9 @@ int run_server(const ServerConfig& cfg) {
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(static_cast<int>(cfg.max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(cfg.max_message_bytes));
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(make_request_status_interceptor_factory());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || (port == 0 && cfg.listen.rfind("unix:", 0) != 0)) {
     std::cerr << "mesoshock-server: cannot listen on " << cfg.listen

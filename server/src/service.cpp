@@ -1,6 +1,7 @@
 // gRPC service. See service.hpp.
 #include "service.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -56,6 +57,25 @@ bool constant_time_equal(const std::string& a, const std::string& b) {
   return diff == 0;
 }
 
+std::string bearer_credentials(const std::string& authorization) {
+  // RFC 7235 section 2.1: the scheme is a case-insensitive token, then one or more spaces.
+  static const std::string scheme = "bearer";
+  if (authorization.size() <= scheme.size()) return "";
+  for (size_t i = 0; i < scheme.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(authorization[i])) != scheme[i]) return "";
+  }
+  size_t at = scheme.size();
+  if (authorization[at] != ' ') return "";
+  while (at < authorization.size() && authorization[at] == ' ') ++at;
+  return authorization.substr(at);
+}
+
+size_t list_page_budget(long long max_message_bytes) {
+  // Room for the response's own framing and the page token besides the jobs.
+  const long long reserve = 4096;
+  return static_cast<size_t>(std::max(1LL, max_message_bytes - reserve));
+}
+
 namespace {
 
 Status spec_status(const SpecError& e) {
@@ -99,7 +119,7 @@ Status MesoshockService::authorize(grpc::ServerContext* ctx) const {
                   "(mesoshock --token-file FILE)");
   }
   const std::string given(it->second.data(), it->second.size());
-  if (!constant_time_equal(given, "Bearer " + opt_.token)) {
+  if (!constant_time_equal(bearer_credentials(given), opt_.token)) {
     return Status(StatusCode::UNAUTHENTICATED, "the token is not valid for this server");
   }
   return Status::OK;
@@ -108,7 +128,7 @@ Status MesoshockService::authorize(grpc::ServerContext* ctx) const {
 Status MesoshockService::find(const std::string& id, JobRecord* out) {
   if (id.empty()) return Status(StatusCode::INVALID_ARGUMENT, "id is required");
   auto r = store_.get(id);
-  if (!r) return Status(StatusCode::NOT_FOUND, "job '" + id + "' not found");
+  if (!r) return Status(StatusCode::NOT_FOUND, "job " + quote_input(id) + " not found");
   *out = scheduler_.with_live_progress(std::move(*r));
   return Status::OK;
 }
@@ -174,18 +194,29 @@ Status MesoshockService::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRe
         f.before_seq = std::stoll(req->page_token(), &used);
         if (used != req->page_token().size() || f.before_seq <= 0) throw std::invalid_argument("");
       } catch (const std::exception&) {
-        return Status(
-            StatusCode::INVALID_ARGUMENT,
-            "page_token is not one this server returned (got '" + req->page_token() + "')");
+        return Status(StatusCode::INVALID_ARGUMENT,
+                      "page_token is not one this server returned (got " +
+                          quote_input(req->page_token()) + ")");
       }
     }
     f.limit = page + 1;  // one more tells whether there is a next page
     auto rows = store_.list(f);
-    const bool more = static_cast<int>(rows.size()) > page;
-    if (more) rows.resize(static_cast<size_t>(page));
-    for (auto& r : rows)
-      *out->add_jobs() = job_to_proto(scheduler_.with_live_progress(std::move(r)));
-    if (more) out->set_next_page_token(std::to_string(rows.back().seq));
+    const size_t budget = list_page_budget(opt_.max_message_bytes);
+    size_t bytes = 0, taken = 0;
+    std::int64_t last_seq = 0;
+    // A page ends at page_size rows or when the next row would take it past the byte budget,
+    // whichever comes first (a page always holds one row, which fits: a job is a few tens of
+    // kilobytes at most).
+    for (; taken < rows.size() && static_cast<int>(taken) < page; ++taken) {
+      const std::int64_t seq = rows[taken].seq;
+      v1::Job job = job_to_proto(scheduler_.with_live_progress(std::move(rows[taken])));
+      const size_t cost = job.ByteSizeLong() + kListEntryOverheadBytes;
+      if (taken > 0 && bytes + cost > budget) break;
+      bytes += cost;
+      last_seq = seq;
+      *out->add_jobs() = std::move(job);
+    }
+    if (taken < rows.size()) out->set_next_page_token(std::to_string(last_seq));
     return Status::OK;
   });
 }
@@ -196,7 +227,7 @@ Status MesoshockService::CancelJob(grpc::ServerContext* ctx, const v1::CancelJob
   return guarded("CancelJob", [&]() -> Status {
     if (req->id().empty()) return Status(StatusCode::INVALID_ARGUMENT, "id is required");
     auto r = scheduler_.cancel(req->id());
-    if (!r) return Status(StatusCode::NOT_FOUND, "job '" + req->id() + "' not found");
+    if (!r) return Status(StatusCode::NOT_FOUND, "job " + quote_input(req->id()) + " not found");
     *out = job_to_proto(scheduler_.with_live_progress(std::move(*r)));
     return Status::OK;
   });
@@ -333,11 +364,28 @@ Status MesoshockService::Predict(grpc::ServerContext* ctx, const v1::PredictRequ
   return guarded("Predict", [&]() -> Status {
     const MaterialParams m = material_from_ref(req->material(), "material");
     const double phi = req->porosity();
-    check_range(phi, envelope::kPorosityMin, envelope::kPorosityMax, "porosity");
+    if (!std::isfinite(phi) || !(phi > 0 && phi < kPredictPorosityMax)) {
+      // Open at 0: a dense solid has no pore to collapse (eq 13 divides by alpha0 - 1).
+      return Status(StatusCode::INVALID_ARGUMENT,
+                    "porosity must be in (0, " + format_number(kPredictPorosityMax) +
+                        ") for a prediction (got " + format_number(phi) + ")");
+    }
     const double u = req->velocity_km_s();
     if (u != 0) check_range(u, envelope::kVelocityMin, envelope::kVelocityMax, "velocity_km_s");
-    const Prediction p =
-        predict(m, phi, u > 0 ? units::km_s_to_m_s(u) : std::numeric_limits<double>::quiet_NaN());
+    Prediction p;
+    try {
+      p = predict(m, phi, u > 0 ? units::km_s_to_m_s(u) : std::numeric_limits<double>::quiet_NaN());
+    } catch (const std::invalid_argument& e) {
+      return Status(StatusCode::INVALID_ARGUMENT, e.what());  // e.g. a material without an EOS
+    }
+    for (double v : {p.e_ds, p.e_dc, p.p_c1, p.p_c2, p.p_st, p.e_int}) {
+      if (!std::isfinite(v)) {
+        return Status(StatusCode::INVALID_ARGUMENT,
+                      "material: the prediction is not finite for these parameters (porosity " +
+                          format_number(phi) + ", velocity_km_s " + format_number(u) +
+                          "); check material.params");
+      }
+    }
     out->set_e_ds_kj_kg(units::j_kg_to_kj_kg(p.e_ds));
     out->set_e_dc_kj_kg(units::j_kg_to_kj_kg(p.e_dc));
     out->set_p_c1_gpa(units::pa_to_gpa(p.p_c1));

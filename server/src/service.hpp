@@ -39,15 +39,24 @@ class RateLimiter {
 // "ipv4:127.0.0.1:5432" -> "ipv4:127.0.0.1"; "ipv6:[::1]:5432" -> "ipv6:[::1]": the client
 // address without the port, which changes per connection.
 std::string peer_host(const std::string& peer);
+// The credentials of an authorization header value with the Bearer scheme, the scheme matched
+// case-insensitively ("bearer abc", "BEARER  abc" -> "abc"); empty for any other scheme.
+std::string bearer_credentials(const std::string& authorization);
 // Equal strings in time independent of where they differ.
 bool constant_time_equal(const std::string& a, const std::string& b);
+
+// The bytes of jobs a ListJobs page may carry: the server's max-message-bytes less room for
+// the response's framing, so that no page is ever refused by the transport for its size.
+size_t list_page_budget(long long max_message_bytes);
+// Per job on the wire besides the job itself: its field tag and length prefix.
+inline constexpr size_t kListEntryOverheadBytes = 8;
 
 struct ServiceOptions {
   std::string token;  // empty: no authentication
   double submit_rate_per_s = 50;
   double submit_burst = 200;
   std::chrono::milliseconds watch_poll{200};      // how often a watcher checks cancel/shutdown
-  long long max_message_bytes = 4 * 1024 * 1024;  // the server's send limit (GetParticleMap)
+  long long max_message_bytes = 4 * 1024 * 1024;  // the server's send limit (maps, pages)
 };
 
 class MesoshockService final : public v1::Mesoshock::Service {

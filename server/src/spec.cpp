@@ -7,6 +7,7 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -38,6 +39,8 @@ Fidelity engine_fidelity(v1::Fidelity f) {
 std::string num(double v) {
   return format_number(v);
 }
+
+constexpr double kWeightMin = 1e-6, kWeightMax = 1e6;
 
 [[noreturn]] void fail(const std::string& field, const std::string& what) {
   throw SpecError(Kind::kInvalid, field, field + " " + what);
@@ -92,14 +95,20 @@ void check_labels(const v1::JobSpec& spec) {
   }
   for (const auto& [k, v] : spec.labels()) {
     if (k.empty() || k.size() > 64) {
-      fail("labels", "keys must be 1 to 64 characters (got '" + k + "')");
+      fail("labels", "keys must be 1 to 64 characters (got " + quote_input(k) + ")");
     }
     for (char c : k) {
       const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
                       c == '_' || c == '-' || c == '.' || c == '/';
-      if (!ok) fail("labels", "keys may use letters, digits and _ - . / only (got '" + k + "')");
+      if (!ok) {
+        fail("labels",
+             "keys may use letters, digits and _ - . / only (got " + quote_input(k) + ")");
+      }
     }
-    if (v.size() > 256) fail("labels[" + k + "]", "must be at most 256 characters");
+    if (v.size() > 256) {
+      fail("labels[" + k + "]",
+           "must be at most 256 characters (got " + std::to_string(v.size()) + ")");
+    }
   }
 }
 
@@ -144,7 +153,13 @@ EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
       fail(f + ".d_max_um", "must be in [d_min_um = " + num(s.d_min_um()) + ", " +
                                 num(env::kDiameterMax) + "] (got " + num(s.d_max_um()) + ")");
     }
-    check_range(s.weight(), 0, 1e6, f + ".weight");
+    // A weight is relative to the others; below 1e-6 it is indistinguishable from none, and a
+    // denormal one makes the normalised distribution infinite.
+    if (!std::isfinite(s.weight()) ||
+        (s.weight() != 0 && (s.weight() < kWeightMin || s.weight() > kWeightMax))) {
+      fail(f + ".weight", "must be 0 (default 1) or in [" + num(kWeightMin) + ", " +
+                              num(kWeightMax) + "] (got " + num(s.weight()) + ")");
+    }
     SizeInterval si;
     si.d_min = u::um_to_m(s.d_min_um());
     si.d_max = u::um_to_m(s.d_max_um());
@@ -265,6 +280,39 @@ RegionState region_state(const v1::SceneRegion& r, int n_materials, const std::s
   return s;
 }
 
+// A region the mesh never sees is a mistake in its coordinates (the domain is [0, width] x
+// [0, height] um), not something to skip silently. Touching an edge is outside too: it covers
+// no area of any cell.
+void check_region_overlaps_domain(const v1::SceneRegion& r, double width_um, double height_um,
+                                  const std::string& field) {
+  const std::string domain = "the domain [0, " + num(width_um) + "] x [0, " + num(height_um) +
+                             "] um (scene.width_um x scene.height_um)";
+  if (r.has_rect()) {
+    const auto& q = r.rect();
+    if (q.x_max_um() <= 0 || q.x_min_um() >= width_um || q.y_max_um() <= 0 ||
+        q.y_min_um() >= height_um) {
+      fail(field + ".rect", "lies wholly outside " + domain);
+    }
+  } else {
+    const auto& d = r.disk();
+    // Distance from the centre to the nearest point of the domain.
+    const double dx = d.x_um() - std::clamp(d.x_um(), 0.0, width_um);
+    const double dy = d.y_um() - std::clamp(d.y_um(), 0.0, height_um);
+    if (std::hypot(dx, dy) >= d.radius_um()) fail(field + ".disk", "lies wholly outside " + domain);
+  }
+}
+
+// A scene of void alone has no mass: its run would "succeed" with nothing in it.
+void check_not_all_void(const v1::GeneralScene& s) {
+  if (s.background().material() >= 0) return;
+  for (const auto& r : s.regions()) {
+    if (r.material() >= 0) return;
+  }
+  fail("scene.regions",
+       "must place some material: the background is void (material -1) and " +
+           std::string(s.regions_size() == 0 ? "there are no regions" : "so is every region"));
+}
+
 EngineJob scene_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   EngineJob job;
   job.kind = EngineJob::Kind::kScene;
@@ -330,8 +378,10 @@ EngineJob scene_job(const v1::JobSpec& spec, const SpecLimits& limits) {
       fail(f, "must have a shape: rect or disk");
     }
     shape.state = region_state(r, nm, f);
+    check_region_overlaps_domain(r, s.width_um(), s.height_um(), f);
     c.shapes.push_back(shape);
   }
+  check_not_all_void(s);
   c.left = boundary_from_proto(s.left(), Boundary::kSymmetry, "scene.left");
   c.right = boundary_from_proto(s.right(), Boundary::kSymmetry, "scene.right");
   c.bottom = boundary_from_proto(s.bottom(), Boundary::kPiston, "scene.bottom");
@@ -371,6 +421,14 @@ EngineJob scene_job(const v1::JobSpec& spec, const SpecLimits& limits) {
 // from "not given": the engine's default reference temperature applies then.
 nlohmann::json params_to_engine_json(const v1::MaterialParams& p) {
   const std::string name = p.name().empty() ? "custom" : p.name();
+  if (p.ideal_gamma() < 0) {
+    // proto3 cannot tell an unset field from 0, so 0 selects Mie-Grueneisen; a negative
+    // value is a mistaken ideal gas, not a Mie-Grueneisen material missing its density.
+    throw std::invalid_argument(
+        "ideal_gamma must be > 1 for an ideal gas, or 0 (unset) for "
+        "Mie-Grueneisen parameters (got " +
+        format_number(p.ideal_gamma()) + ")");
+  }
   if (p.ideal_gamma() > 0) {
     v1::MaterialParams rest = p;
     rest.clear_name();
@@ -437,7 +495,7 @@ MaterialParams material_from_ref(const v1::MaterialRef& ref, const std::string& 
   switch (ref.kind_case()) {
     case v1::MaterialRef::kName: {
       if (auto m = find_material(ref.name())) return *m;
-      fail(field + ".name", "'" + ref.name() + "' is not a library material (known: " +
+      fail(field + ".name", quote_input(ref.name()) + " is not a library material (known: " +
                                 joined_material_names() + ")");
     }
     case v1::MaterialRef::kParams: {
@@ -456,6 +514,9 @@ MaterialParams material_from_ref(const v1::MaterialRef& ref, const std::string& 
 
 v1::JobSpec canonical_spec(const v1::JobSpec& spec) {
   v1::JobSpec c = spec;
+  // Fields this build does not know cannot change what it runs; a spec that carries some (from
+  // a newer client, or damaged bytes) hashes as the same spec without them.
+  c.DiscardUnknownFields();
   c.clear_labels();
   c.clear_priority();
   c.clear_fresh();

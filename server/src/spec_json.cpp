@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "json_shape.hpp"
 #include "spec.hpp"
 
 namespace mesoshock::service {
@@ -33,6 +34,7 @@ std::string spec_to_json(const v1::JobSpec& spec, bool pretty) {
 
 v1::JobSpec spec_from_json(const std::string& json) {
   v1::JobSpec spec;
+  check_json_shape(json, *v1::JobSpec::descriptor(), "spec", "spec");
   message_from_json(json, &spec, "spec");
   return spec;
 }
@@ -43,6 +45,7 @@ v1::JobSpec spec_from_json_file(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   v1::JobSpec spec;
+  check_json_shape(ss.str(), *v1::JobSpec::descriptor(), "spec file " + path, "spec");
   message_from_json(ss.str(), &spec, "spec file " + path);
   return spec;
 }

@@ -114,4 +114,52 @@ TEST(RunCli, BadInputExitsTwoAndNamesTheField) {
   EXPECT_NE(err.find("0.7"), std::string::npos) << err;
 }
 
+// A scene file goes through the same strict reader and scene checks as a submitted spec: each
+// lenient or absurd form exits 2 with the key or region named.
+TEST(RunCli, SceneFilesAreReadStrictlyAndAbsurdScenesRefused) {
+  const std::string dir = std::string(MESOSHOCK_BINARY_DIR) + "/tests/cli";
+  const std::string err = dir + "/strict_scene.err";
+  auto refused = [&](const std::string& name, const std::string& text) {
+    const std::string file = dir + "/" + name + ".json";
+    FILE* f = std::fopen(file.c_str(), "w");
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+    const Output o = run("run --scene " + file + " --no-record", err);
+    EXPECT_EQ(o.status, 2) << name;
+    FILE* e = std::fopen(err.c_str(), "r");
+    std::string msg;
+    std::array<char, 1024> buf{};
+    size_t n;
+    while (e && (n = std::fread(buf.data(), 1, buf.size(), e)) > 0) msg.append(buf.data(), n);
+    if (e) std::fclose(e);
+    return msg;
+  };
+  // The Sod tube of tests/scenes/sod.json, in one line, with one thing changed each time.
+  const std::string head =
+      R"({"scene": {"width_um": 2500, "height_um": 1000000, "cells_x": 1, "cells_y": 400,
+      "materials": [{"params": {"name": "ideal-gas", "ideal_gamma": 1.4}}],
+      "background": {"material": 0, "density_g_cc": 0.125, "energy_kj_kg": 0.2},)";
+  const std::string tail = R"(, "end_time_us": 20000, "frames": 4}})";
+  const std::string region =
+      R"("regions": [{"rect": {"x_min_um": 0, "y_min_um": 0, "x_max_um": 2500,
+      "y_max_um": 500000}, "material": 0, "density_g_cc": 1.0, "energy_kj_kg": 0.25}])";
+  EXPECT_NE(refused("single_quotes", "{'scene': {}}").find("is not valid JSON"), std::string::npos);
+  EXPECT_NE(refused("camel", head + region + R"(, "endTimeUs": 20000, "frames": 4}})")
+                .find("spec.scene.endTimeUs is not a key: use the snake_case name 'end_time_us'"),
+            std::string::npos);
+  EXPECT_NE(refused("hex", head + region + R"(, "end_time_us": 20000, "frames": "0x10"}})")
+                .find("spec.scene.frames must be an integer JSON number (got the string '0x10')"),
+            std::string::npos);
+  EXPECT_NE(refused("object_for_array", head + R"("regions": {"material": 0})" + tail)
+                .find("spec.scene.regions must be an array (got an object)"),
+            std::string::npos);
+  const std::string outside =
+      R"("regions": [{"rect": {"x_min_um": 3000, "y_min_um": 0, "x_max_um": 4000,
+      "y_max_um": 500000}, "material": 0, "density_g_cc": 1.0, "energy_kj_kg": 0.25}])";
+  EXPECT_NE(refused("outside", head + outside + tail)
+                .find("scene.regions[0].rect lies wholly outside the domain [0, 2500] x [0, "
+                      "1000000] um"),
+            std::string::npos);
+}
+
 }  // namespace

@@ -9,6 +9,12 @@ mesoshock_add_test(service_spec_test SOURCES spec_test.cpp LIBS mesoshock_servic
                    LABELS service)
 mesoshock_add_test(service_config_test SOURCES config_test.cpp LIBS mesoshock_service
                    LABELS service)
+mesoshock_add_test(service_hostile_input_test SOURCES hostile_input_test.cpp
+                   LIBS mesoshock_service LABELS service)
+# Mutated specs through the JSON reader, the protobuf parser and the validation; a few seconds,
+# so in the default set; `ctest -L fuzz` runs it alone (docs/service.md: under the sanitizers).
+mesoshock_add_test(service_spec_fuzz_test SOURCES spec_fuzz_test.cpp LIBS mesoshock_service
+                   LABELS "service;fuzz" TIMEOUT 600)
 if(TARGET mesoshock-server)
   mesoshock_add_test(service_server_test SOURCES server_test.cpp LIBS mesoshock_service
                      LABELS service TIMEOUT 300)
@@ -18,6 +24,10 @@ if(TARGET mesoshock-server)
                        LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
                        TIMEOUT 300)
     add_dependencies(service_cli_test mesoshock-server mesoshock)
+    mesoshock_add_test(service_edges_test SOURCES edges_test.cpp
+                       LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
+                       TIMEOUT 300)
+    add_dependencies(service_edges_test mesoshock-server mesoshock)
     mesoshock_add_test(service_particle_map_test SOURCES particle_map_test.cpp
                        LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
                        TIMEOUT 120)

@@ -5,7 +5,8 @@
 //   mesoshock show ID           mesoshock cancel ID          mesoshock result ID
 //   mesoshock profiles ID --format csv|json [-o FILE]
 // Every command takes --server, --token-file, --tls-ca and --output table|json.
-// Exit codes: 0 success, 1 job failed, 2 bad usage or input, 3 server unreachable.
+// Exit codes: 0 success, 1 job failed, 2 bad usage or input, 3 server unreachable (or the
+// connection could not be set up: TLS), 4 the server is out of a resource (disk, queue, rate).
 #include <signal.h>
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "proto_json.hpp"
 #include "remote/command_support.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
@@ -181,6 +183,7 @@ void add_submit(CLI::App& app, CliContext& ctx) {
       for (const auto& [k, v] : parse_labels(st->labels)) (*spec.mutable_labels())[k] = v;
       if (st->priority) spec.set_priority(*st->priority);
       if (st->fresh) spec.set_fresh(true);
+      service::check_utf8_strings(spec, "spec");  // else the server cannot even parse it
       auto conn = connect(st->common);
       v1::Job job;
       auto c = conn->context();
@@ -249,6 +252,7 @@ void add_list(CLI::App& app, CliContext& ctx) {
       if (!st->state.empty()) req.set_state(parse_state(st->state));
       for (const auto& [k, v] : parse_labels(st->labels)) (*req.mutable_labels())[k] = v;
       req.set_material(st->material);
+      service::check_utf8_strings(req, "list");
       auto conn = connect(st->common);
       std::vector<v1::Job> jobs;
       while (static_cast<int>(jobs.size()) < st->limit) {
@@ -287,6 +291,7 @@ void add_job_command(CLI::App& app, CliContext& ctx, const std::string& name,
   add_common(sub, st->common);
   sub->callback([st, &ctx, body = std::move(body)] {
     run_guarded(ctx, [&]() -> int {
+      if (!service::is_valid_utf8(st->id)) throw std::invalid_argument("id must be valid UTF-8");
       auto conn = connect(st->common);
       return body(*conn, st->common, st->id);
     });

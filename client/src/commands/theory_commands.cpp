@@ -22,7 +22,7 @@ namespace {
 
 namespace u = mesoshock::units;
 
-constexpr double kMaxPorosity = 0.95;
+constexpr double kMaxPorosity = kPredictPorosityMax;
 constexpr double kMaxVelocityKmS = 20.0;
 
 std::string num(double v) {

@@ -1,8 +1,10 @@
 // Connection of the remote commands. See connection.hpp.
 #include "remote/connection.hpp"
 
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -53,13 +55,49 @@ std::string first_of(const std::string& a, const std::string& b, const std::stri
 
 std::string read_file(const std::string& path, const std::string& what) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw RemoteError(kExitBadInput, "cannot read " + what + " " + path);
+  if (!in) {
+    throw RemoteError(kExitBadInput,
+                      "cannot read " + what + " " + path + " (" + std::strerror(errno) + ")");
+  }
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
 
 }  // namespace
+
+std::string Connection::unreachable_message(const ProbeResult& p) const {
+  using Kind = ProbeResult::Kind;
+  const std::string at = "the server at " + server_;
+  switch (p.kind) {
+    case Kind::kNoConnection:
+      return "cannot reach a mesoshock server at " + server_ +
+             (p.detail.empty() ? "" : " (" + p.detail + ")") +
+             ": start one with mesoshock-server, or pass --server HOST:PORT "
+             "(or set MESOSHOCK_SERVER)";
+    case Kind::kServerSpeaksTls:
+      return at +
+             " speaks TLS and this client connected without it: pass --tls-ca FILE (the CA "
+             "that signed the server's certificate; or set MESOSHOCK_TLS_CA)";
+    case Kind::kServerNotTls:
+      return "the TLS handshake with " + server_ + " failed (" + p.detail +
+             "): the server does not seem to speak TLS; drop --tls-ca (and MESOSHOCK_TLS_CA, "
+             "tls-ca in the config file) or start the server with --tls-cert and --tls-key";
+    case Kind::kUntrustedCert:
+      return at + " presented a certificate that the CA in --tls-ca does not vouch for (" +
+             p.detail + "): pass the CA file that signed the server's certificate";
+    case Kind::kNameMismatch:
+      return at + " presented a certificate that does not name the host connected to (" + p.detail +
+             "): connect by a name or address listed in the certificate's subjectAltName, "
+             "or reissue the certificate with this one";
+    case Kind::kOther:
+      break;
+  }
+  return "cannot set up a gRPC connection to " + server_ +
+         ": the server accepts connections and the TLS settings agree, but no gRPC channel "
+         "came up within " +
+         std::to_string(static_cast<int>(timeout_s_)) + " s (is it a mesoshock-server?)";
+}
 
 ResolvedConnection resolve_connection(const ConnectionFlags& flags) {
   const auto cfg = user_config();
@@ -80,6 +118,11 @@ ResolvedConnection resolve_connection(const ConnectionFlags& flags) {
   if (!ca.empty()) {
     r.tls = true;
     r.tls_ca_pem = read_file(ca, "TLS CA file");
+    if (count_pem_certificates(r.tls_ca_pem) == 0) {
+      throw RemoteError(
+          kExitBadInput,
+          "the TLS CA file " + ca + " holds no PEM certificate (-----BEGIN CERTIFICATE-----)");
+    }
   }
   r.connect_timeout_s = flags.connect_timeout_s;
   return r;
@@ -92,9 +135,10 @@ int exit_code_for(grpc::StatusCode code) {
     case grpc::StatusCode::UNAVAILABLE:
     case grpc::StatusCode::DEADLINE_EXCEEDED:
       return kExitUnreachable;
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return kExitResourceExhausted;
     case grpc::StatusCode::INVALID_ARGUMENT:
     case grpc::StatusCode::NOT_FOUND:
-    case grpc::StatusCode::RESOURCE_EXHAUSTED:
     case grpc::StatusCode::UNAUTHENTICATED:
     case grpc::StatusCode::PERMISSION_DENIED:
     case grpc::StatusCode::FAILED_PRECONDITION:
@@ -106,7 +150,11 @@ int exit_code_for(grpc::StatusCode code) {
 }
 
 Connection::Connection(const ResolvedConnection& c)
-    : server_(c.server), token_(c.token), timeout_s_(c.connect_timeout_s) {
+    : server_(c.server),
+      token_(c.token),
+      timeout_s_(c.connect_timeout_s),
+      tls_(c.tls),
+      tls_ca_pem_(c.tls_ca_pem) {
   std::shared_ptr<grpc::ChannelCredentials> creds;
   if (c.tls) {
     grpc::SslCredentialsOptions ssl;
@@ -125,10 +173,8 @@ void Connection::ensure_connected() {
   const auto deadline = std::chrono::system_clock::now() +
                         std::chrono::milliseconds(static_cast<long long>(timeout_s_ * 1000));
   if (!channel_->WaitForConnected(deadline)) {
-    throw RemoteError(kExitUnreachable,
-                      "cannot reach a mesoshock server at " + server_ +
-                          ": start one with mesoshock-server, or pass --server HOST:PORT "
-                          "(or set MESOSHOCK_SERVER)");
+    throw RemoteError(kExitUnreachable, unreachable_message(probe_connection(
+                                            server_, tls_, tls_ca_pem_, timeout_s_)));
   }
 }
 
@@ -149,6 +195,16 @@ void Connection::check(const grpc::Status& st, const std::string& what) const {
     throw RemoteError(code, what + ": the server at " + server_ + " is unavailable (" +
                                 st.error_message() +
                                 "); start mesoshock-server or pass --server HOST:PORT");
+  }
+  if (code == kExitResourceExhausted) {
+    throw RemoteError(code, what + ": the server is out of a resource and refused (" +
+                                st.error_message() + "); retry later or ask for less");
+  }
+  if (st.error_code() == grpc::StatusCode::INTERNAL && st.error_message().empty()) {
+    // What gRPC answers for a request it could not parse, before any handler saw it.
+    throw RemoteError(code, what +
+                                ": the server could not read the request (INTERNAL, no "
+                                "message): a string field that is not valid UTF-8?");
   }
   throw RemoteError(code, what + ": " + st.error_message());
 }

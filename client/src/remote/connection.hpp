@@ -9,6 +9,7 @@
 #include <string>
 
 #include "mesoshock/v1/mesoshock.grpc.pb.h"
+#include "remote/connection_probe.hpp"
 
 namespace mesoshock::cli::remote {
 
@@ -17,6 +18,9 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitJobFailed = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitUnreachable = 3;
+// The server refused for want of a resource (RESOURCE_EXHAUSTED): its disk, its queue, the
+// rate limit, a job larger than it takes. Retry later or ask for less; not a bad input.
+inline constexpr int kExitResourceExhausted = 4;
 
 // A failure with the exit code it maps to; the message is printed as "mesoshock: MESSAGE".
 class RemoteError : public std::runtime_error {
@@ -51,7 +55,8 @@ ResolvedConnection resolve_connection(const ConnectionFlags& flags);
 class Connection {
  public:
   explicit Connection(const ResolvedConnection& c);
-  // Waits for the channel; throws RemoteError(kExitUnreachable) naming what to do.
+  // Waits for the channel; throws RemoteError(kExitUnreachable) naming what failed (nothing
+  // listening, TLS on one side only, an untrusted or misnamed certificate) and what to do.
   void ensure_connected();
   // A context carrying the token; deadline_s <= 0: none (streams).
   std::unique_ptr<grpc::ClientContext> context(double deadline_s = 30) const;
@@ -61,15 +66,19 @@ class Connection {
   void check(const grpc::Status& st, const std::string& what) const;
 
  private:
+  std::string unreachable_message(const ProbeResult& probe) const;
+
   std::string server_;
   std::string token_;
   double timeout_s_;
+  bool tls_;
+  std::string tls_ca_pem_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::Mesoshock::Stub> stub_;
 };
 
-// INVALID_ARGUMENT, NOT_FOUND, RESOURCE_EXHAUSTED, UNAUTHENTICATED, ... -> 2; UNAVAILABLE and
-// DEADLINE_EXCEEDED -> 3; anything else -> 1.
+// INVALID_ARGUMENT, NOT_FOUND, UNAUTHENTICATED, ... -> 2; UNAVAILABLE and DEADLINE_EXCEEDED ->
+// 3; RESOURCE_EXHAUSTED -> 4; anything else -> 1.
 int exit_code_for(grpc::StatusCode code);
 
 }  // namespace mesoshock::cli::remote

@@ -145,19 +145,25 @@ void print_job_table(std::ostream& out, const v1::Job& j) {
 }
 
 void print_job_list(std::ostream& out, const std::vector<v1::Job>& jobs) {
-  char line[512];
-  std::snprintf(line, sizeof line, "%-16s %-10s %-18s %8s %9s %-28s %-24s %s\n", "ID", "STATE",
-                "MATERIAL", "POROSITY", "VEL_KM_S", "REGIME", "CREATED", "LABELS");
-  out << line;
+  // Fixed-width columns through the stream, so that a row of any length (labels run to
+  // 32 x 321 characters) stays whole and ends in its newline.
+  auto row = [&out](const std::string& id, const std::string& state, const std::string& material,
+                    const std::string& porosity, const std::string& velocity,
+                    const std::string& regime, const std::string& created,
+                    const std::string& labels) {
+    out << std::left << std::setw(16) << id << ' ' << std::setw(10) << state << ' ' << std::setw(18)
+        << material << ' ' << std::right << std::setw(8) << porosity << ' ' << std::setw(9)
+        << velocity << ' ' << std::left << std::setw(28) << regime << ' ' << std::setw(24)
+        << created << ' ' << labels << '\n';
+  };
+  row("ID", "STATE", "MATERIAL", "POROSITY", "VEL_KM_S", "REGIME", "CREATED", "LABELS");
   for (const auto& j : jobs) {
     const auto& s = j.spec();
-    std::snprintf(line, sizeof line, "%-16s %-10s %-18s %8s %9s %-28s %-24s %s\n", j.id().c_str(),
-                  state_text(j.state()).c_str(), material_text(s).c_str(),
-                  s.has_scene() || s.slab() ? "-" : format_number(s.porosity()).c_str(),
-                  s.has_scene() ? "-" : format_number(s.velocity_km_s()).c_str(),
-                  j.has_result() ? regime_text(j.result().regime()).c_str() : "-",
-                  time_text(j, j.created()).c_str(), labels_text(s).c_str());
-    out << line;
+    row(j.id(), state_text(j.state()), material_text(s),
+        s.has_scene() || s.slab() ? "-" : format_number(s.porosity()),
+        s.has_scene() ? "-" : format_number(s.velocity_km_s()),
+        j.has_result() ? regime_text(j.result().regime()) : "-", time_text(j, j.created()),
+        labels_text(s));
   }
 }
 

@@ -53,6 +53,9 @@ struct Prediction {
 // 0.25 <= E_d/E < 0.5 quasistatic-dynamic-locally (beginning of the dynamic regime, P_c1),
 // E_d/E < 0.25 dynamic (developed, P_c2).
 Prediction predict(const MaterialParams& m, double porosity, double velocity_or_nan);
+// The porosities predict is offered for, (0, kPredictPorosityMax): below 1 with room, since
+// alpha0 = 1/(1 - phi) grows without bound as phi -> 1; the CLI and the server quote it alike.
+inline constexpr double kPredictPorosityMax = 0.95;
 
 // Classifier of a run: the ratio of the run's peak microkinetic energy to the geometrically
 // necessary energy E_ds(Y0, porosity). Thresholds are fitted to Tables 10-17 (see .cpp).

@@ -18,39 +18,45 @@ namespace {
 
 // One Mie-Grueneisen / Steinberg-Guinan parameter: its JSON key, the SI member and the factor
 // from the user unit to SI (si = user * to_si).
+// `max` bounds the magnitude in user units: far beyond any metal, it keeps every value and the
+// products the EOS forms from it finite (1e300 GPa is a finite double, but not in Pa).
 struct Field {
   const char* key;
   double MaterialParams::*member;
   double to_si;
   bool required;
+  double max;
 };
 
 constexpr double kMJ = 1.0e6;
+constexpr double kSmallest = 1.0e-6;
+// Longest material name, as long as a label key: names appear in tables, file names and logs.
+constexpr std::size_t kMaterialNameMax = 64;
 
 const std::vector<Field>& fields() {
   static const std::vector<Field> f = {
-      {"rho0_g_cc", &MaterialParams::rho0, units::kKgM3_PerGCc, true},
-      {"c0_km_s", &MaterialParams::c0, units::kMPerS_PerKmPerS, true},
-      {"s1", &MaterialParams::s1, 1.0, true},
-      {"s2", &MaterialParams::s2, 1.0, false},
-      {"s3", &MaterialParams::s3, 1.0, false},
-      {"gamma0", &MaterialParams::gamma0, 1.0, true},
-      {"a", &MaterialParams::a, 1.0, true},
-      {"g0_gpa", &MaterialParams::g0, units::kPaPerGPa, true},
-      {"y0_gpa", &MaterialParams::y0, units::kPaPerGPa, true},
-      {"y_max_gpa", &MaterialParams::y_max, units::kPaPerGPa, true},
-      {"beta", &MaterialParams::beta, 1.0, true},
-      {"n", &MaterialParams::n, 1.0, true},
-      {"eps_i", &MaterialParams::eps_i, 1.0, false},
-      {"a_g_per_gpa", &MaterialParams::a_g, 1.0 / units::kPaPerGPa, true},
-      {"a_y_per_gpa", &MaterialParams::a_y, 1.0 / units::kPaPerGPa, true},
-      {"b_per_k", &MaterialParams::b, 1.0, true},
-      {"f", &MaterialParams::f, 1.0, true},
-      {"atomic_mass_g_mol", &MaterialParams::atomic_mass, 1.0, true},
-      {"t_m0_k", &MaterialParams::t_m0, 1.0, true},
+      {"rho0_g_cc", &MaterialParams::rho0, units::kKgM3_PerGCc, true, 100},
+      {"c0_km_s", &MaterialParams::c0, units::kMPerS_PerKmPerS, true, 100},
+      {"s1", &MaterialParams::s1, 1.0, true, 5},
+      {"s2", &MaterialParams::s2, 1.0, false, 100},
+      {"s3", &MaterialParams::s3, 1.0, false, 100},
+      {"gamma0", &MaterialParams::gamma0, 1.0, true, 5},
+      {"a", &MaterialParams::a, 1.0, true, 5},
+      {"g0_gpa", &MaterialParams::g0, units::kPaPerGPa, true, 1e4},
+      {"y0_gpa", &MaterialParams::y0, units::kPaPerGPa, true, 1e3},
+      {"y_max_gpa", &MaterialParams::y_max, units::kPaPerGPa, true, 1e3},
+      {"beta", &MaterialParams::beta, 1.0, true, 1e6},
+      {"n", &MaterialParams::n, 1.0, true, 10},
+      {"eps_i", &MaterialParams::eps_i, 1.0, false, 100},
+      {"a_g_per_gpa", &MaterialParams::a_g, 1.0 / units::kPaPerGPa, true, 100},
+      {"a_y_per_gpa", &MaterialParams::a_y, 1.0 / units::kPaPerGPa, true, 100},
+      {"b_per_k", &MaterialParams::b, 1.0, true, 1},
+      {"f", &MaterialParams::f, 1.0, true, 1e3},
+      {"atomic_mass_g_mol", &MaterialParams::atomic_mass, 1.0, true, 1e3},
+      {"t_m0_k", &MaterialParams::t_m0, 1.0, true, 1e5},
       // Heat capacity per unit initial volume, MJ/(m^3 K): Table 1's 0.0000401 Mbar/K = 4.01.
-      {"cp_mj_m3_k", &MaterialParams::cp_volumetric, kMJ, true},
-      {"t_ref_k", &MaterialParams::t_ref, 1.0, false},
+      {"cp_mj_m3_k", &MaterialParams::cp_volumetric, kMJ, true, 1e3},
+      {"t_ref_k", &MaterialParams::t_ref, 1.0, false, 1e5},
   };
   return f;
 }
@@ -63,6 +69,10 @@ std::string fmt(double v) {
 
 [[noreturn]] void fail(const std::string& key, const std::string& what, double got) {
   throw std::invalid_argument("material." + key + " must be " + what + " (got " + fmt(got) + ")");
+}
+
+void check_magnitude(const Field& f, double user) {
+  if (!(std::abs(user) <= f.max)) fail(f.key, "at most " + fmt(f.max) + " in magnitude", user);
 }
 
 double user_value(const MaterialParams& m, const char* key) {
@@ -92,19 +102,29 @@ double read_number(const nlohmann::json& j, const std::string& key) {
 
 void validate_material(const MaterialParams& m) {
   if (m.name.empty()) throw std::invalid_argument("material.name must be a non-empty string");
+  if (m.name.size() > kMaterialNameMax) {
+    throw std::invalid_argument("material.name must be at most " +
+                                std::to_string(kMaterialNameMax) + " characters (got " +
+                                std::to_string(m.name.size()) + ")");
+  }
   if (m.eos == EosKind::kIdealGas) {
     if (!std::isfinite(m.ideal_gamma) || !(m.ideal_gamma > 1.0)) {
       fail("gamma", "> 1", m.ideal_gamma);
     }
+    if (m.ideal_gamma > 100.0) fail("gamma", "at most 100", m.ideal_gamma);
     return;
   }
   for (const auto& f : fields()) {
     const double v = m.*f.member / f.to_si;
     if (!std::isfinite(v)) fail(f.key, "a finite number", v);
+    check_magnitude(f, v);
   }
   auto v = [&](const char* key) { return user_value(m, key); };
+  // Positive means at least kSmallest in the field's unit: a denormal density or sound speed is
+  // > 0 yet overflows the first quotient formed from it.
   auto positive = [&](const char* key) {
     if (!(v(key) > 0)) fail(key, "> 0", v(key));
+    if (v(key) < kSmallest) fail(key, "at least " + fmt(kSmallest), v(key));
   };
   auto non_negative = [&](const char* key) {
     if (!(v(key) >= 0)) fail(key, ">= 0", v(key));
@@ -193,7 +213,9 @@ MaterialParams material_from_json(const nlohmann::json& j) {
   m.eos = EosKind::kMieGruneisen;
   for (const auto& f : fields()) {
     if (j.contains(f.key)) {
-      m.*f.member = read_number(j, f.key) * f.to_si;
+      const double user = read_number(j, f.key);
+      check_magnitude(f, user);  // before the unit conversion, which could overflow
+      m.*f.member = user * f.to_si;
     } else if (f.required) {
       throw std::invalid_argument(std::string("material.") + f.key + " is required");
     }
