@@ -129,7 +129,7 @@ TEST_F(EdgesTest, ListingsLargerThanAMessageArePagedByBytesAndPrintOneLineAJob) 
   for (int i = 0; i < kJobs; ++i) {
     v1::JobSpec s = tiny_powder(static_cast<std::uint64_t>(i + 1));
     for (int k = 0; k < 32; ++k) {
-      std::string key = "k" + std::to_string(k) + "-";
+      std::string key = std::to_string(k);
       key.resize(64, 'x');
       (*s.mutable_labels())[key] = std::string(256, static_cast<char>('a' + k % 26));
     }

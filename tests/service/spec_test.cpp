@@ -126,7 +126,7 @@ TEST(SpecTest, EveryBadFieldIsNamedWithItsRange) {
       {"d_max nan", [](v1::JobSpec& s) { s.mutable_sizes(0)->set_d_max_um(kNaN); },
        "sizes[0].d_max_um", "sizes[0].d_max_um must be in [d_min_um = 0.74, 1000] (got nan)"},
       {"weight negative", [](v1::JobSpec& s) { s.mutable_sizes(0)->set_weight(-1); },
-       "sizes[0].weight", "sizes[0].weight must be in [0, 1000000] (got -1)"},
+       "sizes[0].weight", "sizes[0].weight must be 0 (default 1) or in [1e-06, 1000000] (got -1)"},
       {"no sizes", [](v1::JobSpec& s) { s.clear_sizes(); }, "sizes",
        "sizes must hold at least one interval {d_min_um, d_max_um} with 0.1 <= d_min_um <= "
        "d_max_um <= 1000"},
