@@ -11,10 +11,11 @@ mesoshock_add_test(service_config_test SOURCES config_test.cpp LIBS mesoshock_se
                    LABELS service)
 mesoshock_add_test(service_hostile_input_test SOURCES hostile_input_test.cpp
                    LIBS mesoshock_service LABELS service)
-# Mutated specs through the JSON reader, the protobuf parser and the validation; a few seconds,
+# Mutated specs through the JSON reader, the protobuf parser and the validation; under a second,
 # so in the default set; `ctest -L fuzz` runs it alone (docs/service.md: under the sanitizers).
+# One label: the helper hands LABELS to gtest_discover_tests, which does not keep a list.
 mesoshock_add_test(service_spec_fuzz_test SOURCES spec_fuzz_test.cpp LIBS mesoshock_service
-                   LABELS "service;fuzz" TIMEOUT 600)
+                   LABELS fuzz TIMEOUT 600)
 if(TARGET mesoshock-server)
   mesoshock_add_test(service_server_test SOURCES server_test.cpp LIBS mesoshock_service
                      LABELS service TIMEOUT 300)
