@@ -11,6 +11,13 @@ mesoshock_add_test(service_config_test SOURCES config_test.cpp LIBS mesoshock_se
                    LABELS service)
 mesoshock_add_test(service_scheduler_test SOURCES scheduler_test.cpp LIBS mesoshock_service
                    LABELS service TIMEOUT 300)
+mesoshock_add_test(service_hostile_input_test SOURCES hostile_input_test.cpp
+                   LIBS mesoshock_service LABELS service)
+# Mutated specs through the JSON reader, the protobuf parser and the validation; under a second,
+# so in the default set; `ctest -L fuzz` runs it alone (docs/service.md: under the sanitizers).
+# One label: the helper hands LABELS to gtest_discover_tests, which does not keep a list.
+mesoshock_add_test(service_spec_fuzz_test SOURCES spec_fuzz_test.cpp LIBS mesoshock_service
+                   LABELS fuzz TIMEOUT 600)
 if(TARGET mesoshock-server)
   mesoshock_add_test(service_server_test SOURCES server_test.cpp LIBS mesoshock_service
                      LABELS service TIMEOUT 300)
@@ -23,6 +30,10 @@ if(TARGET mesoshock-server)
                        LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
                        TIMEOUT 300)
     add_dependencies(service_cli_test mesoshock-server mesoshock)
+    mesoshock_add_test(service_edges_test SOURCES edges_test.cpp
+                       LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
+                       TIMEOUT 300)
+    add_dependencies(service_edges_test mesoshock-server mesoshock)
     mesoshock_add_test(service_particle_map_test SOURCES particle_map_test.cpp
                        LIBS mesoshock_service nlohmann_json::nlohmann_json LABELS service
                        TIMEOUT 120)
