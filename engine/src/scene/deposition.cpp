@@ -84,6 +84,11 @@ void Deposition::drop(double x, double r) {
     }
     // Other disks: intersections of the rolling circle with the circle of radius r + r_k
     // around each disk k (the path can only reach disks within two buckets of the pivot).
+    // A disk already in contact at the start (phi within phi_eps of phi0) stops the roll at once
+    // if the roll moves into it, and is ignored if the roll moves away from it (the support it
+    // came from). Without the first case a disk that lands on two supports at once, as every
+    // disk of an equal-sized (crystal-like) packing does, would roll through the second one and
+    // come to rest inside it; which of the two the straight fall reports is round-off.
     candidates(c.x, 2, scratch_);
     for (int k : scratch_) {
       if (k == pivot) continue;
@@ -97,7 +102,12 @@ void Deposition::drop(double x, double r) {
         const double px = a * dx / d + sign * h * (-dy) / d;
         const double py = a * dy / d + sign * h * dx / d;
         const double phi = std::atan2(s * px, py);
-        if (phi > phi0 + phi_eps && phi < phi_end) phi_end = phi, event = Event::kDisk, hit = k;
+        if (!(phi > phi0 - phi_eps && phi < phi_end)) continue;
+        // Direction of motion along the rolling circle at phi: d/dphi of (s sin, cos).
+        const double tx = s * std::cos(phi), ty = -std::sin(phi);
+        const bool approaching = (px - dx) * tx + (py - dy) * ty < 0;
+        if (phi <= phi0 + phi_eps && !approaching) continue;
+        phi_end = std::max(phi, phi0), event = Event::kDisk, hit = k;
       }
     }
     x = c.x + s * R * std::sin(phi_end);
