@@ -13,6 +13,7 @@
 #include "run/powder_diagnostics.hpp"
 #include "run/powder_setup.hpp"
 #include "run/run_loop.hpp"
+#include "run/similarity.hpp"
 #include "solver/diagnostics.hpp"
 
 namespace mesoshock {
@@ -91,20 +92,26 @@ void validate_powder_config(const PowderRunConfig& c) {
   if (cells > kMaxCells) bad("cells (particles x cells_per_diameter)", "<= 2e7", cells);
 }
 
-PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
+PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observer,
                            const CancelToken* cancel) {
+  // The bed is run at the reference size and its dimensional outputs scaled back
+  // (run/similarity.hpp): the results do not depend on the particle size.
+  validate_powder_config(user);
+  const run::ReferenceRun ref = run::to_reference_size(user);
+  const PowderRunConfig& c = ref.config;
+  run::ScalingObserver scaling(user_observer, ref.k);
+  RunObserver* observer = user_observer ? &scaling : nullptr;
   // Steps 1-3 (the bed, the mesh, the end condition): run/powder_setup.cpp.
   run::PowderSetup ps = run::build_powder_setup(c);
   const Packing& pk = ps.packing;
   solver::Solver& s = *ps.solver;
   const double d_mean = ps.mean_diameter, rho_s = c.material.rho0, rho_00 = ps.rho_00;
   const double bed_bottom = ps.bed_bottom, bed_top = ps.bed_top;
-  const double t_cross = ps.t_cross, end_time = ps.end_time, ramp_time = ps.ramp_time;
-  const int frames = ps.frames;
+  const double end_time = ps.end_time, ramp_time = ps.ramp_time;
 
   run::LoopLimits lim;
   lim.end_time = end_time;
-  lim.frames = c.end_time > 0 ? frames : static_cast<int>(std::ceil(frames * end_time / t_cross));
+  lim.frames = ps.total_frames;
   const double front_stop = bed_bottom + 0.85 * (bed_top - bed_bottom);
   if (c.end_time <= 0) {
     lim.done = [&, every = std::int64_t{0}](const solver::Solver& sv) mutable {
@@ -146,6 +153,7 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
   r.e_d = c.porosity > 0 ? e_ds_carroll_holt(c.material.y0, rho_s, pk.achieved_porosity) : 0;
   r.regime = classify_regime(r.e_mkin, c.material, std::max(pk.achieved_porosity, 1e-6));
   r.frames = std::move(o.frames);
+  run::scale_result(r, ref.k);
   return r;
 }
 

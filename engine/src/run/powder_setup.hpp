@@ -20,6 +20,7 @@ struct PowderSetup {
   double end_time = 0;       // the config's end time, or 3 t_cross
   double ramp_time = 0;      // t_blend of eq (14): the first output step, t_cross / frames
   int frames = 0;            // profile frames per t_cross (the preset's or the config's)
+  int total_frames = 0;      // profile frames over the whole run
   std::unique_ptr<solver::Solver> solver;
 };
 
