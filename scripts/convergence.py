@@ -27,6 +27,8 @@ import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+# The first hand-written section of docs/accuracy.md, kept when the study is regenerated.
+KEPT_SECTION = "\n## The envelope: size, monodisperse beds and the porous Hugoniot"
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import pngplot  # noqa: E402
@@ -506,8 +508,17 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump(dict(data, summary=summary), f, indent=1)
+    # Sections written by hand after the generated study (from KEPT_SECTION on) are kept.
+    kept = ""
+    if os.path.exists(args.out):
+        with open(args.out) as f:
+            old = f.read()
+        at = old.find(KEPT_SECTION)
+        kept = old[at + 1:] if at >= 0 else ""
     with open(args.out, "w") as f:
         f.write(render_md(data, summary, json_note))
+        if kept:
+            f.write("\n" + kept)
     if args.png:
         render_png(data, summary, args.png)
     nfail = sum(1 for r in data["runs"] if "failed" in r)

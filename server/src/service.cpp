@@ -338,12 +338,14 @@ Status MesoshockService::Predict(grpc::ServerContext* ctx, const v1::PredictRequ
     if (u != 0) check_range(u, envelope::kVelocityMin, envelope::kVelocityMax, "velocity_km_s");
     const Prediction p =
         predict(m, phi, u > 0 ? units::km_s_to_m_s(u) : std::numeric_limits<double>::quiet_NaN());
+    out->set_porous_model(porous_model_name(p.porous_model));
     out->set_e_ds_kj_kg(units::j_kg_to_kj_kg(p.e_ds));
     out->set_e_dc_kj_kg(units::j_kg_to_kj_kg(p.e_dc));
     out->set_p_c1_gpa(units::pa_to_gpa(p.p_c1));
     out->set_p_c2_gpa(units::pa_to_gpa(p.p_c2));
     if (p.has_velocity) {
       out->set_p_st_gpa(units::pa_to_gpa(p.p_st));
+      out->set_rho_st_g_cc(units::kg_m3_to_g_cc(p.rho_st));
       out->set_e_int_kj_kg(units::j_kg_to_kj_kg(p.e_int));
       out->set_regime(regime_to_proto(p.regime));
     }

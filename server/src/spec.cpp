@@ -552,6 +552,7 @@ v1::JobResult result_to_proto(const PowderRunResult& r) {
   out.set_p_st_gpa(u::pa_to_gpa(r.p_st));
   out.set_p_cal_gpa(u::pa_to_gpa(r.p_cal));
   out.set_e_int_kj_kg(u::j_kg_to_kj_kg(r.e_int));
+  out.set_e_int_per_mass_kj_kg(u::j_kg_to_kj_kg(r.e_int_per_mass));
   out.set_e_mkin_kj_kg(u::j_kg_to_kj_kg(r.e_mkin));
   out.set_e_d_kj_kg(u::j_kg_to_kj_kg(r.e_d));
   out.set_shock_width_over_d(r.shock_width_over_d);

@@ -94,6 +94,11 @@ CREATE TABLE profile_frames (
       R"sql(
 ALTER TABLE jobs ADD COLUMN results_revision INTEGER;
 )sql",
+      // v2 -> v3: the specific internal energy at pore collapse beside e_int_kj_kg (which is
+      // per kg of solid at the initial density, the paper's measure). NULL for older results.
+      R"sql(
+ALTER TABLE jobs ADD COLUMN e_int_per_mass_kj_kg REAL;
+)sql",
   };
   return m;
 }
@@ -488,10 +493,11 @@ JobRecord Store::insert_cached_job(const std::string& id, const v1::JobSpec& spe
        "UPDATE jobs SET (state, started_at, finished_at, progress, progress_json, from_cache, "
        "cached_from, regime, p_st_gpa, p_cal_gpa, rho_final_g_cc, e_int_kj_kg, e_mkin_kj_kg, "
        "e_d_kj_kg, shock_width_over_d, achieved_porosity, us_km_s, wall_s, cell_updates, "
-       "result_json, hdf5_path, results_revision) = (SELECT 'succeeded', ?1, ?1, 1.0, "
-       "s.progress_json, 1, s.id, s.regime, s.p_st_gpa, s.p_cal_gpa, s.rho_final_g_cc, "
-       "s.e_int_kj_kg, s.e_mkin_kj_kg, s.e_d_kj_kg, s.shock_width_over_d, s.achieved_porosity, "
-       "s.us_km_s, s.wall_s, s.cell_updates, s.result_json, s.hdf5_path, s.results_revision "
+       "result_json, hdf5_path, results_revision, e_int_per_mass_kj_kg) = (SELECT 'succeeded', "
+       "?1, ?1, 1.0, s.progress_json, 1, s.id, s.regime, s.p_st_gpa, s.p_cal_gpa, "
+       "s.rho_final_g_cc, s.e_int_kj_kg, s.e_mkin_kj_kg, s.e_d_kj_kg, s.shock_width_over_d, "
+       "s.achieved_porosity, s.us_km_s, s.wall_s, s.cell_updates, s.result_json, s.hdf5_path, "
+       "s.results_revision, s.e_int_per_mass_kj_kg "
        "FROM jobs s WHERE s.id = ?2) WHERE id = ?3")
       .bind(1, now)
       .bind(2, source.id)
@@ -565,7 +571,8 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
          "UPDATE jobs SET finished_at = ?, progress = 1.0, regime = ?, p_st_gpa = ?, "
          "p_cal_gpa = ?, rho_final_g_cc = ?, e_int_kj_kg = ?, e_mkin_kj_kg = ?, e_d_kj_kg = ?, "
          "shock_width_over_d = ?, achieved_porosity = ?, us_km_s = ?, wall_s = ?, "
-         "cell_updates = ?, result_json = ?, hdf5_path = ?, results_revision = ? WHERE id = ?");
+         "cell_updates = ?, result_json = ?, hdf5_path = ?, results_revision = ?, "
+         "e_int_per_mass_kj_kg = ? WHERE id = ?");
   s.bind(1, now);
   if (regime == v1::REGIME_UNSPECIFIED) {
     s.bind_null(2);
@@ -584,7 +591,8 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
   } else {
     s.bind_null(16);
   }
-  s.bind(17, id);
+  s.bind(17, result.e_int_per_mass_kj_kg());
+  s.bind(18, id);
   s.run();
   tx.commit();
   return true;

@@ -64,8 +64,8 @@ TEST(RunCli, PowderBedReportsEveryResultKey) {
   ASSERT_EQ(o.status, 0) << o.out;
   const auto j = last_json_line(o.out);
   for (const char* k :
-       {"regime", "rho_final_g_cc", "p_st_gpa", "p_cal_gpa", "e_int_kj_kg", "e_mkin_kj_kg",
-        "e_d_kj_kg", "shock_width_over_d", "achieved_porosity", "stats"})
+       {"regime", "rho_final_g_cc", "p_st_gpa", "p_cal_gpa", "e_int_kj_kg", "e_int_per_mass_kj_kg",
+        "e_mkin_kj_kg", "e_d_kj_kg", "shock_width_over_d", "achieved_porosity", "stats"})
     EXPECT_TRUE(j.contains(k)) << k;
   // Which engine results revision computed it, so results of different engines are told apart.
   EXPECT_EQ(j.at("results_revision").get<int>(), mesoshock::kResultsRevision);

@@ -12,3 +12,5 @@ if(TARGET mesoshock)
                      LIBS nlohmann_json::nlohmann_json LABELS unit)
   add_dependencies(materials_theory_cli_test mesoshock)
 endif()
+mesoshock_add_test(materials_porous_hugoniot_test SOURCES porous_hugoniot_test.cpp
+                   LIBS mesoshock_engine LABELS unit)

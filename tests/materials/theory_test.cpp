@@ -14,6 +14,7 @@
 
 using mesoshock::find_material;
 using mesoshock::MaterialParams;
+using mesoshock::PorousModel;
 using mesoshock::Regime;
 
 namespace {
@@ -64,9 +65,9 @@ TEST(Theory, SolidHugoniotWithS2S3SolvesEq30) {
   EXPECT_NEAR(mesoshock::MieGruneisenEos(m).pressure(h.rho, h.e), h.p, 1e-9 * h.p);
 }
 
-TEST(Theory, PorousHugoniotIsEq38) {
+TEST(Theory, SnowplowPorousHugoniotIsEq38) {
   const auto m = get("ni-alloy-1");
-  const auto h = mesoshock::porous_hugoniot(m, 0.4, 1000.0);
+  const auto h = mesoshock::porous_hugoniot(m, 0.4, 1000.0, PorousModel::kSnowplow);
   // rho00 = 0.6 rho_s; Us = up / 0.4 = 2500 m/s; P = 0.6 * 8260 * 2500 * 1000 = 12.39 GPa.
   EXPECT_NEAR(h.us, 2500.0, 1e-12 * 2500.0);
   EXPECT_NEAR(h.p, 12.39e9, 1e-12 * 12.39e9);
@@ -96,7 +97,9 @@ TEST(Theory, StationaryShockPressureMatchesPaperTables) {
   };
   for (const auto& r : rows) {
     const auto m = get(r.material);
-    const auto h = mesoshock::porous_hugoniot(m, r.porosity, r.u_km_s * 1e3);
+    // The tables' P_st is eq (38) at the computed density, about rho_s: the snowplow.
+    const auto h =
+        mesoshock::porous_hugoniot(m, r.porosity, r.u_km_s * 1e3, PorousModel::kSnowplow);
     EXPECT_NEAR(h.p / 1e9, r.p_st_gpa, r.tol_gpa) << r.material << " u=" << r.u_km_s;
   }
 }
@@ -111,10 +114,12 @@ TEST(Theory, HFunction) {
 }
 
 // IN718 (ni-alloy-1, Y0 = 0.7136 GPa), porosity 0.4: the paper quotes P_c1 = 3.2 GPa for the
-// Carroll-Holt model (with Y0 rounded to 0.714 GPa). 0.05 GPa is half the printed last digit.
+// Carroll-Holt model (with Y0 rounded to 0.714 GPa) from eq (13), which reads the pressure on the
+// snowplow Hugoniot. 0.05 GPa is half the printed last digit.
 TEST(Theory, NesterenkoCriterionIn718) {
   const auto m = get("ni-alloy-1");
-  const auto pr = mesoshock::predict(m, 0.4, kNaN);
+  const auto pr = mesoshock::predict(m, 0.4, kNaN, PorousModel::kSnowplow);
+  EXPECT_EQ(pr.porous_model, PorousModel::kSnowplow);
   EXPECT_NEAR(pr.p_c1 / 1e9, 3.2, 0.05);
   // Stored reference (computed once, closed form): 1e-12 relative guards against regressions.
   EXPECT_NEAR(pr.e_ds, 64603.32601261843, 1e-12 * 64603.3);
@@ -156,21 +161,24 @@ TEST(Theory, TransitionPressureIsEq13) {
 TEST(Theory, PredictWithVelocity) {
   const auto m = get("ni-alloy-1");
   // u = 0.22 km/s: E = 24.2 kJ/kg, E_ds/E = 2.67 -> quasistatic.
-  auto pr = mesoshock::predict(m, 0.4, 220.0);
+  auto pr = mesoshock::predict(m, 0.4, 220.0, PorousModel::kSnowplow);
   EXPECT_TRUE(pr.has_velocity);
   EXPECT_NEAR(pr.e_int, 24200.0, 1e-9);
   EXPECT_NEAR(pr.p_st, 0.6 * 8260 * 550 * 220, 1e-12 * pr.p_st);  // eq (38), full density
+  EXPECT_EQ(pr.rho_st, m.rho0);
   EXPECT_EQ(pr.regime, Regime::kQuasistatic);
   // u = 0.6 km/s: E = 180 kJ/kg, ratio 0.359 in [0.25, 0.5).
   EXPECT_EQ(mesoshock::predict(m, 0.4, 600.0).regime, Regime::kQuasistaticDynamicLocally);
   // u = 0.75 km/s: E = 281 kJ/kg, ratio 0.23 < 0.25.
   EXPECT_EQ(mesoshock::predict(m, 0.4, 750.0).regime, Regime::kDynamic);
   // Consistency of eqs (12)-(13): at the velocity where E_ds/E = K, P_st equals P_c(K).
-  for (double k : {0.5, 0.25}) {
-    const double u = std::sqrt(2.0 * pr.e_ds / k);
-    const auto at = mesoshock::predict(m, 0.4, u);
-    EXPECT_NEAR(at.p_st, k == 0.5 ? at.p_c1 : at.p_c2, 1e-12 * at.p_st);
-  }
+  // Either Hugoniot: P_c is the Hugoniot's pressure at that velocity.
+  for (PorousModel model : {PorousModel::kSnowplow, PorousModel::kConsistent})
+    for (double k : {0.5, 0.25}) {
+      const double u = std::sqrt(2.0 * pr.e_ds / k);
+      const auto at = mesoshock::predict(m, 0.4, u, model);
+      EXPECT_NEAR(at.p_st, k == 0.5 ? at.p_c1 : at.p_c2, 1e-12 * at.p_st);
+    }
   // A fluid is dynamic at any velocity.
   EXPECT_EQ(mesoshock::predict(get("ni-alloy-1-fluid"), 0.4, 10.0).regime, Regime::kDynamic);
   EXPECT_THROW(mesoshock::predict(m, 0.0, kNaN), std::invalid_argument);

@@ -396,6 +396,7 @@ TEST(SpecTest, PowderResultConvertsToUserUnits) {
   r.p_st = 6.9e9;
   r.p_cal = 7.1e9;
   r.e_int = 2.8e5;  // J/kg
+  r.e_int_per_mass = 2.6e5;
   r.e_mkin = 1.25e4;
   r.e_d = 3.0e4;
   r.us = 1500;
@@ -407,6 +408,7 @@ TEST(SpecTest, PowderResultConvertsToUserUnits) {
   EXPECT_DOUBLE_EQ(p.p_st_gpa(), 6.9);
   EXPECT_DOUBLE_EQ(p.p_cal_gpa(), 7.1);
   EXPECT_DOUBLE_EQ(p.e_int_kj_kg(), 280);
+  EXPECT_DOUBLE_EQ(p.e_int_per_mass_kj_kg(), 260);
   EXPECT_DOUBLE_EQ(p.e_mkin_kj_kg(), 12.5);
   EXPECT_DOUBLE_EQ(p.e_d_kj_kg(), 30);
   EXPECT_DOUBLE_EQ(p.us_km_s(), 1.5);

@@ -70,9 +70,10 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // Two migrations exist today (v2 adds results_revision), so a new file ends at user_version 2.
-  EXPECT_EQ(store.schema_version(), 2);
-  EXPECT_EQ(Store::kSchemaVersion, 2);
+  // Three migrations exist today (v2 adds results_revision, v3 e_int_per_mass_kj_kg), so a new
+  // file ends at user_version 3.
+  EXPECT_EQ(store.schema_version(), 3);
+  EXPECT_EQ(Store::kSchemaVersion, 3);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "

@@ -225,6 +225,10 @@ bool finished(v1::JobState s) {
   return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED || s == v1::JOB_STATE_CANCELLED;
 }
 
+// Nesterenko's transition pressures beside the map: eq (1)'s E = E_ds / K read on the
+// Mie-Grueneisen-consistent porous Hugoniot (theory.hpp, PorousModel).
+constexpr PorousModel kCampaignPorousModel = PorousModel::kConsistent;
+
 std::string pad(const std::string& s, std::size_t w) {
   return s.size() >= w ? s : s + std::string(w - s.size(), ' ');
 }
@@ -236,13 +240,15 @@ void print_tables(std::ostream& out, const Campaign& c, const std::vector<Materi
       out << "\n"
           << c.materials[m] << ", d = " << short_number(c.sizes[s].d_min) << "-"
           << short_number(c.sizes[s].d_max)
-          << " um: regime and P_st (GPa) per cell; P_c1, P_c2 (GPa) analytic\n";
+          << " um: regime and P_st (GPa) per cell; P_c1, P_c2 (GPa) analytic, on the "
+          << porous_model_name(kCampaignPorousModel) << " porous Hugoniot\n";
       std::vector<std::vector<std::string>> rows;
-      std::vector<std::string> header{"porosity", "P_c1", "P_c2"};
+      const std::string model = " (" + porous_model_name(kCampaignPorousModel) + ")";
+      std::vector<std::string> header{"porosity", "P_c1" + model, "P_c2" + model};
       for (double v : c.velocities) header.push_back(short_number(v) + " km/s");
       rows.push_back(header);
       for (std::size_t p = 0; p < c.porosities.size(); ++p) {
-        const Prediction pr = predict(mats[m], c.porosities[p], std::nan(""));
+        const Prediction pr = predict(mats[m], c.porosities[p], std::nan(""), kCampaignPorousModel);
         std::vector<std::string> row{short_number(c.porosities[p]), format_number(pr.p_c1 * 1e-9),
                                      format_number(pr.p_c2 * 1e-9)};
         for (std::size_t v = 0; v < c.velocities.size(); ++v) {
@@ -301,11 +307,13 @@ nlohmann::ordered_json campaign_json(const Campaign& c, const std::vector<Materi
   out["predict"] = nlohmann::ordered_json::array();
   for (std::size_t m = 0; m < c.materials.size(); ++m) {
     for (double phi : c.porosities) {
-      const Prediction pr = predict(mats[m], phi, std::nan(""));
-      out["predict"].push_back(nlohmann::ordered_json{{"material", c.materials[m]},
-                                                      {"porosity", phi},
-                                                      {"p_c1_gpa", pr.p_c1 * 1e-9},
-                                                      {"p_c2_gpa", pr.p_c2 * 1e-9}});
+      const Prediction pr = predict(mats[m], phi, std::nan(""), kCampaignPorousModel);
+      out["predict"].push_back(
+          nlohmann::ordered_json{{"material", c.materials[m]},
+                                 {"porosity", phi},
+                                 {"porous_model", porous_model_name(pr.porous_model)},
+                                 {"p_c1_gpa", pr.p_c1 * 1e-9},
+                                 {"p_c2_gpa", pr.p_c2 * 1e-9}});
     }
   }
   return out;

@@ -92,7 +92,8 @@ void print_powder_table(const PowderRunResult& r) {
   row("rho_final", u::kg_m3_to_g_cc(r.rho_final), "g/cm^3");
   row("p_st", u::pa_to_gpa(r.p_st), "GPa (eq 38)");
   row("p_cal", u::pa_to_gpa(r.p_cal), "GPa");
-  row("e_int", u::j_kg_to_kj_kg(r.e_int), "kJ/kg");
+  row("e_int", u::j_kg_to_kj_kg(r.e_int), "kJ/kg of solid at rho_s (the tables' measure)");
+  row("e_int per mass", u::j_kg_to_kj_kg(r.e_int_per_mass), "kJ/kg");
   row("e_mkin (peak)", u::j_kg_to_kj_kg(r.e_mkin), "kJ/kg");
   row("e_d (Carroll-Holt)", u::j_kg_to_kj_kg(r.e_d), "kJ/kg");
   row("shock_width/d", r.shock_width_over_d, "");

@@ -99,8 +99,16 @@ struct PredictArgs {
   std::string material;
   double porosity = 0;
   double velocity_km_s = std::numeric_limits<double>::quiet_NaN();
+  std::string porous_model = "consistent";
   std::string output = "table";
 };
+
+// --porous-model: which porous Hugoniot gives the pressures (theory.hpp, PorousModel).
+void add_porous_model_option(CLI::App* sub, std::string& into) {
+  sub->add_option("--porous-model", into,
+                  "Porous Hugoniot: consistent (the solid's Mie-Grueneisen EOS with the heat of "
+                  "compaction, default) or snowplow (full densification to the solid density)");
+}
 
 void add_predict(CLI::App& app, CliContext& ctx) {
   auto a = std::make_shared<PredictArgs>();
@@ -110,22 +118,26 @@ void add_predict(CLI::App& app, CliContext& ctx) {
   sub->add_option("--porosity", a->porosity, "Initial porosity, in (0, 0.95)")->required();
   auto* vel = sub->add_option("--velocity", a->velocity_km_s,
                               "Particle (piston) velocity, km/s, in (0, 20]");
+  add_porous_model_option(sub, a->porous_model);
   add_output_option(sub, a->output);
   sub->callback([a, vel, &ctx] {
+    const PorousModel model = parse_porous_model(a->porous_model, "--porous-model");
     const MaterialParams m = resolve_material(a->material);
     check_porosity(a->porosity, false);
     const bool has_v = vel->count() > 0;
     if (has_v) check_velocity(a->velocity_km_s);
     const double v =
         has_v ? u::km_s_to_m_s(a->velocity_km_s) : std::numeric_limits<double>::quiet_NaN();
-    const Prediction p = predict(m, a->porosity, v);
+    const Prediction p = predict(m, a->porosity, v, model);
     if (a->output == "json") {
-      nlohmann::json j = {{"e_ds_kj_kg", u::j_kg_to_kj_kg(p.e_ds)},
+      nlohmann::json j = {{"porous_model", porous_model_name(p.porous_model)},
+                          {"e_ds_kj_kg", u::j_kg_to_kj_kg(p.e_ds)},
                           {"e_dc_kj_kg", u::j_kg_to_kj_kg(p.e_dc)},
                           {"p_c1_gpa", u::pa_to_gpa(p.p_c1)},
                           {"p_c2_gpa", u::pa_to_gpa(p.p_c2)}};
       if (p.has_velocity) {
         j["p_st_gpa"] = u::pa_to_gpa(p.p_st);
+        j["rho_st_g_cc"] = u::kg_m3_to_g_cc(p.rho_st);
         j["e_int_kj_kg"] = u::j_kg_to_kj_kg(p.e_int);
         j["regime"] = regime_name(p.regime);
       }
@@ -134,13 +146,15 @@ void add_predict(CLI::App& app, CliContext& ctx) {
       row("material", m.name);
       row("porosity", a->porosity);
       row("Y0", u::pa_to_gpa(m.y0), "GPa");
+      row("porous Hugoniot", porous_model_name(p.porous_model));
       row("E_ds (Carroll-Holt)", u::j_kg_to_kj_kg(p.e_ds), "kJ/kg");
       row("E_dc (cylinder)", u::j_kg_to_kj_kg(p.e_dc), "kJ/kg");
       row("P_c1 (K = 0.5)", u::pa_to_gpa(p.p_c1), "GPa");
       row("P_c2 (K = 0.25)", u::pa_to_gpa(p.p_c2), "GPa");
       if (p.has_velocity) {
         row("velocity", a->velocity_km_s, "km/s");
-        row("P_st (full density)", u::pa_to_gpa(p.p_st), "GPa");
+        row("P_st", u::pa_to_gpa(p.p_st), "GPa");
+        row("rho behind the shock", u::kg_m3_to_g_cc(p.rho_st), "g/cm3");
         row("E = u^2/2", u::j_kg_to_kj_kg(p.e_int), "kJ/kg");
         row("E_ds/E", p.e_ds / p.e_int);
         row("regime", regime_name(p.regime));
@@ -155,19 +169,23 @@ struct HugoniotArgs {
   std::string material;
   double porosity = 0;
   double velocity_km_s = 0;
+  std::string porous_model = "consistent";
   std::string output = "table";
 };
 
 void add_hugoniot(CLI::App& app, CliContext& ctx) {
   auto a = std::make_shared<HugoniotArgs>();
-  auto* sub = app.add_subcommand(
-      "hugoniot", "Shock state at a particle velocity: solid, or porous with full densification");
+  auto* sub = app.add_subcommand("hugoniot",
+                                 "Shock state at a particle velocity: solid, or porous "
+                                 "(Mie-Grueneisen-consistent or snowplow)");
   sub->add_option("--material", a->material, "Library name or JSON file of a material")->required();
   sub->add_option("--velocity", a->velocity_km_s, "Particle velocity, km/s, in (0, 20]")
       ->required();
   sub->add_option("--porosity", a->porosity, "Initial porosity, in [0, 0.95); 0 = solid");
+  add_porous_model_option(sub, a->porous_model);
   add_output_option(sub, a->output);
   sub->callback([a, &ctx] {
+    const PorousModel model = parse_porous_model(a->porous_model, "--porous-model");
     const MaterialParams m = resolve_material(a->material);
     if (m.eos != EosKind::kMieGruneisen) {
       throw std::invalid_argument("--material " + a->material +
@@ -177,9 +195,11 @@ void add_hugoniot(CLI::App& app, CliContext& ctx) {
     check_velocity(a->velocity_km_s);
     const double up = u::km_s_to_m_s(a->velocity_km_s);
     const HugoniotState h =
-        a->porosity > 0 ? porous_hugoniot(m, a->porosity, up) : solid_hugoniot(m, up);
+        a->porosity > 0 ? porous_hugoniot(m, a->porosity, up, model) : solid_hugoniot(m, up);
+    const std::string hugoniot = a->porosity > 0 ? porous_model_name(model) : "solid";
     if (a->output == "json") {
-      print_json({{"us_km_s", u::m_s_to_km_s(h.us)},
+      print_json({{"porous_model", hugoniot},
+                  {"us_km_s", u::m_s_to_km_s(h.us)},
                   {"p_gpa", u::pa_to_gpa(h.p)},
                   {"rho_g_cc", u::kg_m3_to_g_cc(h.rho)},
                   {"e_kj_kg", u::j_kg_to_kj_kg(h.e)},
@@ -187,6 +207,7 @@ void add_hugoniot(CLI::App& app, CliContext& ctx) {
     } else {
       row("material", m.name);
       row("porosity", a->porosity);
+      row("Hugoniot", hugoniot);
       row("particle velocity", a->velocity_km_s, "km/s");
       row("shock velocity", u::m_s_to_km_s(h.us), "km/s");
       row("pressure", u::pa_to_gpa(h.p), "GPa");

@@ -171,7 +171,8 @@ void print_result_table(std::ostream& out, const v1::JobResult& r) {
   row("p_st", r.p_st_gpa(), "GPa");
   row("p_cal", r.p_cal_gpa(), "GPa");
   row("rho_final", r.rho_final_g_cc(), "g/cm^3");
-  row("e_int", r.e_int_kj_kg(), "kJ/kg");
+  row("e_int", r.e_int_kj_kg(), "kJ/kg of solid at rho_s (the tables' measure)");
+  row("e_int per mass", r.e_int_per_mass_kj_kg(), "kJ/kg");
   row("e_mkin", r.e_mkin_kj_kg(), "kJ/kg");
   row("e_d", r.e_d_kj_kg(), "kJ/kg");
   row("shock_width/d", r.shock_width_over_d(), "");

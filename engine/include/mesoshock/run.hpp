@@ -98,12 +98,16 @@ struct FieldSummary {
 struct PowderRunResult {
   bool cancelled = false;
   Regime regime = Regime::kQuasistatic;
-  double rho_final = 0;          // kg/m^3
-  double p_st = 0, p_cal = 0;    // Pa
-  double e_int = 0, e_mkin = 0;  // J/kg of fully dense material
-  double e_d = 0;                // geometrically necessary energy, J/kg
-  double e_int_behind = 0;       // J/kg, specific internal energy of the compacted layer
-  double e_mkin_collapse = 0;    // J/kg of dense material, at the row of complete pore collapse
+  double rho_final = 0;        // kg/m^3
+  double p_st = 0, p_cal = 0;  // Pa
+  // J/kg of fully dense material: per unit volume over the initial solid density rho_s, the
+  // paper's measure in Tables 2-17 (for E_int: at complete pore collapse, where the compacted
+  // material is at rho >= rho_s, so it is rho/rho_s times the specific energy there).
+  double e_int = 0, e_mkin = 0;
+  double e_int_per_mass = 0;   // J/kg, the specific internal energy at complete pore collapse
+  double e_d = 0;              // geometrically necessary energy, J/kg
+  double e_int_behind = 0;     // J/kg, specific internal energy of the compacted layer
+  double e_mkin_collapse = 0;  // J/kg of dense material, at the row of complete pore collapse
   std::vector<double> e_mkin_frame_peaks;  // J/kg of dense material, each counted frame's peak
   double shock_width_over_d = 0;
   double achieved_porosity = 0;
@@ -134,7 +138,8 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
                            const CancelToken* cancel);
 
 // The result as the protobuf JSON mapping with snake_case keys: regime, rho_final_g_cc,
-// p_st_gpa, p_cal_gpa, e_int_kj_kg, e_mkin_kj_kg, e_d_kj_kg, shock_width_over_d,
+// p_st_gpa, p_cal_gpa, e_int_kj_kg (over rho_s, the tables' measure), e_int_per_mass_kj_kg (the
+// specific internal energy), e_mkin_kj_kg, e_d_kj_kg, shock_width_over_d,
 // achieved_porosity, us_km_s, stats{...}, field_summary{...}; beside them the local run's
 // diagnostics e_int_behind_kj_kg, e_mkin_collapse_kj_kg, e_mkin_frames_kj_kg{...} and
 // cells_per_diameter (the mesh as built).

@@ -22,10 +22,26 @@ struct HugoniotState {
 
 // Solid Hugoniot at particle velocity up: Us = C0 + S1 up (+S2, S3 of eq 30), P = rho0 Us up.
 HugoniotState solid_hugoniot(const MaterialParams& m, double up);
-// Porous powder of porosity phi driven at up, compacted to the solid density (eq 12 and the
-// stationary-shock relations of eq 38 with rho_f = rho_s): rho_00 = (1-phi) rho_s,
-// Us = up rho_f / (rho_f - rho_00), P = rho_00 Us up, E = up^2/2.
-HugoniotState porous_hugoniot(const MaterialParams& m, double porosity, double up);
+// Which porous Hugoniot (the powder at rho_00 = (1-phi) rho_s, p = 0, e = 0, shocked to up).
+// kConsistent: the final state lies on the solid's Mie-Grueneisen EOS, p = P(rho, e), with
+//   the Hugoniot energy equation from the porous initial state, e = p (1/rho_00 - 1/rho) / 2
+//   = up^2/2, and mass and momentum, p = rho_00 Us up, rho_00 Us = rho (Us - up). The heat of
+//   compaction is then in the state: its thermal pressure holds rho above rho_s by less than
+//   the solid's own Hugoniot would, and at high up (large porosity) below rho_s.
+// kSnowplow: full densification to rho = rho_s whatever the pressure (eq 12 and eq 38 with
+//   rho_f = rho_s): Us = up rho_s / (rho_s - rho_00), P = rho_00 Us up. The paper's estimate;
+//   for ni-alloy-1 at porosity 0.4 it overstates P by 0.9% at 0.5 km/s, 3.2% at 1, 9.5% at 2
+//   and 24% at 5 km/s (docs/accuracy.md).
+enum class PorousModel { kConsistent, kSnowplow };
+// "consistent", "snowplow" (the CLI flag --porous-model and the JSON key porous_model).
+std::string porous_model_name(PorousModel m);
+// Parses a name of porous_model_name; throws std::invalid_argument naming `field` otherwise.
+PorousModel parse_porous_model(const std::string& name, const std::string& field);
+
+// Porous powder of porosity phi driven at up, by the model asked for (see PorousModel); the
+// temperature from eq (25) at the final state. Porosity 0 is the solid Hugoniot.
+HugoniotState porous_hugoniot(const MaterialParams& m, double porosity, double up,
+                              PorousModel model = PorousModel::kConsistent);
 // Eq (38): stationary-shock pressure from the final density and piston velocity (SI).
 double stationary_shock_pressure(double rho_final, double rho_initial, double up);
 
@@ -42,17 +58,22 @@ double e_dc_cylinder(double yield, double rho_s, double porosity);
 double transition_pressure(double e_d, double rho_s, double porosity, double k);
 
 struct Prediction {
-  double e_ds = 0, e_dc = 0;  // J/kg
-  double p_c1 = 0, p_c2 = 0;  // Pa, K = 0.5 and K = 0.25, from the Carroll-Holt E_ds
+  PorousModel porous_model = PorousModel::kConsistent;  // the Hugoniot of p_c1, p_c2, p_st
+  double e_ds = 0, e_dc = 0;                            // J/kg
+  // Pa, K = 0.5 and K = 0.25, from the Carroll-Holt E_ds: the pressure on the porous Hugoniot
+  // where E = u^2/2 = E_ds / K (eq 13 for the snowplow).
+  double p_c1 = 0, p_c2 = 0;
   bool has_velocity = false;
-  double p_st = 0;   // Pa, full densification assumed
-  double e_int = 0;  // J/kg, = u^2/2 (eq 12)
+  double p_st = 0;    // Pa, on the porous Hugoniot at the velocity
+  double rho_st = 0;  // kg/m^3, the density behind that shock (rho_s for the snowplow)
+  double e_int = 0;   // J/kg, = u^2/2 (eq 12; the energy equation from rest, either model)
   Regime regime = Regime::kQuasistatic;
 };
 // The analytic criterion: E_d/E = K (eq 1) with E = u^2/2; E_d/E >= 0.5 quasistatic,
 // 0.25 <= E_d/E < 0.5 quasistatic-dynamic-locally (beginning of the dynamic regime, P_c1),
-// E_d/E < 0.25 dynamic (developed, P_c2).
-Prediction predict(const MaterialParams& m, double porosity, double velocity_or_nan);
+// E_d/E < 0.25 dynamic (developed, P_c2). The regime depends on E only, not on the model.
+Prediction predict(const MaterialParams& m, double porosity, double velocity_or_nan,
+                   PorousModel model = PorousModel::kConsistent);
 
 // Classifier of a run: the ratio of the run's peak microkinetic energy to the geometrically
 // necessary energy E_ds(Y0, porosity). Thresholds are fitted to Tables 10-17 (see .cpp).

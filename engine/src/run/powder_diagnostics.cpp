@@ -64,7 +64,8 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
   // the piston), or, in a bed shorter than five diameters, 40% of its height.
   const double bed_height = frames[0].y_m.empty() ? 0 : frames[0].y_m.back() - bed_bottom;
   const double min_len = std::min(2.0 * mean_diameter, 0.4 * bed_height);
-  double sum_rho = 0, sum_pcal = 0, sum_eint = 0, sum_width = 0, sum_behind = 0;
+  double sum_rho = 0, sum_pcal = 0, sum_eint = 0, sum_eint_per_mass = 0, sum_width = 0,
+         sum_behind = 0;
   double sum_mkin_collapse = 0;
   int n = 0, n_width = 0;
   for (const ProfileFrame& f : frames) {
@@ -89,11 +90,13 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
     // Internal energy where the pores have just closed: the row nearest the front, behind it,
     // whose porosity is below 2% of the initial one (or 0.01).
     double e_collapse = mean_in(f, f.e_int, y_lo, y_hi);
+    double rho_collapse = rho_f;
     double mkin_collapse = mean_in(f, f.e_mkin, y_lo, y_hi);
     const double closed = std::max(0.01, 0.02 * porosity0);
     for (std::size_t k = f.y_m.size(); k-- > 0;)
       if (f.y_m[k] < y_front && f.y_m[k] > y_piston + mean_diameter && f.porosity[k] <= closed) {
         e_collapse = f.e_int[k];
+        rho_collapse = f.density_kg_m3[k];
         mkin_collapse = f.e_mkin[k];
         break;
       }
@@ -108,6 +111,7 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
     sum_behind += rho_f > 0 ? ie / rho_f : 0.0;
     sum_pcal += 0.5 * (pmax + pmin);
     sum_eint += e_collapse / rho_solid;
+    sum_eint_per_mass += rho_collapse > 0 ? e_collapse / rho_collapse : 0.0;
     pm.e_mkin_frame_peaks.push_back(mkin / rho_solid);
     sum_mkin_collapse += mkin_collapse / rho_solid;
     ++n;
@@ -140,6 +144,7 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
   pm.rho_final = sum_rho / n;
   pm.p_cal = sum_pcal / n;
   pm.e_int = sum_eint / n;
+  pm.e_int_per_mass = sum_eint_per_mass / n;
   // The mean of the frames' peaks, summed in frame order.
   pm.e_mkin_peak =
       std::accumulate(pm.e_mkin_frame_peaks.begin(), pm.e_mkin_frame_peaks.end(), 0.0) / n;

@@ -14,9 +14,14 @@ namespace mesoshock::run {
 double compaction_front(const ProfileFrame& f, double porosity0);
 
 struct PowderMeasures {
-  double rho_final = 0;        // kg/m^3
-  double p_cal = 0;            // Pa
-  double e_int = 0;            // J/kg of dense material, at complete pore collapse
+  double rho_final = 0;  // kg/m^3
+  double p_cal = 0;      // Pa
+  // At complete pore collapse: the row's internal energy per unit volume over the initial solid
+  // density (J per kg of dense material at rho_s, the paper's measure in its tables) and over
+  // the row's own density (J/kg of the material there, the specific internal energy). They
+  // differ by rho / rho_s, the compression behind the front: 1.7 for a solid at 5 km/s.
+  double e_int = 0;
+  double e_int_per_mass = 0;
   double e_mkin_peak = 0;      // J/kg of dense material
   double e_int_behind = 0;     // J/kg of the material itself, mean over the compacted layer
   double e_mkin_collapse = 0;  // J/kg of dense material, at the row of complete pore collapse

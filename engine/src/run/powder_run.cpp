@@ -141,6 +141,7 @@ PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observ
   r.rho_final = pm.rho_final;
   r.p_cal = pm.p_cal;
   r.e_int = pm.e_int;
+  r.e_int_per_mass = pm.e_int_per_mass;
   r.e_mkin = pm.e_mkin_peak;
   r.e_int_behind = pm.e_int_behind;
   r.e_mkin_collapse = pm.e_mkin_collapse;
@@ -164,6 +165,7 @@ nlohmann::json result_to_json(const PowderRunResult& r) {
           {"p_st_gpa", pa_to_gpa(r.p_st)},
           {"p_cal_gpa", pa_to_gpa(r.p_cal)},
           {"e_int_kj_kg", j_kg_to_kj_kg(r.e_int)},
+          {"e_int_per_mass_kj_kg", j_kg_to_kj_kg(r.e_int_per_mass)},
           {"e_mkin_kj_kg", j_kg_to_kj_kg(r.e_mkin)},
           {"e_d_kj_kg", j_kg_to_kj_kg(r.e_d)},
           {"e_int_behind_kj_kg", j_kg_to_kj_kg(r.e_int_behind)},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -110,12 +111,15 @@ PowderSetup build_powder_setup(const PowderRunConfig& c) {
     }
   }
 
-  // 3. End condition: the compaction front crosses the bed at about the porous-Hugoniot
-  //    speed Us = u / phi (full densification); stop when it is 85% of the way.
+  // 3. End condition: the compaction front crosses the bed at about the snowplow porous
+  //    Hugoniot's speed Us = u / phi (full densification); stop when it is 85% of the way. Only
+  //    the run's time scale (end time, frame spacing, ramp) is read from it, so the estimate
+  //    is kept as the reported results were made with it.
   ps.rho_00 = (1.0 - pk.achieved_porosity) * c.material.rho0;
-  const HugoniotState ph =
-      c.porosity > 0.005 ? porous_hugoniot(c.material, pk.achieved_porosity, c.piston_velocity)
-                         : solid_hugoniot(c.material, c.piston_velocity);
+  const HugoniotState ph = c.porosity > 0.005
+                               ? porous_hugoniot(c.material, pk.achieved_porosity,
+                                                 c.piston_velocity, PorousModel::kSnowplow)
+                               : solid_hugoniot(c.material, c.piston_velocity);
   ps.bed_bottom = piston_rows * g.dy;
   ps.bed_top = g.ny * g.dy;
   ps.t_cross = 0.85 * (ps.bed_top - ps.bed_bottom) / ph.us;

@@ -77,14 +77,20 @@ HugoniotState solid_hugoniot(const MaterialParams& m, double up) {
   return h;
 }
 
-HugoniotState porous_hugoniot(const MaterialParams& m, double porosity, double up) {
-  if (porosity == 0.0) return solid_hugoniot(m, up);
-  require_mie_gruneisen(m, "porous_hugoniot");
-  require_porosity(porosity, "porous_hugoniot");
-  if (!(up >= 0.0) || !std::isfinite(up)) {
-    throw std::invalid_argument("porous_hugoniot: particle velocity must be >= 0");
-  }
-  // Full densification: the powder (rho_00) is shocked to the solid density rho_f = rho_s.
+std::string porous_model_name(PorousModel m) {
+  return m == PorousModel::kSnowplow ? "snowplow" : "consistent";
+}
+
+PorousModel parse_porous_model(const std::string& name, const std::string& field) {
+  if (name == "consistent") return PorousModel::kConsistent;
+  if (name == "snowplow") return PorousModel::kSnowplow;
+  throw std::invalid_argument(field + " must be consistent or snowplow (got '" + name + "')");
+}
+
+namespace {
+
+// Full densification: rho = rho_s (eqs 12 and 38).
+HugoniotState snowplow_hugoniot(const MaterialParams& m, double porosity, double up) {
   const double rho_f = m.rho0;
   const double rho00 = (1.0 - porosity) * m.rho0;
   HugoniotState h;
@@ -95,6 +101,62 @@ HugoniotState porous_hugoniot(const MaterialParams& m, double porosity, double u
   h.e = 0.5 * up * up;      // eq (12)
   h.t = MieGruneisenEos(m).temperature(h.rho, h.e);
   return h;
+}
+
+// The final density rho solves P(rho, up^2/2) = rho_00 rho up^2 / (rho - rho_00): the EOS
+// (eqs 27-29) against mass and momentum at the given up. As rho falls to rho_00 the right side
+// grows without bound while the EOS stays finite, so the difference is negative there and
+// positive once the EOS has grown past rho_00 up^2; the first sign change above rho_00, found
+// by stepping out in rho and narrowing by bisection, is the shock state.
+HugoniotState consistent_porous_hugoniot(const MaterialParams& m, double porosity, double up) {
+  const MieGruneisenEos eos(m);
+  const double rho00 = (1.0 - porosity) * m.rho0;
+  const double e = 0.5 * up * up;
+  auto f = [&](double rho) { return eos.pressure(rho, e) - rho00 * rho * up * up / (rho - rho00); };
+  HugoniotState h;
+  h.up = up;
+  h.e = e;
+  if (up == 0.0) {
+    h.rho = rho00;
+    h.us = 0;  // no shock; the sound speed of a powder without strength is zero
+    h.t = eos.temperature(m.rho0, 0.0);
+    return h;
+  }
+  double lo = rho00 * (1 + 1e-9), hi = lo;
+  double flo = f(lo), fhi = flo;
+  for (int it = 0; it < 400 && fhi <= 0; ++it) {
+    lo = hi, flo = fhi;
+    hi = hi * 1.01;
+    fhi = f(hi);
+  }
+  if (!(flo <= 0 && fhi > 0)) {
+    throw std::invalid_argument(
+        "porous_hugoniot: no consistent shock state for up = " + std::to_string(up) +
+        " m/s at porosity " + std::to_string(porosity));
+  }
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) > 0 ? hi : lo) = mid;
+  }
+  h.rho = 0.5 * (lo + hi);
+  h.us = up * h.rho / (h.rho - rho00);  // mass
+  h.p = rho00 * h.us * up;              // momentum
+  h.t = eos.temperature(h.rho, h.e);
+  return h;
+}
+
+}  // namespace
+
+HugoniotState porous_hugoniot(const MaterialParams& m, double porosity, double up,
+                              PorousModel model) {
+  if (porosity == 0.0) return solid_hugoniot(m, up);
+  require_mie_gruneisen(m, "porous_hugoniot");
+  require_porosity(porosity, "porous_hugoniot");
+  if (!(up >= 0.0) || !std::isfinite(up)) {
+    throw std::invalid_argument("porous_hugoniot: particle velocity must be >= 0");
+  }
+  return model == PorousModel::kSnowplow ? snowplow_hugoniot(m, porosity, up)
+                                         : consistent_porous_hugoniot(m, porosity, up);
 }
 
 double stationary_shock_pressure(double rho_final, double rho_initial, double up) {
@@ -151,21 +213,35 @@ double transition_pressure(double e_d, double rho_s, double porosity, double k) 
   return 2.0 * rho_s * e_d / (k * (distension(porosity) - 1.0));
 }
 
-Prediction predict(const MaterialParams& m, double porosity, double velocity_or_nan) {
+Prediction predict(const MaterialParams& m, double porosity, double velocity_or_nan,
+                   PorousModel model) {
   require_porosity(porosity, "predict");
   Prediction r;
+  r.porous_model = model;
   // Nesterenko and Lazaridi: the mean yield is taken as Y0.
   r.e_ds = e_ds_carroll_holt(m.y0, m.rho0, porosity);
   r.e_dc = e_dc_cylinder(m.y0, m.rho0, porosity);
-  r.p_c1 = transition_pressure(r.e_ds, m.rho0, porosity, 0.5);
-  r.p_c2 = transition_pressure(r.e_ds, m.rho0, porosity, 0.25);
+  if (model == PorousModel::kSnowplow) {
+    r.p_c1 = transition_pressure(r.e_ds, m.rho0, porosity, 0.5);
+    r.p_c2 = transition_pressure(r.e_ds, m.rho0, porosity, 0.25);
+  } else {
+    // Eq (1) fixes E = u^2/2 = E_ds / K, so u; the pressure is the Hugoniot's at that u (eq 13
+    // is this with the snowplow's P = 2 rho_s E / (alpha0 - 1)). A fluid has E_ds = 0: P_c = 0.
+    auto p_at = [&](double k) {
+      return r.e_ds > 0 ? porous_hugoniot(m, porosity, std::sqrt(2.0 * r.e_ds / k), model).p : 0.0;
+    };
+    r.p_c1 = p_at(0.5);
+    r.p_c2 = p_at(0.25);
+  }
   if (std::isnan(velocity_or_nan)) return r;
   if (!(velocity_or_nan > 0.0) || !std::isfinite(velocity_or_nan)) {
     throw std::invalid_argument("predict: velocity must be > 0 and finite");
   }
   const double u = velocity_or_nan;
   r.has_velocity = true;
-  r.p_st = stationary_shock_pressure(m.rho0, (1.0 - porosity) * m.rho0, u);
+  const HugoniotState h = porous_hugoniot(m, porosity, u, model);
+  r.p_st = h.p;
+  r.rho_st = h.rho;
   r.e_int = 0.5 * u * u;  // eq (12)
   // Eq (1): E_d/E compared with K = 0.5 (P_c1) and K = 0.25 (P_c2). A fluid (Y0 = 0) has
   // E_d = 0 and is dynamic at any velocity.
