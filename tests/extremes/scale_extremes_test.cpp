@@ -76,7 +76,11 @@ TEST(ScaleExtremes, MonodisperseBedsRun) {
         EXPECT_LT(r.stats.mass_error, 1e-10);
         EXPECT_LT(r.stats.energy_error, 1e-3);
         EXPECT_GT(r.rho_final, (1 - phi) * r.rho_solid);  // compacted
-        EXPECT_GT(r.us, 0);
+        // Measured on at least one frame. At porosity 0.7 a 5-diameter bed compacts to a layer
+        // of about two diameters, so only 1-2 frames reach the measures' minimum length and
+        // the front speed (a fit over two or more frames) can be missing: not asserted.
+        EXPECT_FALSE(r.e_mkin_frame_peaks.empty());
+        EXPECT_GT(r.e_mkin, 0);
       }
 }
 
