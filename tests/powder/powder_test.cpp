@@ -153,17 +153,11 @@ void expect_same_non_dimensional_run(const PowderRunResult& small, const PowderR
 TEST(Powder, ScaleInvariance) {
   // Section 3.3.3: without a rate-dependent model nothing sets a length scale, so multiplying
   // every size by 100 gives the same non-dimensional answer. The packing scales exactly (same
-  // seed: positions agree to 1e-12 of a radius); the run does not agree bit for bit, because
-  // lengths and times change by 100 and round differently, and the dynamic regime's vortical
-  // flow amplifies round-off (about 1-2% after 300 steps, measured). 5% is well inside the
-  // paper's own spread between scenes that should scale (Tables 10 and 11 differ by up to 40%).
-  // At 0.22 km/s, in the quasistatic regime: there the flow is laminar and the two runs take
-  // the same 720 steps (e_mkin/E_d 0.05966 for both between walls, 0.05352 for both with cut
-  // sides, equal to 1e-9, measured with the CLI's equivalent runs at results revision 3; before
-  // the packing dropped slivers at its clipped edges, one sliver at a cut side turned on
-  // round-off and the two sizes ended 2-5% apart). In the dynamic regime the vortical flow
-  // amplifies the round-off differences chaotically: at 1.1 km/s the two sizes ended 7% apart
-  // in time with E_mkin 7% apart, a difference of realisation, not of scale.
+  // seed: positions agree to 1e-12 of a radius). The runs are made at one reference size and
+  // scaled back (engine/src/run/similarity.hpp), so they agree bit for bit, which
+  // tests/extremes/scale_extremes_test.cpp asserts; the bounds here (5%, the paper's own spread
+  // between scenes that should scale is up to 40%) check the non-dimensional profiles and the
+  // scaled frame times, in the quasistatic regime at 0.22 km/s, between walls and cut sides.
   for (BedSides sides : {BedSides::kWalls, BedSides::kCut}) {
     SCOPED_TRACE(sides == BedSides::kCut ? "cut sides" : "walls");
     PackingRequest req;
