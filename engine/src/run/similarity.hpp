@@ -3,8 +3,9 @@
 // conduction, section 3.3.3), so a bed of diameters k d behaves as the bed of diameters d with
 // every length and time multiplied by k, and every intensive result (density, pressure,
 // specific energies, speeds, front thickness over d, the regime) is the same. Run in SI at the
-// user's size, the arithmetic rounds differently at each size, and the dynamic regime's
-// vortical flow amplifies that round-off to per cent (tests/powder, ScaleInvariance). So every
+// user's size, the arithmetic rounds differently at each size (a factor of 10 is not exact in
+// binary) and the flow amplifies that round-off: the same bed at 0.74-0.88 and 74-88 um gave
+// U_s 4% and E_mkin 0.8% apart (docs/accuracy.md, "The envelope"). So every
 // powder bed is run at one reference size, its largest diameter mapped to kReferenceDiameter,
 // and only the dimensional outputs are scaled back: the results are then the same, bit for bit,
 // for any size whose diameters have the same ratios.
