@@ -384,6 +384,7 @@ Status MesoshockService::Predict(grpc::ServerContext* ctx, const v1::PredictRequ
     } catch (const std::invalid_argument& e) {
       return Status(StatusCode::INVALID_ARGUMENT, e.what());  // e.g. a material without an EOS
     }
+    out->set_porous_model(porous_model_name(p.porous_model));
     for (double v : {p.e_ds, p.e_dc, p.p_c1, p.p_c2, p.p_st, p.e_int}) {
       if (!std::isfinite(v)) {
         return Status(StatusCode::INVALID_ARGUMENT,
@@ -398,6 +399,7 @@ Status MesoshockService::Predict(grpc::ServerContext* ctx, const v1::PredictRequ
     out->set_p_c2_gpa(units::pa_to_gpa(p.p_c2));
     if (p.has_velocity) {
       out->set_p_st_gpa(units::pa_to_gpa(p.p_st));
+      out->set_rho_st_g_cc(units::kg_m3_to_g_cc(p.rho_st));
       out->set_e_int_kj_kg(units::j_kg_to_kj_kg(p.e_int));
       out->set_regime(regime_to_proto(p.regime));
     }

@@ -75,8 +75,8 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // Three migrations exist today (v2 adds results_revision, v3 the cost estimate and the joined
-  // job), so a new file ends at user_version 3.
+  // Three migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
+  // job and e_int_per_mass_kj_kg), so a new file ends at user_version 3.
   EXPECT_EQ(store.schema_version(), 3);
   EXPECT_EQ(Store::kSchemaVersion, 3);
   RawDb raw(db);
