@@ -506,8 +506,17 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump(dict(data, summary=summary), f, indent=1)
+    # The sections written by hand after the study's own (from "## The envelope" on) are
+    # measured by other commands, each stated there: they are kept as they are.
+    kept = ""
+    if os.path.exists(args.out):
+        with open(args.out) as f:
+            old = f.read()
+        at = old.find("\n## The envelope")
+        if at >= 0:
+            kept = old[at:]
     with open(args.out, "w") as f:
-        f.write(render_md(data, summary, json_note))
+        f.write(render_md(data, summary, json_note).rstrip("\n") + "\n" + kept)
     if args.png:
         render_png(data, summary, args.png)
     nfail = sum(1 for r in data["runs"] if "failed" in r)

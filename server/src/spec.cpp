@@ -189,6 +189,9 @@ EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   c.threads = spec.threads() == 0 ? 1 : spec.threads();
   if (spec.cells() != 0)
     fail("cells", "is used only with slab: true (got " + std::to_string(spec.cells()) + ")");
+  if (spec.slab_transits() != 0)
+    fail("slab_transits",
+         "is used only with slab: true (got " + format_number(spec.slab_transits()) + ")");
 
   job.estimated_cells =
       estimate_powder_cells(c.particles_across, c.particles_along, cpd, spec.fidelity());
@@ -216,7 +219,13 @@ EngineJob slab_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   job.slab.velocity = u::km_s_to_m_s(spec.velocity_km_s());
   check_int_range(spec.cells(), env::kSlabCellsMin, env::kSlabCellsMax, "cells");
   job.slab.cells = spec.cells();
-  job.estimated_cells = spec.cells();
+  if (spec.slab_transits() != 0) {
+    check_range(spec.slab_transits(), env::kSlabTransitsMin, env::kSlabTransitsMax,
+                "slab_transits");
+    job.slab.transits = spec.slab_transits();
+  }
+  // A run longer than 0.8 transits lengthens the mesh in proportion.
+  job.estimated_cells = spec.cells() * std::max(1.0, job.slab.transits / 0.8);
   if (job.estimated_cells > limits.max_cells)
     too_large("cells", job.estimated_cells, limits, "reduce cells");
   job.rho_solid = job.slab.material.rho0;
@@ -471,6 +480,7 @@ v1::JobSpec canonical_spec(const v1::JobSpec& spec) {
     only.set_slab(true);
     only.set_velocity_km_s(c.velocity_km_s() + 0.0);
     only.set_cells(c.cells());
+    only.set_slab_transits(c.slab_transits() + 0.0);
     return only;
   }
   // Documented defaults made explicit, so that 0 and the default hash alike; + 0.0 turns -0.0
@@ -576,6 +586,9 @@ v1::JobResult result_to_proto(const SlabRunResult& r) {
   out.set_p_cal_gpa(u::pa_to_gpa(r.p_cal));
   out.set_us_km_s(u::m_s_to_km_s(r.us));
   out.set_hel_gpa(u::pa_to_gpa(r.hel));
+  out.set_us_elastic_km_s(u::m_s_to_km_s(r.us_elastic));
+  out.set_us_plastic_km_s(u::m_s_to_km_s(r.us_plastic));
+  out.set_plateau_noise(r.plateau_noise);
   return out;
 }
 

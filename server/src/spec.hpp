@@ -50,6 +50,7 @@ inline constexpr double kEndTimeMaxUs = 1.0e6;
 inline constexpr int kThreadsMax = 64;
 inline constexpr int kSizeIntervalsMax = 16;
 inline constexpr int kSlabCellsMin = 20, kSlabCellsMax = 100000;
+inline constexpr double kSlabTransitsMin = 0.1, kSlabTransitsMax = 20.0;
 inline constexpr int kLabelsMax = 32;
 inline constexpr int kPriorityMin = -1000, kPriorityMax = 1000;
 }  // namespace envelope
@@ -64,6 +65,7 @@ struct SlabJob {
   MaterialParams material;
   double velocity = 0;  // m/s
   int cells = 0;
+  double transits = 0.8;  // SlabRunOptions::transits
 };
 
 // What a validated spec asks the engine to run.

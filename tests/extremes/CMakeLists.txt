@@ -1,1 +1,2 @@
 mesoshock_add_test(extremes_test SOURCES extremes_test.cpp LIBS mesoshock_engine LABELS extremes TIMEOUT 3600)
+mesoshock_add_test(strength_extremes_test SOURCES strength_extremes_test.cpp LIBS mesoshock_engine LABELS extremes TIMEOUT 3600)

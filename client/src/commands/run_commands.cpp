@@ -184,12 +184,19 @@ int run_command(RunOptions& o) {
         break;
       }
       case service::EngineJob::Kind::kSlab: {
-        SlabRunResult r =
-            run_slab(job.slab.material, job.slab.velocity, job.slab.cells, &progress, nullptr);
+        SlabRunOptions slab_options;
+        slab_options.transits = job.slab.transits;
+        SlabRunResult r = run_slab(job.slab.material, job.slab.velocity, job.slab.cells,
+                                   slab_options, &progress, nullptr);
         progress.finish();
+        // us_km_s is the main shock: the plastic wave of a material with strength (the
+        // elastic wave only when the drive stays below the elastic limit).
         out = {{"p_cal_gpa", u::pa_to_gpa(r.p_cal)},
                {"us_km_s", u::m_s_to_km_s(r.us)},
+               {"us_elastic_km_s", u::m_s_to_km_s(r.us_elastic)},
+               {"us_plastic_km_s", u::m_s_to_km_s(r.us_plastic)},
                {"hel_gpa", u::pa_to_gpa(r.hel)},
+               {"plateau_noise", r.plateau_noise},
                {"stats", stats_to_json(r.run.stats)},
                {"field_summary", field_summary_to_json(r.run.field_summary)}};
         proto = service::result_to_proto(r);

@@ -177,6 +177,10 @@ void print_result_table(std::ostream& out, const v1::JobResult& r) {
   row("shock_width/d", r.shock_width_over_d(), "");
   row("achieved_porosity", r.achieved_porosity(), "");
   row("us", r.us_km_s(), "km/s");
+  // Slab runs with strength: the elastic and plastic waves apart (us is the plastic one).
+  if (r.us_elastic_km_s() != 0) row("us_elastic", r.us_elastic_km_s(), "km/s");
+  if (r.us_plastic_km_s() != 0 && r.us_elastic_km_s() != 0)
+    row("us_plastic", r.us_plastic_km_s(), "km/s");
   if (r.hel_gpa() != 0) row("hel", r.hel_gpa(), "GPa");
   row("wall", r.stats().wall_s(), "s");
   row("steps", static_cast<double>(r.stats().steps()), "");

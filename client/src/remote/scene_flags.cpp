@@ -36,6 +36,9 @@ void add_scene_flags(CLI::App* app, SceneFlags& f, bool with_spec_option) {
   app->add_option("--threads", f.threads, "engine threads for this job (default 1)");
   app->add_flag("--slab", f.slab, "a solid slab of the material (1D) instead of a powder bed");
   app->add_option("--cells", f.cells, "slab: cells along the shock direction");
+  app->add_option("--transits", f.transits,
+                  "slab: run length in transit times of the slab at its fastest wave speed, "
+                  "[0.1, 20] (default 0.8; longer runs lengthen the mesh)");
   if (with_spec_option) {
     app->add_option("--spec", f.spec_file,
                     "JobSpec JSON file (protobuf JSON mapping); flags override its values");
@@ -89,6 +92,7 @@ v1::JobSpec build_job_spec(const SceneFlags& f, const std::string& spec_file) {
   if (f.threads) s.set_threads(*f.threads);
   if (f.slab) s.set_slab(true);
   if (f.cells) s.set_cells(*f.cells);
+  if (f.transits) s.set_slab_transits(*f.transits);
   return s;
 }
 

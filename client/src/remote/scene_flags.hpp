@@ -6,7 +6,7 @@
 //   --material NAME|FILE  --porosity PHI  --d-min UM  --d-max UM  --velocity KM_S
 //   --particles-across N  --particles-along N  --cells-per-diameter N  --seed N
 //   --fidelity fast|standard|fine  --end-time-us T  --frames N  --threads N
-//   --slab --cells N  --spec FILE.json
+//   --slab --cells N --transits T  --spec FILE.json
 #include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
@@ -26,6 +26,7 @@ struct SceneFlags {
   std::optional<int> frames, threads;
   bool slab = false;
   std::optional<int> cells;
+  std::optional<double> transits;  // slab: JobSpec.slab_transits
   std::string spec_file;
 };
 

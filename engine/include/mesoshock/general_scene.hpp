@@ -64,14 +64,37 @@ SceneRunResult run_scene(const GeneralSceneConfig& c, RunObserver* observer,
                          const CancelToken* cancel);
 
 // Solid slab impact: the material at rest, driven from the bottom at `velocity` (m/s), one
-// column of `cells` cells (a slab scene is one-dimensional). p_cal is the mean pressure behind
-// the shock, us the measured shock speed.
+// column of cells (a slab scene is one-dimensional), `cells` cells per slab length (1 mm).
+struct SlabRunOptions {
+  // How long the run lasts, in transit times of the slab at its fastest wave speed (the
+  // elastic precursor when the material has strength). The default 0.8 ends as that front has
+  // crossed 80% of the slab; a longer run lengthens the mesh at the same cell size, so the
+  // fronts stay within 80% of it. Allowed range [0.1, 20].
+  double transits = 0.8;
+};
+
+// What a slab run measures, every value from the last frame and the one at half the run
+// (fronts by thresholds on the longitudinal stress). With strength, the two waves apart: the
+// elastic precursor (us_elastic, its amplitude hel) and the plastic wave behind it
+// (us_plastic); us is the main (plastic) shock, the wave that carries the piston's velocity.
+// A wave alone is reported as what it is: the elastic wave of a drive below the Hugoniot
+// elastic limit (us_plastic = 0, hel = 0) or an overdriven plastic shock (us_elastic = 0,
+// hel = 0); a fluid's shock is its us_plastic.
 struct SlabRunResult {
-  double p_cal = 0;  // Pa
-  double us = 0;     // m/s
-  double hel = 0;    // Pa, elastic precursor amplitude when the material has strength (0 if none)
+  double p_cal = 0;       // Pa, mean pressure over the middle half of the plateau behind us
+  double us = 0;          // m/s, the main shock: us_plastic, or us_elastic if there is no other
+  double us_elastic = 0;  // m/s, elastic precursor speed (0 if none)
+  double us_plastic = 0;  // m/s, plastic (or strengthless) shock speed (0 if none)
+  double hel = 0;         // Pa, elastic precursor amplitude (longitudinal stress; 0 if none)
+  // Standard deviation of the pressure over the middle half of the plateau behind the main
+  // wave, relative to its mean: the noise a stable scheme keeps near zero.
+  double plateau_noise = 0;
   SceneRunResult run;
 };
+SlabRunResult run_slab(const MaterialParams& m, double velocity, int cells,
+                       const SlabRunOptions& options, RunObserver* observer,
+                       const CancelToken* cancel);
+// The same with the default options.
 SlabRunResult run_slab(const MaterialParams& m, double velocity, int cells, RunObserver* observer,
                        const CancelToken* cancel);
 

@@ -442,7 +442,8 @@ void Solver::lagrange_step_slots(double dt) {
   }
   apply_node_boundaries(nf.u, nf.v);
   // The time-centred velocity feeds only the strain rate (centred_gradient) of the deviators'
-  // work below and of the strength update: a scene without strength has no use for it.
+  // work below (the strength update takes the end-of-step velocity): a scene without strength
+  // has no use for it.
   if (deviators) {
 #pragma omp parallel num_threads(threads_)
     {

@@ -41,12 +41,22 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
     double* yield = shear + nx;
     const RowBalance::Share share(row_balance_, 0, j_end);
     for (int j = share.begin; j < share.end; ++j) {
-      // 1. Strain rate and spin of the time-centred velocity (centred_gradient, the nodal
-      //    forces' discrete gradient). Plane strain: d_zz = 0.
-      const double* u_lo = &nodes_.uc[g.n(0, j)];
-      const double* u_hi = &nodes_.uc[g.n(0, j + 1)];
-      const double* v_lo = &nodes_.vc[g.n(0, j)];
-      const double* v_hi = &nodes_.vc[g.n(0, j + 1)];
+      // 1. Strain rate and spin of the end-of-step velocity, with the nodal forces' discrete
+      //    gradient (centred_gradient). Plane strain: d_zz = 0. The deviator is advanced with
+      //    the velocity its own forces produced, the leapfrog of Wilkins' HEMP (there the
+      //    nodal velocity lives half a step after the stress), which keeps the elastic modes
+      //    neutrally stable up to the CFL limit. Advanced with the time-centred velocity
+      //    instead, the deviator at step n drives the nodes and then follows their mean
+      //    velocity: every mode grows by about 1 + (omega dt)^2 b / 4 a step, b = (4G/3) /
+      //    (rho c_L^2), which the viscosity damps only at high pressure. The cell work stays
+      //    s^n : d(time-centred velocity) dt, the work of the forces, so the step conserves
+      //    energy exactly; summed over steps of one size it is the trapezoidal work
+      //    (s^n + s^(n+1))/2 : d dt of each increment, which a reversal of the strain rate
+      //    cannot make negative beyond the elastic energy stored.
+      const double* u_lo = &nodes_.u[g.n(0, j)];
+      const double* u_hi = &nodes_.u[g.n(0, j + 1)];
+      const double* v_lo = &nodes_.v[g.n(0, j)];
+      const double* v_hi = &nodes_.v[g.n(0, j + 1)];
 #pragma omp simd
       for (std::size_t i = 0; i < nx; ++i) {
         const double dudx = (u_lo[i + 1] + u_hi[i + 1] - u_lo[i] - u_hi[i]) / two_dx;
