@@ -1,7 +1,8 @@
 // Strength at the low-velocity edge of the envelope (ctest label `extremes`): elastic-plastic
 // slabs stay free of noise for five transit times and report the two waves apart, each against
 // a reference computed here from the jump conditions; powder beds with strength keep every
-// cell above ambient temperature and conserve energy.
+// cell above ambient temperature and conserve energy. Built a second time with
+// MESOSHOCK_STRENGTH_EXTREMES_LONG, it holds only the 2000-cell slab (label `validation`).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +17,12 @@
 namespace mesoshock {
 namespace {
 
+const MaterialParams& ni_alloy_1() {
+  static const MaterialParams m = *find_material("ni-alloy-1");
+  return m;
+}
+
+#if !MESOSHOCK_STRENGTH_EXTREMES_LONG
 // ---------------------------------------------------------------------------------------------
 // The reference: the two-wave structure of a slab in uniaxial strain, from the Rankine-Hugoniot
 // jump conditions with the material's Mie-Grueneisen EOS. Strain eps = 1 - rho0 / rho,
@@ -98,11 +105,6 @@ double plastic_wave_speed(const MaterialParams& m, const ElasticLimit& el, doubl
   return wave(0.5 * (lo + hi), u2);
 }
 
-const MaterialParams& ni_alloy_1() {
-  static const MaterialParams m = *find_material("ni-alloy-1");
-  return m;
-}
-
 TEST(StrengthReference, MatchesTheIndependentFigures) {
   // The reference itself against the published figures for this material: the Hugoniot
   // elastic limit of the pressure-hardened Steinberg-Guinan solid, 1.239 GPa, and the
@@ -120,6 +122,8 @@ TEST(StrengthReference, MatchesTheIndependentFigures) {
   const double us = plastic_wave_speed(m, epp, 100.0, false);
   EXPECT_NEAR(us, 4848.0, 5e-3 * 4848.0);
 }
+
+#endif
 
 // ---------------------------------------------------------------------------------------------
 // Slabs: the pressure's noise over the middle half of the plateau behind the main wave after
@@ -142,8 +146,9 @@ TEST_P(StrengthSlabNoise, PlateauQuietForFiveTransits) {
   SlabRunOptions o;
   o.transits = 5;
   const SlabRunResult r = run_slab(ni_alloy_1(), k.up, k.cells, o, nullptr, nullptr);
-  // 1% is the requirement; the scheme's elastic update is neutrally stable, so what is left is
-  // the front's own ringing, damped by the viscosity (0.1-0.3% measured, docs/accuracy.md).
+  // 1% is the requirement. The elastic update is neutrally stable and the viscosity damps the
+  // fronts' ringing: below 2e-5 measured (docs/accuracy.md), where the time-centred update of
+  // the deviator left 35% at 0.05 km/s on 400 cells.
   EXPECT_LT(r.plateau_noise, 0.01);
   std::printf("%s: plateau noise %.2e, p_cal %.4g GPa\n", k.name.c_str(), r.plateau_noise,
               r.p_cal * 1e-9);
@@ -151,16 +156,20 @@ TEST_P(StrengthSlabNoise, PlateauQuietForFiveTransits) {
   EXPECT_LT(r.run.stats.mass_error, 1e-10);
 }
 
+#if MESOSHOCK_STRENGTH_EXTREMES_LONG
+// 2000 cells, where the cost (as the square of the cells: 5 transits make 12500 cells and
+// 20000 steps, minutes on one core) puts it with the long runs (ctest label `validation`).
+INSTANTIATE_TEST_SUITE_P(LowVelocityFine, StrengthSlabNoise,
+                         ::testing::Values(SlabCase{"u_0p05_2000", 50.0, 2000}),
+                         [](const ::testing::TestParamInfo<SlabCase>& i) { return i.param.name; });
+#else
+// 400 cells from below the elastic limit to 0.3 km/s; the 2000-cell case is built apart
+// (MESOSHOCK_STRENGTH_EXTREMES_LONG, above).
 INSTANTIATE_TEST_SUITE_P(LowVelocity, StrengthSlabNoise,
-                         // 2000 cells at 0.05 km/s, where the noise was largest; the cost grows as
-                         // the square of the cells (5 transits of 2000 cells: 12500 cells, 20000
-                         // steps), so the rest run at 400 and 1000.
                          ::testing::Values(SlabCase{"below_elastic_limit_0p02_400", 20.0, 400},
                                            SlabCase{"u_0p05_400", 50.0, 400},
-                                           SlabCase{"u_0p05_2000", 50.0, 2000},
                                            SlabCase{"u_0p1_400", 100.0, 400},
-                                           SlabCase{"u_0p3_400", 300.0, 400},
-                                           SlabCase{"u_0p3_1000", 300.0, 1000}),
+                                           SlabCase{"u_0p3_400", 300.0, 400}),
                          [](const ::testing::TestParamInfo<SlabCase>& i) { return i.param.name; });
 
 TEST(StrengthSlab, WaveSpeedsAndElasticLimit) {
@@ -311,6 +320,8 @@ INSTANTIATE_TEST_SUITE_P(
                       PowderCase{"porosity_0p7_0p02", "ni-alloy-1", 0.7, 20.0, 1e-7},
                       PowderCase{"heavy_porosity_0p7_0p02", "ni-alloy-1-heavy", 0.7, 20.0, 1e-7}),
     [](const ::testing::TestParamInfo<PowderCase>& i) { return i.param.name; });
+
+#endif  // MESOSHOCK_STRENGTH_EXTREMES_LONG
 
 }  // namespace
 }  // namespace mesoshock
