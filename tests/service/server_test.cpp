@@ -388,6 +388,15 @@ TEST_F(ServerTest, BadInputsAreRefusedWithTheFieldNamedAndTheServerStaysHealthy)
     EXPECT_NE(st.error_message().find(c.needle), std::string::npos)
         << c.name << ": " << st.error_message();
   }
+  // A slab longer than the worker runs is refused, not run short.
+  {
+    auto s = slab_spec();
+    s.set_slab_transits(5);
+    grpc::Status st;
+    submit(*stub, s, &st);
+    EXPECT_EQ(st.error_code(), StatusCode::INVALID_ARGUMENT) << st.error_message();
+    EXPECT_NE(st.error_message().find("slab_transits"), std::string::npos) << st.error_message();
+  }
   // A request without a spec at all.
   {
     v1::SubmitJobRequest empty;

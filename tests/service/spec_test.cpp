@@ -156,6 +156,8 @@ TEST(SpecTest, EveryBadFieldIsNamedWithItsRange) {
        "labels keys may use letters, digits and _ - . / only (got 'bad key')"},
       {"cells without slab", [](v1::JobSpec& s) { s.set_cells(100); }, "cells",
        "cells is used only with slab: true (got 100)"},
+      {"transits without slab", [](v1::JobSpec& s) { s.set_slab_transits(5); }, "slab_transits",
+       "slab_transits is used only with slab: true (got 5)"},
   };
   for (const auto& c : cases) {
     auto s = table2_spec();
@@ -243,6 +245,15 @@ TEST(SpecTest, SlabSpecs) {
   s.set_cells(5);
   EXPECT_EQ(error_of(s), "cells must be in [20, 100000] (got 5)");  // run_slab needs >= 20
   s.set_cells(200);
+  // The run's length: 0 is the default 0.8 transits; a longer run lengthens the mesh, and the
+  // size estimate with it.
+  EXPECT_DOUBLE_EQ(spec_to_engine(s).slab.transits, 0.8);
+  s.set_slab_transits(4);
+  EXPECT_DOUBLE_EQ(spec_to_engine(s).slab.transits, 4.0);
+  EXPECT_DOUBLE_EQ(spec_to_engine(s).estimated_cells, 1000.0);
+  s.set_slab_transits(25);
+  EXPECT_EQ(error_of(s), "slab_transits must be in [0.1, 20] (got 25)");
+  s.clear_slab_transits();
   s.mutable_scene()->set_cells_x(1);
   EXPECT_EQ(error_of(s), "slab and scene are exclusive: set one of them");
 }
