@@ -57,6 +57,30 @@ TEST(RunCli, SlabReportsHugoniotPressureAndShockSpeed) {
     EXPECT_TRUE(j.at("stats").contains(k)) << k;
 }
 
+TEST(RunCli, StrengthSlabReportsTheTwoWavesApart) {
+  const Output o =
+      run("run --slab --material ni-alloy-1 --velocity 0.1 --cells 400 --output json --no-record");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto j = last_json_line(o.out);
+  // The precursor near the longitudinal sound speed sqrt((K + 4G/3) / rho0) = 5.94 km/s (2%:
+  // pressure hardening and the Hugoniot's curvature raise it by 0.8%), the plastic wave behind
+  // it (4.85 km/s, tests/extremes/strength_extremes_test.cpp holds it to 1% of its reference)
+  // and us_km_s the plastic one.
+  EXPECT_NEAR(j.at("us_elastic_km_s").get<double>(), 5.94, 0.02 * 5.94);
+  EXPECT_NEAR(j.at("us_plastic_km_s").get<double>(), 4.85, 0.02 * 4.85);
+  EXPECT_EQ(j.at("us_km_s").get<double>(), j.at("us_plastic_km_s").get<double>());
+  EXPECT_NEAR(j.at("hel_gpa").get<double>(), 1.239, 0.02 * 1.239);
+  EXPECT_LT(j.at("plateau_noise").get<double>(), 0.01);
+}
+
+TEST(RunCli, SlabTransitsOutsideTheRangeNamesIt) {
+  const Output o =
+      run("run --slab --material ni-alloy-1 --velocity 0.1 --cells 400 --transits 50 --no-record",
+          "&1");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.out.find("slab_transits must be in [0.1, 20] (got 50)"), std::string::npos) << o.out;
+}
+
 TEST(RunCli, PowderBedReportsEveryResultKey) {
   const Output o =
       run("run --material ni-alloy-1 --porosity 0.4 --d-min 0.74 --d-max 0.88 --velocity 1.1 "
