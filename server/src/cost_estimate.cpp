@@ -67,9 +67,9 @@ CostEstimate powder_cost(const EngineJob& job) {
 CostEstimate slab_cost(const EngineJob& job) {
   const SlabJob& s = job.slab;
   CostEstimate e;
-  e.cells = s.cells;
-  // run_slab: a 1 mm slab; the fronts cross 80% of it at the faster of the shock and the
-  // elastic precursor.
+  // run_slab: a 1 mm slab, run for `transits` times its crossing at the faster of the shock
+  // and the elastic precursor; beyond 0.8 transits the mesh is lengthened at the same cell size.
+  e.cells = s.cells * std::max(1.0, s.transits / 0.8);
   constexpr double kLength = 1e-3;
   const HugoniotState hs = solid_hugoniot(s.material, s.velocity);
   double c_fast = hs.us;
@@ -77,7 +77,7 @@ CostEstimate slab_cost(const EngineJob& job) {
     const double k = s.material.rho0 * s.material.c0 * s.material.c0;
     c_fast = std::max(c_fast, std::sqrt((k + 4.0 * s.material.g0 / 3.0) / s.material.rho0));
   }
-  e.end_time_s = 0.8 * kLength / c_fast;
+  e.end_time_s = s.transits * kLength / c_fast;
   e.steps = steps_to(e.end_time_s, kLength / s.cells, signal_speed(s.material, s.velocity, 0.0));
   e.cell_updates = e.cells * e.steps;
   return e;

@@ -494,8 +494,10 @@ void Scheduler::run_job(const std::string& id) {
           break;
         }
         case EngineJob::Kind::kSlab: {
+          SlabRunOptions slab_options;
+          slab_options.transits = job.slab.transits;
           SlabRunResult r = run_slab(job.slab.material, job.slab.velocity, job.slab.cells,
-                                     &observer, &live->token);
+                                     slab_options, &observer, &live->token);
           cancelled = r.run.cancelled;
           result = result_to_proto(r);
           snapshots.push_back(std::move(r.run.final_fields));

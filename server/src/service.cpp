@@ -159,15 +159,6 @@ Status MesoshockService::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJob
     if (!req->has_spec()) {
       return Status(StatusCode::INVALID_ARGUMENT, "spec is required (SubmitJobRequest.spec)");
     }
-    // The worker runs slabs at the default length: a longer one is refused, not run short.
-    if (req->spec().slab() && req->spec().slab_transits() != 0 &&
-        req->spec().slab_transits() != SlabRunOptions{}.transits) {
-      return Status(StatusCode::INVALID_ARGUMENT,
-                    "slab_transits is run only by the local `mesoshock run --slab --transits` "
-                    "(got " +
-                        format_number(req->spec().slab_transits()) +
-                        "); the server runs slabs for 0.8 transits: leave it unset");
-    }
     *out = job_to_proto(scheduler_.submit(req->spec()));
     return Status::OK;
   });

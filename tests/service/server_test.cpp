@@ -388,10 +388,10 @@ TEST_F(ServerTest, BadInputsAreRefusedWithTheFieldNamedAndTheServerStaysHealthy)
     EXPECT_NE(st.error_message().find(c.needle), std::string::npos)
         << c.name << ": " << st.error_message();
   }
-  // A slab longer than the worker runs is refused, not run short.
+  // A slab run length outside [0.1, 20] transits is refused, naming the field.
   {
     auto s = slab_spec();
-    s.set_slab_transits(5);
+    s.set_slab_transits(50);
     grpc::Status st;
     submit(*stub, s, &st);
     EXPECT_EQ(st.error_code(), StatusCode::INVALID_ARGUMENT) << st.error_message();

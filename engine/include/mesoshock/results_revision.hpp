@@ -15,8 +15,17 @@
 //      clipped top) are dropped and S found again, so the beds of some seeds change and their
 //      results move; new JobSpec option bed_sides (walls, the default and the only kind before,
 //      or cut from a wider deposition).
+//   4  strength: the deviator of eq (16) is advanced with the end-of-step velocity (the
+//      staggered leapfrog), so elastic modes no longer grow; every result of a material with
+//      strength moves (slab waves, powder E_mkin, E_int, P_cal, rho_f; fluids are unchanged).
+//      Powder beds run at one reference size and scaled back, so results no longer depend on
+//      the particle size (they move by round-off, and by a frame where the count used to round
+//      up); monodisperse beds deposit without overlaps; the remap shares an emptied donor
+//      between its two faces. New results: slab us_elastic_km_s, us_plastic_km_s,
+//      plateau_noise; e_int_per_mass_kj_kg beside e_int_kj_kg; predict and the campaign's
+//      Nesterenko columns on the Mie-Grueneisen-consistent porous Hugoniot.
 namespace mesoshock {
 
-inline constexpr int kResultsRevision = 3;
+inline constexpr int kResultsRevision = 4;
 
 }  // namespace mesoshock
