@@ -184,10 +184,12 @@ std::int64_t compare_state(const solver::Solver& a, const solver::Solver& b, std
     ++diff;
   }
   const solver::Balance ba = a.balance(), bb = b.balance();
-  const double xa[] = {ba.mass, ba.internal, ba.kinetic, ba.mass_in, ba.energy_in, ba.work_done};
-  const double xb[] = {bb.mass, bb.internal, bb.kinetic, bb.mass_in, bb.energy_in, bb.work_done};
+  const double xa[] = {ba.mass,    ba.internal,  ba.kinetic,
+                       ba.mass_in, ba.energy_in, ba.energy_exchanged};
+  const double xb[] = {bb.mass,    bb.internal,  bb.kinetic,
+                       bb.mass_in, bb.energy_in, bb.energy_exchanged};
   const char* names[] = {"balance.mass",    "balance.internal",  "balance.kinetic",
-                         "balance.mass_in", "balance.energy_in", "balance.work_done"};
+                         "balance.mass_in", "balance.energy_in", "balance.energy_exchanged"};
   for (int i = 0; i < 6; ++i)
     if (!same_bits(xa[i], xb[i])) {
       if (first && first->empty()) *first = names[i];

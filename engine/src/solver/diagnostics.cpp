@@ -172,11 +172,11 @@ void balance_errors(const Solver& s, double& mass_error, double& energy_error) {
   const double e0 = b0.internal + b0.kinetic, e = b.internal + b.kinetic;
   mass_error =
       std::abs(b.mass - b0.mass - b.mass_in) / std::max(b0.mass + std::abs(b.mass_in), 1e-300);
-  // Energy error relative to the work the boundaries did; a closed problem (no work) is
-  // measured against its total energy.
-  const double scale = b.work_done > 1e-12 * std::abs(e0)
-                           ? std::max(b.work_done, std::abs(b.energy_in))
-                           : std::abs(e0);
+  // Energy error relative to the larger of the energy that crossed the boundaries (gross:
+  // work, advected internal and kinetic energy, removed slivers) and the initial energy. A
+  // driven bed starting at rest is measured against the work done on it, an inflow against
+  // what flowed in, a closed problem against what it holds.
+  const double scale = std::max(b.energy_exchanged, std::abs(e0));
   energy_error = std::abs(e - e0 - b.energy_in) / std::max(scale, 1e-300);
 }
 

@@ -485,7 +485,7 @@ void Solver::lagrange_step_slots(double dt) {
     }
   }
   energy_in_ += injected;
-  work_done_ += std::abs(injected);
+  energy_exchanged_ += std::abs(injected);
 
   // 3. Corrector: volumes and energies with the time-centred velocities.
   face_volume_fluxes(dt);

@@ -412,9 +412,9 @@ void Solver::sweep_slots() {
     }
   }
 
-  // Boundary bookkeeping: mass and energy carried in through the mesh edges.
+  // Boundary bookkeeping: mass and internal energy carried in through the mesh edges (the
+  // kinetic energy that crosses them is counted by remap_momentum, from the dual fluxes).
   double m_in = 0, e_in = 0;
-  const double vp = piston_velocity_now();
   if (along_x) {
     for (int j = 0; j < j_end; ++j) {
       const std::size_t lo = g.c(0, j), hi = g.c(g.nx, j);
@@ -429,15 +429,10 @@ void Solver::sweep_slots() {
       const std::size_t lo = g.c(i, 0), hi = g.c(i, g.ny);
       for (std::size_t m = 0; m < nslot; ++m) {
         const auto& s = slots_[m];
-        const double mb = flux_at(s.f_mass, m, lo);
-        m_in += mb;
-        e_in += flux_at(s.f_energy, m, lo) + 0.5 * mb * vp * vp * (bottom_ == Boundary::kPiston);
+        m_in += flux_at(s.f_mass, m, lo);
+        e_in += flux_at(s.f_energy, m, lo);
         if (j_end == g.ny) {
-          const double mt = flux_at(s.f_mass, m, hi);
-          m_in -= mt;
-          // Its kinetic energy is counted by remap_momentum, from the momentum fluxes that
-          // leave the top nodes (a velocity that varies along the edge, as in a jet, carries
-          // more than the face-mean velocity says).
+          m_in -= flux_at(s.f_mass, m, hi);
           e_in -= flux_at(s.f_energy, m, hi);
         }
       }
@@ -445,6 +440,7 @@ void Solver::sweep_slots() {
   }
   mass_in_ += m_in;
   energy_in_ += e_in;
+  energy_exchanged_ += std::abs(e_in);
 
   // Apply the fluxes to the interior cells. Removed slivers are summed per row and then in
   // row order, so the balance is the same whatever the thread count.
@@ -572,6 +568,7 @@ void Solver::sweep_slots() {
   for (std::size_t j = 0; j < row_removed_mass.size(); ++j) {
     mass_in_ -= row_removed_mass[j];
     energy_in_ -= row_removed_energy[j];
+    energy_exchanged_ += std::abs(row_removed_energy[j]);
     removed_mass_ += row_removed_mass[j];
   }
 }

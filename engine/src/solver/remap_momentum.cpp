@@ -51,40 +51,43 @@ void Solver::remap_momentum_along() {
             cf.mass_post[g.c(i, top_ == Boundary::kSymmetry ? g.ny - k : g.ny - 1)];
     }
   // Mass flux through a face. Outside the mesh the ghost cells' fluxes follow the ghost
-  // cells' states: mirrored (and reversed) at a symmetry plane, copied elsewhere, so the dual
-  // fluxes of wall nodes match the mass changes of the cells around them.
+  // cells' states, so the dual fluxes of edge nodes match the mass changes of the cells around
+  // them: mirrored (and reversed) at a symmetry plane; beside an open side (transmitting or
+  // driven) the ghost cell copies the edge cell after the sweep, so it gains what the edge
+  // cell gains, and the flux through its far face is the linear extrapolation of the edge
+  // cell's two faces. (A copy of the edge face's flux would give the ghost half of the edge
+  // nodes' dual cells a mass change other than the one the copy gives it: the edge nodes
+  // would not conserve momentum, nor the balance see the kinetic energy that crosses.)
   const bool top_sym = j_end == g.ny && top_ == Boundary::kSymmetry;
   auto face_flux = [&](int i, int j) {
     double sign = 1;
     if (along_x) {
       j = std::clamp(j, 0, j_end - 1);
       if (i < 0) {
-        if (left_ == Boundary::kSymmetry)
+        if (left_ == Boundary::kSymmetry) {
           sign = -1, i = -i;
-        else
-          i = 0;
+        } else {
+          return 2 * mflux[g.c(0, j)] - mflux[g.c(1, j)];
+        }
       } else if (i > g.nx) {
-        if (right_ == Boundary::kSymmetry)
+        if (right_ == Boundary::kSymmetry) {
           sign = -1, i = 2 * g.nx - i;
-        else
-          i = g.nx;
+        } else {
+          return 2 * mflux[g.c(g.nx, j)] - mflux[g.c(g.nx - 1, j)];
+        }
       }
     } else {
       i = std::clamp(i, 0, g.nx - 1);
       if (j < 0) {
-        if (bottom_ == Boundary::kSymmetry)
+        if (bottom_ == Boundary::kSymmetry) {
           sign = -1, j = -j;
-        else
-          j = 0;
+        } else {
+          return 2 * mflux[g.c(i, 0)] - mflux[g.c(i, 1)];
+        }
       } else if (j > j_end) {
         if (top_sym) {
           sign = -1, j = 2 * g.ny - j;
         } else if (j_end == g.ny) {
-          // Above an open top the ghost row copies the top row after the sweep, so it gains
-          // what the top row gains: the flux through its far face is the linear extrapolation
-          // of the top row's two faces. (A copy of the top face's flux would give the ghost
-          // half of the top nodes' dual cells a mass change other than the one the copy gives
-          // it, and the top nodes would not conserve momentum.)
           return 2 * mflux[g.c(i, g.ny)] - mflux[g.c(i, g.ny - 1)];
         } else {
           j = j_end;
@@ -226,21 +229,58 @@ void Solver::remap_momentum_along() {
   auto ke_flux = [&](const std::vector<double>& ua, std::size_t n) {
     return 0.5 * dual_flux[n] * ua[n] * ua[n];
   };
-  // Kinetic energy a component carries out through an open top. The balance counts of each
-  // node the share of its dual mass that lies in the mesh: all of it inside, half on a side
-  // wall, half on the top row and a quarter in a top corner; the ghost part of the top nodes
-  // is refilled by copy, not by the fluxes. So the mesh keeps the top node's share s of the
-  // flux B it receives from the node below and of the flux A it sends out, while the node
-  // below (share 2s) gives all of its share of B: the mesh loses s (A + B).
-  if (!along_x && j_end == g.ny && top_ != Boundary::kSymmetry) {
-    for (const auto* ua : {&ua_u, &ua_v}) {
-      double out = 0;
-      for (int i = 0; i <= g.nx; ++i) {
-        const double share = (i == 0 || i == g.nx) ? 0.25 : 0.5;
-        out += share * (ke_flux(*ua, g.n(i, g.ny - 1)) + ke_flux(*ua, g.n(i, g.ny)));
+  // Kinetic energy carried through the mesh edges by this sweep. The balance counts of node k
+  // the share r(k) of its dual mass that lies in the mesh: r = rx(i) ry(j), each factor 1/2 on
+  // an edge line of nodes and 1 inside. (Ghost cells mirror or copy the cells inside, so a
+  // node's pre- and post-sweep dual masses and the heat it deposits inside split in that same
+  // share.) Along a line of nodes k = lo..hi, node k takes F(k - 1) - F(k) less its loss, with
+  // F the kinetic-energy flux to the next node and the loss deposited as heat; so the mesh
+  // gains sum_k r(k) (F(k - 1) - F(k)) = r(lo) F(lo - 1) - r(hi) F(hi)
+  // + sum_k (r(k + 1) - r(k)) F(k), whose last sum has terms only next to the ends. This holds
+  // on every side whatever its condition (at a symmetry plane the mirrored fluxes cancel to
+  // round-off). A piston's nodes are not updated but prescribed: their kinetic energy changes
+  // by vp^2/2 times the change of their mass in the mesh (a quarter of each bottom cell's
+  // mass goes to each of its two bottom nodes), and they pass F(0) to the next row.
+  {
+    auto f_node = [&](std::size_t n) { return ke_flux(ua_u, n) + ke_flux(ua_v, n); };
+    const int n_lines = along_x ? g.nx : g.ny;  // nodes of a line: 0..n_lines
+    auto r_line = [&](int k) { return (k == 0 || k == n_lines) ? 0.5 : 1.0; };
+    const bool piston = bottom_ == Boundary::kPiston;
+    // The gain of one line, its nodes at(k) for k in [lo - 1, hi]; prescribed_lo: node lo is
+    // a piston node (counted apart).
+    auto line_gain = [&](auto at, int hi, bool prescribed_lo) {
+      const int k0 = prescribed_lo ? 1 : 0;
+      double gain = prescribed_lo ? r_line(1) * f_node(at(0)) : r_line(0) * f_node(at(-1));
+      // r changes only next to the ends: k = k0 and k = hi - 1 hold every nonzero term.
+      auto term = [&](int k) { return (r_line(k + 1) - r_line(k)) * f_node(at(k)); };
+      if (k0 <= hi - 1) gain += term(k0);
+      if (hi - 1 > k0) gain += term(hi - 1);
+      return gain - r_line(hi) * f_node(at(hi));
+    };
+    double gain = 0;
+    if (along_x) {
+      // Node rows 0..j_end; the rows above have not been reached. A piston's row 0 is
+      // prescribed: its nodes exchange only with each other along x.
+      for (int j = piston ? 1 : 0; j <= j_end; ++j) {
+        const double ry = (j == 0 || j == g.ny) ? 0.5 : 1.0;
+        gain += ry * line_gain([&](int i) { return g.n(i, j); }, g.nx, false);
       }
-      energy_in_ -= out;
+    } else {
+      // Until the top is reached a line ends at node row j_end, inside the mesh (share 1),
+      // where the fluxes are zero.
+      for (int i = 0; i <= g.nx; ++i) {
+        const double rx = (i == 0 || i == g.nx) ? 0.5 : 1.0;
+        gain += rx * line_gain([&](int j) { return g.n(i, j); }, j_end, piston);
+      }
     }
+    if (piston) {
+      const double vp = piston_velocity_now();
+      double dm = 0;
+      for (int i = 0; i < g.nx; ++i) dm += cf.mass_post[g.c(i, 0)] - cf.mass[g.c(i, 0)];
+      gain += 0.25 * vp * vp * dm;
+    }
+    energy_in_ += gain;
+    energy_exchanged_ += std::abs(gain);
   }
   auto& u_new = nf.u_new;
   auto& v_new = nf.v_new;

@@ -19,7 +19,10 @@ struct Balance {
   double kinetic = 0;    // J per unit depth (nodal)
   double mass_in = 0;    // mass that entered through the boundaries
   double energy_in = 0;  // energy that entered (boundary work + advected energy)
-  double work_done = 0;  // |work| done by driven boundaries
+  // Energy that crossed the boundaries, gross: the sum over steps of |work| and |flux| of
+  // each phase (Lagrange work, internal and kinetic energy advected, slivers removed). The
+  // scale of the energy error.
+  double energy_exchanged = 0;
 };
 
 class Solver {
@@ -157,7 +160,7 @@ class Solver {
   double dt_allowed_ = 0;
   std::int64_t steps_ = 0;
   double cell_updates_ = 0;
-  double mass_in_ = 0, energy_in_ = 0, work_done_ = 0;
+  double mass_in_ = 0, energy_in_ = 0, energy_exchanged_ = 0;
   double removed_mass_ = 0;  // slivers removed by the remap (counted out of mass_in_)
   int active_rows_ = 0;
   int threads_ = 1;

@@ -431,7 +431,7 @@ Balance Solver::balance() const {
     }
   b.mass_in = mass_in_;
   b.energy_in = energy_in_;
-  b.work_done = work_done_;
+  b.energy_exchanged = energy_exchanged_;
   return b;
 }
 
