@@ -218,7 +218,10 @@ void Solver::sweep_slots() {
       const double vd = positive ? vl_m1 : vl_0;
       const double w = std::min(std::abs(flux) / vd, 1.0);
       const double aflux = std::abs(flux), sgn = positive ? 1.0 : -1.0;
-      const double fv = std::min(aflux, positive ? v_m1 : v_0);
+      const double other_out =
+          positive ? std::max(0.0, -vf[fi - step]) : std::max(0.0, vf[fi + step]);
+      const double share = other_out > 0 ? aflux / (aflux + other_out) : 1.0;
+      const double fv = std::min(aflux, share * (positive ? v_m1 : v_0));
       // MUSCL face value: van Leer's slope through (up, d, a) for a positive flux, (a, d, up)
       // otherwise; the four cells are read whatever the sign.
       auto face = [&](const double* q) __attribute__((always_inline)) {
@@ -298,6 +301,16 @@ void Solver::sweep_slots() {
         }
         const bool positive = flux > 0;
         const int kd = positive ? -1 : 0, ka = positive ? 0 : -1, ku = positive ? -2 : 1;
+        // The donor's share of what it holds that may leave through this face: all of it, or,
+        // when its other face along the sweep takes volume out too, the part in proportion to
+        // the volumes the two faces sweep. Each face capped alone at all the donor holds let
+        // the two together take more than that, and the remainder went negative (mass was
+        // created when it was cleared).
+        const double* vf_row = &(along_x ? cf.vfx : cf.vfy)[cface];
+        const double other_out =
+            positive ? std::max(0.0, -vf_row[-sweep_step]) : std::max(0.0, vf_row[sweep_step]);
+        const double out_share =
+            other_out > 0 ? std::abs(flux) / (std::abs(flux) + other_out) : 1.0;
         const std::size_t d = cell_at(kd), a = cell_at(ka), up = cell_at(ku);
         const double vd = cf.vol_lag[d];
         const double w = std::min(std::abs(flux) / vd, 1.0);  // swept fraction of the donor
@@ -330,7 +343,7 @@ void Solver::sweep_slots() {
         const std::size_t only = pure ? static_cast<std::size_t>(pure_slot[d] - kAlone) : nslot;
         if (pure) {
           std::fill(fvol, fvol + nslot + 1, 0.0);
-          fvol[only] = std::min(aflux, slots_[only].vol[d]);
+          fvol[only] = std::min(aflux, out_share * slots_[only].vol[d]);
         } else {
           double total = 0;
           for (std::size_t m = 0; m < nslot; ++m) {
@@ -358,15 +371,18 @@ void Solver::sweep_slots() {
           // cell is over- or under-filled.
           double taken = 0, room = 0;
           for (std::size_t m = 0; m <= nslot; ++m) {
-            const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
+            const double have = out_share * (m < nslot ? slots_[m].vol[d] : cf.void_vol[d]);
             fvol[m] = std::min(aflux * frac[m], have);
             taken += fvol[m];
             room += have - fvol[m];
           }
-          const double deficit = aflux - taken;
+          // (A donor sharing its content between two outgoing faces may have less room than
+          // the deficit: then each material gives its whole share, and the face sweeps less;
+          // the acceptor's shortfall becomes void, as remap() says.)
+          const double deficit = std::min(aflux - taken, room);
           if (deficit > 0 && room > 0) {
             for (std::size_t m = 0; m <= nslot; ++m) {
-              const double have = m < nslot ? slots_[m].vol[d] : cf.void_vol[d];
+              const double have = out_share * (m < nslot ? slots_[m].vol[d] : cf.void_vol[d]);
               fvol[m] += deficit * (have - fvol[m]) / room;
             }
           }
@@ -541,7 +557,15 @@ void Solver::sweep_slots() {
                 std::max(m_new, 0.0) *
                 (m_new > 0 ? (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new : 0.0);
             row_removed_mass[j] += std::max(m_new, 0.0);
-            row_removed_energy[j] += e_gone;
+            // Its kinetic energy goes with it: the cell gave each of its four nodes a quarter
+            // of its mass, at the nodes' velocities before this sweep's momentum remap (which
+            // no longer sees the mass).
+            const auto& nu = nodes_.u;
+            const auto& nv = nodes_.v;
+            double u2 = 0;
+            for (const std::size_t n : {g.n(i, j), g.n(i + 1, j), g.n(i, j + 1), g.n(i + 1, j + 1)})
+              u2 += nu[n] * nu[n] + nv[n] * nv[n];
+            row_removed_energy[j] += e_gone + std::max(m_new, 0.0) * 0.125 * u2;
             s.vol[c] = 0;
             continue;
           }
