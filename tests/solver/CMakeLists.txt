@@ -1,5 +1,6 @@
 mesoshock_add_test(solver_verification_test
   SOURCES sod_test.cpp slab_test.cpp interface_test.cpp plic_test.cpp timestep_test.cpp
     remap_slots_test.cpp check_state_test.cpp row_balance_test.cpp diagnostics_test.cpp
+    noh_balance_test.cpp
   LIBS mesoshock_engine LABELS solver)
 target_include_directories(solver_verification_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
