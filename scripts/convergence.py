@@ -28,6 +28,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+# The first hand-written section of docs/accuracy.md, kept when the file is regenerated.
+KEPT_SECTION = "## The envelope: conservation at the corners"
 sys.path.insert(0, HERE)
 import pngplot  # noqa: E402
 
@@ -506,8 +508,15 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump(dict(data, summary=summary), f, indent=1)
+    # Sections written by hand after the generated part (from KEPT_SECTION on) are kept.
+    kept = ""
+    if os.path.exists(args.out):
+        old = open(args.out).read()
+        at = old.find(KEPT_SECTION)
+        if at >= 0:
+            kept = "\n" + old[at:]
     with open(args.out, "w") as f:
-        f.write(render_md(data, summary, json_note))
+        f.write(render_md(data, summary, json_note) + kept)
     if args.png:
         render_png(data, summary, args.png)
     nfail = sum(1 for r in data["runs"] if "failed" in r)

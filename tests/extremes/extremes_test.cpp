@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "mesoshock/run.hpp"
@@ -106,6 +107,11 @@ TEST_P(Extremes, FinishesFiniteAndConservative) {
   // to rest in void, 1e-7 to 1e-5 measured).
   EXPECT_LT(r.stats.mass_error, 1e-10);
   EXPECT_LT(r.stats.energy_error, 1e-3);
+  // The measured values, for docs/accuracy.md's table of the corners.
+  std::printf("%s: mass_error %.1e energy_error %.1e removed %.1e rho_f %.3f g/cc steps %lld\n",
+              k.name.c_str(), r.stats.mass_error, r.stats.energy_error,
+              r.stats.removed_mass_fraction, r.rho_final * 1e-3,
+              static_cast<long long>(r.stats.steps));
 }
 
 // The 5 km/s corners, the porous Hugoniot's checks (the envelope's item on porosity 0.7 at
