@@ -114,12 +114,14 @@ TEST_P(Extremes, FinishesFiniteAndConservative) {
               static_cast<long long>(r.stats.steps));
 }
 
-// The 5 km/s corners, the porous Hugoniot's checks (the envelope's item on porosity 0.7 at
-// 5 km/s): the final density within 5% of the consistent porous Hugoniot (the spread of the
-// seed's Table 2 between its ρ_f and the Hugoniot's is under 5%), and the two pressures the
-// run reports, P_st = rho00 Us up from the measured front and P_cal from the cells behind it,
-// within 15% of each other. Not yet met: measured rho_f 4.55 g/cc against 4.84 (-6.0%) and
-// P_st / P_cal 1.61 at ni-alloy-1, porosity 0.7 (docs/accuracy.md, "The envelope:
+// The 5 km/s corners, the porous Hugoniot's checks: the final density within 5% of the
+// consistent porous Hugoniot, and the two pressures the run reports within 15% of each other
+// (P_st, the stationary-shock pressure rho00 u^2 rho_f / (rho_f - rho00) of eq (38)'s jump
+// conditions, and P_cal, read from the cells behind the front). The bounds are those the
+// envelope asks: a compacted layer at the stationary-shock state meets both (the dense bed
+// below does, by 0.06% and 0.6%); a layer whose particles still move does not. Not yet met:
+// measured rho_f 4.55 g/cc against 4.84 (-6.0%) and P_st / P_cal 1.61 at ni-alloy-1, porosity 0.7,
+// and 8.97 against 9.83 g/cc (-8.7%), 1.32 at porosity 0.4 (docs/accuracy.md, "The envelope:
 // conservation at the corners"); enable when the compacted state is right.
 class ExtremesHugoniot : public ::testing::TestWithParam<Case> {};
 
@@ -128,6 +130,17 @@ TEST_P(ExtremesHugoniot, DISABLED_CompactedStateOnTheConsistentPorousHugoniot) {
   const PowderRunResult r = run_case(k);
   const double rho_h =
       porous_hugoniot_density(material_named(k.material), k.porosity, k.u_km_s * 1e3);
+  EXPECT_NEAR(r.rho_final, rho_h, 0.05 * rho_h);
+  EXPECT_NEAR(r.p_st / r.p_cal, 1.0, 0.15);
+}
+
+// Where the checks hold already: the fully dense bed at 5 km/s (measured rho_f -0.06% from
+// its Hugoniot's 14.267 g/cc, P_st / P_cal 1.006). The bounds are those asked of every 5 km/s
+// corner, 5% and 15%.
+TEST(ExtremesHugoniotSolid, DenseBedAt5KmPerSOnTheHugoniot) {
+  const Case k{"solid_5kms", "ni-alloy-1", 0.0, 0.74, 0.88, 5.0};
+  const PowderRunResult r = run_case(k);
+  const double rho_h = porous_hugoniot_density(material_named(k.material), 0.0, 5000.0);
   EXPECT_NEAR(r.rho_final, rho_h, 0.05 * rho_h);
   EXPECT_NEAR(r.p_st / r.p_cal, 1.0, 0.15);
 }
