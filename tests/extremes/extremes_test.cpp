@@ -8,6 +8,7 @@
 // `extremes-long`: the rest of the grid.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -107,7 +108,17 @@ TEST_P(Extremes, FinishesFiniteAndConservative) {
   // to rest in void, 1e-7 to 1e-5 measured).
   EXPECT_LT(r.stats.mass_error, 1e-10);
   EXPECT_LT(r.stats.energy_error, 1e-3);
+  // The largest cell pressure and the lowest density of a cell with no void (a compacted
+  // cell below the porous bed's density would be a remap artefact), printed with the rest.
+  double p_max = 0, rho_dense_min = 1e30;
+  for (std::size_t c = 0; c < f.values[0].size(); ++c) {
+    p_max = std::max(p_max, static_cast<double>(f.values[1][c]));
+    if (f.values[6][c] <= 0.f && f.values[0][c] > 0.f)
+      rho_dense_min = std::min(rho_dense_min, static_cast<double>(f.values[0][c]));
+  }
   // The measured values, for docs/accuracy.md's table of the corners.
+  std::printf("%s: p_max %.1f GPa, lowest void-free density %.2f g/cc\n", k.name.c_str(),
+              p_max * 1e-9, rho_dense_min * 1e-3);
   std::printf("%s: mass_error %.1e energy_error %.1e removed %.1e rho_f %.3f g/cc steps %lld\n",
               k.name.c_str(), r.stats.mass_error, r.stats.energy_error,
               r.stats.removed_mass_fraction, r.rho_final * 1e-3,
