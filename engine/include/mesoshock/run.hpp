@@ -84,8 +84,8 @@ struct RunStats {
   double cell_updates_per_s = 0;
   double cells_advanced_fraction = 0;  // cell_updates / (cells * steps)
   double mass_error = 0;               // relative, after boundary fluxes
-  double energy_error =
-      0;  // relative to the energy that crossed the boundaries (or the initial energy if larger)
+  // Relative to the energy that crossed the boundaries, or to the initial energy if larger.
+  double energy_error = 0;
   int material_slots = 0;
   double removed_mass_fraction = 0;  // slivers the remap removed, relative to the mesh mass
 };
