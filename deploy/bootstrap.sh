@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libhdf5-dev libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev
-  libpng-dev zlib1g-dev clang-format python3 openssl
+  libpng-dev zlib1g-dev clang-format python3 openssl libssl-dev
   # cpack -G DEB computes the package's Depends with dpkg-shlibdeps (dpkg-dev) and file.
   dpkg-dev file
 )
