@@ -9,9 +9,12 @@
 
 namespace mesoshock::solver {
 namespace {
-// Rows of margin kept active above the highest disturbed row. A signal crosses at most one
-// cell per step at the CFL numbers used, so two rows suffice; four leave room.
-constexpr int kActiveMargin = 4;
+// Rows of margin kept active above the highest disturbed row. A physical signal crosses at
+// most one cell per step at the CFL numbers used, but one step's stencils reach further (the
+// nodal forces and the deviator update a row each, the remap's donor and slope cells two per
+// sweep). Four rows proved short for a bed with strength (Powder.SkippingQuietRowsChangesNoResult,
+// which holds skipping to the bit, then differed in the sixth digit); eight hold it.
+constexpr int kActiveMargin = 8;
 }  // namespace
 
 double Solver::step(double dt_max) {
