@@ -37,7 +37,9 @@ TEST(SlabImpact, FluidShockOnHugoniotAtTwoKmPerS) {
 
 TEST(SlabImpact, SkippingQuietRowsChangesNoResult) {
   // The slab through run_scene with and without skipping the rows ahead of the shock: the same
-  // fields bit for bit, about half the work.
+  // fields bit for bit, less work. The shock crosses about 80% of the slab; the active region
+  // (up to the highest moving node, plus the 8-row margin of step.cpp) averages 0.71 of the rows
+  // over the run as measured, so 0.75 leaves a margin and still fails if nothing is skipped.
   GeneralSceneConfig c;
   c.materials = {*find_material("ni-alloy-1-fluid")};
   c.width = 2.5e-6;
@@ -56,7 +58,7 @@ TEST(SlabImpact, SkippingQuietRowsChangesNoResult) {
   const SceneRunResult full = run_scene(c, nullptr, nullptr);
   EXPECT_EQ(skip.final_fields.values, full.final_fields.values);
   EXPECT_EQ(skip.stats.steps, full.stats.steps);
-  EXPECT_LT(skip.stats.cell_updates, 0.7 * full.stats.cell_updates);
+  EXPECT_LT(skip.stats.cell_updates, 0.75 * full.stats.cell_updates);
 }
 
 TEST(SlabImpact, ElasticPrecursorAtHugoniotElasticLimit) {
