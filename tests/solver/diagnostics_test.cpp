@@ -75,21 +75,23 @@ TEST(Profiles, MacrokineticEnergyUsesThePlainMeanAcrossTheRow) {
 }
 
 // Material the diagnostics leave out (the piston's dense layer) is not part of the row's
-// powder: its cells count neither in the density nor in the plain mean of eq (36), which is
-// then the mean over the gas's two cells, (1 + 0.75) kV / 2.
+// powder: neither its mass nor its area counts, so the row's means are those of the gas's two
+// cells alone: density kRho (not 0.5 kRho over the whole row), energies per the gas's area,
+// and the plain mean of eq (36) over the gas's cells, (1 + 0.75) kV / 2.
 TEST(Profiles, ExcludedMaterialIsOutsideTheRowMean) {
   const Solver s = half_void_rows(/*excluded_layer=*/true);
   const ProfileFrame f = compute_profiles(s);
   const std::size_t row = 2;
-  const double e_tkin = 0.5 * kRho * (1.0 + 0.75 * 0.75) * kV * kV / kNx;
+  // The gas's two cells are half the row: every mean is over kNx / 2 cells.
+  const double e_tkin = 0.5 * kRho * (1.0 + 0.75 * 0.75) * kV * kV / (kNx / 2);
   const double u_plain = 0.875 * kV;
-  const double e_macro = 0.5 * (0.5 * kRho) * u_plain * u_plain;
+  const double e_macro = 0.5 * kRho * u_plain * u_plain;
   // Tolerance as above: round-off of sums of exact binary values.
-  EXPECT_NEAR(f.density_kg_m3[row], 0.5 * kRho, 1e-12);
+  EXPECT_NEAR(f.density_kg_m3[row], kRho, 1e-12);
   EXPECT_NEAR(f.e_tkin[row], e_tkin, 1e-12 * e_tkin);
   EXPECT_NEAR(f.e_macro[row], e_macro, 1e-12 * e_macro);
-  // 0.00390625 rho kV^2; counting the layer's cells (at 0.25 kV and 0) would give 0.1328125.
-  EXPECT_NEAR(f.e_mkin[row], 0.00390625 * kRho * kV * kV, 1e-12);
+  // 0.0078125 rho kV^2; counting the layer's cells (at 0.25 kV and 0) would give 0.1328125.
+  EXPECT_NEAR(f.e_mkin[row], 0.0078125 * kRho * kV * kV, 1e-12);
   EXPECT_NEAR(f.porosity[row], 0.0, 1e-12);
 }
 

@@ -24,8 +24,14 @@
 //      between its two faces. New results: slab us_elastic_km_s, us_plastic_km_s,
 //      plateau_noise; e_int_per_mass_kj_kg beside e_int_kj_kg; predict and the campaign's
 //      Nesterenko columns on the Mie-Grueneisen-consistent porous Hugoniot.
+//   5  profiles: a row's means are over the bed's part of the row (the piston's dense layer's
+//      area left out of the denominator as its mass already was), so piston material carried
+//      into the bed no longer dilutes the density, pressure, energies and porosity there; rows
+//      without piston material are unchanged to the bit. rho_f, P_cal, E_int and E_mkin move
+//      where the measuring window holds piston material (most at the highest velocities:
+//      porosity 0.7 at 5 km/s, rho_f 4.54 -> 5.94 g/cc, P_cal 84 -> 106 GPa).
 namespace mesoshock {
 
-inline constexpr int kResultsRevision = 4;
+inline constexpr int kResultsRevision = 5;
 
 }  // namespace mesoshock

@@ -38,7 +38,7 @@ ProfileFrame compute_profiles(const Solver& s) {
     q->assign(ny, 0.0);
   for (int j = 0; j < g.ny; ++j) {
     double mass = 0, mom = 0, v_area = 0, area = 0, ke = 0, ie = 0, p = 0, syy = 0, spin = 0,
-           voidf = 0;
+           voidf = 0, excluded_row = 0;
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t c = g.c(i, j);
       double m_cell = 0, vs = 0, excluded = 0;
@@ -61,15 +61,22 @@ ProfileFrame compute_profiles(const Solver& s) {
       // The cell's share of the row's powder area: all of it but a non-diagnostic slot's
       // (the piston's dense layer), whose cells are not part of the bed being measured.
       const double w = std::max(0.0, 1.0 - excluded / vcell);
+      excluded_row += std::min(excluded, vcell);
       v_area += w * k.v;
       area += w;
       ke += 0.5 * m_cell * (k.u * k.u + k.v * k.v);  // eq (32)
       if (vs > 0) spin += std::abs(k.spin) * vs;
       voidf += s.cells().void_vol[c];
     }
-    const double row_vol = vcell * g.nx;
+    // The row's bed volume: the row less the piston's dense layer (a non-diagnostic slot), so
+    // that piston material carried into the bed (jets into the pores at the highest velocities
+    // and porosities: up to 30% of a row at porosity 0.7 and 5 km/s) does not dilute the bed's
+    // means. A row with no piston material keeps the plain row volume, to the bit; a row of
+    // piston material alone reads zero.
+    const double row_vol = vcell * g.nx - excluded_row;
     const std::size_t jj = static_cast<std::size_t>(j);
     f.y_m[jj] = g.y_centre(j);
+    if (!(row_vol > 1e-9 * vcell * g.nx)) continue;
     f.density_kg_m3[jj] = mass / row_vol;
     f.pressure_pa[jj] = p / row_vol;
     f.stress_yy_pa[jj] = syy / row_vol;
