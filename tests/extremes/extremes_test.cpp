@@ -130,10 +130,12 @@ TEST_P(Extremes, FinishesFiniteAndConservative) {
 // (P_st, the stationary-shock pressure rho00 u^2 rho_f / (rho_f - rho00) of eq (38)'s jump
 // conditions, and P_cal, read from the cells behind the front). The bounds are those the
 // envelope asks: a compacted layer at the stationary-shock state meets both (the dense bed
-// below does, by 0.06% and 0.6%); a layer whose particles still move does not. Not yet met:
-// measured rho_f 4.55 g/cc against 4.84 (-6.0%) and P_st / P_cal 1.61 at ni-alloy-1, porosity 0.7,
-// and 8.97 against 9.83 g/cc (-8.7%), 1.32 at porosity 0.4 (docs/accuracy.md, "The envelope:
-// conservation at the corners"); enable when the compacted state is right.
+// below does, by 0.06% and 0.6%); a layer whose particles still move does not. The density is
+// not yet met (measured, results revision 5): at porosity 0.7 the compacted bed is 21-22% too
+// dense for all three materials (ni-alloy-1 5.94 against 4.87 g/cc), its material holding 90%
+// of u^2/2 with 15% of that still microkinetic in a bed five particles long; at porosity 0.4,
+// 9.23 against 9.83 g/cc (-6.1%) and P_st / P_cal 1.24 (docs/accuracy.md, "The envelope:
+// conservation at the corners"). Enable when the compacted state is right.
 class ExtremesHugoniot : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ExtremesHugoniot, DISABLED_CompactedStateOnTheConsistentPorousHugoniot) {
@@ -142,6 +144,20 @@ TEST_P(ExtremesHugoniot, DISABLED_CompactedStateOnTheConsistentPorousHugoniot) {
   const double rho_h =
       porous_hugoniot_density(material_named(k.material), k.porosity, k.u_km_s * 1e3);
   EXPECT_NEAR(r.rho_final, rho_h, 0.05 * rho_h);
+  EXPECT_NEAR(r.p_st / r.p_cal, 1.0, 0.15);
+}
+
+// The pressure half of the check, where it holds: at porosity 0.7 and 5 km/s the pressure the
+// cells behind the front carry is the stationary-shock pressure of the run's own compacted
+// density (measured P_st / P_cal 1.006, 1.006 and 1.010 for ni-alloy-1, its heavy variant and
+// its fluid), so momentum is conserved across the front. Bound: the envelope's 15%. Before
+// the profiles measured the bed over its own area, piston material carried into the pores
+// diluted P_cal and the ratio read 1.61.
+class ExtremesPressures : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ExtremesPressures, StationaryShockPressureIsTheCellsPressure) {
+  const Case& k = GetParam();
+  const PowderRunResult r = run_case(k);
   EXPECT_NEAR(r.p_st / r.p_cal, 1.0, 0.15);
 }
 
@@ -201,6 +217,13 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"solid_002kms", "ni-alloy-1", 0.0, 0.74, 0.88, 0.02},
                       Case{"size01um_porosity07_5kms", "ni-alloy-1", 0.7, 0.1, 0.12, 5.0},
                       Case{"size1000um_porosity07_5kms", "ni-alloy-1", 0.7, 850, 1000, 5.0}),
+    case_name);
+
+INSTANTIATE_TEST_SUITE_P(
+    Long, ExtremesPressures,
+    ::testing::Values(Case{"porosity07_5kms", "ni-alloy-1", 0.7, 0.74, 0.88, 5.0},
+                      Case{"heavy_porosity07_5kms", "ni-alloy-1-heavy", 0.7, 0.74, 0.88, 5.0},
+                      Case{"fluid_porosity07_5kms", "ni-alloy-1-fluid", 0.7, 0.74, 0.88, 5.0}),
     case_name);
 
 INSTANTIATE_TEST_SUITE_P(
