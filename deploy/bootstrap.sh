@@ -12,6 +12,8 @@ packages=(
   libpng-dev zlib1g-dev clang-format python3 openssl libssl-dev
   # cpack -G DEB computes the package's Depends with dpkg-shlibdeps (dpkg-dev) and file.
   dpkg-dev file
+  # The Slurm executor's tests start a one-host cluster (slurmctld, slurmd) with munged.
+  slurm-wlm munge
 )
 
 missing=()

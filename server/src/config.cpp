@@ -40,6 +40,25 @@ const std::vector<ConfigKey>& config_keys() {
       {"stats-interval", "seconds between statistics log lines (0: none)", false},
       {"progress-interval", "seconds between progress writes to the database per job", false},
       {"paused", "accept and store jobs but start none", true},
+      {"executor", "where jobs run: local (this server's workers) or slurm (batch jobs)", false},
+      {"slurm-partition", "slurm: the partition batch jobs go to (required with slurm)", false},
+      {"slurm-account", "slurm: the account batch jobs are charged to", false},
+      {"slurm-option",
+       "slurm: extra sbatch options, e.g. --qos=normal (repeatable; in a file or the "
+       "environment, separated by spaces)",
+       false},
+      {"slurm-worker",
+       "slurm: the mesoshock binary batch jobs run, at a path the nodes see (default: the "
+       "one installed beside mesoshock-server)",
+       false},
+      {"slurm-time-margin", "slurm: time limit = this x the job's estimated run time", false},
+      {"slurm-time-limit", "slurm: time limit in minutes for every job (0: derived)", false},
+      {"slurm-mem", "slurm: memory limit in MB for every job (0: derived from its mesh)", false},
+      {"slurm-max-retries",
+       "slurm: times a job is run again after its batch job failed without a result", false},
+      {"slurm-max-submitted", "slurm: batch jobs in Slurm at once", false},
+      {"slurm-poll-min", "slurm: seconds between squeue calls while jobs change", false},
+      {"slurm-poll-max", "slurm: seconds between squeue calls at most (backed off)", false},
   };
   return keys;
 }
@@ -270,6 +289,38 @@ ServerConfig resolve_config(const std::map<std::string, std::string>& flags,
   L.number("stats-interval", 0, 86400, &c.stats_interval_s);
   L.number("progress-interval", 0, 3600, &c.progress_interval_s);
   L.boolean("paused", &c.paused);
+  L.str("executor", &c.executor);
+  if (c.executor != "local" && c.executor != "slurm") {
+    std::string src;
+    L.get("executor", &src);
+    throw ConfigError(src + " must be local or slurm (got '" + c.executor + "')");
+  }
+  L.str("slurm-partition", &c.slurm_partition);
+  L.str("slurm-account", &c.slurm_account);
+  {
+    std::string opts;
+    L.str("slurm-option", &opts);
+    std::istringstream words(opts);
+    for (std::string w; words >> w;) c.slurm_options.push_back(w);
+  }
+  L.str("slurm-worker", &c.slurm_worker);
+  L.number("slurm-time-margin", 1, 1000, &c.slurm_time_margin);
+  L.integer("slurm-time-limit", 0, 525600, &c.slurm_time_limit_min);
+  L.integer("slurm-mem", 0, 1LL << 32, &c.slurm_mem_mb);
+  L.integer("slurm-max-retries", 0, 100, &c.slurm_max_retries);
+  L.integer("slurm-max-submitted", 1, 1000000, &c.slurm_max_submitted);
+  L.number("slurm-poll-min", 0.1, 3600, &c.slurm_poll_min_s);
+  L.number("slurm-poll-max", 0.1, 3600, &c.slurm_poll_max_s);
+  if (c.slurm_poll_max_s < c.slurm_poll_min_s) {
+    throw ConfigError("slurm-poll-max must be at least slurm-poll-min (got " +
+                      std::to_string(c.slurm_poll_max_s) + " < " +
+                      std::to_string(c.slurm_poll_min_s) + ")");
+  }
+  if (c.executor == "slurm" && c.slurm_partition.empty()) {
+    throw ConfigError(
+        "executor slurm needs slurm-partition: the partition its batch jobs go to "
+        "(--slurm-partition P)");
+  }
   if (c.listen.empty()) throw ConfigError("listen must not be empty");
   if (c.data_dir.empty()) throw ConfigError("data-dir must not be empty");
   if (c.db.empty()) c.db = c.data_dir + "/mesoshock.db";

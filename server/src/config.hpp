@@ -37,6 +37,19 @@ struct ServerConfig {
   double stats_interval_s = 60;
   double progress_interval_s = 0.5;
   bool paused = false;
+  // Where jobs run: "local" (the server's worker pool) or "slurm" (one batch job per job).
+  std::string executor = "local";
+  std::string slurm_partition;
+  std::string slurm_account;
+  std::vector<std::string> slurm_options;  // extra sbatch options, one word each
+  std::string slurm_worker;                // the mesoshock binary batch jobs run (empty: found)
+  double slurm_time_margin = 3.0;
+  long long slurm_time_limit_min = 0;  // 0: derived from each job's cost estimate
+  long long slurm_mem_mb = 0;          // 0: derived from each job's mesh size
+  long long slurm_max_retries = 3;
+  long long slurm_max_submitted = 1000;
+  double slurm_poll_min_s = 1.0;
+  double slurm_poll_max_s = 30.0;
 };
 
 // One description per key, in the order --help lists them.

@@ -16,14 +16,18 @@ constexpr const char* kDescription = R"(NAME
 SYNOPSIS
     mesoshock-server [--listen HOST:PORT] [--data-dir DIR] [--db FILE] [--workers N]
                      [--config FILE] [--token-file FILE] [--tls-cert FILE --tls-key FILE]
-                     [--on-shutdown requeue|finish] [options]
+                     [--on-shutdown requeue|finish]
+                     [--executor slurm --slurm-partition P [--slurm-account A]
+                      [--slurm-option OPT]...] [options]
 
 DESCRIPTION
     Serves the mesoshock.v1.Mesoshock gRPC API (with health checking and reflection, so
     grpcurl works). Submitted jobs are validated, stored in a SQLite database and run by a
     pool of workers in priority order, then submission order. Each job's profiles and final
-    fields are written to DATA_DIR/jobs/<id>.h5. Prints "listening on HOST:PORT" on stdout
-    when ready; with port 0 the port chosen is printed. One log line per job event on stderr.)";
+    fields are written to DATA_DIR/jobs/<id>.h5. With --executor slurm each job is a Slurm
+    batch job running `mesoshock worker` on a node that shares DATA_DIR (docs/cluster.md).
+    Prints "listening on HOST:PORT" on stdout when ready; with port 0 the port chosen is
+    printed. One log line per job event on stderr.)";
 
 constexpr const char* kFooter = R"(
 CONFIGURATION
@@ -67,6 +71,10 @@ int main(int argc, char** argv) {
       options[k.key] = app.add_flag(name, switches[k.key], k.help);
     } else {
       options[k.key] = app.add_option(name, values[k.key], k.help);
+      // Given more than once, the values are kept in order, separated by a space.
+      if (std::string(k.key) == "slurm-option") {
+        options[k.key]->multi_option_policy(CLI::MultiOptionPolicy::Join)->delimiter(' ');
+      }
     }
   }
   std::string config_file;

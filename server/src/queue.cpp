@@ -7,6 +7,8 @@
 
 #include "cost_estimate.hpp"
 #include "disk_space.hpp"
+#include "job_runner.hpp"
+#include "local_pool.hpp"
 #include "log.hpp"
 #include "mesoshock/output.hpp"
 #include "mesoshock/results_revision.hpp"
@@ -87,6 +89,7 @@ class Scheduler::Observer : public RunObserver {
 Scheduler::Scheduler(Store& store, SchedulerOptions options)
     : store_(store), opt_(std::move(options)) {
   if (opt_.workers <= 0) opt_.workers = std::max(1u, std::thread::hardware_concurrency());
+  executor_ = opt_.executor ? opt_.executor : std::make_shared<LocalPool>(opt_.workers);
 }
 
 Scheduler::~Scheduler() {
@@ -107,20 +110,37 @@ void Scheduler::enqueue_locked(const JobRecord& r) {
 
 void Scheduler::start() {
   fs::create_directories(fs::path(opt_.data_dir) / "jobs");
-  for (const auto& id : store_.requeue_interrupted(now_iso())) {
+  // Jobs a stopped server left running: those its executor still runs (Slurm batch jobs) are
+  // re-attached, the others run again.
+  const std::vector<JobRecord> running = store_.running();
+  const std::vector<std::string> orphans = executor_->reattach(*this, running);
+  std::set<std::string> in_flight;
+  for (const auto& r : running) in_flight.insert(r.id);
+  if (orphans.size() == running.size()) {
+    store_.requeue_interrupted(now_iso());
+  } else {
+    for (const auto& id : orphans) {
+      store_.requeue(id, "requeued: the server stopped during the run", now_iso());
+    }
+  }
+  for (const auto& id : orphans) {
+    in_flight.erase(id);
     log_info("job_state", {{"job", id}, {"state", "queued"}, {"reason", "server restarted"}});
   }
   {
     const auto queued = store_.queued_in_order();
     std::lock_guard lock(mu_);
     for (const auto& r : queued) {
-      if (r.joined_to.empty()) enqueue_locked(r);
+      if (r.joined_to.empty()) {
+        enqueue_locked(r);
+        in_flight.insert(r.id);
+      }
     }
-    // A joined job whose leader is no longer queued (it cannot end without ending its
+    // A joined job whose leader is no longer in flight (it cannot end without ending its
     // followers in the same transaction, so only by a hand-edited database) runs itself.
     for (auto r : queued) {
       if (r.joined_to.empty()) continue;
-      if (!queued_ids_.count(r.joined_to)) {
+      if (!in_flight.count(r.joined_to)) {
         store_.detach(r.id);
         r.joined_to.clear();
       }
@@ -129,10 +149,13 @@ void Scheduler::start() {
   }
   log_info("queue_loaded", {{"queued", std::to_string(queue_.size())},
                             {"joined", std::to_string(leader_of_.size())},
-                            {"workers", std::to_string(opt_.workers)},
+                            {"running", std::to_string(running.size() - orphans.size())},
+                            {"executor", executor_->name()},
+                            {"workers", std::to_string(executor_->slots())},
                             {"paused", opt_.paused ? "true" : "false"}});
   check_free_space();
-  for (int i = 0; i < opt_.workers; ++i) threads_.emplace_back([this] { worker_loop(); });
+  executor_->start(*this);
+  executor_started_ = true;
   space_thread_ = std::thread([this] { space_loop(); });
 }
 
@@ -214,6 +237,7 @@ std::optional<JobRecord> Scheduler::cancel(const std::string& id, std::chrono::m
     // A worker holds it (running_ is filled when the job leaves the queue): signal and wait
     // for the worker to record the cancellation.
     live->token.cancel();
+    executor_->cancel(id);
     const auto deadline = Clock::now() + wait;
     std::unique_lock lock(mu_);
     change_cv_.wait_until(lock, deadline, [&] { return running_.find(id) == running_.end(); });
@@ -355,39 +379,37 @@ std::uint64_t Scheduler::wait_change(const std::string& id, std::uint64_t seen,
   return current();
 }
 
-void Scheduler::worker_loop() {
-  for (;;) {
-    std::string id;
-    {
-      std::unique_lock lock(mu_);
-      work_cv_.wait(lock, [&] {
-        return stopping_ || (!opt_.paused && shortages_.empty() && !queue_.empty());
-      });
-      if (stopping_) return;
-      auto it = queue_.begin();
-      id = it->id;
-      queued_ids_.erase(id);
-      queue_.erase(it);
-      // Visible to cancel() and shutdown() from the moment it leaves the queue.
-      running_[id] = std::make_shared<LiveJob>();
-    }
-    try {
-      run_job(id);
-    } catch (const std::exception& e) {
-      // Not a full disk (run_job holds those jobs itself) but a store that failed otherwise:
-      // the job is held, not dropped, and its row is written again at the next space check.
-      log_error("job_error", {{"job", id}, {"error", e.what()}});
-      {
-        std::lock_guard lock(mu_);
-        held_.insert(id);
-      }
-    }
-    notify(id);
-  }
+std::optional<std::string> Scheduler::take_next() {
+  std::unique_lock lock(mu_);
+  work_cv_.wait(
+      lock, [&] { return stopping_ || (!opt_.paused && shortages_.empty() && !queue_.empty()); });
+  if (stopping_) return std::nullopt;
+  auto it = queue_.begin();
+  std::string id = it->id;
+  queued_ids_.erase(id);
+  queue_.erase(it);
+  // Visible to cancel() and shutdown() from the moment it leaves the queue.
+  running_[id] = std::make_shared<LiveJob>();
+  return id;
 }
 
-template <class Write>
-void Scheduler::finish_leader(const std::string& id, const std::string& hash, Write&& write) {
+void Scheduler::run_in_process(const std::string& id) {
+  try {
+    run_job(id);
+  } catch (const std::exception& e) {
+    // Not a full disk (run_job holds those jobs itself) but a store that failed otherwise:
+    // the job is held, not dropped, and its row is written again at the next space check.
+    log_error("job_error", {{"job", id}, {"error", e.what()}});
+    {
+      std::lock_guard lock(mu_);
+      held_.insert(id);
+    }
+  }
+  notify(id);
+}
+
+void Scheduler::finish_leader(const std::string& id, const std::string& hash,
+                              const std::function<void()>& write) {
   std::vector<std::string> followers;
   {
     std::lock_guard sub(submit_mu_);
@@ -470,45 +492,12 @@ void Scheduler::run_job(const std::string& id) {
     // A cancel or shutdown that came between the queue and here is honoured by the engine's
     // first check of the token.
 
-    v1::JobResult result;
-    std::vector<FieldSnapshot> snapshots;
-    std::vector<ProfileFrame> frames;
-    bool cancelled = false;
-    std::string error;
-    try {
-      switch (job.kind) {
-        case EngineJob::Kind::kPowder: {
-          PowderRunResult r = run_powder(job.powder, &observer, &live->token);
-          cancelled = r.cancelled;
-          result = result_to_proto(r);
-          if (r.final_fields.nx > 0) snapshots.push_back(std::move(r.final_fields));
-          frames = std::move(r.frames);
-          break;
-        }
-        case EngineJob::Kind::kScene: {
-          SceneRunResult r = run_scene(job.scene, &observer, &live->token);
-          cancelled = r.cancelled;
-          result = result_to_proto(r);
-          snapshots.push_back(std::move(r.final_fields));
-          frames = std::move(r.frames);
-          break;
-        }
-        case EngineJob::Kind::kSlab: {
-          SlabRunOptions slab_options;
-          slab_options.transits = job.slab.transits;
-          SlabRunResult r = run_slab(job.slab.material, job.slab.velocity, job.slab.cells,
-                                     slab_options, &observer, &live->token);
-          cancelled = r.run.cancelled;
-          result = result_to_proto(r);
-          snapshots.push_back(std::move(r.run.final_fields));
-          frames = std::move(r.run.frames);
-          break;
-        }
-      }
-    } catch (const std::exception& e) {
-      error = e.what();
-      if (error.empty()) error = "engine error";
-    }
+    EngineRunOutput run = run_engine_job(job, &observer, &live->token);
+    v1::JobResult& result = run.result;
+    std::vector<FieldSnapshot>& snapshots = run.snapshots;
+    std::vector<ProfileFrame>& frames = run.frames;
+    const bool cancelled = run.cancelled;
+    const std::string& error = run.error;
     if (const std::string why = observer.space_error(); !why.empty()) {
       hold(id, db_dir(), why);
       return;
@@ -614,7 +603,9 @@ void Scheduler::shutdown(ShutdownMode mode) {
   {
     std::lock_guard lock(mu_);
     stopping_ = true;
-    if (mode == ShutdownMode::kRequeue) {
+    // Batch jobs of an executor that outlives the server keep running; the next start
+    // re-attaches them.
+    if (mode == ShutdownMode::kRequeue && !executor_->jobs_outlive_server()) {
       for (auto& [id, live] : running_) {
         live->requeue_on_cancel = true;
         live->token.cancel();
@@ -627,9 +618,7 @@ void Scheduler::shutdown(ShutdownMode mode) {
   }
   work_cv_.notify_all();
   space_cv_.notify_all();
-  for (auto& t : threads_) {
-    if (t.joinable()) t.join();
-  }
+  if (executor_started_) executor_->stop();
   if (space_thread_.joinable()) space_thread_.join();
   stopped_ = true;
   change_cv_.notify_all();

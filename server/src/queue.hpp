@@ -28,6 +28,8 @@
 #include <thread>
 #include <vector>
 
+#include "cost_estimate.hpp"
+#include "executor.hpp"
 #include "spec.hpp"
 #include "store.hpp"
 
@@ -39,7 +41,7 @@ enum class ShutdownMode {
 };
 
 struct SchedulerOptions {
-  int workers = 0;             // 0: std::thread::hardware_concurrency()
+  int workers = 0;             // 0: std::thread::hardware_concurrency() (the local pool)
   std::string data_dir = ".";  // HDF5 files go to data_dir/jobs/<id>.h5
   SpecLimits limits;
   std::size_t max_queued = 10000;
@@ -57,6 +59,8 @@ struct SchedulerOptions {
   // Called (from a scheduler thread, no lock held) when the server runs out of disk space
   // (false) and when it has room again (true): the server's health follows it.
   std::function<void(bool has_space)> on_space_change;
+  // Where jobs run; null: the local pool of `workers` threads.
+  std::shared_ptr<Executor> executor;
 };
 
 // Refusals of submit() that are not a bad spec.
@@ -128,7 +132,44 @@ class Scheduler {
   bool stopped() const { return stopped_.load(); }
 
   SchedulerStats stats();
-  int workers() const { return static_cast<int>(threads_.size()); }
+  int workers() const { return executor_->slots(); }
+  const Executor& executor() const { return *executor_; }
+
+  // ---- The executor's side (executor.hpp). ----
+  // Blocks until a job may start (not paused, the disks have room, the queue not empty) and
+  // takes it out of the queue as running in memory; nothing once the scheduler stops.
+  std::optional<std::string> take_next();
+  // The local pool's run of a job taken with take_next, in this thread.
+  void run_in_process(const std::string& id);
+  // A job taken with take_next, made ready to run elsewhere: the disks checked, the row marked
+  // running, the spec converted and its cost checked again. nullopt when it must not start (it
+  // was cancelled, is held for disk space, or failed its checks, which is recorded); the job
+  // has then left the running jobs.
+  struct RunStart {
+    JobRecord record;
+    EngineJob job;
+    CostEstimate cost;
+  };
+  std::optional<RunStart> begin_run(const std::string& id);
+  // A job the store says is running that the executor still runs (reattach): in memory again.
+  void adopt_running(const JobRecord& r);
+  bool cancel_requested(const std::string& id);
+  // Progress (stored at most every progress_interval_s) and frames of a job run elsewhere.
+  void report_progress(const std::string& id, const v1::Progress& p);
+  void report_frame(const std::string& id, int seq, const v1::ProfileFrame& f);
+  // Its run starts again from the beginning: progress and frames so far dropped.
+  void restart_run(const std::string& id, const std::string& why);
+  // The end of a job run elsewhere, recorded once (the store's transitions are from running
+  // only); the job leaves the running jobs and its watchers are woken.
+  void end_succeeded(const std::string& id, const v1::JobResult& result,
+                     const std::string& hdf5_path);
+  void end_failed(const std::string& id, const std::string& error);
+  void end_cancelled(const std::string& id, const std::string& message);
+  // Back to the queue (its row queued again), to be taken again in its turn.
+  void end_requeued(const std::string& id, const std::string& why);
+  const SchedulerOptions& options() const { return opt_; }
+  Store& store() { return store_; }
+  std::string jobs_dir() const;
 
  private:
   struct QueueItem {
@@ -144,6 +185,7 @@ class Scheduler {
     CancelToken token;
     bool requeue_on_cancel = false;
     v1::Progress progress;
+    std::chrono::steady_clock::time_point last_progress_write{};
   };
   // A disk without room: the directory written to, why, and the bytes a retry needs.
   struct Shortage {
@@ -153,8 +195,8 @@ class Scheduler {
   };
   class Observer;
 
-  void worker_loop();
   void run_job(const std::string& id);
+  void release_running(const std::string& id);
   void notify(const std::string& id);
   std::string new_job_id();
 
@@ -163,8 +205,8 @@ class Scheduler {
   // Records the end of a leader with `write` (a store transition that also ends the jobs that
   // joined it) and forgets its followers; submissions wait meanwhile, so none joins a job that
   // has just ended. `promoted`: a follower that becomes a job of its own (a cancelled leader).
-  template <class Write>
-  void finish_leader(const std::string& id, const std::string& hash, Write&& write);
+  void finish_leader(const std::string& id, const std::string& hash,
+                     const std::function<void()>& write);
   void adopt_promoted(const std::string& old_leader, const std::string& promoted);
 
   // Out of space: the state, the jobs held meanwhile, and the thread that brings them back.
@@ -177,7 +219,6 @@ class Scheduler {
   void space_loop();
   std::string space_message_locked() const;
   std::string db_dir() const;
-  std::string jobs_dir() const;
 
   Store& store_;
   SchedulerOptions opt_;
@@ -203,7 +244,8 @@ class Scheduler {
   double finished_updates_ = 0;
 
   std::mutex submit_mu_;  // one submission (or leader's end) at a time: bound, ids, joins hold
-  std::vector<std::thread> threads_;
+  std::shared_ptr<Executor> executor_;
+  bool executor_started_ = false;
   std::condition_variable space_cv_;
   std::thread space_thread_;
 };

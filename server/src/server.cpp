@@ -21,6 +21,7 @@
 #include "queue.hpp"
 #include "request_status.hpp"
 #include "service.hpp"
+#include "slurm_executor.hpp"
 #include "store.hpp"
 
 namespace mesoshock::service {
@@ -88,6 +89,42 @@ void log_stats(Scheduler& s) {
                      {"cell_updates_per_s", rate.str()}});
 }
 
+// The mesoshock binary the Slurm batch jobs run: slurm-worker, else the one installed beside
+// this binary (bin/ beside sbin/, or the build tree's client/ beside server/).
+std::string find_worker_binary(const ServerConfig& cfg) {
+  namespace fs = std::filesystem;
+  if (!cfg.slurm_worker.empty()) return fs::absolute(cfg.slurm_worker).string();
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path dir = self.parent_path();
+    for (const fs::path& p : {dir / "mesoshock", dir.parent_path() / "bin" / "mesoshock",
+                              dir.parent_path() / "client" / "mesoshock"}) {
+      if (fs::exists(p, ec)) return p.string();
+    }
+  }
+  throw ConfigError(
+      "--executor slurm: cannot find the mesoshock binary beside mesoshock-server; name it "
+      "with --slurm-worker PATH (a path the compute nodes see)");
+}
+
+SlurmOptions slurm_options(const ServerConfig& cfg) {
+  SlurmOptions o;
+  o.partition = cfg.slurm_partition;
+  o.account = cfg.slurm_account;
+  o.extra_options = cfg.slurm_options;
+  o.worker_binary = find_worker_binary(cfg);
+  o.time_margin = cfg.slurm_time_margin;
+  o.time_limit_min = static_cast<int>(cfg.slurm_time_limit_min);
+  o.mem_mb = cfg.slurm_mem_mb;
+  o.max_retries = static_cast<int>(cfg.slurm_max_retries);
+  o.max_submitted = static_cast<int>(cfg.slurm_max_submitted);
+  auto ms = [](double s) { return std::chrono::milliseconds(static_cast<long long>(s * 1000)); };
+  o.poll_min = ms(cfg.slurm_poll_min_s);
+  o.poll_max = ms(cfg.slurm_poll_max_s);
+  return o;
+}
+
 }  // namespace
 
 int run_server(const ServerConfig& cfg) {
@@ -148,6 +185,16 @@ int run_server(const ServerConfig& cfg) {
   sopt.progress_interval_s = cfg.progress_interval_s;
   sopt.paused = cfg.paused;
   sopt.max_cell_updates = cfg.max_cell_updates;
+  if (cfg.executor == "slurm") {
+    try {
+      const SlurmOptions so = slurm_options(cfg);
+      slurm_startup_checks(so, cfg.data_dir);
+      sopt.executor = std::make_shared<SlurmExecutor>(so);
+    } catch (const std::exception& e) {
+      std::cerr << "mesoshock-server: " << e.what() << "\n";
+      return 2;
+    }
+  }
   // Health follows the disks: NOT_SERVING while the server is out of space (set once the gRPC
   // server exists; the scheduler reports only after start()), never again once shutting down.
   std::atomic<grpc::Server*> health_target{nullptr};
@@ -196,6 +243,7 @@ int run_server(const ServerConfig& cfg) {
   log_info("server_started", {{"listen", addr},
                               {"db", cfg.db},
                               {"data_dir", cfg.data_dir},
+                              {"executor", cfg.executor},
                               {"workers", std::to_string(scheduler.workers())},
                               {"tls", cfg.tls_cert.empty() ? "off" : "on"},
                               {"auth", token.empty() ? "off" : "token"}});

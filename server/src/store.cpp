@@ -105,6 +105,12 @@ ALTER TABLE jobs ADD COLUMN joined_to TEXT REFERENCES jobs(id);
 CREATE INDEX jobs_by_joined_to ON jobs(joined_to, state);
 ALTER TABLE jobs ADD COLUMN e_int_per_mass_kj_kg REAL;
 )sql",
+      // v3 -> v4: the Slurm batch job running a job (--executor slurm; NULL: none), by which a
+      // restarted server finds its batch jobs again instead of submitting them twice.
+      R"sql(
+ALTER TABLE jobs ADD COLUMN slurm_job_id TEXT;
+CREATE INDEX jobs_by_slurm_job_id ON jobs(slurm_job_id);
+)sql",
   };
   return m;
 }
@@ -282,7 +288,7 @@ std::string material_label(const v1::MaterialRef& m) {
 constexpr const char* kJobColumns =
     "id, seq, spec_json, spec_hash, state, created_at, started_at, finished_at, error, "
     "progress_json, result_json, hdf5_path, from_cache, cached_from, attempts, progress, "
-    "estimated_cell_updates, joined_to";
+    "estimated_cell_updates, joined_to, slurm_job_id";
 
 JobRecord read_job(const Stmt& s) {
   JobRecord r;
@@ -309,6 +315,7 @@ JobRecord read_job(const Stmt& s) {
   r.attempts = static_cast<int>(s.integer(14));
   r.estimated_cell_updates = s.real(16);
   r.joined_to = s.text(17);
+  r.slurm_job_id = s.text(18);
   return r;
 }
 
@@ -333,6 +340,7 @@ v1::Job job_to_proto(const JobRecord& r) {
   j.set_cached_from(r.cached_from);
   j.set_estimated_cell_updates(r.estimated_cell_updates);
   j.set_joined_to(r.joined_to);
+  j.set_slurm_job_id(r.slurm_job_id);
   return j;
 }
 
@@ -730,12 +738,47 @@ bool Store::requeue(const std::string& id, const std::string& message, const std
   std::lock_guard lock(mu_);
   Tx tx(*this);
   if (!transition(id, JobState::kRunning, JobState::kQueued, message, now)) return false;
-  Stmt(db_, "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL WHERE id = ?")
+  Stmt(db_,
+       "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL, "
+       "slurm_job_id = NULL WHERE id = ?")
       .bind(1, id)
       .run();
   Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
   tx.commit();
   return true;
+}
+
+void Store::set_slurm_job_id(const std::string& id, const std::string& slurm_job_id,
+                             const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  Stmt(db_, "UPDATE jobs SET slurm_job_id = ? WHERE id = ?")
+      .bind(1, slurm_job_id)
+      .bind(2, id)
+      .run();
+  add_event(id, JobState::kRunning, "submitted to Slurm as batch job " + slurm_job_id, now);
+  tx.commit();
+}
+
+void Store::restart_run(const std::string& id, const std::string& message, const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  Stmt(db_, "UPDATE jobs SET progress = 0, progress_json = NULL WHERE id = ? AND state = 'running'")
+      .bind(1, id)
+      .run();
+  Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
+  add_event(id, JobState::kRunning, message, now);
+  tx.commit();
+}
+
+std::vector<JobRecord> Store::running() {
+  std::lock_guard lock(mu_);
+  Stmt s(db_,
+         (std::string("SELECT ") + kJobColumns + " FROM jobs WHERE state = 'running' ORDER BY seq")
+             .c_str());
+  std::vector<JobRecord> out;
+  while (s.step()) out.push_back(read_job(s));
+  return out;
 }
 
 std::vector<std::string> Store::requeue_interrupted(const std::string& now) {

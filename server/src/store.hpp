@@ -47,6 +47,8 @@ struct JobRecord {
   // The identical job in flight that this one joined: it waits for that job's run and takes
   // its result (or its failure) when it ends. Empty for a job that runs itself.
   std::string joined_to;
+  // The Slurm batch job running it (--executor slurm); empty when none.
+  std::string slurm_job_id;
 };
 v1::Job job_to_proto(const JobRecord& r);
 
@@ -83,7 +85,7 @@ class StoreFull : public StoreError {
 
 class Store {
  public:
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
 
   // Opens (creating if needed) and migrates the database at path. Throws StoreError.
   explicit Store(const std::string& path);
@@ -128,6 +130,14 @@ class Store {
   // running -> queued (shutdown with --on-shutdown=requeue); its frames so far are dropped, as
   // the job runs again from the start.
   bool requeue(const std::string& id, const std::string& message, const std::string& now);
+  // The Slurm batch job of a running job, with an event naming it.
+  void set_slurm_job_id(const std::string& id, const std::string& slurm_job_id,
+                        const std::string& now);
+  // A running job whose run starts again from the beginning (Slurm requeued its batch job): its
+  // progress and frames so far are dropped; it stays running and is counted once.
+  void restart_run(const std::string& id, const std::string& message, const std::string& now);
+  // Jobs in state running, in submission order.
+  std::vector<JobRecord> running();
   // Every job left running by a server that was killed goes back to queued. Returns their ids.
   std::vector<std::string> requeue_interrupted(const std::string& now);
 

@@ -75,10 +75,10 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // Three migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
-  // job and e_int_per_mass_kj_kg), so a new file ends at user_version 3.
-  EXPECT_EQ(store.schema_version(), 3);
-  EXPECT_EQ(Store::kSchemaVersion, 3);
+  // Four migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
+  // job and e_int_per_mass_kj_kg, v4 the Slurm job id), so a new file ends at user_version 4.
+  EXPECT_EQ(store.schema_version(), 4);
+  EXPECT_EQ(Store::kSchemaVersion, 4);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
@@ -406,12 +406,13 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV2) {
         "('j-v2', 1, 't', 'queued', '{\"slab\":true}', 'h2', '{}')");
   }
   Store store(db);
-  EXPECT_EQ(store.schema_version(), 3);
+  EXPECT_EQ(store.schema_version(), Store::kSchemaVersion);
   auto old = store.get("j-v2");
   ASSERT_TRUE(old);
   EXPECT_EQ(old->state, JobState::kQueued);
   EXPECT_EQ(old->estimated_cell_updates, 0.0);
   EXPECT_EQ(old->joined_to, "");
+  EXPECT_EQ(old->slurm_job_id, "");  // v4: no Slurm batch job for a row from before it
   const JobRecord r = store.insert_job("j-new", powder_spec(0.2), "h", "t", 1.5e9);
   EXPECT_EQ(store.get("j-new")->estimated_cell_updates, 1.5e9);
   RawDb raw(db);

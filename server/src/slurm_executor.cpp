@@ -1,0 +1,605 @@
+// The Slurm executor. See slurm_executor.hpp.
+#include "slurm_executor.hpp"
+
+#include <sys/stat.h>
+#include <sys/vfs.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "log.hpp"
+#include "queue.hpp"
+#include "slurm_command.hpp"
+
+namespace mesoshock::service {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// A batch job that has ended without the worker's files, seen again after this long (a file
+// renamed on one node of a shared filesystem reaches the others with a delay).
+constexpr auto kFilesGrace = std::chrono::seconds(5);
+
+bool slurm_ended(const std::string& state) {
+  static const std::set<std::string> ended = {
+      "COMPLETED", "CANCELLED",     "FAILED",    "TIMEOUT",      "NODE_FAIL", "BOOT_FAIL",
+      "DEADLINE",  "OUT_OF_MEMORY", "PREEMPTED", "SPECIAL_EXIT", "GONE"};
+  return ended.count(state) > 0;
+}
+
+std::string trim(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
+  size_t b = 0;
+  while (b < s.size() && s[b] == ' ') ++b;
+  return s.substr(b);
+}
+
+// KEY=VALUE of `scontrol show job` output ("JobState=RUNNING Reason=None ...").
+std::string scontrol_field(const std::string& text, const std::string& key) {
+  const std::string k = key + "=";
+  size_t at = 0;
+  while ((at = text.find(k, at)) != std::string::npos) {
+    if (at == 0 || text[at - 1] == ' ' || text[at - 1] == '\n') {
+      const size_t b = at + k.size();
+      const size_t e = text.find_first_of(" \n", b);
+      return text.substr(b, e == std::string::npos ? std::string::npos : e - b);
+    }
+    at += k.size();
+  }
+  return "";
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string out;
+  for (const auto& x : v) out += (out.empty() ? "" : sep) + x;
+  return out;
+}
+
+}  // namespace
+
+SlurmLimits slurm_limits(const EngineJob& job, const CostEstimate& cost, const SlurmOptions& o) {
+  SlurmLimits l;
+  const int threads = job.kind == EngineJob::Kind::kScene    ? job.scene.threads
+                      : job.kind == EngineJob::Kind::kPowder ? job.powder.threads
+                                                             : 1;
+  l.cpus = std::max(1, threads);
+  if (o.time_limit_min > 0) {
+    l.minutes = o.time_limit_min;
+  } else {
+    // The estimated run time with the margin, plus a minute for the process to start and write
+    // its files; Slurm counts whole minutes.
+    const double seconds = o.time_margin * cost.cell_updates / kSlurmCellUpdatesPerCoreSecond /
+                           static_cast<double>(l.cpus);
+    l.minutes = 1 + static_cast<int>(std::ceil(seconds / 60.0));
+  }
+  if (o.mem_mb > 0) {
+    l.mem_mb = o.mem_mb;
+  } else {
+    const double bytes = kSlurmBaseBytes + 2.0 * kSlurmBytesPerCell * cost.cells;
+    l.mem_mb = static_cast<long long>(std::ceil(bytes / (1024.0 * 1024.0)));
+  }
+  return l;
+}
+
+bool slurm_unreachable_message(const std::string& m) {
+  for (const char* s :
+       {"Unable to contact slurm controller", "Socket timed out", "Zero Bytes were transmitted",
+        "Connection refused", "connect failure", "temporarily unavailable",
+        "Slurm temporarily unable", "did not answer within", "Communication connection failure",
+        "Unable to establish", "MaxSubmit", "submit limit"}) {
+    if (m.find(s) != std::string::npos) return true;
+  }
+  return false;
+}
+
+void slurm_startup_checks(const SlurmOptions& o, const std::string& data_dir) {
+  const CommandResult v = run_command({"sbatch", "--version"}, std::chrono::seconds(10));
+  if (!v.ok()) {
+    throw std::runtime_error("--executor slurm: sbatch cannot be run (" + v.message() +
+                             "); install Slurm's client commands on this host (slurm-client)");
+  }
+  if (!fs::exists(o.worker_binary)) {
+    throw std::runtime_error("--executor slurm: the worker binary " + o.worker_binary +
+                             " does not exist (slurm-worker names the mesoshock binary the "
+                             "batch jobs run)");
+  }
+  const CommandResult p =
+      run_command({"scontrol", "show", "partition", o.partition}, std::chrono::seconds(10));
+  if (p.ok()) {
+    log_info("slurm_partition", {{"partition", o.partition},
+                                 {"nodes", scontrol_field(p.out, "Nodes")},
+                                 {"state", scontrol_field(p.out, "State")},
+                                 {"max_time", scontrol_field(p.out, "MaxTime")}});
+  } else {
+    // The server serves anyway: Slurm may come up later; a partition it does not know fails
+    // each job with sbatch's own message.
+    log_error("slurm_partition", {{"partition", o.partition}, {"error", p.message()}});
+  }
+  struct statfs st {};
+  const fs::path dir = fs::absolute(data_dir);
+  if (statfs(dir.c_str(), &st) != 0) {
+    log_warn("slurm_shared_data_dir",
+             {{"data_dir", dir.string()},
+              {"shared", "unknown"},
+              {"note", "cannot check whether the compute nodes share the data directory"}});
+    return;
+  }
+  static const std::map<long, const char*> shared = {
+      {0x6969, "nfs"},        {0x0BD00BD0, "lustre"}, {0x47504653, "gpfs"},
+      {0x19830326, "beegfs"}, {0x00C36400, "cephfs"}, {0xFF534D42, "cifs"},
+      {0xFE534D42, "smb2"},   {0x013111A8, "ibrix"},  {0x6B414653, "afs"},
+      {0x65735546, "fuse"},   {0x5346414F, "openafs"}};
+  if (auto it = shared.find(static_cast<long>(st.f_type)); it != shared.end()) {
+    log_info("slurm_shared_data_dir",
+             {{"data_dir", dir.string()},
+              {"filesystem", it->second},
+              {"note",
+               "a network filesystem: it must be mounted at this same path on every "
+               "node of the partition"}});
+  } else {
+    std::ostringstream type;
+    type << "0x" << std::hex << static_cast<unsigned long>(st.f_type);
+    log_warn("slurm_shared_data_dir",
+             {{"data_dir", dir.string()},
+              {"filesystem", type.str()},
+              {"note",
+               "cannot check that the compute nodes share the data directory: it is "
+               "on a local filesystem, which only a node on this host sees; batch "
+               "jobs elsewhere fail with no spec file (docs/cluster.md)"}});
+  }
+}
+
+SlurmExecutor::SlurmExecutor(SlurmOptions options) : opt_(std::move(options)) {
+  poll_interval_ = opt_.poll_min;
+}
+
+SlurmExecutor::~SlurmExecutor() {
+  stop();
+}
+
+JobFiles SlurmExecutor::files(const std::string& id) const {
+  return JobFiles{s_->jobs_dir(), id};
+}
+
+std::vector<std::string> SlurmExecutor::reattach(Scheduler& s,
+                                                 const std::vector<JobRecord>& running) {
+  s_ = &s;
+  std::lock_guard lock(mu_);
+  for (const auto& r : running) {
+    auto t = std::make_shared<Tracked>();
+    t->slurm_id = r.slurm_job_id;
+    t->reattached = true;
+    try {
+      const EngineJob job = spec_to_engine(r.spec, s.options().limits);
+      const CostEstimate cost = estimate_cost(job);
+      t->limits = slurm_limits(job, cost, opt_);
+      t->cell_updates = cost.cell_updates;
+    } catch (const std::exception&) {
+    }
+    tracked_[r.id] = t;
+    s.adopt_running(r);
+    log_info("slurm_reattach",
+             {{"job", r.id},
+              {"slurm_job_id", r.slurm_job_id.empty() ? "unknown (by name)" : r.slurm_job_id}});
+  }
+  next_poll_ = Clock::now();  // the first poll finds them in Slurm
+  return {};
+}
+
+void SlurmExecutor::start(Scheduler& s) {
+  s_ = &s;
+  submit_thread_ = std::thread([this] { submit_loop(); });
+  files_thread_ = std::thread([this] { files_loop(); });
+}
+
+void SlurmExecutor::stop() {
+  {
+    std::lock_guard lock(mu_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (submit_thread_.joinable()) submit_thread_.join();
+  if (files_thread_.joinable()) files_thread_.join();
+}
+
+bool SlurmExecutor::forget(const std::string& id) {
+  bool was = false;
+  {
+    std::lock_guard lock(mu_);
+    was = tracked_.erase(id) > 0;
+  }
+  cv_.notify_all();  // room for the submit loop
+  return was;
+}
+
+void SlurmExecutor::prepare_run_dir(const std::string& id, const v1::JobSpec& spec) {
+  const JobFiles f = files(id);
+  fs::create_directories(f.run_dir());
+  // A result already there (a run whose end the server had no room to record) is kept: the
+  // next look at the files takes it. Events and errors of earlier runs go.
+  std::error_code ec;
+  fs::remove(f.error(), ec);
+  for (int n = 0; n <= std::max(0, latest_events_run(f)); ++n) fs::remove(f.events(n), ec);
+  write_file_atomically(f.spec(), spec_to_json(spec));
+  const std::string script = "#!/bin/sh\n# mesoshock job " + id + "\nexec " +
+                             shell_quote(opt_.worker_binary) + " worker " +
+                             shell_quote(f.run_dir()) + "\n";
+  const std::string path = (fs::path(f.run_dir()) / "job.sh").string();
+  write_file_atomically(path, script);
+  ::chmod(path.c_str(), 0755);
+}
+
+SlurmExecutor::Submit SlurmExecutor::sbatch(const std::string& id, const Tracked& t, int cpus,
+                                            std::string* slurm_id, std::string* message) {
+  const JobFiles f = files(id);
+  std::vector<std::string> argv = {"sbatch",
+                                   "--parsable",
+                                   "--job-name=ms-" + id,
+                                   "--partition=" + opt_.partition,
+                                   "--nodes=1",
+                                   "--ntasks=1",
+                                   "--cpus-per-task=" + std::to_string(cpus),
+                                   "--time=" + std::to_string(t.limits.minutes),
+                                   "--mem=" + std::to_string(t.limits.mem_mb) + "M",
+                                   "--requeue",
+                                   "--open-mode=append",
+                                   "--output=" + f.slurm_output(),
+                                   "--chdir=" + f.run_dir()};
+  if (!opt_.account.empty()) argv.push_back("--account=" + opt_.account);
+  std::vector<std::string> excluded;
+  for (const auto& [node, n] : t.node_failures) {
+    if (n >= opt_.node_failures_to_exclude) excluded.push_back(node);
+  }
+  if (!excluded.empty()) argv.push_back("--exclude=" + join(excluded, ","));
+  for (const auto& o : opt_.extra_options) argv.push_back(o);
+  argv.push_back((fs::path(f.run_dir()) / "job.sh").string());
+  const CommandResult r = run_command(argv);
+  if (r.ok()) {
+    std::string out = trim(r.out);
+    if (auto semi = out.find(';'); semi != std::string::npos) out = out.substr(0, semi);
+    if (!out.empty() && std::all_of(out.begin(), out.end(), ::isdigit)) {
+      *slurm_id = out;
+      return Submit::kOk;
+    }
+    *message = "sbatch printed no job id (got '" + trim(r.out) + "')";
+    return Submit::kRefused;
+  }
+  *message = trim(r.message());
+  return slurm_unreachable_message(*message) ? Submit::kUnreachable : Submit::kRefused;
+}
+
+void SlurmExecutor::submit_loop() {
+  std::chrono::milliseconds backoff = opt_.poll_min;
+  for (;;) {
+    {
+      std::unique_lock lock(mu_);
+      cv_.wait(lock,
+               [&] { return stopping_ || static_cast<int>(tracked_.size()) < opt_.max_submitted; });
+      if (stopping_) return;
+    }
+    const auto id = s_->take_next();
+    if (!id) return;
+    auto start = s_->begin_run(*id);
+    if (!start) continue;
+    auto t = std::make_shared<Tracked>();
+    t->limits = slurm_limits(start->job, start->cost, opt_);
+    t->cell_updates = start->cost.cell_updates;
+    std::string slurm_id, message;
+    Submit outcome = Submit::kRefused;
+    try {
+      prepare_run_dir(*id, start->record.spec);
+      if (s_->cancel_requested(*id)) {
+        s_->end_cancelled(*id, "cancelled by request");
+        continue;
+      }
+      outcome = sbatch(*id, *t, t->limits.cpus, &slurm_id, &message);
+    } catch (const std::exception& e) {
+      message = std::string("cannot prepare its run directory: ") + e.what();
+    }
+    if (outcome == Submit::kUnreachable) {
+      log_warn("slurm_submit", {{"job", *id}, {"error", message}, {"state", "queued"}});
+      s_->end_requeued(*id, "queued again: Slurm did not take the job (" + message + ")");
+      std::unique_lock lock(mu_);
+      cv_.wait_for(lock, backoff, [&] { return stopping_; });
+      backoff = std::min(backoff * 2, opt_.poll_max);
+      continue;
+    }
+    backoff = opt_.poll_min;
+    if (outcome == Submit::kRefused) {
+      s_->end_failed(*id, "Slurm refused the batch job: " + message);
+      continue;
+    }
+    t->slurm_id = slurm_id;
+    try {
+      s_->store().set_slurm_job_id(*id, slurm_id, now_iso());
+    } catch (const std::exception& e) {
+      // Found again by its name (ms-<id>) after a restart; the poll records it.
+      log_error("slurm_record_id", {{"job", *id}, {"slurm_job_id", slurm_id}, {"error", e.what()}});
+    }
+    log_info("slurm_submitted", {{"job", *id},
+                                 {"slurm_job_id", slurm_id},
+                                 {"time_min", std::to_string(t->limits.minutes)},
+                                 {"mem_mb", std::to_string(t->limits.mem_mb)}});
+    {
+      std::lock_guard lock(mu_);
+      tracked_[*id] = t;
+      poll_interval_ = opt_.poll_min;
+      next_poll_ = std::min(next_poll_, Clock::now() + opt_.poll_min);
+    }
+    s_->report_progress(*id, v1::Progress());
+    if (s_->cancel_requested(*id)) cancel(*id);
+  }
+}
+
+void SlurmExecutor::cancel(const std::string& id) {
+  std::shared_ptr<Tracked> t;
+  {
+    std::lock_guard lock(mu_);
+    auto it = tracked_.find(id);
+    if (it == tracked_.end()) return;  // being submitted: the submit loop sees the token
+    t = it->second;
+    tracked_.erase(it);
+  }
+  cv_.notify_all();
+  std::string message = "cancelled by request";
+  if (!t->slurm_id.empty()) {
+    const CommandResult r = run_command({"scancel", t->slurm_id});
+    if (r.ok()) {
+      message += "; Slurm batch job " + t->slurm_id + " cancelled";
+    } else {
+      // Its result, should it still come, is not taken: the job has ended.
+      message += "; scancel " + t->slurm_id + " failed: " + trim(r.message());
+      log_warn("slurm_scancel",
+               {{"job", id}, {"slurm_job_id", t->slurm_id}, {"error", r.message()}});
+    }
+  }
+  s_->end_cancelled(id, message);
+}
+
+bool SlurmExecutor::read_files(const std::string& id, Tracked& t) {
+  const JobFiles f = files(id);
+  const int latest = latest_events_run(f);
+  if (latest > t.run) {
+    if (t.run >= 0 || t.reattached) {
+      s_->restart_run(id, t.reattached && t.run < 0
+                              ? "re-attached to Slurm batch job " + t.slurm_id +
+                                    " after a server restart; progress and frames read again"
+                              : "Slurm requeued batch job " + t.slurm_id + " (restart " +
+                                    std::to_string(latest) + "): the run starts again");
+    }
+    t.run = latest;
+    t.frames = 0;
+    t.tailer = std::make_unique<EventTailer>(f.events(latest));
+    if (latest > opt_.max_retries) {
+      if (!forget(id)) return true;
+      run_command({"scancel", t.slurm_id});
+      s_->end_failed(id, "Slurm requeued its batch job " + t.slurm_id + " " +
+                             std::to_string(latest) + " times (at most " +
+                             std::to_string(opt_.max_retries) + "); see " + f.run_dir());
+      return true;
+    }
+  }
+  if (t.tailer) {
+    for (auto& ev : t.tailer->read_new()) {
+      if (ev.has_progress()) s_->report_progress(id, ev.progress());
+      if (ev.has_frame()) s_->report_frame(id, t.frames++, ev.frame());
+    }
+  }
+  if (auto bytes = read_whole_file(f.result())) {
+    v1::JobResult result;
+    if (!result.ParseFromString(*bytes)) {
+      if (!forget(id)) return true;
+      s_->end_failed(id, "the result file " + f.result() + " is not readable");
+      return true;
+    }
+    if (!forget(id)) return true;
+    std::error_code ec;
+    const std::string h5 = fs::exists(f.fields(), ec) ? f.fields() : std::string();
+    s_->end_succeeded(id, result, h5);
+    // Its frames are in the database now.
+    for (int n = 0; n <= t.run; ++n) fs::remove(f.events(n), ec);
+    return true;
+  }
+  if (auto error = read_whole_file(f.error())) {
+    if (!forget(id)) return true;
+    s_->end_failed(id, *error);
+    return true;
+  }
+  return false;
+}
+
+void SlurmExecutor::files_loop() {
+  for (;;) {
+    std::vector<std::pair<std::string, std::shared_ptr<Tracked>>> jobs;
+    bool poll_due = false;
+    {
+      std::unique_lock lock(mu_);
+      cv_.wait_for(lock, opt_.files_interval, [&] { return stopping_; });
+      if (stopping_) return;
+      jobs.assign(tracked_.begin(), tracked_.end());
+      poll_due = !jobs.empty() && Clock::now() >= next_poll_;
+    }
+    for (auto& [id, t] : jobs) {
+      try {
+        if (s_->cancel_requested(id)) {
+          cancel(id);
+          continue;
+        }
+        read_files(id, *t);
+      } catch (const std::exception& e) {
+        log_warn("slurm_job_files", {{"job", id}, {"error", e.what()}});
+      }
+    }
+    if (poll_due) poll();
+  }
+}
+
+void SlurmExecutor::poll() {
+  // One call for every batch job of this user; the server's are those named ms-<job id>.
+  const CommandResult r =
+      run_command({"squeue", "-h", "-a", "-t", "all", "--me", "-o", "%i|%T|%N|%r|%j"});
+  std::vector<std::pair<std::string, std::shared_ptr<Tracked>>> jobs;
+  {
+    std::lock_guard lock(mu_);
+    jobs.assign(tracked_.begin(), tracked_.end());
+  }
+  if (!r.ok()) {
+    std::lock_guard lock(mu_);
+    if (!unreachable_) {
+      log_warn("slurm_unreachable", {{"error", trim(r.message())},
+                                     {"tracked", std::to_string(jobs.size())},
+                                     {"note", "jobs stay as they are; polling backs off"}});
+    }
+    unreachable_ = true;
+    poll_interval_ = std::min(poll_interval_ * 2, opt_.poll_max);
+    next_poll_ = Clock::now() + poll_interval_;
+    return;
+  }
+  struct Row {
+    std::string state, node, reason;
+  };
+  std::map<std::string, Row> by_id;
+  std::map<std::string, std::string> id_by_name;
+  std::istringstream in(r.out);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cols;
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, '|')) cols.push_back(trim(c));
+    if (cols.size() < 5) continue;
+    by_id[cols[0]] = Row{cols[1], cols[2], cols[3]};
+    // The newest batch job of a name (a resubmission has a higher id).
+    id_by_name[cols[4]] = cols[0];
+  }
+  bool changed = false;
+  for (auto& [id, t] : jobs) {
+    if (t->slurm_id.empty()) {
+      auto it = id_by_name.find("ms-" + id);
+      if (it == id_by_name.end()) {
+        // Slurm answered and has no batch job of this name: the server stopped before sbatch.
+        if (!forget(id)) continue;
+        s_->end_requeued(id, "queued again: the server stopped before it reached Slurm");
+        changed = true;
+        continue;
+      }
+      t->slurm_id = it->second;
+      s_->store().set_slurm_job_id(id, t->slurm_id, now_iso());
+    }
+    Row row;
+    if (auto it = by_id.find(t->slurm_id); it != by_id.end()) {
+      row = it->second;
+    } else {
+      // No longer listed (purged after MinJobAge, or Slurm's state was lost): ask for it alone.
+      const CommandResult one = run_command({"scontrol", "show", "job", t->slurm_id});
+      if (one.ok()) {
+        row = Row{scontrol_field(one.out, "JobState"), scontrol_field(one.out, "NodeList"),
+                  scontrol_field(one.out, "Reason")};
+      } else if (one.started && one.message().find("Invalid job id") != std::string::npos) {
+        row = Row{"GONE", "", "Slurm no longer knows the batch job"};
+      } else {
+        continue;  // Slurm did not answer: asked again at the next poll
+      }
+    }
+    if (row.state != t->state) {
+      changed = true;
+      log_info("slurm_state", {{"job", id},
+                               {"slurm_job_id", t->slurm_id},
+                               {"state", row.state},
+                               {"node", row.node},
+                               {"reason", row.reason}});
+      t->state = row.state;
+      t->ended_at = {};
+    }
+    if (row.state == "RUNNING" && !row.node.empty() && row.node != "(null)") t->node = row.node;
+    if (slurm_ended(row.state)) {
+      // The files first: the worker writes its result before the batch job ends.
+      if (read_files(id, *t)) continue;
+      if (t->ended_at == Clock::time_point{}) {
+        t->ended_at = Clock::now();
+        continue;
+      }
+      if (Clock::now() - t->ended_at < kFilesGrace) continue;
+      batch_job_ended(id, *t);
+      changed = true;
+    }
+  }
+  std::lock_guard lock(mu_);
+  if (unreachable_) log_info("slurm_reachable", {});
+  unreachable_ = false;
+  poll_interval_ = changed ? opt_.poll_min : std::min(poll_interval_ * 2, opt_.poll_max);
+  next_poll_ = Clock::now() + poll_interval_;
+}
+
+void SlurmExecutor::batch_job_ended(const std::string& id, Tracked& t) {
+  const JobFiles f = files(id);
+  const std::string where = t.node.empty() ? "" : " on " + t.node;
+  const std::string job = "its batch job " + t.slurm_id;
+  if (t.state == "TIMEOUT" || t.state == "DEADLINE") {
+    if (!forget(id)) return;
+    s_->end_failed(id, job + " reached its time limit of " + std::to_string(t.limits.minutes) +
+                           " min" + where + " (Slurm state " + t.state +
+                           "; the limit is the estimated run time of " +
+                           format_number(t.cell_updates) +
+                           " cell updates times slurm-time-margin, or slurm-time-limit)");
+    return;
+  }
+  if (t.state == "OUT_OF_MEMORY") {
+    if (!forget(id)) return;
+    s_->end_failed(id, job + " ran out of its memory limit of " + std::to_string(t.limits.mem_mb) +
+                           " MB" + where + " (raise slurm-mem)");
+    return;
+  }
+  if (t.state == "CANCELLED") {
+    if (!forget(id)) return;
+    s_->end_failed(id, job + " was cancelled outside mesoshock" + where +
+                           " (scancel or an administrator); submit the job again to run it");
+    return;
+  }
+  // A node that failed, a worker killed or lost: another run may succeed, elsewhere.
+  t.history.push_back(t.slurm_id + " " + t.state + where);
+  if (!t.node.empty()) ++t.node_failures[t.node];
+  if (t.submissions > opt_.max_retries) {
+    if (!forget(id)) return;
+    s_->end_failed(id, "no result after " + std::to_string(t.submissions) + " batch jobs (" +
+                           join(t.history, ", ") + "); Slurm's output is in " + f.run_dir());
+    return;
+  }
+  std::string slurm_id, message;
+  Submit outcome = Submit::kRefused;
+  try {
+    prepare_run_dir(id, s_->store().get(id)->spec);
+    outcome = sbatch(id, t, t.limits.cpus, &slurm_id, &message);
+  } catch (const std::exception& e) {
+    message = e.what();
+  }
+  if (outcome == Submit::kUnreachable) {
+    if (!forget(id)) return;
+    s_->end_requeued(
+        id, "queued again after " + t.history.back() + ": Slurm did not take it (" + message + ")");
+    return;
+  }
+  if (outcome == Submit::kRefused) {
+    if (!forget(id)) return;
+    s_->end_failed(id, "Slurm refused the batch job submitted again after " + t.history.back() +
+                           ": " + message);
+    return;
+  }
+  const std::string previous = t.history.back();
+  ++t.submissions;
+  t.slurm_id = slurm_id;
+  t.state = "PENDING";
+  t.node.clear();
+  t.run = -1;
+  t.tailer.reset();
+  t.reattached = false;
+  t.ended_at = {};
+  s_->store().set_slurm_job_id(id, slurm_id, now_iso());
+  s_->restart_run(id, "submitted again to Slurm as batch job " + slurm_id + " after " + previous);
+}
+
+}  // namespace mesoshock::service
