@@ -1,0 +1,385 @@
+// mesoshock-server --executor slurm against a real one-host Slurm cluster (slurm_cluster.hpp):
+// results identical to the local pool's, Slurm's requeue and scancel, a server killed and
+// restarted mid-campaign, slurmd stopped mid-job, and a partition Slurm does not know. One
+// process (one cluster) for all of them: the cluster takes seconds to start and its ports are
+// fixed.
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "server_process.hpp"
+#include "slurm_cluster.hpp"
+#include "temp_dir.hpp"
+#include "test_specs.hpp"
+
+namespace mesoshock::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+SlurmCluster* g_cluster = nullptr;
+
+// The ports of the servers these tests start (the range given to the Slurm tests).
+constexpr int kSlurmServerPort = 51220;
+constexpr int kLocalServerPort = 51221;
+
+// A powder bed at the fast preset (3 x 2 particles, a fraction of a second each).
+v1::JobSpec fast_powder(std::uint64_t seed) {
+  v1::JobSpec s;
+  s.mutable_material()->set_name("ni-alloy-1");
+  s.set_porosity(0.4);
+  auto* d = s.add_sizes();
+  d->set_d_min_um(0.74);
+  d->set_d_max_um(0.88);
+  s.set_velocity_km_s(0.75);
+  s.set_particles_across(3);
+  s.set_particles_along(2);
+  s.set_fidelity(v1::FIDELITY_FAST);
+  s.set_seed(seed);
+  return s;
+}
+
+// A bed that runs for several seconds (16 x 8 particles at the standard preset: about 8 s on
+// one core of the reference machine), long enough to act on while it runs.
+v1::JobSpec long_powder(std::uint64_t seed = 1) {
+  v1::JobSpec s = fast_powder(seed);
+  s.set_particles_across(16);
+  s.set_particles_along(8);
+  s.set_fidelity(v1::FIDELITY_STANDARD);
+  return s;
+}
+
+std::string sql(const std::string& db, const std::string& query) {
+  sqlite3* h = nullptr;
+  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(h);
+    return "<open failed>";
+  }
+  sqlite3_busy_timeout(h, 5000);
+  sqlite3_stmt* st = nullptr;
+  std::string out = "<error>";
+  if (sqlite3_prepare_v2(h, query.c_str(), -1, &st, nullptr) == SQLITE_OK) {
+    out = "<none>";
+    if (sqlite3_step(st) == SQLITE_ROW) {
+      const auto* t = sqlite3_column_text(st, 0);
+      out = t ? reinterpret_cast<const char*>(t) : "<null>";
+    }
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(h);
+  return out;
+}
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+class SlurmExecutorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!g_cluster) GTEST_SKIP() << SlurmCluster::unavailable();
+  }
+
+  TempDir dir;
+  std::string data(const std::string& name = "slurm") const { return dir.file(name); }
+  std::string db(const std::string& name = "slurm") const {
+    return dir.file(name + "/mesoshock.db");
+  }
+
+  std::unique_ptr<ServerProcess> start_slurm_server(const std::string& partition = "debug",
+                                                    const std::string& name = "slurm") {
+    return std::make_unique<ServerProcess>(
+        std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(kSlurmServerPort),
+                                 "--data-dir", data(name), "--stats-interval", "0", "--executor",
+                                 "slurm", "--slurm-partition", partition, "--slurm-poll-min", "0.5",
+                                 "--slurm-poll-max", "2"},
+        dir.file(name + ".log"));
+  }
+  std::unique_ptr<ServerProcess> start_local_server() {
+    return std::make_unique<ServerProcess>(
+        std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(kLocalServerPort),
+                                 "--data-dir", data("local"), "--stats-interval", "0", "--workers",
+                                 "2"},
+        dir.file("local.log"));
+  }
+
+  static v1::Job submit(v1::Mesoshock::Stub& stub, const v1::JobSpec& spec) {
+    v1::SubmitJobRequest req;
+    *req.mutable_spec() = spec;
+    v1::Job job;
+    auto ctx = context();
+    const grpc::Status st = stub.SubmitJob(ctx.get(), req, &job);
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return job;
+  }
+  static v1::Job get(v1::Mesoshock::Stub& stub, const std::string& id) {
+    v1::GetJobRequest req;
+    req.set_id(id);
+    v1::Job job;
+    auto ctx = context();
+    const grpc::Status st = stub.GetJob(ctx.get(), req, &job);
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return job;
+  }
+  // Polls until the job is in a terminal state (or `until` says so).
+  template <class Pred>
+  static v1::Job wait_job(v1::Mesoshock::Stub& stub, const std::string& id, Pred until,
+                          std::chrono::seconds timeout = 120s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    v1::Job j;
+    while (std::chrono::steady_clock::now() < deadline) {
+      j = get(stub, id);
+      if (until(j)) return j;
+      std::this_thread::sleep_for(100ms);
+    }
+    ADD_FAILURE() << "job " << id << " did not get there in time (is "
+                  << v1::JobState_Name(j.state()) << ")";
+    return j;
+  }
+  static v1::Job wait_end(v1::Mesoshock::Stub& stub, const std::string& id,
+                          std::chrono::seconds timeout = 120s) {
+    return wait_job(
+        stub, id, [](const v1::Job& j) { return j.state() >= v1::JOB_STATE_SUCCEEDED; }, timeout);
+  }
+  // Until Slurm runs the job's batch job and the worker has reported progress.
+  static v1::Job wait_running(v1::Mesoshock::Stub& stub, const std::string& id) {
+    return wait_job(stub, id, [](const v1::Job& j) {
+      return (j.state() == v1::JOB_STATE_RUNNING && j.progress().steps() > 0) ||
+             j.state() >= v1::JOB_STATE_SUCCEEDED;
+    });
+  }
+  static std::vector<v1::ProfileFrame> profiles(v1::Mesoshock::Stub& stub, const std::string& id) {
+    v1::GetProfilesRequest req;
+    req.set_id(id);
+    auto ctx = context();
+    auto reader = stub.GetProfiles(ctx.get(), req);
+    std::vector<v1::ProfileFrame> out;
+    v1::ProfileFrame f;
+    while (reader->Read(&f)) out.push_back(f);
+    EXPECT_TRUE(reader->Finish().ok());
+    return out;
+  }
+  // The result without what depends on where and how fast it ran.
+  static v1::JobResult physics(v1::JobResult r) {
+    r.mutable_stats()->clear_wall_s();
+    r.mutable_stats()->clear_cell_updates_per_s();
+    r.clear_hdf5_path();
+    return r;
+  }
+  // Slurm's state of a batch job, "" once it is no longer listed.
+  static std::string slurm_state(const std::string& slurm_id) {
+    return trimmed(shell("squeue -h -t all -j " + slurm_id + " -o %T").out);
+  }
+  // Batch jobs Slurm has had per name (squeue keeps ended ones for MinJobAge).
+  static std::map<std::string, int> batch_jobs_by_name() {
+    std::map<std::string, int> n;
+    std::istringstream in(shell("squeue -h -a -t all --me -o %j").out);
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty()) ++n[trimmed(line)];
+    }
+    return n;
+  }
+};
+
+// The same 20 powder specs through Slurm and through the local pool: every number of the result
+// and every profile frame identical to the bit (the same engine code on the same machine is
+// deterministic; only the wall time and the rate differ), and every job has its own Slurm id,
+// in its Job message and in the jobs table.
+TEST_F(SlurmExecutorTest, ResultsThroughSlurmAreIdenticalToTheLocalPool) {
+  constexpr int kJobs = 20;
+  auto slurm = start_slurm_server();
+  auto local = start_local_server();
+  auto ss = slurm->stub();
+  auto ls = local->stub();
+  std::vector<std::string> sid, lid;
+  for (int i = 0; i < kJobs; ++i) {
+    sid.push_back(submit(*ss, fast_powder(100 + i)).id());
+    lid.push_back(submit(*ls, fast_powder(100 + i)).id());
+  }
+  std::set<std::string> slurm_ids;
+  for (int i = 0; i < kJobs; ++i) {
+    const v1::Job a = wait_end(*ss, sid[i]);
+    const v1::Job b = wait_end(*ls, lid[i]);
+    ASSERT_EQ(a.state(), v1::JOB_STATE_SUCCEEDED) << a.error();
+    ASSERT_EQ(b.state(), v1::JOB_STATE_SUCCEEDED) << b.error();
+    EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(physics(a.result()),
+                                                                   physics(b.result())))
+        << "seed " << 100 + i << "\nslurm: " << physics(a.result()).ShortDebugString()
+        << "\nlocal: " << physics(b.result()).ShortDebugString();
+    const auto fa = profiles(*ss, sid[i]);
+    const auto fb = profiles(*ls, lid[i]);
+    ASSERT_EQ(fa.size(), fb.size());
+    ASSERT_GT(fa.size(), 0u);
+    for (size_t k = 0; k < fa.size(); ++k) {
+      EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(fa[k], fb[k]))
+          << "frame " << k << " of seed " << 100 + i;
+    }
+    EXPECT_FALSE(a.slurm_job_id().empty());
+    EXPECT_TRUE(b.slurm_job_id().empty());  // the local pool has none
+    EXPECT_EQ(sql(db(), "SELECT slurm_job_id FROM jobs WHERE id = '" + sid[i] + "'"),
+              a.slurm_job_id());
+    slurm_ids.insert(a.slurm_job_id());
+    // The fields file came back through the shared data directory.
+    EXPECT_TRUE(std::filesystem::exists(a.result().hdf5_path())) << a.result().hdf5_path();
+  }
+  EXPECT_EQ(slurm_ids.size(), static_cast<size_t>(kJobs));
+}
+
+// scontrol requeue of a running batch job: Slurm runs it again under the same id; the job is
+// counted once (one row, one success, one Slurm id), its frames are those of one run only.
+TEST_F(SlurmExecutorTest, ARequeuedBatchJobIsCountedOnceWithOneResult) {
+  auto server = start_slurm_server();
+  auto stub = server->stub();
+  const std::string id = submit(*stub, long_powder()).id();
+  const v1::Job running = wait_running(*stub, id);
+  ASSERT_EQ(running.state(), v1::JOB_STATE_RUNNING);
+  const std::string slurm_id = running.slurm_job_id();
+  ASSERT_FALSE(slurm_id.empty());
+  ASSERT_EQ(shell("scontrol requeue " + slurm_id).code, 0);
+  // Slurm holds a requeued job back for a while (BeginTime); let it start again now.
+  wait_job(
+      *stub, id, [&](const v1::Job&) { return slurm_state(slurm_id) == "PENDING"; }, 30s);
+  shell("scontrol update JobId=" + slurm_id + " StartTime=now");
+  const v1::Job done = wait_end(*stub, id);
+  ASSERT_EQ(done.state(), v1::JOB_STATE_SUCCEEDED) << done.error();
+  EXPECT_EQ(done.slurm_job_id(), slurm_id);  // the same batch job, not a second submission
+  EXPECT_EQ(batch_jobs_by_name()["ms-" + id], 1);
+  EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM jobs"), "1");
+  EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM job_events WHERE job_id = '" + id +
+                          "' AND state = 'succeeded'"),
+            "1");
+  EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM job_events WHERE job_id = '" + id +
+                          "' AND message LIKE 'Slurm requeued batch job%'"),
+            "1");
+  // Frames of one run: as many as the spec's frames, numbered from 0 without a gap.
+  const auto frames = profiles(*stub, id);
+  EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM profile_frames WHERE job_id = '" + id + "'"),
+            std::to_string(frames.size()));
+  EXPECT_EQ(sql(db(), "SELECT MAX(seq) + 1 FROM profile_frames WHERE job_id = '" + id + "'"),
+            std::to_string(frames.size()));
+  for (size_t k = 1; k < frames.size(); ++k) {
+    EXPECT_GT(frames[k].time_us(), frames[k - 1].time_us()) << "frame " << k;
+  }
+}
+
+// mesoshock cancel of a running job: the batch job leaves squeue's pending and running ones
+// (scancel), and the job is cancelled.
+TEST_F(SlurmExecutorTest, CancelOfARunningJobCancelsItsBatchJob) {
+  auto server = start_slurm_server();
+  auto stub = server->stub();
+  const std::string id = submit(*stub, long_powder(2)).id();
+  const v1::Job running = wait_running(*stub, id);
+  ASSERT_EQ(running.state(), v1::JOB_STATE_RUNNING);
+  const std::string slurm_id = running.slurm_job_id();
+  ASSERT_EQ(slurm_state(slurm_id), "RUNNING");
+  const CliRun c = cli("cancel " + id + " --server " + server->address(), dir.file("cli.err"));
+  EXPECT_EQ(c.code, 0) << read_text(dir.file("cli.err"));
+  EXPECT_EQ(get(*stub, id).state(), v1::JOB_STATE_CANCELLED);
+  // Gone from the pending and running batch jobs within seconds (scancel is asynchronous).
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline &&
+         !trimmed(shell("squeue -h -t PD,R,CG -j " + slurm_id).out).empty()) {
+    std::this_thread::sleep_for(200ms);
+  }
+  EXPECT_EQ(trimmed(shell("squeue -h -t PD,R,CG -j " + slurm_id).out), "");
+  EXPECT_EQ(slurm_state(slurm_id), "CANCELLED");
+}
+
+// The server SIGKILLed while a campaign runs in Slurm, then started again on the same data:
+// it re-attaches to its batch jobs by their ids; every job succeeds once and Slurm has had
+// exactly one batch job per job.
+TEST_F(SlurmExecutorTest, AServerKilledMidCampaignLosesNothingAndSubmitsNothingTwice) {
+  constexpr int kJobs = 6;
+  std::vector<std::string> ids;
+  {
+    auto server = start_slurm_server();
+    auto stub = server->stub();
+    for (int i = 0; i < kJobs; ++i) {
+      v1::JobSpec s = long_powder(200 + i);
+      s.set_particles_across(8);  // about 2 s each
+      s.set_particles_along(4);
+      ids.push_back(submit(*stub, s).id());
+    }
+    wait_running(*stub, ids.front());
+    server->signal(SIGKILL);
+    EXPECT_EQ(server->wait(), 128 + SIGKILL);
+  }
+  auto server = start_slurm_server();
+  auto stub = server->stub();
+  const auto names = batch_jobs_by_name();
+  for (const auto& id : ids) {
+    const v1::Job j = wait_end(*stub, id);
+    EXPECT_EQ(j.state(), v1::JOB_STATE_SUCCEEDED) << id << ": " << j.error();
+    EXPECT_FALSE(j.slurm_job_id().empty());
+  }
+  const auto after = batch_jobs_by_name();
+  for (const auto& id : ids) EXPECT_EQ(after.count("ms-" + id) ? after.at("ms-" + id) : 0, 1) << id;
+  EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM jobs WHERE state = 'succeeded'"),
+            std::to_string(kJobs));
+  EXPECT_EQ(sql(db(), "SELECT COUNT(DISTINCT slurm_job_id) FROM jobs"), std::to_string(kJobs));
+  (void)names;
+}
+
+// slurmd stopped while a job runs and started again: the job ends (succeeded, or failed with
+// a reason), never left running.
+TEST_F(SlurmExecutorTest, SlurmdStoppedMidJobNeverLeavesTheJobRunning) {
+  auto server = start_slurm_server();
+  auto stub = server->stub();
+  const std::string id = submit(*stub, long_powder(3)).id();
+  ASSERT_EQ(wait_running(*stub, id).state(), v1::JOB_STATE_RUNNING);
+  g_cluster->stop_slurmd();
+  std::this_thread::sleep_for(3s);
+  // The server keeps serving meanwhile.
+  EXPECT_EQ(health_status(server->channel()), 1);
+  g_cluster->start_slurmd();
+  const v1::Job j = wait_end(*stub, id, 150s);
+  ASSERT_GE(j.state(), v1::JOB_STATE_SUCCEEDED) << "still " << v1::JobState_Name(j.state());
+  if (j.state() != v1::JOB_STATE_SUCCEEDED) {
+    EXPECT_FALSE(j.error().empty());
+  } else {
+    EXPECT_TRUE(j.has_result());
+  }
+}
+
+// A partition Slurm does not know: the server starts and serves; the job fails with sbatch's
+// own message; later calls are answered.
+TEST_F(SlurmExecutorTest, ABadPartitionFailsTheJobWithSlurmsMessage) {
+  auto server = start_slurm_server("no-such-partition", "badpart");
+  auto stub = server->stub();
+  const std::string id = submit(*stub, fast_powder(1)).id();
+  const v1::Job j = wait_end(*stub, id, 30s);
+  EXPECT_EQ(j.state(), v1::JOB_STATE_FAILED);
+  // sbatch's words for it (Slurm 22.05: "invalid partition specified: no-such-partition").
+  EXPECT_NE(j.error().find("nvalid partition"), std::string::npos) << j.error();
+  EXPECT_EQ(health_status(server->channel()), 1);
+  v1::ListMaterialsRequest req;
+  v1::ListMaterialsResponse resp;
+  auto ctx = context();
+  EXPECT_TRUE(stub->ListMaterials(ctx.get(), req, &resp).ok());
+  EXPECT_GT(resp.materials_size(), 0);
+}
+
+}  // namespace
+}  // namespace mesoshock::test
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  std::unique_ptr<mesoshock::test::SlurmCluster> cluster;
+  const std::string why = mesoshock::test::SlurmCluster::unavailable();
+  if (why.empty()) {
+    cluster = std::make_unique<mesoshock::test::SlurmCluster>();
+    mesoshock::test::g_cluster = cluster.get();
+  } else {
+    std::fprintf(stderr, "Slurm tests skipped: %s\n", why.c_str());
+  }
+  const int rc = RUN_ALL_TESTS();
+  mesoshock::test::g_cluster = nullptr;
+  cluster.reset();
+  return rc;
+}
