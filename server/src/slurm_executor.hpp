@@ -64,9 +64,9 @@ struct SlurmLimits {
 
 // Engine throughput and memory for the derived limits (docs/cluster.md, "Sizing"): a core of a
 // cluster node is taken to do at least kSlurmCellUpdatesPerCoreSecond cell updates per second
-// (the reference machine does 2 to 4 times that), a job to need kSlurmBytesPerCell per mesh
-// cell (the solver state, frames and the fields written; measured near 300) over a base of
-// kSlurmBaseBytes (the process, HDF5, the material library).
+// (about 1.0e6 measured on the 2-core test machine), a job to need kSlurmBytesPerCell per mesh
+// cell (the solver state, frames and the fields written; measured near 300) twice over, above
+// a base of kSlurmBaseBytes (the process, HDF5, the material library; measured near 21 MB).
 inline constexpr double kSlurmCellUpdatesPerCoreSecond = 5.0e5;
 inline constexpr double kSlurmBytesPerCell = 1024;
 inline constexpr double kSlurmBaseBytes = 256.0 * 1024 * 1024;

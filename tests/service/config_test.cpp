@@ -114,6 +114,34 @@ TEST(ConfigTest, ErrorsNameTheKeyAndWhereItCameFrom) {
   EXPECT_THROW(parse_config_text("{\"workers\": [1]}", "f"), ConfigError);
 }
 
+// The Slurm executor's keys: the executor is local unless asked, slurm needs a partition, the
+// extra sbatch options are split into words in the order given, and the bounds are named.
+TEST(ConfigTest, SlurmExecutorKeys) {
+  EXPECT_EQ(resolve_config({}, {}, {}).executor, "local");
+  const ServerConfig c = resolve_config(
+      {{"executor", "slurm"}, {"slurm-partition", "compute"}}, {},
+      {{"slurm-option", "--qos=high  --constraint=avx2"}, {"slurm-time-margin", "4"}});
+  EXPECT_EQ(c.executor, "slurm");
+  EXPECT_EQ(c.slurm_partition, "compute");
+  EXPECT_EQ(c.slurm_options, (std::vector<std::string>{"--qos=high", "--constraint=avx2"}));
+  EXPECT_EQ(c.slurm_time_margin, 4.0);
+  EXPECT_EQ(c.slurm_max_retries, 3);
+  auto message = [](const Layer& flags) {
+    try {
+      resolve_config(flags, {}, {});
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message({{"executor", "pbs"}}), "--executor must be local or slurm (got 'pbs')");
+  EXPECT_EQ(message({{"executor", "slurm"}}),
+            "executor slurm needs slurm-partition: the partition its batch jobs go to "
+            "(--slurm-partition P)");
+  EXPECT_EQ(message({{"slurm-time-margin", "0.5"}}),
+            "--slurm-time-margin must be a number in [1, 1000] (got '0.5')");
+}
+
 TEST(ConfigTest, LoopbackAddresses) {
   EXPECT_TRUE(is_loopback_address("127.0.0.1:50051"));
   EXPECT_TRUE(is_loopback_address("127.0.0.1:0"));

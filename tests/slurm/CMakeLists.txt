@@ -15,3 +15,7 @@ target_compile_definitions(slurm_executor_test PRIVATE
 add_dependencies(slurm_executor_test mesoshock-server mesoshock)
 add_test(NAME slurm_executor_test COMMAND slurm_executor_test)
 set_tests_properties(slurm_executor_test PROPERTIES LABELS slurm TIMEOUT 400 RUN_SERIAL TRUE)
+# Without a cluster: the run directory's files, the derived limits, sbatch's messages.
+mesoshock_add_test(slurm_files_test SOURCES slurm_files_test.cpp LIBS mesoshock_service
+                   LABELS service)
+target_include_directories(slurm_files_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/service)

@@ -104,6 +104,15 @@ class SlurmCluster {
     stop(slurmd_);
     slurmd_ = -1;
   }
+  // The controller stopped and started again from its saved state (the jobs it had).
+  void stop_slurmctld() {
+    stop(slurmctld_);
+    slurmctld_ = -1;
+  }
+  void start_slurmctld() {
+    slurmctld_ = spawn({"slurmctld", "-D", "-f", conf()}, dir_.file("log/slurmctld.out"));
+    wait_until([&] { return shell("sinfo -h -o %T").code == 0; }, "slurmctld to answer", 60);
+  }
 
   std::string conf() const { return dir_.file("slurm.conf"); }
   std::string log_dir() const { return dir_.file("log"); }

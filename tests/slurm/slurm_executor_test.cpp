@@ -365,6 +365,30 @@ TEST_F(SlurmExecutorTest, ABadPartitionFailsTheJobWithSlurmsMessage) {
   EXPECT_GT(resp.materials_size(), 0);
 }
 
+// The controller down: sbatch cannot reach it, so the job stays queued (with the reason in its
+// events) and the server keeps serving; once the controller is back the job runs and succeeds.
+TEST_F(SlurmExecutorTest, WithTheControllerDownJobsStayQueuedAndRunWhenItIsBack) {
+  auto server = start_slurm_server();
+  auto stub = server->stub();
+  g_cluster->stop_slurmctld();
+  const std::string id = submit(*stub, fast_powder(7)).id();
+  const std::string requeued = "SELECT COUNT(*) FROM job_events WHERE job_id = '" + id +
+                               "' AND message LIKE 'queued again: Slurm did not take the job%'";
+  const auto deadline = std::chrono::steady_clock::now() + 90s;
+  while (std::chrono::steady_clock::now() < deadline && sql(db(), requeued) == "0") {
+    std::this_thread::sleep_for(200ms);
+  }
+  EXPECT_NE(sql(db(), requeued), "0");
+  const v1::Job waiting = get(*stub, id);
+  EXPECT_NE(waiting.state(), v1::JOB_STATE_FAILED) << waiting.error();
+  EXPECT_TRUE(waiting.error().empty()) << waiting.error();
+  EXPECT_EQ(health_status(server->channel()), 1);
+  g_cluster->start_slurmctld();
+  const v1::Job j = wait_end(*stub, id, 150s);
+  EXPECT_EQ(j.state(), v1::JOB_STATE_SUCCEEDED) << j.error();
+  EXPECT_FALSE(j.slurm_job_id().empty());
+}
+
 }  // namespace
 }  // namespace mesoshock::test
 
