@@ -379,6 +379,17 @@ std::uint64_t Scheduler::wait_change(const std::string& id, std::uint64_t seen,
   return current();
 }
 
+std::optional<std::string> Scheduler::try_take_next() {
+  std::lock_guard lock(mu_);
+  if (stopping_ || opt_.paused || !shortages_.empty() || queue_.empty()) return std::nullopt;
+  auto it = queue_.begin();
+  std::string id = it->id;
+  queued_ids_.erase(id);
+  queue_.erase(it);
+  running_[id] = std::make_shared<LiveJob>();
+  return id;
+}
+
 std::optional<std::string> Scheduler::take_next() {
   std::unique_lock lock(mu_);
   work_cv_.wait(

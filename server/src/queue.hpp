@@ -139,6 +139,8 @@ class Scheduler {
   // Blocks until a job may start (not paused, the disks have room, the queue not empty) and
   // takes it out of the queue as running in memory; nothing once the scheduler stops.
   std::optional<std::string> take_next();
+  // take_next without waiting: nothing when no job may start now.
+  std::optional<std::string> try_take_next();
   // The local pool's run of a job taken with take_next, in this thread.
   void run_in_process(const std::string& id);
   // A job taken with take_next, made ready to run elsewhere: the disks checked, the row marked

@@ -98,15 +98,26 @@ bool slurm_unreachable_message(const std::string& m) {
 
 void slurm_startup_checks(const SlurmOptions& o, const std::string& data_dir) {
   const CommandResult v = run_command({"sbatch", "--version"}, std::chrono::seconds(10));
-  if (!v.ok()) {
+  if (!v.started) {
     throw std::runtime_error("--executor slurm: sbatch cannot be run (" + v.message() +
                              "); install Slurm's client commands on this host (slurm-client)");
+  }
+  if (!v.ok()) {
+    throw std::runtime_error("--executor slurm: sbatch --version failed: " + trim(v.message()) +
+                             " (Slurm's configuration must be readable on this host: "
+                             "/etc/slurm/slurm.conf, or SLURM_CONF)");
   }
   if (!fs::exists(o.worker_binary)) {
     throw std::runtime_error("--executor slurm: the worker binary " + o.worker_binary +
                              " does not exist (slurm-worker names the mesoshock binary the "
                              "batch jobs run)");
   }
+  std::string extra;
+  for (const auto& w : o.extra_options) extra += (extra.empty() ? "" : " ") + w;
+  log_info("slurm_executor", {{"sbatch", trim(v.out)},
+                              {"worker", o.worker_binary},
+                              {"account", o.account},
+                              {"sbatch_options", extra}});
   const CommandResult p =
       run_command({"scontrol", "show", "partition", o.partition}, std::chrono::seconds(10));
   if (p.ok()) {
@@ -192,6 +203,18 @@ std::vector<std::string> SlurmExecutor::reattach(Scheduler& s,
 
 void SlurmExecutor::start(Scheduler& s) {
   s_ = &s;
+  const CommandResult c = run_command({"scontrol", "show", "config"}, std::chrono::seconds(10));
+  std::istringstream in(c.out);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("MaxArraySize", 0) != 0) continue;
+    const auto eq = line.find('=');
+    try {
+      if (eq != std::string::npos) max_array_size_ = std::max(1, std::stoi(line.substr(eq + 1)));
+    } catch (const std::exception&) {
+    }
+  }
+  log_info("slurm_arrays", {{"max_array_size", std::to_string(max_array_size_)},
+                            {"source", c.ok() ? "scontrol show config" : "Slurm's default"}});
   submit_thread_ = std::thread([this] { submit_loop(); });
   files_thread_ = std::thread([this] { files_loop(); });
 }
@@ -223,6 +246,7 @@ void SlurmExecutor::prepare_run_dir(const std::string& id, const v1::JobSpec& sp
   // next look at the files takes it. Events and errors of earlier runs go.
   std::error_code ec;
   fs::remove(f.error(), ec);
+  fs::remove(fs::path(f.run_dir()) / "array", ec);
   for (int n = 0; n <= std::max(0, latest_events_run(f)); ++n) fs::remove(f.events(n), ec);
   write_file_atomically(f.spec(), spec_to_json(spec));
   const std::string script = "#!/bin/sh\n# mesoshock job " + id + "\nexec " +
@@ -233,22 +257,15 @@ void SlurmExecutor::prepare_run_dir(const std::string& id, const v1::JobSpec& sp
   ::chmod(path.c_str(), 0755);
 }
 
-SlurmExecutor::Submit SlurmExecutor::sbatch(const std::string& id, const Tracked& t, int cpus,
-                                            std::string* slurm_id, std::string* message) {
-  const JobFiles f = files(id);
-  std::vector<std::string> argv = {"sbatch",
-                                   "--parsable",
-                                   "--job-name=ms-" + id,
-                                   "--partition=" + opt_.partition,
+std::vector<std::string> SlurmExecutor::sbatch_options(const Tracked& t) const {
+  std::vector<std::string> argv = {"--partition=" + opt_.partition,
                                    "--nodes=1",
                                    "--ntasks=1",
-                                   "--cpus-per-task=" + std::to_string(cpus),
+                                   "--cpus-per-task=" + std::to_string(t.limits.cpus),
                                    "--time=" + std::to_string(t.limits.minutes),
                                    "--mem=" + std::to_string(t.limits.mem_mb) + "M",
                                    "--requeue",
-                                   "--open-mode=append",
-                                   "--output=" + f.slurm_output(),
-                                   "--chdir=" + f.run_dir()};
+                                   "--open-mode=append"};
   if (!opt_.account.empty()) argv.push_back("--account=" + opt_.account);
   std::vector<std::string> excluded;
   for (const auto& [node, n] : t.node_failures) {
@@ -256,7 +273,11 @@ SlurmExecutor::Submit SlurmExecutor::sbatch(const std::string& id, const Tracked
   }
   if (!excluded.empty()) argv.push_back("--exclude=" + join(excluded, ","));
   for (const auto& o : opt_.extra_options) argv.push_back(o);
-  argv.push_back((fs::path(f.run_dir()) / "job.sh").string());
+  return argv;
+}
+
+SlurmExecutor::Submit SlurmExecutor::run_sbatch(std::vector<std::string> argv,
+                                                std::string* slurm_id, std::string* message) {
   const CommandResult r = run_command(argv);
   if (r.ok()) {
     std::string out = trim(r.out);
@@ -272,66 +293,166 @@ SlurmExecutor::Submit SlurmExecutor::sbatch(const std::string& id, const Tracked
   return slurm_unreachable_message(*message) ? Submit::kUnreachable : Submit::kRefused;
 }
 
+SlurmExecutor::Submit SlurmExecutor::sbatch(const std::string& id, const Tracked& t,
+                                            std::string* slurm_id, std::string* message) {
+  const JobFiles f = files(id);
+  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=ms-" + id,
+                                   "--output=" + f.slurm_output(), "--chdir=" + f.run_dir()};
+  for (auto& o : sbatch_options(t)) argv.push_back(std::move(o));
+  argv.push_back((fs::path(f.run_dir()) / "job.sh").string());
+  return run_sbatch(std::move(argv), slurm_id, message);
+}
+
+std::optional<SlurmExecutor::Ready> SlurmExecutor::make_ready(const std::string& id) {
+  auto start = s_->begin_run(id);
+  if (!start) return std::nullopt;
+  Ready r{id, std::make_shared<Tracked>()};
+  r.tracked->limits = slurm_limits(start->job, start->cost, opt_);
+  r.tracked->cell_updates = start->cost.cell_updates;
+  try {
+    prepare_run_dir(id, start->record.spec);
+  } catch (const std::exception& e) {
+    s_->end_failed(id, std::string("cannot prepare its run directory: ") + e.what());
+    return std::nullopt;
+  }
+  if (s_->cancel_requested(id)) {
+    s_->end_cancelled(id, "cancelled by request");
+    return std::nullopt;
+  }
+  return r;
+}
+
 void SlurmExecutor::submit_loop() {
-  std::chrono::milliseconds backoff = opt_.poll_min;
   for (;;) {
+    int room = 0;
     {
       std::unique_lock lock(mu_);
+      cv_.wait_for(lock, backoff_, [&] { return stopping_; });
       cv_.wait(lock,
                [&] { return stopping_ || static_cast<int>(tracked_.size()) < opt_.max_submitted; });
       if (stopping_) return;
+      room = opt_.max_submitted - static_cast<int>(tracked_.size());
     }
-    const auto id = s_->take_next();
-    if (!id) return;
-    auto start = s_->begin_run(*id);
-    if (!start) continue;
-    auto t = std::make_shared<Tracked>();
-    t->limits = slurm_limits(start->job, start->cost, opt_);
-    t->cell_updates = start->cost.cell_updates;
-    std::string slurm_id, message;
-    Submit outcome = Submit::kRefused;
-    try {
-      prepare_run_dir(*id, start->record.spec);
-      if (s_->cancel_requested(*id)) {
-        s_->end_cancelled(*id, "cancelled by request");
+    const auto first = s_->take_next();
+    if (!first) return;
+    std::vector<Ready> batch;
+    if (auto r = make_ready(*first)) batch.push_back(std::move(*r));
+    // A campaign arrives as a burst of submissions: the rest of it is waited for briefly, to
+    // go in with the first as one job array.
+    const auto until = Clock::now() + opt_.array_gather;
+    const size_t cap = static_cast<size_t>(std::max(1, std::min(room, max_array_size_)));
+    while (batch.size() < cap) {
+      if (auto next = s_->try_take_next()) {
+        if (auto r = make_ready(*next)) batch.push_back(std::move(*r));
         continue;
       }
-      outcome = sbatch(*id, *t, t->limits.cpus, &slurm_id, &message);
-    } catch (const std::exception& e) {
-      message = std::string("cannot prepare its run directory: ") + e.what();
+      if (Clock::now() >= until) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    if (outcome == Submit::kUnreachable) {
-      log_warn("slurm_submit", {{"job", *id}, {"error", message}, {"state", "queued"}});
-      s_->end_requeued(*id, "queued again: Slurm did not take the job (" + message + ")");
-      std::unique_lock lock(mu_);
-      cv_.wait_for(lock, backoff, [&] { return stopping_; });
-      backoff = std::min(backoff * 2, opt_.poll_max);
-      continue;
+    if (batch.size() == 1) {
+      submit_one(batch.front());
+    } else if (batch.size() > 1) {
+      submit_array(batch);
     }
-    backoff = opt_.poll_min;
-    if (outcome == Submit::kRefused) {
-      s_->end_failed(*id, "Slurm refused the batch job: " + message);
-      continue;
+  }
+}
+
+void SlurmExecutor::submit_one(Ready& r) {
+  std::string slurm_id, message;
+  const Submit outcome = sbatch(r.id, *r.tracked, &slurm_id, &message);
+  submitted({r}, outcome, {slurm_id}, message);
+}
+
+void SlurmExecutor::submit_array(std::vector<Ready>& batch) {
+  // One array for the batch, its limits the largest of its jobs'. Task i runs the job on line
+  // i + 1 of the list; each run directory names its array and task, so that a server stopped
+  // before it recorded the ids finds the tasks again by the array's name.
+  const std::string first = batch.front().id;
+  const fs::path dir = fs::path(s_->jobs_dir()) / "arrays";
+  Tracked limits;
+  std::string list;
+  std::string message;
+  try {
+    fs::create_directories(dir);
+    for (size_t i = 0; i < batch.size(); ++i) {
+      const Tracked& t = *batch[i].tracked;
+      limits.limits.minutes = std::max(limits.limits.minutes, t.limits.minutes);
+      limits.limits.mem_mb = std::max(limits.limits.mem_mb, t.limits.mem_mb);
+      limits.limits.cpus = std::max(limits.limits.cpus, t.limits.cpus);
+      const JobFiles f = files(batch[i].id);
+      list += f.run_dir() + "\n";
+      write_file_atomically((fs::path(f.run_dir()) / "array").string(),
+                            first + " " + std::to_string(i) + "\n");
     }
-    t->slurm_id = slurm_id;
+    const std::string list_path = (dir / (first + ".list")).string();
+    write_file_atomically(list_path, list);
+    const std::string script_path = (dir / (first + ".sh")).string();
+    write_file_atomically(script_path, "#!/bin/sh\n# mesoshock job array " + first +
+                                           ": task i runs the job of line i + 1 of the list\n"
+                                           "dir=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " +
+                                           shell_quote(list_path) + ")\nexec " +
+                                           shell_quote(opt_.worker_binary) + " worker \"$dir\"\n");
+    ::chmod(script_path.c_str(), 0755);
+    std::vector<std::string> argv = {"sbatch",
+                                     "--parsable",
+                                     "--job-name=ms-array-" + first,
+                                     "--array=0-" + std::to_string(batch.size() - 1),
+                                     "--output=" + (dir / (first + "-%a.out")).string(),
+                                     "--chdir=" + s_->jobs_dir()};
+    for (auto& o : sbatch_options(limits)) argv.push_back(std::move(o));
+    argv.push_back(script_path);
+    std::string array_id;
+    const Submit outcome = run_sbatch(std::move(argv), &array_id, &message);
+    std::vector<std::string> ids;
+    for (size_t i = 0; i < batch.size(); ++i) ids.push_back(array_id + "_" + std::to_string(i));
+    submitted(batch, outcome, ids, message);
+  } catch (const std::exception& e) {
+    submitted(batch, Submit::kRefused, {}, std::string("cannot write the job array: ") + e.what());
+  }
+}
+
+void SlurmExecutor::submitted(const std::vector<Ready>& jobs, Submit outcome,
+                              const std::vector<std::string>& slurm_ids,
+                              const std::string& message) {
+  if (outcome == Submit::kUnreachable) {
+    for (const auto& r : jobs) {
+      log_warn("slurm_submit", {{"job", r.id}, {"error", message}, {"state", "queued"}});
+      s_->end_requeued(r.id, "queued again: Slurm did not take the job (" + message + ")");
+    }
+    std::lock_guard lock(mu_);
+    backoff_ = std::min(std::max(backoff_ * 2, opt_.poll_min), opt_.poll_max);
+    return;
+  }
+  {
+    std::lock_guard lock(mu_);
+    backoff_ = std::chrono::milliseconds(0);
+  }
+  if (outcome == Submit::kRefused) {
+    for (const auto& r : jobs) s_->end_failed(r.id, "Slurm refused the batch job: " + message);
+    return;
+  }
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const Ready& r = jobs[i];
+    r.tracked->slurm_id = slurm_ids[i];
     try {
-      s_->store().set_slurm_job_id(*id, slurm_id, now_iso());
+      s_->store().set_slurm_job_id(r.id, slurm_ids[i], now_iso());
     } catch (const std::exception& e) {
-      // Found again by its name (ms-<id>) after a restart; the poll records it.
-      log_error("slurm_record_id", {{"job", *id}, {"slurm_job_id", slurm_id}, {"error", e.what()}});
+      // Found again by its name after a restart; the poll records it.
+      log_error("slurm_record_id",
+                {{"job", r.id}, {"slurm_job_id", slurm_ids[i]}, {"error", e.what()}});
     }
-    log_info("slurm_submitted", {{"job", *id},
-                                 {"slurm_job_id", slurm_id},
-                                 {"time_min", std::to_string(t->limits.minutes)},
-                                 {"mem_mb", std::to_string(t->limits.mem_mb)}});
+    log_info("slurm_submitted", {{"job", r.id},
+                                 {"slurm_job_id", slurm_ids[i]},
+                                 {"time_min", std::to_string(r.tracked->limits.minutes)},
+                                 {"mem_mb", std::to_string(r.tracked->limits.mem_mb)}});
     {
       std::lock_guard lock(mu_);
-      tracked_[*id] = t;
+      tracked_[r.id] = r.tracked;
       poll_interval_ = opt_.poll_min;
       next_poll_ = std::min(next_poll_, Clock::now() + opt_.poll_min);
     }
-    s_->report_progress(*id, v1::Progress());
-    if (s_->cancel_requested(*id)) cancel(*id);
+    s_->report_progress(r.id, v1::Progress());
+    if (s_->cancel_requested(r.id)) cancel(r.id);
   }
 }
 
@@ -441,7 +562,7 @@ void SlurmExecutor::files_loop() {
 void SlurmExecutor::poll() {
   // One call for every batch job of this user; the server's are those named ms-<job id>.
   const CommandResult r =
-      run_command({"squeue", "-h", "-a", "-t", "all", "--me", "-o", "%i|%T|%N|%r|%j"});
+      run_command({"squeue", "-h", "-a", "-r", "-t", "all", "--me", "-o", "%i|%T|%N|%r|%j"});
   std::vector<std::pair<std::string, std::shared_ptr<Tracked>>> jobs;
   {
     std::lock_guard lock(mu_);
@@ -478,8 +599,21 @@ void SlurmExecutor::poll() {
   }
   bool changed = false;
   for (auto& [id, t] : jobs) {
+    std::string by_name_task;
     if (t->slurm_id.empty()) {
-      auto it = id_by_name.find("ms-" + id);
+      // A job array's task: the run directory names the array and the task.
+      std::string name = "ms-" + id, task;
+      if (auto a = read_whole_file((fs::path(files(id).run_dir()) / "array").string())) {
+        std::istringstream words(*a);
+        std::string first;
+        words >> first >> task;
+        name = "ms-array-" + first;
+      }
+      auto it = id_by_name.find(name);
+      if (it != id_by_name.end() && !task.empty()) {
+        const std::string array_id = it->second.substr(0, it->second.find('_'));
+        by_name_task = array_id + "_" + task;
+      }
       if (it == id_by_name.end()) {
         // Slurm answered and has no batch job of this name: the server stopped before sbatch.
         if (!forget(id)) continue;
@@ -487,7 +621,7 @@ void SlurmExecutor::poll() {
         changed = true;
         continue;
       }
-      t->slurm_id = it->second;
+      t->slurm_id = by_name_task.empty() ? it->second : by_name_task;
       s_->store().set_slurm_job_id(id, t->slurm_id, now_iso());
     }
     Row row;
@@ -573,7 +707,7 @@ void SlurmExecutor::batch_job_ended(const std::string& id, Tracked& t) {
   Submit outcome = Submit::kRefused;
   try {
     prepare_run_dir(id, s_->store().get(id)->spec);
-    outcome = sbatch(id, t, t.limits.cpus, &slurm_id, &message);
+    outcome = sbatch(id, t, &slurm_id, &message);
   } catch (const std::exception& e) {
     message = e.what();
   }

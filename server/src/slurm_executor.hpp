@@ -6,6 +6,8 @@
 //
 // Submission: sbatch --parsable, the job named ms-<job id>, with a time and memory limit from
 // the job's cost estimate and a margin (slurm_limits), --requeue, and the extra options given.
+// Jobs ready together (a campaign) go in as one job array, ms-array-<first job id>, of at most
+// MaxArraySize tasks and within slurm-max-submitted, its limits the largest of its jobs'.
 // sbatch refusing the job (a bad partition, account or limit) fails it with Slurm's message; a
 // controller that does not answer leaves it queued and submission backs off.
 //
@@ -28,6 +30,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -53,6 +56,9 @@ struct SlurmOptions {
   std::chrono::milliseconds poll_min{1000}, poll_max{30000};
   std::chrono::milliseconds files_interval{500};
   int node_failures_to_exclude = 2;
+  // Jobs ready within this time of each other (a campaign's burst of submissions) go in as one
+  // job array, of at most the cluster's MaxArraySize tasks.
+  std::chrono::milliseconds array_gather{300};
 };
 
 // What a batch job asks Slurm for.
@@ -114,7 +120,22 @@ class SlurmExecutor final : public Executor {
   void submit_loop();
   void files_loop();
   // sbatch for the job; fills slurm_id or message.
-  Submit sbatch(const std::string& id, const Tracked& t, int cpus, std::string* slurm_id,
+  // A job ready to be submitted: started (Scheduler::begin_run), its run directory written.
+  struct Ready {
+    std::string id;
+    std::shared_ptr<Tracked> tracked;
+  };
+  std::optional<Ready> make_ready(const std::string& id);
+  void submit_one(Ready& r);
+  void submit_array(std::vector<Ready>& batch);
+  // What became of a submission: handled the same for one job and an array.
+  void submitted(const std::vector<Ready>& jobs, Submit outcome,
+                 const std::vector<std::string>& slurm_ids, const std::string& message);
+  // sbatch options common to one job and an array: partition, account, limits, exclusions.
+  std::vector<std::string> sbatch_options(const Tracked& t) const;
+  Submit run_sbatch(std::vector<std::string> argv, std::string* slurm_id, std::string* message);
+  // sbatch for one job (its run directory's job.sh); fills slurm_id or message.
+  Submit sbatch(const std::string& id, const Tracked& t, std::string* slurm_id,
                 std::string* message);
   void prepare_run_dir(const std::string& id, const v1::JobSpec& spec);
   // Reads new events and the end files of one job; true when the job ended (it is forgotten).
@@ -133,7 +154,9 @@ class SlurmExecutor final : public Executor {
   bool stopping_ = false;
   std::chrono::steady_clock::time_point next_poll_{};
   std::chrono::milliseconds poll_interval_{0};
-  bool unreachable_ = false;  // squeue failed at the last poll
+  bool unreachable_ = false;              // squeue failed at the last poll
+  std::chrono::milliseconds backoff_{0};  // before the next submission, after Slurm was away
+  int max_array_size_ = 1001;             // the cluster's MaxArraySize (Slurm's default)
   std::thread submit_thread_, files_thread_;
 };
 

@@ -173,13 +173,23 @@ class SlurmExecutorTest : public ::testing::Test {
     return r;
   }
   // Slurm's state of a batch job, "" once it is no longer listed.
+  // Every batch job and array task id Slurm has had.
+  static std::set<std::string> batch_job_ids() {
+    std::set<std::string> ids;
+    std::istringstream in(shell("squeue -h -a -r -t all --me -o %i").out);
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty()) ids.insert(trimmed(line));
+    }
+    return ids;
+  }
   static std::string slurm_state(const std::string& slurm_id) {
     return trimmed(shell("squeue -h -t all -j " + slurm_id + " -o %T").out);
   }
-  // Batch jobs Slurm has had per name (squeue keeps ended ones for MinJobAge).
+  // Batch jobs (array tasks one by one) Slurm has had, per name (squeue keeps ended ones for
+  // MinJobAge).
   static std::map<std::string, int> batch_jobs_by_name() {
     std::map<std::string, int> n;
-    std::istringstream in(shell("squeue -h -a -t all --me -o %j").out);
+    std::istringstream in(shell("squeue -h -a -r -t all --me -o %j").out);
     for (std::string line; std::getline(in, line);) {
       if (!line.empty()) ++n[trimmed(line)];
     }
@@ -229,6 +239,11 @@ TEST_F(SlurmExecutorTest, ResultsThroughSlurmAreIdenticalToTheLocalPool) {
     EXPECT_TRUE(std::filesystem::exists(a.result().hdf5_path())) << a.result().hdf5_path();
   }
   EXPECT_EQ(slurm_ids.size(), static_cast<size_t>(kJobs));
+  // Submitted in a burst, they went in as job arrays (ids ARRAY_TASK): fewer sbatch calls than
+  // jobs.
+  std::set<std::string> submissions;
+  for (const auto& s : slurm_ids) submissions.insert(s.substr(0, s.find('_')));
+  EXPECT_LT(submissions.size(), static_cast<size_t>(kJobs));
 }
 
 // scontrol requeue of a running batch job: Slurm runs it again under the same id; the job is
@@ -297,6 +312,7 @@ TEST_F(SlurmExecutorTest, CancelOfARunningJobCancelsItsBatchJob) {
 TEST_F(SlurmExecutorTest, AServerKilledMidCampaignLosesNothingAndSubmitsNothingTwice) {
   constexpr int kJobs = 6;
   std::vector<std::string> ids;
+  const std::set<std::string> before = batch_job_ids();
   {
     auto server = start_slurm_server();
     auto stub = server->stub();
@@ -312,18 +328,25 @@ TEST_F(SlurmExecutorTest, AServerKilledMidCampaignLosesNothingAndSubmitsNothingT
   }
   auto server = start_slurm_server();
   auto stub = server->stub();
-  const auto names = batch_jobs_by_name();
   for (const auto& id : ids) {
     const v1::Job j = wait_end(*stub, id);
     EXPECT_EQ(j.state(), v1::JOB_STATE_SUCCEEDED) << id << ": " << j.error();
     EXPECT_FALSE(j.slurm_job_id().empty());
   }
-  const auto after = batch_jobs_by_name();
-  for (const auto& id : ids) EXPECT_EQ(after.count("ms-" + id) ? after.at("ms-" + id) : 0, 1) << id;
+  // Slurm has had exactly one batch job (or array task) per job since the test began, and
+  // they are the ones the jobs table names.
+  std::set<std::string> added;
+  for (const auto& b : batch_job_ids()) {
+    if (!before.count(b)) added.insert(b);
+  }
+  std::set<std::string> recorded;
+  for (const auto& id : ids) {
+    recorded.insert(sql(db(), "SELECT slurm_job_id FROM jobs WHERE id = '" + id + "'"));
+  }
+  EXPECT_EQ(added, recorded);
+  EXPECT_EQ(added.size(), static_cast<size_t>(kJobs));
   EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM jobs WHERE state = 'succeeded'"),
             std::to_string(kJobs));
-  EXPECT_EQ(sql(db(), "SELECT COUNT(DISTINCT slurm_job_id) FROM jobs"), std::to_string(kJobs));
-  (void)names;
 }
 
 // slurmd stopped while a job runs and started again: the job ends (succeeded, or failed with
