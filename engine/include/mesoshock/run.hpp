@@ -105,8 +105,11 @@ struct PowderRunResult {
   // paper's measure in Tables 2-17 (for E_int: at complete pore collapse, where the compacted
   // material is at rho >= rho_s, so it is rho/rho_s times the specific energy there).
   double e_int = 0, e_mkin = 0;
-  double e_int_per_mass = 0;   // J/kg, the specific internal energy at complete pore collapse
-  double e_d = 0;              // geometrically necessary energy, J/kg
+  double e_int_per_mass = 0;  // J/kg, the specific internal energy at complete pore collapse
+  double e_d = 0;             // geometrically necessary energy, J/kg
+  // What the classifier reads: E_mkin / E_ds(Y0, achieved porosity) (classifier_ratio); NaN for
+  // a material without strength.
+  double e_mkin_over_e_ds = 0;
   double e_int_behind = 0;     // J/kg, specific internal energy of the compacted layer
   double e_mkin_collapse = 0;  // J/kg of dense material, at the row of complete pore collapse
   std::vector<double> e_mkin_frame_peaks;  // J/kg of dense material, each counted frame's peak

@@ -86,5 +86,10 @@ struct RegimeThresholds {
 };
 Regime classify_regime(double e_mkin_peak, const MaterialParams& m, double porosity,
                        const RegimeThresholds& t = {});
+// The number the classifier reads: E_mkin / E_ds(Y0, porosity). NaN for a material without
+// strength (E_ds = 0: classify_regime calls every such run dynamic).
+double classifier_ratio(double e_mkin_peak, const MaterialParams& m, double porosity);
+// The label of a classifier ratio (a material with strength).
+Regime regime_of_ratio(double ratio, const RegimeThresholds& t = {});
 
 }  // namespace mesoshock

@@ -153,6 +153,7 @@ PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observ
                : 0;
   r.e_d = c.porosity > 0 ? e_ds_carroll_holt(c.material.y0, rho_s, pk.achieved_porosity) : 0;
   r.regime = classify_regime(r.e_mkin, c.material, std::max(pk.achieved_porosity, 1e-6));
+  r.e_mkin_over_e_ds = classifier_ratio(r.e_mkin, c.material, std::max(pk.achieved_porosity, 1e-6));
   r.frames = std::move(o.frames);
   run::scale_result(r, ref.k);
   return r;
@@ -160,6 +161,10 @@ PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observ
 
 nlohmann::json result_to_json(const PowderRunResult& r) {
   using namespace units;
+  // NaN (a material without strength) as null.
+  const nlohmann::json ratio = std::isfinite(r.e_mkin_over_e_ds)
+                                   ? nlohmann::json(r.e_mkin_over_e_ds)
+                                   : nlohmann::json(nullptr);
   return {{"regime", regime_name(r.regime)},
           {"rho_final_g_cc", kg_m3_to_g_cc(r.rho_final)},
           {"p_st_gpa", pa_to_gpa(r.p_st)},
@@ -168,6 +173,7 @@ nlohmann::json result_to_json(const PowderRunResult& r) {
           {"e_int_per_mass_kj_kg", j_kg_to_kj_kg(r.e_int_per_mass)},
           {"e_mkin_kj_kg", j_kg_to_kj_kg(r.e_mkin)},
           {"e_d_kj_kg", j_kg_to_kj_kg(r.e_d)},
+          {"e_mkin_over_e_ds", ratio},
           {"e_int_behind_kj_kg", j_kg_to_kj_kg(r.e_int_behind)},
           {"e_mkin_collapse_kj_kg", j_kg_to_kj_kg(r.e_mkin_collapse)},
           {"e_mkin_frames_kj_kg", frame_peaks_to_json(r.e_mkin_frame_peaks)},

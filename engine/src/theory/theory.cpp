@@ -269,7 +269,16 @@ Regime classify_regime(double e_mkin_peak, const MaterialParams& m, double poros
                        const RegimeThresholds& t) {
   require_porosity(porosity, "classify_regime");
   if (!m.has_strength()) return Regime::kDynamic;
-  const double ratio = e_mkin_peak / e_ds_carroll_holt(m.y0, m.rho0, porosity);
+  return regime_of_ratio(classifier_ratio(e_mkin_peak, m, porosity), t);
+}
+
+double classifier_ratio(double e_mkin_peak, const MaterialParams& m, double porosity) {
+  require_porosity(porosity, "classifier_ratio");
+  if (!m.has_strength()) return std::numeric_limits<double>::quiet_NaN();
+  return e_mkin_peak / e_ds_carroll_holt(m.y0, m.rho0, porosity);
+}
+
+Regime regime_of_ratio(double ratio, const RegimeThresholds& t) {
   if (ratio < t.quasistatic_below) return Regime::kQuasistatic;
   if (ratio < t.dynamic_from) return Regime::kQuasistaticDynamicLocally;
   return Regime::kDynamic;
