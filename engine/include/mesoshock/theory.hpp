@@ -57,6 +57,9 @@ double e_dc_cylinder(double yield, double rho_s, double porosity);
 // Transition pressure, eq (13): P_c = 2 rho_s E_d / (K (alpha0 - 1)).
 double transition_pressure(double e_d, double rho_s, double porosity, double k);
 
+// The piston velocity of eq (1)'s boundary K: E = u^2/2 = E_d / K, so u = sqrt(2 E_d / K) (SI).
+double transition_velocity(double e_d, double k);
+
 struct Prediction {
   PorousModel porous_model = PorousModel::kConsistent;  // the Hugoniot of p_c1, p_c2, p_st
   double e_ds = 0, e_dc = 0;                            // J/kg

@@ -40,8 +40,9 @@ struct TransitionOptions {
   // (K = 0.5), P_c2 (K = 0.25) and the piston velocities where E = u^2/2 = E_ds/K.
   double p_c1_gpa = 0, p_c2_gpa = 0;
   double u_c1_km_s = 0, u_c2_km_s = 0;
-  // The velocities to start from; 0, 0: [u_c1 / 1.5, 1.5 u_c2] (the classifier's boundaries lie
-  // near Nesterenko's: the paper's locally dynamic rows sit between P_c1 and P_c2).
+  // The velocities to start from (the ends and their geometric middle); 0, 0: [u_c1 / 1.2,
+  // 1.2 u_c2] (the classifier's boundaries lie near Nesterenko's: the paper's locally dynamic
+  // rows sit between P_c1 and P_c2). A bracket without a crossing is widened by 1.5 a step.
   double low_km_s = 0, high_km_s = 0;
   // The velocities a run may have (the spec's envelope): a bracket is widened only inside it.
   double min_km_s = 0.02, max_km_s = 5.0;

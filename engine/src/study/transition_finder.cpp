@@ -16,9 +16,12 @@
 namespace mesoshock::study {
 namespace {
 
-// Widening factor of a bracket that does not yet hold a crossing, and of Nesterenko's
-// velocities into the default starting bracket.
+// Widening factor of a bracket that does not yet hold a crossing.
 constexpr double kWiden = 1.5;
+// Nesterenko's velocities widened by this into the default starting bracket: the classifier's
+// thresholds were fitted to the paper's rows, whose boundaries lie near P_c1 and P_c2 (for
+// ni-alloy-1 at porosity 0.4, fast: u* 0.505 and 0.700 km/s against 0.508 and 0.719).
+constexpr double kStartWiden = 1.2;
 // Candidate velocities tried inside a bracket for the next run.
 constexpr int kCandidates = 33;
 
@@ -245,9 +248,9 @@ TransitionPlan plan_transition(const TransitionOptions& o, const std::vector<Stu
   plan.runs = static_cast<int>(runs.size());
   const bool user = o.low_km_s != 0 || o.high_km_s != 0;
   const double lo = round_velocity_km_s(
-      user ? o.low_km_s : std::clamp(o.u_c1_km_s / kWiden, o.min_km_s, o.max_km_s));
+      user ? o.low_km_s : std::clamp(o.u_c1_km_s / kStartWiden, o.min_km_s, o.max_km_s));
   const double hi = round_velocity_km_s(
-      user ? o.high_km_s : std::clamp(o.u_c2_km_s * kWiden, o.min_km_s, o.max_km_s));
+      user ? o.high_km_s : std::clamp(o.u_c2_km_s * kStartWiden, o.min_km_s, o.max_km_s));
   // First the bracket's ends and its geometric middle, every seed.
   std::vector<RunRequest> start;
   for (double v : {lo, round_velocity_km_s(std::sqrt(lo * hi)), hi})

@@ -213,6 +213,11 @@ double transition_pressure(double e_d, double rho_s, double porosity, double k) 
   return 2.0 * rho_s * e_d / (k * (distension(porosity) - 1.0));
 }
 
+double transition_velocity(double e_d, double k) {
+  if (!(k > 0.0)) throw std::invalid_argument("transition_velocity: K must be > 0");
+  return std::sqrt(2.0 * e_d / k);  // eq (1) with E = u^2/2 (eq 12)
+}
+
 Prediction predict(const MaterialParams& m, double porosity, double velocity_or_nan,
                    PorousModel model) {
   require_porosity(porosity, "predict");
@@ -228,7 +233,8 @@ Prediction predict(const MaterialParams& m, double porosity, double velocity_or_
     // Eq (1) fixes E = u^2/2 = E_ds / K, so u; the pressure is the Hugoniot's at that u (eq 13
     // is this with the snowplow's P = 2 rho_s E / (alpha0 - 1)). A fluid has E_ds = 0: P_c = 0.
     auto p_at = [&](double k) {
-      return r.e_ds > 0 ? porous_hugoniot(m, porosity, std::sqrt(2.0 * r.e_ds / k), model).p : 0.0;
+      return r.e_ds > 0 ? porous_hugoniot(m, porosity, transition_velocity(r.e_ds, k), model).p
+                        : 0.0;
     };
     r.p_c1 = p_at(0.5);
     r.p_c2 = p_at(0.25);

@@ -1,0 +1,235 @@
+// mesoshock ensemble | transition | map: studies of one condition over packing seeds (and
+// meshes), run on a server when --server is given, else locally in process.
+//   mesoshock ensemble   [condition flags] --velocity U [--seeds N] [--fidelities f,g]
+//   mesoshock transition [condition flags] [--seeds N] [--low U --high U] [--rel-width W]
+//                        [--max-runs N] [--fidelities f,g]
+//   mesoshock map        [condition flags] --porosities a,b --velocities u,v [--seeds N]
+// Each with [-o|--output table|json] [--parallel N] [--name NAME] [--server ADDR] [--no-wait].
+// Exit codes: 0 done, 1 a run failed, 2 bad input, 3 server unreachable.
+#include <unistd.h>
+
+#include <atomic>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "mesoshock/run.hpp"
+#include "remote/command_support.hpp"
+#include "remote/connection.hpp"
+#include "remote/format.hpp"
+#include "remote/scene_flags.hpp"
+#include "spec.hpp"
+#include "study.hpp"
+
+namespace mesoshock::cli {
+namespace {
+
+using namespace remote;
+
+struct StudyOptions {
+  v1::StudyKind kind = v1::STUDY_KIND_ENSEMBLE;
+  SceneFlags scene;
+  int seeds = 0;
+  std::vector<std::string> fidelities;
+  double low = 0, high = 0, rel_width = 0;
+  int max_runs = 0;
+  std::vector<double> porosities, velocities;
+  std::string name;
+  int parallel = 1;
+  std::string output = "table";
+  ConnectionFlags conn;
+  bool no_wait = false;
+};
+
+v1::Fidelity fidelity_of(const std::string& f) {
+  if (f == "fast") return v1::FIDELITY_FAST;
+  if (f == "standard") return v1::FIDELITY_STANDARD;
+  if (f == "fine") return v1::FIDELITY_FINE;
+  throw std::invalid_argument("--fidelities: each must be fast, standard or fine (got '" + f +
+                              "')");
+}
+
+// Runs a batch in this process on --parallel threads, one engine thread each (unless the
+// condition asks for more).
+class LocalExecutor : public service::StudyExecutor {
+ public:
+  LocalExecutor(int parallel, bool verbose) : parallel_(std::max(1, parallel)), verbose_(verbose) {}
+  std::vector<v1::Job> run(const std::vector<v1::JobSpec>& specs) override {
+    std::vector<v1::Job> jobs(specs.size());
+    std::atomic<std::size_t> next{0};
+    std::mutex mu;
+    auto work = [&] {
+      for (std::size_t i; (i = next.fetch_add(1)) < specs.size();) {
+        v1::Job& j = jobs[i];
+        *j.mutable_spec() = specs[i];
+        j.set_id("local-" + std::to_string(++counter_));
+        try {
+          const service::EngineJob e = service::spec_to_engine(specs[i]);
+          const PowderRunResult r = run_powder(e.powder, nullptr, nullptr);
+          *j.mutable_result() = service::result_to_proto(r);
+          j.set_state(v1::JOB_STATE_SUCCEEDED);
+        } catch (const std::exception& ex) {
+          j.set_state(v1::JOB_STATE_FAILED);
+          j.set_error(ex.what());
+        }
+        if (verbose_) {
+          std::lock_guard<std::mutex> lock(mu);
+          std::cerr << "mesoshock: run " << ++done_ << ": "
+                    << format_number(specs[i].velocity_km_s()) << " km/s, seed " << specs[i].seed()
+                    << ": "
+                    << (j.state() == v1::JOB_STATE_SUCCEEDED
+                            ? v1::Regime_Name(j.result().regime()) + ", E_mkin/E_ds " +
+                                  format_number(j.result().e_mkin_over_e_ds(), 3)
+                            : "failed: " + j.error())
+                    << "\n";
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    for (int t = 1; t < parallel_; ++t) threads.emplace_back(work);
+    work();
+    for (auto& t : threads) t.join();
+    return jobs;
+  }
+
+ private:
+  int parallel_;
+  bool verbose_;
+  std::atomic<int> counter_{0};
+  int done_ = 0;
+};
+
+v1::StudySpec build_study(const StudyOptions& o) {
+  v1::StudySpec s;
+  s.set_kind(o.kind);
+  *s.mutable_base() = build_job_spec(o.scene);
+  s.set_seeds(o.seeds);
+  for (const auto& f : o.fidelities) s.add_fidelities(fidelity_of(f));
+  s.set_low_km_s(o.low);
+  s.set_high_km_s(o.high);
+  s.set_rel_width(o.rel_width);
+  s.set_max_runs(o.max_runs);
+  for (double p : o.porosities) s.add_porosities(p);
+  for (double v : o.velocities) s.add_velocities_km_s(v);
+  s.set_name(o.name);
+  return s;
+}
+
+void print_result(const StudyOptions& o, const v1::StudySpec& s, const v1::StudyResult& r) {
+  if (o.output == "json")
+    std::cout << service::study_result_json(s, r).dump() << "\n";
+  else
+    std::cout << service::study_result_table(s, r);
+}
+
+int run_remote(const StudyOptions& o, const v1::StudySpec& spec) {
+  auto conn = connect(o.conn);
+  v1::SubmitStudyRequest req;
+  *req.mutable_spec() = spec;
+  v1::Study study;
+  {
+    auto ctx = conn->context();
+    conn->check(conn->stub().SubmitStudy(ctx.get(), req, &study), "submit study");
+  }
+  std::cerr << "mesoshock: study " << study.id() << " submitted to " << conn->server() << "\n";
+  if (o.no_wait) {
+    std::cout << (o.output == "json" ? "{\"id\":\"" + study.id() + "\"}" : study.id()) << "\n";
+    return kExitOk;
+  }
+  v1::WatchStudyRequest wreq;
+  wreq.set_id(study.id());
+  auto ctx = conn->context(0);
+  auto reader = conn->stub().WatchStudy(ctx.get(), wreq);
+  v1::Study s;
+  int last_runs = -1;
+  while (reader->Read(&s)) {
+    study = s;
+    if (s.runs_done() != last_runs) {
+      last_runs = s.runs_done();
+      std::cerr << "mesoshock: study " << s.id() << ": " << s.runs_done() << "/"
+                << s.runs_submitted() << " runs done\n";
+    }
+  }
+  conn->check(reader->Finish(), "watch study " + study.id());
+  if (study.state() != v1::STUDY_STATE_SUCCEEDED) {
+    std::cerr << "mesoshock: study " << study.id() << " " << v1::StudyState_Name(study.state())
+              << (study.error().empty() ? "" : ": " + study.error()) << "\n";
+    return kExitJobFailed;
+  }
+  print_result(o, study.spec(), study.result());
+  return kExitOk;
+}
+
+int study_command(const StudyOptions& o) {
+  const v1::StudySpec spec = service::normalise_study(build_study(o));
+  if (!o.conn.server.empty()) return run_remote(o, spec);
+  LocalExecutor exec(o.parallel, isatty(STDERR_FILENO) || o.output != "json");
+  const v1::StudyResult r = service::run_study(spec, exec, [&](const v1::StudyResult& now) {
+    if (o.kind == v1::STUDY_KIND_TRANSITION)
+      std::cerr << "mesoshock: " << now.runs() << " runs so far\n";
+  });
+  print_result(o, spec, r);
+  return kExitOk;
+}
+
+void add_study_flags(CLI::App* sub, StudyOptions& o) {
+  add_scene_flags(sub, o.scene);
+  sub->add_option("--seeds", o.seeds, "packings (seeds 1..N) per condition, [1, 64] (default 4)");
+  sub->add_option("--fidelities", o.fidelities,
+                  "repeat at each mesh preset, e.g. fast,standard,fine (default: --fidelity)")
+      ->delimiter(',');
+  sub->add_option("--parallel", o.parallel, "local runs at once (default 1)");
+  sub->add_option("--name", o.name, "label the study's runs study_name=NAME");
+  sub->add_option("-o,--output", o.output, "output format: table (default) or json")
+      ->check(CLI::IsMember({"table", "json"}));
+  add_connection_flags(sub, o.conn);
+  sub->add_flag("--no-wait", o.no_wait, "with --server: submit and print the study's id");
+}
+
+}  // namespace
+
+void add_study_commands(CLI::App& app, CliContext& ctx) {
+  auto ens = std::make_shared<StudyOptions>();
+  auto* e = app.add_subcommand(
+      "ensemble",
+      "one condition over N packings: each quantity's median, quartiles and 90% bootstrap "
+      "interval, the label shares and the majority");
+  add_study_flags(e, *ens);
+  e->callback([ens, &ctx] { run_guarded(ctx, [&] { return study_command(*ens); }); });
+
+  auto tr = std::make_shared<StudyOptions>();
+  tr->kind = v1::STUDY_KIND_TRANSITION;
+  auto* t = app.add_subcommand(
+      "transition",
+      "the piston velocity u* (and P_st) of each regime boundary, with a 90% interval, beside "
+      "Nesterenko's P_c1 and P_c2");
+  add_study_flags(t, *tr);
+  t->add_option("--low", tr->low, "starting bracket's low velocity, km/s (default from P_c1)");
+  t->add_option("--high", tr->high, "starting bracket's high velocity, km/s (default from P_c2)");
+  t->add_option("--rel-width", tr->rel_width,
+                "stop when every interval is this narrow relative to u* (default 0.05)");
+  t->add_option("--max-runs", tr->max_runs, "run budget per fidelity (default 48)");
+  t->callback([tr, &ctx] { run_guarded(ctx, [&] { return study_command(*tr); }); });
+
+  auto mp = std::make_shared<StudyOptions>();
+  mp->kind = v1::STUDY_KIND_MAP;
+  auto* m = app.add_subcommand(
+      "map",
+      "the regime map: a porosity x velocity grid of ensembles, each cell's majority label and "
+      "share, with P_c1 and P_c2 per porosity");
+  add_study_flags(m, *mp);
+  m->add_option("--porosities", mp->porosities, "porosities, e.g. 0.2,0.4")
+      ->delimiter(',')
+      ->required();
+  m->add_option("--velocities", mp->velocities, "piston velocities, km/s, e.g. 0.3,0.5,0.75")
+      ->delimiter(',')
+      ->required();
+  m->callback([mp, &ctx] { run_guarded(ctx, [&] { return study_command(*mp); }); });
+}
+
+}  // namespace mesoshock::cli
