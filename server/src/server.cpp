@@ -191,6 +191,10 @@ int run_server(const ServerConfig& cfg) {
     server->Shutdown();
     return 1;
   }
+  // Studies after the scheduler: a resumed study finds the queue loaded.
+  StudyManager studies(*store, scheduler);
+  studies.start();
+  service.set_studies(&studies);
 
   const std::string addr = bound_address(cfg.listen, port);
   log_info("server_started", {{"listen", addr},
@@ -230,6 +234,9 @@ int run_server(const ServerConfig& cfg) {
   stopping = true;
   server->GetHealthCheckService()->SetServingStatus(false);
   service.begin_shutdown();
+  // The studies stop first (left running in the store, resumed at the next start), so that
+  // none sees its runs requeued or refused as a failure.
+  studies.shutdown();
   // The scheduler stops in its own thread so that a second signal can turn "finish" into
   // "requeue" while running jobs are being waited for.
   std::atomic<bool> done{false};

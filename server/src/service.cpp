@@ -409,4 +409,91 @@ Status MesoshockService::Predict(grpc::ServerContext* ctx, const v1::PredictRequ
   });
 }
 
+// ---------------------------------------------------------------------------------------------
+// Studies: driven by the StudyManager, their runs ordinary jobs.
+
+Status MesoshockService::SubmitStudy(grpc::ServerContext* ctx, const v1::SubmitStudyRequest* req,
+                                     v1::Study* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("SubmitStudy", [&]() -> Status {
+    if (shutting_down_ || !scheduler_.accepting() || !studies_) {
+      return Status(StatusCode::UNAVAILABLE,
+                    "the server is shutting down; submit again after restart");
+    }
+    const std::string peer = peer_host(ctx->peer());
+    if (!limiter_.allow(peer)) {
+      return Status(StatusCode::RESOURCE_EXHAUSTED,
+                    "submission rate limit exceeded for " + peer + "; slow down and retry");
+    }
+    if (!req->has_spec()) {
+      return Status(StatusCode::INVALID_ARGUMENT, "spec is required (SubmitStudyRequest.spec)");
+    }
+    const StudyRecord r = studies_->submit(req->spec());
+    auto s = studies_->get(r.id);
+    *out = s ? *s : study_to_proto(r);
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::GetStudy(grpc::ServerContext* ctx, const v1::GetStudyRequest* req,
+                                  v1::Study* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("GetStudy", [&]() -> Status {
+    if (!studies_) return Status(StatusCode::UNAVAILABLE, "studies are not served yet");
+    auto s = studies_->get(req->id());
+    if (!s) return Status(StatusCode::NOT_FOUND, "no study " + req->id());
+    *out = *s;
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::ListStudies(grpc::ServerContext* ctx, const v1::ListStudiesRequest* req,
+                                     v1::ListStudiesResponse* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("ListStudies", [&]() -> Status {
+    if (req->page_size() < 0 || req->page_size() > 1000) {
+      return Status(StatusCode::INVALID_ARGUMENT, "page_size must be in [0, 1000] (got " +
+                                                      std::to_string(req->page_size()) + ")");
+    }
+    for (const auto& r : store_.list_studies(req->page_size() == 0 ? 50 : req->page_size()))
+      *out->add_studies() = study_to_proto(r);
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::WatchStudy(grpc::ServerContext* ctx, const v1::WatchStudyRequest* req,
+                                    grpc::ServerWriter<v1::Study>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("WatchStudy", [&]() -> Status {
+    if (!studies_) return Status(StatusCode::UNAVAILABLE, "studies are not served yet");
+    std::uint64_t seen = studies_->version(req->id());
+    while (true) {
+      auto s = studies_->get(req->id());
+      if (!s) return Status(StatusCode::NOT_FOUND, "no study " + req->id());
+      if (!writer->Write(*s)) return Status::OK;  // the client went away
+      if (s->state() != v1::STUDY_STATE_RUNNING) return Status::OK;
+      do {
+        if (ctx->IsCancelled()) return Status(StatusCode::CANCELLED, "watch cancelled");
+        if (shutting_down_) {
+          return Status(StatusCode::UNAVAILABLE,
+                        "the server is shutting down; the study resumes after the restart");
+        }
+      } while (studies_->wait_change(req->id(), seen, opt_.watch_poll) == seen);
+      seen = studies_->version(req->id());
+    }
+  });
+}
+
+Status MesoshockService::CancelStudy(grpc::ServerContext* ctx, const v1::CancelStudyRequest* req,
+                                     v1::Study* out) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("CancelStudy", [&]() -> Status {
+    if (!studies_) return Status(StatusCode::UNAVAILABLE, "studies are not served yet");
+    auto s = studies_->cancel(req->id());
+    if (!s) return Status(StatusCode::NOT_FOUND, "no study " + req->id());
+    *out = *s;
+    return Status::OK;
+  });
+}
+
 }  // namespace mesoshock::service

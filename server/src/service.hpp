@@ -15,6 +15,7 @@
 #include "mesoshock/v1/mesoshock.grpc.pb.h"
 #include "queue.hpp"
 #include "store.hpp"
+#include "study_manager.hpp"
 
 namespace mesoshock::service {
 
@@ -63,6 +64,9 @@ class MesoshockService final : public v1::Mesoshock::Service {
  public:
   MesoshockService(Store& store, Scheduler& scheduler, ServiceOptions options);
 
+  // The studies' RPCs answer UNAVAILABLE until this is set.
+  void set_studies(StudyManager* studies) { studies_ = studies; }
+
   // Ends the open watch streams (UNAVAILABLE) and refuses new submissions.
   void begin_shutdown() { shutting_down_ = true; }
 
@@ -84,6 +88,17 @@ class MesoshockService final : public v1::Mesoshock::Service {
                              v1::ListMaterialsResponse* out) override;
   grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* req,
                        v1::PredictResponse* out) override;
+  // Studies (service_studies.cpp).
+  grpc::Status SubmitStudy(grpc::ServerContext* ctx, const v1::SubmitStudyRequest* req,
+                           v1::Study* out) override;
+  grpc::Status GetStudy(grpc::ServerContext* ctx, const v1::GetStudyRequest* req,
+                        v1::Study* out) override;
+  grpc::Status ListStudies(grpc::ServerContext* ctx, const v1::ListStudiesRequest* req,
+                           v1::ListStudiesResponse* out) override;
+  grpc::Status WatchStudy(grpc::ServerContext* ctx, const v1::WatchStudyRequest* req,
+                          grpc::ServerWriter<v1::Study>* writer) override;
+  grpc::Status CancelStudy(grpc::ServerContext* ctx, const v1::CancelStudyRequest* req,
+                           v1::Study* out) override;
 
  private:
   grpc::Status authorize(grpc::ServerContext* ctx) const;
@@ -94,6 +109,7 @@ class MesoshockService final : public v1::Mesoshock::Service {
   ServiceOptions opt_;
   RateLimiter limiter_;
   std::atomic<bool> shutting_down_{false};
+  StudyManager* studies_ = nullptr;
 };
 
 }  // namespace mesoshock::service

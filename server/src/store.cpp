@@ -105,6 +105,83 @@ ALTER TABLE jobs ADD COLUMN joined_to TEXT REFERENCES jobs(id);
 CREATE INDEX jobs_by_joined_to ON jobs(joined_to, state);
 ALTER TABLE jobs ADD COLUMN e_int_per_mass_kj_kg REAL;
 )sql",
+      // v3 -> v4: studies. The classifier's ratio of a run beside its E_mkin; a study (an
+      // ensemble, a transition or a map) with its answer in named columns and its boundaries
+      // one row each; its runs are ordinary jobs labelled study=<id> (study_runs). One row per
+      // condition of a campaign however often it was re-run (campaign_conditions: the latest
+      // succeeded run of each spec, counted by label) and of a study (study_conditions: the
+      // latest succeeded study of each condition).
+      R"sql(
+ALTER TABLE jobs ADD COLUMN e_mkin_over_e_ds REAL;
+CREATE TABLE studies (
+  id TEXT PRIMARY KEY,
+  seq INTEGER NOT NULL UNIQUE,
+  created_at TEXT NOT NULL,
+  finished_at TEXT,
+  state TEXT NOT NULL CHECK (state IN ('running', 'succeeded', 'failed', 'cancelled')),
+  kind TEXT NOT NULL CHECK (kind IN ('ensemble', 'transition', 'map')),
+  name TEXT,
+  condition_hash TEXT NOT NULL,
+  material TEXT,
+  porosity REAL,
+  d_min_um REAL,
+  d_max_um REAL,
+  velocity_km_s REAL,
+  fidelity TEXT,
+  seeds INTEGER,
+  spec_json TEXT NOT NULL,
+  result_json TEXT,
+  error TEXT,
+  runs INTEGER NOT NULL DEFAULT 0,
+  majority TEXT,
+  majority_share REAL,
+  e_mkin_over_e_ds_median REAL,
+  p_c1_gpa REAL,
+  p_c2_gpa REAL,
+  u_c1_km_s REAL,
+  u_c2_km_s REAL
+);
+CREATE INDEX studies_by_state ON studies(state, seq);
+CREATE INDEX studies_by_condition ON studies(condition_hash, state);
+CREATE TABLE study_boundaries (
+  study_id TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
+  fidelity TEXT NOT NULL,
+  boundary TEXT NOT NULL,
+  u_star_km_s REAL,
+  u_low_km_s REAL,
+  u_high_km_s REAL,
+  p_star_gpa REAL,
+  found INTEGER NOT NULL,
+  converged INTEGER NOT NULL,
+  runs INTEGER NOT NULL,
+  note TEXT,
+  PRIMARY KEY (study_id, fidelity, boundary)
+);
+CREATE VIEW study_runs AS
+  SELECT l.value AS study_id, j.* FROM jobs j JOIN job_labels l ON l.job_id = j.id
+  WHERE l.key = 'study';
+CREATE VIEW study_conditions AS
+  SELECT s.* FROM studies s WHERE s.state = 'succeeded' AND s.seq = (
+    SELECT MAX(t.seq) FROM studies t
+    WHERE t.condition_hash = s.condition_hash AND t.state = 'succeeded');
+CREATE VIEW campaign_conditions AS
+  WITH runs AS (
+    SELECT l.value AS campaign, j.* FROM jobs j JOIN job_labels l ON l.job_id = j.id
+    WHERE l.key = 'campaign' AND j.state = 'succeeded' AND j.seq = (
+      SELECT MAX(k.seq) FROM jobs k JOIN job_labels m ON m.job_id = k.id
+      WHERE m.key = 'campaign' AND m.value = l.value AND k.spec_hash = j.spec_hash
+        AND k.state = 'succeeded'))
+  SELECT campaign, material, porosity, d_min_um, d_max_um, velocity_km_s, fidelity,
+         particles_across, particles_along, COUNT(*) AS runs,
+         SUM(regime = 'REGIME_QUASISTATIC') AS quasistatic,
+         SUM(regime = 'REGIME_QUASISTATIC_DYNAMIC_LOCALLY') AS dynamic_locally,
+         SUM(regime = 'REGIME_DYNAMIC') AS dynamic,
+         AVG(p_st_gpa) AS p_st_gpa_mean, AVG(e_mkin_kj_kg) AS e_mkin_kj_kg_mean,
+         AVG(e_mkin_over_e_ds) AS e_mkin_over_e_ds_mean
+  FROM runs
+  GROUP BY campaign, material, porosity, d_min_um, d_max_um, velocity_km_s, fidelity,
+           particles_across, particles_along;
+)sql",
   };
   return m;
 }
@@ -533,16 +610,18 @@ JobRecord Store::insert_cached_job(const std::string& id, const v1::JobSpec& spe
 void Store::copy_result_locked(const std::string& target, const std::string& source,
                                const std::string& now, const std::string& message) {
   // The result columns, copied from the source row, and the state change in one statement.
-  Stmt(db_,
-       "UPDATE jobs SET (state, started_at, finished_at, progress, progress_json, from_cache, "
-       "cached_from, regime, p_st_gpa, p_cal_gpa, rho_final_g_cc, e_int_kj_kg, e_mkin_kj_kg, "
-       "e_d_kj_kg, shock_width_over_d, achieved_porosity, us_km_s, wall_s, cell_updates, "
-       "result_json, hdf5_path, results_revision, e_int_per_mass_kj_kg) = (SELECT 'succeeded', "
-       "?1, ?1, 1.0, s.progress_json, 1, s.id, s.regime, s.p_st_gpa, s.p_cal_gpa, "
-       "s.rho_final_g_cc, s.e_int_kj_kg, s.e_mkin_kj_kg, s.e_d_kj_kg, s.shock_width_over_d, "
-       "s.achieved_porosity, s.us_km_s, s.wall_s, s.cell_updates, s.result_json, s.hdf5_path, "
-       "s.results_revision, s.e_int_per_mass_kj_kg "
-       "FROM jobs s WHERE s.id = ?2) WHERE id = ?3")
+  Stmt(
+      db_,
+      "UPDATE jobs SET (state, started_at, finished_at, progress, progress_json, from_cache, "
+      "cached_from, regime, p_st_gpa, p_cal_gpa, rho_final_g_cc, e_int_kj_kg, e_mkin_kj_kg, "
+      "e_d_kj_kg, shock_width_over_d, achieved_porosity, us_km_s, wall_s, cell_updates, "
+      "result_json, hdf5_path, results_revision, e_int_per_mass_kj_kg, e_mkin_over_e_ds) = (SELECT "
+      "'succeeded', "
+      "?1, ?1, 1.0, s.progress_json, 1, s.id, s.regime, s.p_st_gpa, s.p_cal_gpa, "
+      "s.rho_final_g_cc, s.e_int_kj_kg, s.e_mkin_kj_kg, s.e_d_kj_kg, s.shock_width_over_d, "
+      "s.achieved_porosity, s.us_km_s, s.wall_s, s.cell_updates, s.result_json, s.hdf5_path, "
+      "s.results_revision, s.e_int_per_mass_kj_kg, s.e_mkin_over_e_ds "
+      "FROM jobs s WHERE s.id = ?2) WHERE id = ?3")
       .bind(1, now)
       .bind(2, source)
       .bind(3, target)
@@ -648,7 +727,7 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
          "p_cal_gpa = ?, rho_final_g_cc = ?, e_int_kj_kg = ?, e_mkin_kj_kg = ?, e_d_kj_kg = ?, "
          "shock_width_over_d = ?, achieved_porosity = ?, us_km_s = ?, wall_s = ?, "
          "cell_updates = ?, result_json = ?, hdf5_path = ?, results_revision = ?, "
-         "e_int_per_mass_kj_kg = ? WHERE id = ?");
+         "e_int_per_mass_kj_kg = ?, e_mkin_over_e_ds = ? WHERE id = ?");
   s.bind(1, now);
   if (regime == v1::REGIME_UNSPECIFIED) {
     s.bind_null(2);
@@ -668,7 +747,12 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
     s.bind_null(16);
   }
   s.bind(17, result.e_int_per_mass_kj_kg());
-  s.bind(18, id);
+  if (std::isfinite(result.e_mkin_over_e_ds())) {
+    s.bind(18, result.e_mkin_over_e_ds());
+  } else {
+    s.bind_null(18);
+  }
+  s.bind(19, id);
   s.run();
   for (const auto& f : followers_locked(id)) {
     copy_result_locked(f, id, now, "answered by the run of " + id + ", which it joined in flight");
@@ -858,6 +942,211 @@ std::map<JobState, std::int64_t> Store::count_by_state() {
   while (s.step()) {
     if (auto st = state_from_name(s.text(0))) out[*st] = s.integer(1);
   }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Studies.
+
+const char* study_state_name(StudyState s) {
+  switch (s) {
+    case StudyState::kRunning:
+      return "running";
+    case StudyState::kSucceeded:
+      return "succeeded";
+    case StudyState::kFailed:
+      return "failed";
+    case StudyState::kCancelled:
+      return "cancelled";
+  }
+  return "running";
+}
+
+v1::Study study_to_proto(const StudyRecord& r) {
+  v1::Study s;
+  s.set_id(r.id);
+  *s.mutable_spec() = r.spec;
+  switch (r.state) {
+    case StudyState::kRunning:
+      s.set_state(v1::STUDY_STATE_RUNNING);
+      break;
+    case StudyState::kSucceeded:
+      s.set_state(v1::STUDY_STATE_SUCCEEDED);
+      break;
+    case StudyState::kFailed:
+      s.set_state(v1::STUDY_STATE_FAILED);
+      break;
+    case StudyState::kCancelled:
+      s.set_state(v1::STUDY_STATE_CANCELLED);
+      break;
+  }
+  set_timestamp(r.created_at, s.mutable_created());
+  set_timestamp(r.finished_at, s.mutable_finished());
+  s.set_error(r.error);
+  *s.mutable_result() = r.result;
+  s.set_runs_done(r.result.runs());
+  return s;
+}
+
+namespace {
+
+const char* study_kind_name(v1::StudyKind k) {
+  switch (k) {
+    case v1::STUDY_KIND_TRANSITION:
+      return "transition";
+    case v1::STUDY_KIND_MAP:
+      return "map";
+    default:
+      return "ensemble";
+  }
+}
+
+constexpr const char* kStudyColumns =
+    "id, seq, created_at, finished_at, state, spec_json, result_json, error";
+
+StudyRecord read_study(const Stmt& s) {
+  StudyRecord r;
+  r.id = s.text(0);
+  r.seq = s.integer(1);
+  r.created_at = s.text(2);
+  r.finished_at = s.text(3);
+  const std::string state = s.text(4);
+  for (StudyState st :
+       {StudyState::kRunning, StudyState::kSucceeded, StudyState::kFailed, StudyState::kCancelled})
+    if (state == study_state_name(st)) r.state = st;
+  message_from_json(s.text(5), &r.spec);
+  if (const std::string res = s.text(6); !res.empty()) message_from_json(res, &r.result);
+  r.error = s.text(7);
+  return r;
+}
+
+}  // namespace
+
+StudyRecord Store::insert_study(const std::string& id, const v1::StudySpec& spec,
+                                const std::string& condition_hash, const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  std::int64_t seq = 1;
+  {
+    Stmt q(db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM studies");
+    if (q.step()) seq = q.integer(0);
+  }
+  const v1::JobSpec& b = spec.base();
+  Stmt ins(db_,
+           "INSERT INTO studies (id, seq, created_at, state, kind, name, condition_hash, material, "
+           "porosity, d_min_um, d_max_um, velocity_km_s, fidelity, seeds, spec_json) "
+           "VALUES (?, ?, ?, 'running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  ins.bind(1, id).bind(2, seq).bind(3, now).bind(4, study_kind_name(spec.kind()));
+  ins.bind_opt(5, spec.name()).bind(6, condition_hash).bind(7, material_label(b.material()));
+  if (spec.kind() == v1::STUDY_KIND_MAP) {
+    ins.bind_null(8);
+  } else {
+    ins.bind(8, b.porosity());
+  }
+  if (b.sizes_size() > 0) {
+    ins.bind(9, b.sizes(0).d_min_um()).bind(10, b.sizes(0).d_max_um());
+  } else {
+    ins.bind_null(9).bind_null(10);
+  }
+  if (spec.kind() == v1::STUDY_KIND_ENSEMBLE) {
+    ins.bind(11, b.velocity_km_s());
+  } else {
+    ins.bind_null(11);
+  }
+  std::string fid;
+  for (int f : spec.fidelities())
+    fid += (fid.empty() ? "" : ",") + v1::Fidelity_Name(static_cast<v1::Fidelity>(f));
+  ins.bind_opt(12, fid).bind(13, spec.seeds()).bind(14, message_to_json(spec, false, true));
+  ins.run();
+  tx.commit();
+  StudyRecord r;
+  r.id = id;
+  r.seq = seq;
+  r.spec = spec;
+  r.created_at = now;
+  return r;
+}
+
+void Store::update_study_result(const std::string& id, const v1::StudyResult& result) {
+  std::lock_guard lock(mu_);
+  Stmt(db_, "UPDATE studies SET result_json = ?, runs = ? WHERE id = ? AND state = 'running'")
+      .bind(1, message_to_json(result, false, true))
+      .bind(2, result.runs())
+      .bind(3, id)
+      .run();
+}
+
+bool Store::finish_study(const std::string& id, StudyState state, const v1::StudyResult& result,
+                         const std::string& error, const std::string& now) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  {
+    Stmt q(db_, "SELECT state FROM studies WHERE id = ?");
+    q.bind(1, id);
+    if (!q.step() || q.text(0) != "running") return false;
+  }
+  Stmt u(db_,
+         "UPDATE studies SET state = ?, finished_at = ?, result_json = ?, error = ?, runs = ?, "
+         "majority = ?, majority_share = ?, e_mkin_over_e_ds_median = ?, p_c1_gpa = ?, "
+         "p_c2_gpa = ?, u_c1_km_s = ?, u_c2_km_s = ? WHERE id = ?");
+  u.bind(1, study_state_name(state)).bind(2, now).bind(3, message_to_json(result, false, true));
+  u.bind_opt(4, error).bind(5, result.runs());
+  if (result.ensembles_size() == 1) {
+    const auto& e = result.ensembles(0);
+    u.bind(6, v1::Regime_Name(e.majority())).bind(7, e.majority_share());
+    auto it = e.quantities().find("e_mkin_over_e_ds");
+    if (it != e.quantities().end()) {
+      u.bind(8, it->second.median());
+    } else {
+      u.bind_null(8);
+    }
+  } else {
+    u.bind_null(6).bind_null(7).bind_null(8);
+  }
+  const auto& n = result.nesterenko();
+  u.bind(9, n.p_c1_gpa()).bind(10, n.p_c2_gpa()).bind(11, n.u_c1_km_s()).bind(12, n.u_c2_km_s());
+  u.bind(13, id);
+  u.run();
+  for (const auto& b : result.boundaries()) {
+    Stmt ins(db_,
+             "INSERT OR REPLACE INTO study_boundaries (study_id, fidelity, boundary, u_star_km_s, "
+             "u_low_km_s, u_high_km_s, p_star_gpa, found, converged, runs, note) "
+             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    ins.bind(1, id).bind(2, v1::Fidelity_Name(b.fidelity()));
+    ins.bind(3, v1::Regime_Name(b.from()) + "->" + v1::Regime_Name(b.to()));
+    if (b.found()) {
+      ins.bind(4, b.velocity_km_s()).bind(5, b.low_km_s()).bind(6, b.high_km_s());
+      ins.bind(7, b.p_st_gpa());
+    } else {
+      ins.bind_null(4).bind_null(5).bind_null(6).bind_null(7);
+    }
+    ins.bind(8, b.found() ? 1 : 0).bind(9, b.converged() ? 1 : 0).bind(10, result.runs());
+    ins.bind_opt(11, b.note());
+    ins.run();
+  }
+  tx.commit();
+  return true;
+}
+
+std::optional<StudyRecord> Store::get_study(const std::string& id) {
+  std::lock_guard lock(mu_);
+  Stmt s(db_, (std::string("SELECT ") + kStudyColumns + " FROM studies WHERE id = ?").c_str());
+  s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  return read_study(s);
+}
+
+std::vector<StudyRecord> Store::list_studies(int limit, std::optional<StudyState> state) {
+  std::lock_guard lock(mu_);
+  std::string sql = std::string("SELECT ") + kStudyColumns + " FROM studies";
+  if (state) sql += " WHERE state = ?";
+  sql += " ORDER BY seq DESC LIMIT ?";
+  Stmt s(db_, sql.c_str());
+  int i = 1;
+  if (state) s.bind(i++, study_state_name(*state));
+  s.bind(i, std::max(1, limit));
+  std::vector<StudyRecord> out;
+  while (s.step()) out.push_back(read_study(s));
   return out;
 }
 

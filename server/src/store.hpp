@@ -70,6 +70,19 @@ struct JobFilter {
   std::int64_t before_seq = 0;  // paging: only jobs submitted before this one (0: none)
 };
 
+// A study (StudySpec): its state, its answer (the current estimate while it runs).
+enum class StudyState { kRunning, kSucceeded, kFailed, kCancelled };
+const char* study_state_name(StudyState s);  // 'running', 'succeeded', 'failed', 'cancelled'
+struct StudyRecord {
+  std::string id;
+  std::int64_t seq = 0;
+  v1::StudySpec spec;
+  StudyState state = StudyState::kRunning;
+  std::string created_at, finished_at, error;
+  v1::StudyResult result;
+};
+v1::Study study_to_proto(const StudyRecord& r);
+
 class StoreError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -83,7 +96,7 @@ class StoreFull : public StoreError {
 
 class Store {
  public:
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
 
   // Opens (creating if needed) and migrates the database at path. Throws StoreError.
   explicit Store(const std::string& path);
@@ -143,6 +156,20 @@ class Store {
   std::vector<StoredFrame> frames(const std::string& id, int after_seq = -1);
   std::vector<JobEvent> events(const std::string& id);
   std::map<JobState, std::int64_t> count_by_state();
+
+  // Studies. condition_hash: what the study asks without its name (studies of one condition
+  // share it; study_conditions keeps the latest).
+  StudyRecord insert_study(const std::string& id, const v1::StudySpec& spec,
+                           const std::string& condition_hash, const std::string& now);
+  // The current estimate of a running study.
+  void update_study_result(const std::string& id, const v1::StudyResult& result);
+  // running -> succeeded, failed or cancelled, with the answer in its columns and the
+  // boundaries in study_boundaries, in one transaction. False if the study is not running.
+  bool finish_study(const std::string& id, StudyState state, const v1::StudyResult& result,
+                    const std::string& error, const std::string& now);
+  std::optional<StudyRecord> get_study(const std::string& id);
+  // Newest first; state nullopt: all.
+  std::vector<StudyRecord> list_studies(int limit, std::optional<StudyState> state = {});
 
  private:
   class Tx;

@@ -77,8 +77,8 @@ TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
   // Three migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
   // job and e_int_per_mass_kj_kg), so a new file ends at user_version 3.
-  EXPECT_EQ(store.schema_version(), 3);
-  EXPECT_EQ(Store::kSchemaVersion, 3);
+  EXPECT_EQ(store.schema_version(), 4);
+  EXPECT_EQ(Store::kSchemaVersion, 4);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
@@ -406,7 +406,7 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV2) {
         "('j-v2', 1, 't', 'queued', '{\"slab\":true}', 'h2', '{}')");
   }
   Store store(db);
-  EXPECT_EQ(store.schema_version(), 3);
+  EXPECT_EQ(store.schema_version(), Store::kSchemaVersion);
   auto old = store.get("j-v2");
   ASSERT_TRUE(old);
   EXPECT_EQ(old->state, JobState::kQueued);
