@@ -4,6 +4,7 @@
 // that each run takes a fraction of a second.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sqlite3.h>
 
 #include <chrono>
 #include <filesystem>
@@ -25,7 +26,7 @@ using service::Store;
 using service::StudyState;
 
 // Ports of this test's servers.
-constexpr int kPortEndToEnd = 51110, kPortKilled = 51111;
+constexpr int kPortEndToEnd = 51110, kPortKilled = 51111, kPortCampaign = 51112;
 
 const std::string kCondition =
     "--material ni-alloy-1 --porosity 0.4 --d-min 0.74 --d-max 0.88 --fidelity fast "
@@ -152,6 +153,44 @@ TEST(StudyServer, KilledMidStudyResumesWithoutLostOrDoubledRuns) {
   for (int k = 0; k < study->result.boundaries_size(); ++k)
     EXPECT_EQ(local["boundaries"][k]["velocity_km_s"].get<double>(),
               study->result.boundaries(k).velocity_km_s());
+}
+
+TEST(StudyServer, CampaignWithSeedsGivesMajorityPerCellAndOneRowPerConditionWhenRerun) {
+  const fs::path dir = temp_dir("study-campaign");
+  test::ServerProcess server({"--listen", "127.0.0.1:" + std::to_string(kPortCampaign),
+                              "--data-dir", dir.string(), "--workers", "2"},
+                             (dir / "server.log").string());
+  // 0.3 km/s is far below the first threshold at porosity 0.4 (E_mkin/E_ds about 0.1) and 0.9
+  // far above the second (about 1.1): every packing agrees, share 1.
+  const std::string cmd = "campaign --server " + server.address() +
+                          " --materials ni-alloy-1 --porosities 0.4 --velocities 0.3,0.9 "
+                          "--sizes 0.74-0.88 --fidelity fast --particles-across 4 "
+                          "--particles-along 3 --seeds 3 --name c1";
+  const nlohmann::json first = run_json(cmd);
+  run_json(cmd);  // the same campaign again: its jobs are added, answered by the cache
+  ASSERT_EQ(first["cells"].size(), 2u);
+  EXPECT_EQ(first["cells"][0]["runs"], 3);
+  EXPECT_EQ(first["cells"][0]["majority"], "REGIME_QUASISTATIC");
+  EXPECT_EQ(first["cells"][0]["majority_share"], 1.0);
+  EXPECT_EQ(first["cells"][1]["majority"], "REGIME_DYNAMIC");
+  // The view: one row per condition however often the campaign ran, its three packings.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir / "mesoshock.db").string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT velocity_km_s, runs, quasistatic, dynamic FROM "
+                               "campaign_conditions WHERE campaign = 'c1' ORDER BY velocity_km_s",
+                               -1, &st, nullptr),
+            SQLITE_OK);
+  int rows = 0;
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    ++rows;
+    EXPECT_EQ(sqlite3_column_int(st, 1), 3);
+    EXPECT_EQ(sqlite3_column_int(st, rows == 1 ? 2 : 3), 3);
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  EXPECT_EQ(rows, 2);
 }
 
 }  // namespace

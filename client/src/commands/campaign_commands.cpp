@@ -1,6 +1,6 @@
 // mesoshock campaign: a grid of powder jobs on a mesoshock-server and its regime map.
 //   mesoshock campaign [FILE.json] [--materials a,b] [--porosities 0.2,0.4]
-//                      [--velocities 0.22,0.75,1.1] [--sizes 0.74-0.88,2.22-2.64] [--seeds 1,2]
+//                      [--velocities 0.22,0.75,1.1] [--sizes 0.74-0.88,2.22-2.64] [--seeds N|a,b]
 //                      [--fidelity fast|standard|fine] [--particles-across N]
 //                      [--particles-along N] [--bed-sides walls|cut] [--name NAME]
 //                      [--server ADDR] [--no-wait]
@@ -9,7 +9,8 @@
 // "seeds", "fidelity", "particles_across", "particles_along", "bed_sides": "walls"|"cut"};
 // flags override the file.
 // The grid is materials x porosities x velocities x sizes x seeds, one job each, labelled
-// campaign=NAME, material=..., porosity=..., velocity=....
+// campaign=NAME, material=..., porosity=..., velocity=.... --seeds N runs packings 1..N (a list
+// names the seeds); each cell then shows its majority label and share over the packings.
 // Exit codes: 0 all jobs succeeded, 1 some failed, 2 bad input, 3 server unreachable.
 #include <unistd.h>
 
@@ -31,6 +32,7 @@
 #include "commands.hpp"
 #include "commands/material_arg.hpp"
 #include "mesoshock/material.hpp"
+#include "mesoshock/study_statistics.hpp"
 #include "mesoshock/theory.hpp"
 #include "remote/command_support.hpp"
 #include "remote/connection.hpp"
@@ -110,6 +112,51 @@ SizeRange parse_size(const std::string& text) {
   }
 }
 
+// --seeds N: the packings 1..N.
+std::vector<std::uint64_t> seeds_1_to_n(std::int64_t n) {
+  if (n < 1 || n > 64)
+    throw std::invalid_argument("--seeds N must be in [1, 64] (got " + std::to_string(n) + ")");
+  std::vector<std::uint64_t> s;
+  for (std::int64_t i = 1; i <= n; ++i) s.push_back(static_cast<std::uint64_t>(i));
+  return s;
+}
+
+Regime engine_regime(v1::Regime r) {
+  if (r == v1::REGIME_QUASISTATIC) return Regime::kQuasistatic;
+  if (r == v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY) return Regime::kQuasistaticDynamicLocally;
+  return Regime::kDynamic;
+}
+
+// A cell's packings: the majority label and its share over the succeeded runs.
+struct CellLabels {
+  int runs = 0, failed = 0, pending = 0;
+  study::LabelSummary labels;
+};
+template <class Jobs>
+CellLabels cell_labels(const Jobs& cell) {
+  CellLabels c;
+  std::vector<Regime> labels;
+  std::vector<double> ratios;
+  for (const auto* j : cell) {
+    if (j->job.state() == v1::JOB_STATE_SUCCEEDED) {
+      labels.push_back(engine_regime(j->job.result().regime()));
+      ratios.push_back(j->job.result().e_mkin_over_e_ds());
+    } else if (j->job.state() == v1::JOB_STATE_FAILED ||
+               j->job.state() == v1::JOB_STATE_CANCELLED) {
+      ++c.failed;
+    } else {
+      ++c.pending;
+    }
+  }
+  c.runs = static_cast<int>(labels.size());
+  if (!labels.empty()) c.labels = study::summarise_labels(labels, ratios);
+  return c;
+}
+
+std::string regime_short(Regime r) {
+  return r == Regime::kQuasistatic ? "QS" : r == Regime::kDynamic ? "D" : "QDL";
+}
+
 v1::Fidelity parse_fidelity(const std::string& f) {
   if (f == "fast") return v1::FIDELITY_FAST;
   if (f == "standard") return v1::FIDELITY_STANDARD;
@@ -144,7 +191,8 @@ Campaign load_campaign(const CampaignOptions& o) {
             c.sizes.push_back({pair[0], pair[1]});
           }
         } else if (key == "seeds") {
-          c.seeds = value.get<std::vector<std::uint64_t>>();
+          c.seeds = value.is_number() ? seeds_1_to_n(value.get<std::int64_t>())
+                                      : value.get<std::vector<std::uint64_t>>();
         } else if (key == "fidelity") {
           c.fidelity = value.get<std::string>();
         } else if (key == "particles_across") {
@@ -172,7 +220,11 @@ Campaign load_campaign(const CampaignOptions& o) {
     c.sizes.clear();
     for (const auto& s : o.sizes) c.sizes.push_back(parse_size(s));
   }
-  if (!o.seeds.empty()) c.seeds = o.seeds;
+  if (o.seeds.size() == 1) {
+    c.seeds = seeds_1_to_n(static_cast<std::int64_t>(o.seeds[0]));
+  } else if (!o.seeds.empty()) {
+    c.seeds = o.seeds;
+  }
   if (o.fidelity) c.fidelity = *o.fidelity;
   if (o.particles_across) c.particles_across = *o.particles_across;
   if (o.particles_along) c.particles_along = *o.particles_along;
@@ -253,12 +305,32 @@ void print_tables(std::ostream& out, const Campaign& c, const std::vector<Materi
                                      format_number(pr.p_c2 * 1e-9)};
         for (std::size_t v = 0; v < c.velocities.size(); ++v) {
           std::string cell;
+          std::vector<const CampaignJob*> in_cell;
           for (const auto& j : jobs) {
             if (j.material != m || j.size != s || j.porosity != p || j.velocity != v) continue;
-            if (!cell.empty()) cell += " / ";
-            cell += regime_abbrev(j.job);
-            if (j.job.state() == v1::JOB_STATE_SUCCEEDED)
-              cell += " " + format_number(j.job.result().p_st_gpa(), 3);
+            in_cell.push_back(&j);
+          }
+          if (in_cell.size() > 1) {
+            // Several packings: the majority, its share, and the median P_st.
+            const CellLabels cl = cell_labels(in_cell);
+            std::vector<double> pst;
+            for (const auto* j : in_cell)
+              if (j->job.state() == v1::JOB_STATE_SUCCEEDED)
+                pst.push_back(j->job.result().p_st_gpa());
+            if (cl.runs > 0)
+              cell = regime_short(cl.labels.majority) + " " +
+                     std::to_string(
+                         static_cast<int>(std::lround(cl.labels.majority_share * cl.runs))) +
+                     "/" + std::to_string(cl.runs) + " " + format_number(study::median(pst), 3);
+            if (cl.failed > 0)
+              cell += (cell.empty() ? "" : " ") + std::to_string(cl.failed) + " FAILED";
+            if (cl.pending > 0) cell += (cell.empty() ? "" : " ") + std::string("...");
+          } else {
+            for (const auto* j : in_cell) {
+              cell += regime_abbrev(j->job);
+              if (j->job.state() == v1::JOB_STATE_SUCCEEDED)
+                cell += " " + format_number(j->job.result().p_st_gpa(), 3);
+            }
           }
           row.push_back(cell);
         }
@@ -304,6 +376,37 @@ nlohmann::ordered_json campaign_json(const Campaign& c, const std::vector<Materi
     if (!j.job.error().empty()) e["error"] = j.job.error();
     out["jobs"].push_back(e);
   }
+  // One entry per cell: the majority label and its share over the packings that succeeded.
+  out["cells"] = nlohmann::ordered_json::array();
+  for (std::size_t m = 0; m < c.materials.size(); ++m)
+    for (std::size_t s = 0; s < c.sizes.size(); ++s)
+      for (std::size_t p = 0; p < c.porosities.size(); ++p)
+        for (std::size_t v = 0; v < c.velocities.size(); ++v) {
+          std::vector<const CampaignJob*> in_cell;
+          for (const auto& j : jobs)
+            if (j.material == m && j.size == s && j.porosity == p && j.velocity == v)
+              in_cell.push_back(&j);
+          const CellLabels cl = cell_labels(in_cell);
+          nlohmann::ordered_json e{{"material", c.materials[m]},
+                                   {"porosity", c.porosities[p]},
+                                   {"velocity_km_s", c.velocities[v]},
+                                   {"d_min_um", c.sizes[s].d_min},
+                                   {"d_max_um", c.sizes[s].d_max},
+                                   {"runs", cl.runs},
+                                   {"failed", cl.failed}};
+          if (cl.runs > 0) {
+            e["majority"] = v1::Regime_Name(service::regime_to_proto(cl.labels.majority));
+            e["majority_share"] = cl.labels.majority_share;
+            nlohmann::ordered_json probs = nlohmann::ordered_json::object();
+            for (const auto& [r, pr] : cl.labels.probabilities)
+              probs[v1::Regime_Name(service::regime_to_proto(r))] = pr;
+            e["label_probabilities"] = probs;
+          } else {
+            e["majority"] = nullptr;
+            e["majority_share"] = nullptr;
+          }
+          out["cells"].push_back(e);
+        }
   out["predict"] = nlohmann::ordered_json::array();
   for (std::size_t m = 0; m < c.materials.size(); ++m) {
     for (double phi : c.porosities) {
@@ -442,7 +545,10 @@ void add_campaign_command(CLI::App& app, CliContext& ctx) {
       ->delimiter(',');
   sub->add_option("--sizes", o->sizes, "size ranges DMIN-DMAX in um, e.g. 0.74-0.88,2.22-2.64")
       ->delimiter(',');
-  sub->add_option("--seeds", o->seeds, "packing seeds, e.g. 1,2 (default 1)")->delimiter(',');
+  sub->add_option("--seeds", o->seeds,
+                  "packings per cell: N runs seeds 1..N, a list a,b names them (default 1); "
+                  "with several, each cell shows its majority label and share")
+      ->delimiter(',');
   sub->add_option("--fidelity", o->fidelity, "fast, standard (default) or fine")
       ->check(CLI::IsMember({"fast", "standard", "fine"}));
   sub->add_option("--particles-across", o->particles_across, "particles across the bed");
@@ -452,7 +558,7 @@ void add_campaign_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("--name", o->name, "campaign label (default campaign-<UTC timestamp>)");
   add_connection_flags(sub, o->conn);
   sub->add_flag("--no-wait", o->no_wait, "submit and print the job ids, do not wait");
-  sub->add_option("--output", o->output, "output format: table (default) or json")
+  sub->add_option("-o,--output", o->output, "output format: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
   sub->callback([o, &ctx] { run_guarded(ctx, [&] { return campaign_command(*o); }); });
 }
