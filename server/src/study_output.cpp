@@ -1,5 +1,7 @@
 // A study's result as the CLI prints it: JSON with the keys docs/studies.md lists, and tables.
+#include <algorithm>
 #include <cstdio>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -99,6 +101,27 @@ void ensemble_table(std::ostream& out, const v1::EnsembleSummary& e) {
   }
 }
 
+// The mesh axis: for each boundary found at more than one fidelity, u* at each and how far it
+// moves, (max - min) / min.
+Json mesh_shift_json(const v1::StudyResult& r) {
+  std::map<std::string, std::vector<const v1::StudyBoundary*>> by;
+  for (const auto& b : r.boundaries())
+    if (b.found()) by[regime_key(b.from()) + "->" + regime_key(b.to())].push_back(&b);
+  Json out = Json::array();
+  for (const auto& [name, bs] : by) {
+    if (bs.size() < 2) continue;
+    double lo = bs[0]->velocity_km_s(), hi = lo;
+    Json per = Json::object();
+    for (const auto* b : bs) {
+      lo = std::min(lo, b->velocity_km_s());
+      hi = std::max(hi, b->velocity_km_s());
+      per[fidelity_key(b->fidelity())] = b->velocity_km_s();
+    }
+    out.push_back({{"boundary", name}, {"velocity_km_s", per}, {"relative_shift", (hi - lo) / lo}});
+  }
+  return out;
+}
+
 }  // namespace
 
 nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::StudyResult& r) {
@@ -128,6 +151,7 @@ nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::St
                                  {"note", b.note()}});
     j["runs"] = r.runs();
     j["nesterenko"] = nesterenko_json(r.nesterenko());
+    if (const Json m = mesh_shift_json(r); !m.empty()) j["mesh"] = m;
     return j;
   }
   j["cells"] = Json::array();
@@ -166,6 +190,9 @@ std::string study_result_table(const v1::StudySpec& spec, const v1::StudyResult&
           b.converged() ? "converged" : b.note().c_str());
       out << line;
     }
+    for (const auto& m : mesh_shift_json(r))
+      out << "mesh: " << m["boundary"].get<std::string>() << " u* moves by "
+          << num(100 * m["relative_shift"].get<double>(), 3) << "% over the fidelities\n";
     out << r.runs() << " runs. Nesterenko: P_c1 " << num(n.p_c1_gpa()) << " GPa at "
         << num(n.u_c1_km_s()) << " km/s, P_c2 " << num(n.p_c2_gpa()) << " GPa at "
         << num(n.u_c2_km_s()) << " km/s\n";
