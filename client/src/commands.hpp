@@ -16,5 +16,6 @@ void add_remote_commands(CLI::App& app, CliContext& ctx);  // submit, watch, lis
 void add_campaign_command(CLI::App& app, CliContext& ctx);
 void add_plot_command(CLI::App& app, CliContext& ctx);
 void add_worker_command(CLI::App& app, CliContext& ctx);  // worker (a server's batch job)
+void add_study_commands(CLI::App& app, CliContext& ctx);  // ensemble, transition, map
 
 }  // namespace mesoshock::cli

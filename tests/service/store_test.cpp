@@ -75,10 +75,11 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // Four migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
-  // job and e_int_per_mass_kj_kg, v4 the Slurm job id), so a new file ends at user_version 4.
-  EXPECT_EQ(store.schema_version(), 4);
-  EXPECT_EQ(Store::kSchemaVersion, 4);
+  // Five migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
+  // job and e_int_per_mass_kj_kg, v4 the Slurm job id, v5 the studies), so a new file ends at
+  // user_version 5.
+  EXPECT_EQ(store.schema_version(), 5);
+  EXPECT_EQ(Store::kSchemaVersion, 5);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
