@@ -45,6 +45,8 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 
+include(cmake/BuildVersion.cmake)
+
 add_subdirectory(engine)
 if(MESOSHOCK_BUILD_SERVICE)
   find_package(Protobuf REQUIRED)

@@ -34,7 +34,10 @@ KEPT_SECTION = "## The envelope"
 sys.path.insert(0, HERE)
 import pngplot  # noqa: E402
 
-REGIME = {"REGIME_QUASISTATIC": "QS", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY": "QDL",
+# The CLI's regime labels to the paper's abbreviations. The protobuf enum names are the spelling
+# of results recorded before the labels (docs/validation-*.json): read as the same regimes.
+REGIME = {"quasistatic": "QS", "transitional": "QDL", "dynamic": "D",
+          "REGIME_QUASISTATIC": "QS", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY": "QDL",
           "REGIME_DYNAMIC": "D"}
 # engine/src/run/fidelity.hpp
 PRESETS = {8.0: "fast", 10.0: "standard", 20.0: "fine"}

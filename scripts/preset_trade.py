@@ -18,7 +18,10 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-SHORT = {"REGIME_QUASISTATIC": "QS", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY": "QDL",
+# The CLI's regime labels to the paper's abbreviations. The protobuf enum names are the spelling
+# of results recorded before the labels (docs/validation-*.json): read as the same regimes.
+SHORT = {"quasistatic": "QS", "transitional": "QDL", "dynamic": "D",
+         "REGIME_QUASISTATIC": "QS", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY": "QDL",
          "REGIME_DYNAMIC": "D"}
 PRESETS = ("fast", "standard", "fine")
 

@@ -10,6 +10,7 @@ if(MESOSHOCK_SERVICE_SOURCES)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(mesoshock-server ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
-  target_link_libraries(mesoshock-server PRIVATE mesoshock_service CLI11::CLI11 mesoshock_warnings)
+  target_link_libraries(mesoshock-server PRIVATE mesoshock_service CLI11::CLI11 mesoshock_warnings
+                        mesoshock_build_version)
   install(TARGETS mesoshock-server RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 endif()

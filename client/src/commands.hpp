@@ -15,5 +15,7 @@ void add_run_command(CLI::App& app, CliContext& ctx);      // run (local, in-pro
 void add_remote_commands(CLI::App& app, CliContext& ctx);  // submit, watch, list, ... (gRPC)
 void add_campaign_command(CLI::App& app, CliContext& ctx);
 void add_plot_command(CLI::App& app, CliContext& ctx);
+// completion bash|zsh, generated from the commands registered on app before it runs.
+void add_completion_command(CLI::App& app, CliContext& ctx);
 
 }  // namespace mesoshock::cli

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "config.hpp"
+#include "mesoshock/build_version.hpp"
 #include "server.hpp"
 
 namespace {
@@ -56,6 +57,8 @@ int main(int argc, char** argv) {
   CLI::App app{kDescription, "mesoshock-server"};
   app.footer(kFooter);
   app.get_formatter()->column_width(34);
+  app.set_version_flag("--version", mesoshock::version_text("mesoshock-server"),
+                       "print the version, the commit and the results revision, and exit");
 
   std::map<std::string, std::string> values;
   std::map<std::string, CLI::Option*> options;

@@ -5,6 +5,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 
 #include "spec.hpp"
 
@@ -112,22 +113,143 @@ void check_utf8_strings(const google::protobuf::Message& m, const std::string& p
   }
 }
 
-std::string message_to_json(const google::protobuf::Message& m, bool pretty, bool with_defaults) {
+namespace {
+
+using google::protobuf::Descriptor;
+using google::protobuf::FieldDescriptor;
+using Json = nlohmann::json;
+
+bool is_regime(const FieldDescriptor* f) {
+  return f->enum_type() == v1::Regime_descriptor();
+}
+
+bool is_64_bit_integer(const FieldDescriptor* f) {
+  switch (f->cpp_type()) {
+    case FieldDescriptor::CPPTYPE_INT64:
+    case FieldDescriptor::CPPTYPE_UINT64:
+      return true;
+    default:
+      return false;
+  }
+}
+
+// Well-known types (Timestamp, Duration, ...) have a JSON form of their own: left as printed.
+bool is_plain_message(const FieldDescriptor* f) {
+  return f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE &&
+         f->message_type()->file()->package() != "google.protobuf";
+}
+
+Json integer_value(const Json& v, bool is_unsigned) {
+  if (!v.is_string()) return v;
+  const std::string& s = v.get_ref<const std::string&>();
+  try {
+    if (is_unsigned) return Json(static_cast<std::uint64_t>(std::stoull(s)));
+    return Json(static_cast<std::int64_t>(std::stoll(s)));
+  } catch (const std::exception&) {
+    return v;  // not a number: left for the parser to name
+  }
+}
+
+Json regime_out(const Json& v) {
+  if (!v.is_string()) return v;
+  v1::Regime r{};
+  if (!v1::Regime_Parse(v.get<std::string>(), &r)) return v;
+  const std::string label = regime_label(r);
+  return label.empty() ? Json(nullptr) : Json(label);
+}
+
+Json regime_in(const Json& v) {
+  if (v.is_null()) return "REGIME_UNSPECIFIED";
+  if (!v.is_string()) return v;
+  for (int k = v1::Regime_MIN; k <= v1::Regime_MAX; ++k) {
+    if (!v1::Regime_IsValid(k)) continue;
+    const auto r = static_cast<v1::Regime>(k);
+    if (!regime_label(r).empty() && regime_label(r) == v.get<std::string>())
+      return v1::Regime_Name(r);
+  }
+  return v;
+}
+
+// Rewrites one field's value (a single value, not a list) in the direction asked.
+// What a conversion does: to the output form or back to the plain mapping, whether to add empty
+// lists, and (coming back) whether anything was changed.
+struct Conversion {
+  bool to_output = true;
+  bool empty_lists = false;
+  bool changed = false;
+};
+
+void convert_value(Json& v, const FieldDescriptor* f, Conversion& c);
+
+void convert_message(Json& obj, const Descriptor* d, Conversion& c) {
+  if (!obj.is_object()) return;
+  for (int i = 0; i < d->field_count(); ++i) {
+    const FieldDescriptor* f = d->field(i);
+    auto it = obj.find(f->name());
+    if (it == obj.end()) {
+      if (c.to_output && c.empty_lists && f->is_map())
+        obj[f->name()] = Json::object();
+      else if (c.to_output && c.empty_lists && f->is_repeated())
+        obj[f->name()] = Json::array();
+      continue;
+    }
+    Json& v = *it;
+    if (f->is_map()) {
+      const FieldDescriptor* value_f = f->message_type()->FindFieldByName("value");
+      if (v.is_object())
+        for (auto& [key, item] : v.items()) convert_value(item, value_f, c);
+    } else if (f->is_repeated()) {
+      if (v.is_array())
+        for (auto& item : v) convert_value(item, f, c);
+    } else {
+      convert_value(v, f, c);
+    }
+  }
+}
+
+void convert_value(Json& v, const FieldDescriptor* f, Conversion& c) {
+  if (is_64_bit_integer(f) && c.to_output) {
+    v = integer_value(v, f->cpp_type() == FieldDescriptor::CPPTYPE_UINT64);
+  } else if (is_regime(f)) {
+    Json converted = c.to_output ? regime_out(v) : regime_in(v);
+    c.changed = c.changed || converted != v;
+    v = std::move(converted);
+  } else if (is_plain_message(f)) {
+    convert_message(v, f->message_type(), c);
+  }
+}
+
+}  // namespace
+
+std::string message_to_json(const google::protobuf::Message& m, bool pretty, bool with_defaults,
+                            bool empty_lists) {
   google::protobuf::util::JsonPrintOptions opts;
   opts.preserve_proto_field_names = true;
-  opts.add_whitespace = pretty;
   opts.always_print_primitive_fields = with_defaults;
-  std::string out;
-  const auto st = google::protobuf::util::MessageToJsonString(m, &out, opts);
+  std::string printed;
+  const auto st = google::protobuf::util::MessageToJsonString(m, &printed, opts);
   if (!st.ok()) throw std::runtime_error("cannot print " + m.GetTypeName() + ": " + st.ToString());
-  return out;
+  Json j = Json::parse(printed);
+  Conversion c{true, empty_lists, false};
+  convert_message(j, m.GetDescriptor(), c);
+  return j.dump(pretty ? 2 : -1, ' ', false, Json::error_handler_t::replace);
 }
 
 void message_from_json(const std::string& json, google::protobuf::Message* m,
                        const std::string& what) {
+  std::string text = json;
+  // Regime labels back to the enum names the protobuf parser knows; the text is rewritten only
+  // when it held one, so that every other input reaches the protobuf parser exactly as given
+  // (its messages name the problem, and numbers keep every digit).
+  Json j = Json::parse(json, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_discarded() && j.is_object()) {
+    Conversion c{false, false, false};
+    convert_message(j, m->GetDescriptor(), c);
+    if (c.changed) text = j.dump();
+  }
   google::protobuf::util::JsonParseOptions opts;
   opts.ignore_unknown_fields = false;  // a misspelt key is an error, not a silent default
-  const auto st = google::protobuf::util::JsonStringToMessage(json, m, opts);
+  const auto st = google::protobuf::util::JsonStringToMessage(text, m, opts);
   if (!st.ok()) {
     throw SpecError(SpecError::Kind::kInvalid, what,
                     what + " is not valid JSON for " + m->GetDescriptor()->name() + ": " +

@@ -21,10 +21,16 @@ void check_utf8_strings(const google::protobuf::Message& m, const std::string& p
 // Whether s is well-formed UTF-8 (no overlong forms, surrogates or values above U+10FFFF).
 bool is_valid_utf8(const std::string& s);
 
-// with_defaults prints fields at their default value too (zeros, empty strings).
+// The protobuf JSON mapping with two departures that programs reading it expect: 64-bit integers
+// are JSON numbers (the mapping makes them strings: "steps": "480"), and a regime is its label
+// ("dynamic", as regime_label spells it for tables and SQL too; null when unspecified).
+// with_defaults prints fields at their default value too (zeros, empty strings); empty_lists
+// prints every absent repeated field as [] and map as {} (a list of nothing is still a list).
+// pretty indents by two spaces.
 std::string message_to_json(const google::protobuf::Message& m, bool pretty = false,
-                            bool with_defaults = false);
-// Throws SpecError (field `what`) on bad JSON or unknown keys, naming the problem.
+                            bool with_defaults = false, bool empty_lists = false);
+// Throws SpecError (field `what`) on bad JSON or unknown keys, naming the problem. Accepts what
+// message_to_json prints (regime labels and numeric 64-bit integers) as well as the plain mapping.
 void message_from_json(const std::string& json, google::protobuf::Message* m,
                        const std::string& what = "spec");
 

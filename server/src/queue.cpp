@@ -599,7 +599,7 @@ void Scheduler::run_job(const std::string& id) {
     }
     log_info("job_state", {{"job", id},
                            {"state", "succeeded"},
-                           {"regime", v1::Regime_Name(result.regime())},
+                           {"regime", regime_label(result.regime())},
                            {"wall_s", std::to_string(result.stats().wall_s())},
                            {"cell_updates", std::to_string(result.stats().cell_updates())}});
     std::lock_guard lock(mu_);

@@ -589,6 +589,19 @@ v1::Regime regime_to_proto(Regime r) {
   return v1::REGIME_UNSPECIFIED;
 }
 
+std::string regime_label(v1::Regime r) {
+  switch (r) {
+    case v1::REGIME_QUASISTATIC:
+      return regime_name(Regime::kQuasistatic);
+    case v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY:
+      return regime_name(Regime::kQuasistaticDynamicLocally);
+    case v1::REGIME_DYNAMIC:
+      return regime_name(Regime::kDynamic);
+    default:
+      return "";
+  }
+}
+
 namespace {
 
 void stats_to_proto(const RunStats& s, v1::RunStats* out) {

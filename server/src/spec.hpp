@@ -114,6 +114,8 @@ v1::JobSpec spec_from_json_file(const std::string& path);
 
 // Engine results (SI) to protobuf (user units).
 v1::Regime regime_to_proto(Regime r);
+// The label of a protobuf regime as regime_name spells it ("dynamic"); "" for UNSPECIFIED.
+std::string regime_label(v1::Regime r);
 v1::JobResult result_to_proto(const PowderRunResult& r);
 v1::JobResult result_to_proto(const SceneRunResult& r);
 v1::JobResult result_to_proto(const SlabRunResult& r);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "proto_json.hpp"
+#include "spec.hpp"
 
 namespace mesoshock::service {
 
@@ -104,6 +105,34 @@ ALTER TABLE jobs ADD COLUMN estimated_cell_updates REAL;
 ALTER TABLE jobs ADD COLUMN joined_to TEXT REFERENCES jobs(id);
 CREATE INDEX jobs_by_joined_to ON jobs(joined_to, state);
 ALTER TABLE jobs ADD COLUMN e_int_per_mass_kj_kg REAL;
+)sql",
+      // v3 -> v4: one spelling of a regime in the column and in result_json, the label of
+      // regime_label ('quasistatic', 'transitional', 'dynamic'; NULL when there is none) in
+      // place of the protobuf enum name, so that no label contains another and a filter for
+      // 'dynamic' cannot match the transitional runs. 64-bit integers of the stored JSON
+      // (steps, cells) become JSON numbers, as message_to_json prints them now.
+      R"sql(
+UPDATE jobs SET regime = CASE regime
+    WHEN 'REGIME_QUASISTATIC' THEN 'quasistatic'
+    WHEN 'REGIME_QUASISTATIC_DYNAMIC_LOCALLY' THEN 'transitional'
+    WHEN 'REGIME_DYNAMIC' THEN 'dynamic'
+    ELSE NULL END
+  WHERE regime LIKE 'REGIME!_%' ESCAPE '!';
+UPDATE jobs SET result_json = json_set(result_json, '$.regime', CASE json_extract(result_json, '$.regime')
+    WHEN 'REGIME_QUASISTATIC' THEN 'quasistatic'
+    WHEN 'REGIME_QUASISTATIC_DYNAMIC_LOCALLY' THEN 'transitional'
+    WHEN 'REGIME_DYNAMIC' THEN 'dynamic'
+    ELSE json('null') END)
+  WHERE json_valid(result_json) AND json_extract(result_json, '$.regime') LIKE 'REGIME!_%' ESCAPE '!';
+UPDATE jobs SET result_json = json_set(result_json,
+    '$.stats.steps', CAST(json_extract(result_json, '$.stats.steps') AS INTEGER))
+  WHERE json_valid(result_json) AND json_type(result_json, '$.stats.steps') = 'text';
+UPDATE jobs SET result_json = json_set(result_json,
+    '$.stats.cells', CAST(json_extract(result_json, '$.stats.cells') AS INTEGER))
+  WHERE json_valid(result_json) AND json_type(result_json, '$.stats.cells') = 'text';
+UPDATE jobs SET progress_json = json_set(progress_json,
+    '$.steps', CAST(json_extract(progress_json, '$.steps') AS INTEGER))
+  WHERE json_valid(progress_json) AND json_type(progress_json, '$.steps') = 'text';
 )sql",
   };
   return m;
@@ -653,7 +682,7 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
   if (regime == v1::REGIME_UNSPECIFIED) {
     s.bind_null(2);
   } else {
-    s.bind(2, v1::Regime_Name(regime));
+    s.bind(2, regime_label(regime));
   }
   s.bind(3, result.p_st_gpa()).bind(4, result.p_cal_gpa()).bind(5, result.rho_final_g_cc());
   s.bind(6, result.e_int_kj_kg()).bind(7, result.e_mkin_kj_kg()).bind(8, result.e_d_kj_kg());

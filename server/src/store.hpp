@@ -83,7 +83,7 @@ class StoreFull : public StoreError {
 
 class Store {
  public:
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
 
   // Opens (creating if needed) and migrates the database at path. Throws StoreError.
   explicit Store(const std::string& path);

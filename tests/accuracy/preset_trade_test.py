@@ -17,7 +17,7 @@ def row(table, regime, e_mkin, e_int, updates, wall):
 def results():
     paper = [{"table": t, "material": "ni-alloy-1", "porosity": 0.4, "u": u, "regime": r}
              for t, u, r in (("2/10", 0.22, "QS"), ("2/10", 0.75, "D"), ("2/10", 1.1, "D"))]
-    qs, qdl, d = ("REGIME_QUASISTATIC", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY", "REGIME_DYNAMIC")
+    qs, qdl, d = ("quasistatic", "transitional", "dynamic")
     fine = [row("a", qs, 2.0, 20.0, 8000, 8.0), row("b", d, 100.0, 200.0, 8000, 8.0),
             row("c", d, 200.0, 400.0, 8000, 8.0)]
     # fast: 10x fewer cell updates, E_mkin half of fine's, E_int +10%; one label differs.

@@ -6,7 +6,7 @@ import sys
 import unittest
 
 ARGS = None
-QS, QDL, D = ("REGIME_QUASISTATIC", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY", "REGIME_DYNAMIC")
+QS, QDL, D = ("quasistatic", "transitional", "dynamic")
 
 
 def paper_row(table, d_min, d_max, u, regime, e_mkin, e_int):

@@ -97,7 +97,7 @@ TEST(RunCli, PowderBedReportsEveryResultKey) {
   EXPECT_NEAR(j.at("achieved_porosity").get<double>(), 0.4, 0.005);
   // At 1.1 km/s (P_st about 13.5 GPa, far above P_c2) the label is dynamic in the paper and
   // for any resolution.
-  EXPECT_EQ(j.at("regime").get<std::string>(), "REGIME_DYNAMIC");
+  EXPECT_EQ(j.at("regime").get<std::string>(), "dynamic");
 }
 
 TEST(RunCli, BedSidesFlagReachesThePacking) {

@@ -88,7 +88,7 @@ TEST_F(CampaignCli, GridOfTwoJobsSucceedsWithRegimesAndPrediction) {
     EXPECT_EQ(job.at("material"), "ni-alloy-1");
     EXPECT_GT(job.at("p_st_gpa").get<double>(), 0);
     if (job.at("velocity_km_s").get<double>() > 1.0) {
-      EXPECT_EQ(job.at("regime"), "REGIME_DYNAMIC");
+      EXPECT_EQ(job.at("regime"), "dynamic");
       fast_id = job.at("id");
     }
   }

@@ -75,10 +75,10 @@ TEST(TheoryCli, PredictWithVelocity) {
   // Table 10 row 1: P_st = 0.6 GPa (printed to one decimal: 0.05 GPa), E = u^2/2 = 24.2 kJ/kg.
   EXPECT_NEAR(j["p_st_gpa"].get<double>(), 0.6, 0.05);
   EXPECT_NEAR(j["e_int_kj_kg"].get<double>(), 24.2, 1e-12);
-  EXPECT_EQ(j["regime"], "REGIME_QUASISTATIC");
+  EXPECT_EQ(j["regime"], "quasistatic");
   const auto d =
       run_json("predict --material ni-alloy-1 --porosity 0.4 --velocity 1.1 --output json");
-  EXPECT_EQ(d["regime"], "REGIME_DYNAMIC");
+  EXPECT_EQ(d["regime"], "dynamic");
 }
 
 TEST(TheoryCli, HugoniotSolidAndPorous) {
@@ -137,7 +137,9 @@ TEST(TheoryCli, TableOutputHasUnits) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("GPa"), std::string::npos);
   EXPECT_NE(r.out.find("kJ/kg"), std::string::npos);
-  EXPECT_NE(r.out.find("REGIME_"), std::string::npos);
+  // The regime row spelt as everywhere else (the label, not the protobuf enum name).
+  EXPECT_NE(r.out.find("regime"), std::string::npos);
+  EXPECT_EQ(r.out.find("REGIME_"), std::string::npos);
   const auto m = run("materials");
   EXPECT_EQ(m.exit_code, 0);
   EXPECT_NE(m.out.find("stainless-steel-weak"), std::string::npos);

@@ -25,10 +25,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 TEST(Theory, RegimeNames) {
-  EXPECT_EQ(mesoshock::regime_name(Regime::kQuasistatic), "REGIME_QUASISTATIC");
-  EXPECT_EQ(mesoshock::regime_name(Regime::kQuasistaticDynamicLocally),
-            "REGIME_QUASISTATIC_DYNAMIC_LOCALLY");
-  EXPECT_EQ(mesoshock::regime_name(Regime::kDynamic), "REGIME_DYNAMIC");
+  EXPECT_EQ(mesoshock::regime_name(Regime::kQuasistatic), "quasistatic");
+  EXPECT_EQ(mesoshock::regime_name(Regime::kQuasistaticDynamicLocally), "transitional");
+  EXPECT_EQ(mesoshock::regime_name(Regime::kDynamic), "dynamic");
+  // No label holds another, so that a substring filter (SQL LIKE '%dynamic%') finds one regime.
+  const std::string labels[] = {"quasistatic", "transitional", "dynamic"};
+  for (const auto& a : labels)
+    for (const auto& b : labels)
+      if (a != b) EXPECT_EQ(a.find(b), std::string::npos) << a << " holds " << b;
 }
 
 TEST(Theory, SolidHugoniotNiAlloy1At1KmS) {

@@ -57,13 +57,12 @@ TEST_F(CliTest, SubmitWatchListShowResultProfiles) {
   EXPECT_EQ(cli("list " + s + " --label campaign=other --output json", err()).out.find(id),
             std::string::npos);
 
-  const CliRun csv = cli("profiles " + s + " " + id + " --format csv", err());
+  const CliRun csv = cli("profiles " + s + " " + id + " -o csv", err());
   ASSERT_EQ(csv.code, 0);
   EXPECT_EQ(csv.out.rfind("frame,time_us,y_um,e_tkin_kj_kg,", 0), 0u);
   // 10 frames of one 200-cell column: 2000 rows after the header.
   EXPECT_EQ(std::count(csv.out.begin(), csv.out.end(), '\n'), 2001);
-  const CliRun js =
-      cli("profiles " + s + " " + id + " --format json -o " + dir.file("p.json"), err());
+  const CliRun js = cli("profiles " + s + " " + id + " -o json --out " + dir.file("p.json"), err());
   ASSERT_EQ(js.code, 0);
   EXPECT_EQ(nlohmann::json::parse(read_text(dir.file("p.json")))["frames"].size(), 10u);
 }

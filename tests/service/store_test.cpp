@@ -75,10 +75,10 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // Three migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
-  // job and e_int_per_mass_kj_kg), so a new file ends at user_version 3.
-  EXPECT_EQ(store.schema_version(), 3);
-  EXPECT_EQ(Store::kSchemaVersion, 3);
+  // Four migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
+  // job and e_int_per_mass_kj_kg, v4 the regime labels), so a new file ends at user_version 4.
+  EXPECT_EQ(store.schema_version(), 4);
+  EXPECT_EQ(Store::kSchemaVersion, 4);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
@@ -154,7 +154,10 @@ TEST_F(StoreTest, TransitionsHappenOnlyFromTheExpectedState) {
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("SELECT regime || ' ' || p_st_gpa || ' ' || e_mkin_kj_kg || ' ' || "
                        "hdf5_path || ' ' || progress FROM jobs"),
-            "REGIME_DYNAMIC 6.9 12.5 /data/jobs/j.h5 1.0");
+            "dynamic 6.9 12.5 /data/jobs/j.h5 1.0");
+  // The stored JSON spells the regime as the column does, and its 64-bit integers are numbers.
+  EXPECT_EQ(raw.scalar("SELECT json_extract(result_json, '$.regime') FROM jobs"), "dynamic");
+  EXPECT_EQ(raw.scalar("SELECT json_type(result_json, '$.stats.steps') FROM jobs"), "integer");
   // The stored result JSON prints zeros too, so json_extract finds every field.
   EXPECT_EQ(raw.scalar("SELECT json_extract(result_json, '$.achieved_porosity') FROM jobs"), "0");
   EXPECT_EQ(raw.scalar("SELECT group_concat(state, ',') FROM (SELECT state FROM job_events "
@@ -363,7 +366,16 @@ VALUES ('j-old', 1, '2026-01-01T00:00:00.000Z', '2026-01-01T00:01:00.000Z', 'suc
   'ni-alloy-1', 0.4, 0.75,
   '{"material":{"name":"ni-alloy-1"},"porosity":0.4,"velocity_km_s":0.75}', 'abc',
   'REGIME_DYNAMIC', 6.9, '{"regime":"REGIME_DYNAMIC","p_st_gpa":6.9}', '{"campaign":"old"}');
+INSERT INTO jobs (id, seq, created_at, finished_at, state, material, porosity, velocity_km_s,
+  spec_json, spec_hash, regime, p_st_gpa, result_json, labels)
+VALUES ('j-old-qdl', 2, '2026-01-01T00:00:00.000Z', '2026-01-01T00:01:00.000Z', 'succeeded',
+  'ni-alloy-1', 0.4, 0.22,
+  '{"material":{"name":"ni-alloy-1"},"porosity":0.4,"velocity_km_s":0.22}', 'abd',
+  'REGIME_QUASISTATIC_DYNAMIC_LOCALLY', 1.2,
+  '{"regime":"REGIME_QUASISTATIC_DYNAMIC_LOCALLY","p_st_gpa":1.2,"stats":{"steps":"480"}}',
+  '{"campaign":"old"}');
 INSERT INTO job_labels VALUES ('j-old', 'campaign', 'old');
+INSERT INTO job_labels VALUES ('j-old-qdl', 'campaign', 'old');
 )sql";
 
 TEST_F(StoreTest, OpensADatabaseCreatedByV1) {
@@ -381,9 +393,9 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV1) {
   EXPECT_EQ(old->result.p_st_gpa(), 6.9);
   JobFilter f;
   f.labels["campaign"] = "old";
-  EXPECT_EQ(store.list(f).size(), 1u);
+  EXPECT_EQ(store.list(f).size(), 2u);
   // New jobs continue the old sequence.
-  EXPECT_EQ(store.insert_job("j-new", powder_spec(0.2), "h", "t").seq, 2);
+  EXPECT_EQ(store.insert_job("j-new", powder_spec(0.2), "h", "t").seq, 3);
   // The v1 result names no results revision: it stays readable but answers no new spec.
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("SELECT results_revision FROM jobs WHERE id = 'j-old'"), "<null>");
@@ -391,6 +403,18 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV1) {
   // Rows from before the cost estimate and the joining of jobs read as neither.
   EXPECT_EQ(old->estimated_cell_updates, 0.0);
   EXPECT_EQ(old->joined_to, "");
+  // v4 spells the regimes as labels, in the column and in result_json: a filter for dynamic
+  // finds the dynamic row only, even as a substring match; the string "480" became a number.
+  EXPECT_EQ(raw.scalar("SELECT group_concat(id) FROM jobs WHERE regime LIKE '%dynamic%'"), "j-old");
+  EXPECT_EQ(raw.scalar("SELECT regime FROM jobs WHERE id = 'j-old-qdl'"), "transitional");
+  EXPECT_EQ(raw.scalar("SELECT json_extract(result_json, '$.regime') FROM jobs WHERE id = "
+                       "'j-old-qdl'"),
+            "transitional");
+  EXPECT_EQ(raw.scalar("SELECT json_type(result_json, '$.stats.steps') FROM jobs WHERE id = "
+                       "'j-old-qdl'"),
+            "integer");
+  EXPECT_EQ(store.get("j-old-qdl")->result.regime(), v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY);
+  EXPECT_EQ(store.get("j-old-qdl")->result.stats().steps(), 480);
 }
 
 // A v2 database (results_revision, no cost estimate, no joined jobs) opened by this server: v3
@@ -406,7 +430,7 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV2) {
         "('j-v2', 1, 't', 'queued', '{\"slab\":true}', 'h2', '{}')");
   }
   Store store(db);
-  EXPECT_EQ(store.schema_version(), 3);
+  EXPECT_EQ(store.schema_version(), Store::kSchemaVersion);
   auto old = store.get("j-v2");
   ASSERT_TRUE(old);
   EXPECT_EQ(old->state, JobState::kQueued);

@@ -4,7 +4,7 @@
 //                      [--fidelity fast|standard|fine] [--particles-across N]
 //                      [--particles-along N] [--bed-sides walls|cut] [--name NAME]
 //                      [--server ADDR] [--no-wait]
-//                      [--output table|json]
+//                      [-o|--output table|json]
 // FILE.json: {"name", "materials", "porosities", "velocities_km_s", "sizes_um": [[dmin, dmax]],
 // "seeds", "fidelity", "particles_across", "particles_along", "bed_sides": "walls"|"cut"};
 // flags override the file.
@@ -32,6 +32,7 @@
 #include "commands/material_arg.hpp"
 #include "mesoshock/material.hpp"
 #include "mesoshock/theory.hpp"
+#include "output_flag.hpp"
 #include "remote/command_support.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
@@ -293,7 +294,7 @@ nlohmann::ordered_json campaign_json(const Campaign& c, const std::vector<Materi
     e["seed"] = j.seed;
     e["state"] = state_text(j.job.state());
     if (j.job.state() == v1::JOB_STATE_SUCCEEDED) {
-      e["regime"] = v1::Regime_Name(j.job.result().regime());
+      e["regime"] = service::regime_label(j.job.result().regime());
       e["p_st_gpa"] = j.job.result().p_st_gpa();
       e["e_mkin_kj_kg"] = j.job.result().e_mkin_kj_kg();
     } else {
@@ -452,8 +453,7 @@ void add_campaign_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("--name", o->name, "campaign label (default campaign-<UTC timestamp>)");
   add_connection_flags(sub, o->conn);
   sub->add_flag("--no-wait", o->no_wait, "submit and print the job ids, do not wait");
-  sub->add_option("--output", o->output, "output format: table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+  add_output_flag(sub, o->output);
   sub->callback([o, &ctx] { run_guarded(ctx, [&] { return campaign_command(*o); }); });
 }
 

@@ -3,8 +3,9 @@
 //                    [--watch]
 //   mesoshock watch ID          mesoshock list [--state S] [--label K=V] [--material M]
 //   mesoshock show ID           mesoshock cancel ID          mesoshock result ID
-//   mesoshock profiles ID --format csv|json [-o FILE]
-// Every command takes --server, --token-file, --tls-ca and --output table|json.
+//   mesoshock profiles ID [-o|--output csv|json] [--out FILE]
+// Every command takes --server, --token-file, --tls-ca and -o|--output table|json (profiles:
+// csv|json); -o is always the output format, never a file.
 // Exit codes: 0 success, 1 job failed, 2 bad usage or input, 3 server unreachable (or the
 // connection could not be set up: TLS), 4 the server is out of a resource (disk, queue, rate).
 #include <signal.h>
@@ -19,6 +20,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "output_flag.hpp"
 #include "proto_json.hpp"
 #include "remote/command_support.hpp"
 #include "remote/connection.hpp"
@@ -38,8 +40,7 @@ struct Common {
 
 void add_common(CLI::App* sub, Common& c) {
   add_connection_flags(sub, c.conn);
-  sub->add_option("--output", c.output, "output format: table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+  add_output_flag(sub, c.output);
 }
 
 std::unique_ptr<Connection> connect(const Common& c) {
@@ -342,19 +343,18 @@ int job_result(Connection& conn, const Common& common, const std::string& id) {
 
 void add_profiles(CLI::App& app, CliContext& ctx) {
   struct State {
-    Common common;
+    ConnectionFlags conn;
     std::string id, format, out;
   };
   auto st = std::make_shared<State>();
   auto* sub = app.add_subcommand("profiles", "a job's profile frames as CSV or JSON");
   sub->add_option("id", st->id, "job id")->required();
-  sub->add_option("--format", st->format, "csv (default) or json")
-      ->check(CLI::IsMember({"csv", "json"}));
-  sub->add_option("-o,--out", st->out, "write to this file instead of stdout");
-  add_common(sub, st->common);
+  add_output_flag(sub, st->format, {"csv", "json"});
+  sub->add_option("--out", st->out, "write to this file instead of stdout");
+  add_connection_flags(sub, st->conn);
   sub->callback([st, &ctx] {
     run_guarded(ctx, [&]() -> int {
-      auto conn = connect(st->common);
+      auto conn = remote::connect(st->conn);
       v1::GetProfilesRequest req;
       req.set_id(st->id);
       auto c = conn->context(120);
@@ -363,8 +363,7 @@ void add_profiles(CLI::App& app, CliContext& ctx) {
       v1::ProfileFrame f;
       while (reader->Read(&f)) frames.push_back(f);
       conn->check(reader->Finish(), "profiles " + st->id);
-      const std::string format =
-          !st->format.empty() ? st->format : (st->common.json() ? "json" : "csv");
+      const std::string& format = st->format;
       std::ofstream file;
       if (!st->out.empty()) {
         file.open(st->out);

@@ -1,6 +1,6 @@
 // mesoshock run: one scene, locally and in-process, recorded in a local SQLite database with
 // the server's schema (so local and remote results are queried the same way).
-//   mesoshock run [FILE.json] [--scene FILE.json] [scene flags] [--output table|json]
+//   mesoshock run [FILE.json] [--scene FILE.json] [scene flags] [-o|--output table|json]
 //                 [--profiles FILE.csv] [--fields FILE.h5] [--png PREFIX] [--db PATH]
 //                 [--no-record] [--label K=V]...
 // FILE.json / --scene is a JobSpec in the protobuf JSON mapping (a powder spec, a general
@@ -22,6 +22,7 @@
 #include "mesoshock/results_revision.hpp"
 #include "mesoshock/run.hpp"
 #include "mesoshock/units.hpp"
+#include "output_flag.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
 #include "remote/scene_flags.hpp"
@@ -241,8 +242,7 @@ void add_run_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("spec", opts->positional_spec, "JobSpec file (protobuf JSON mapping)");
   sub->add_option("--scene", opts->scene_file, "JobSpec file holding a general scene")
       ->check(CLI::ExistingFile);
-  sub->add_option("--output", opts->output, "table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+  add_output_flag(sub, opts->output);
   sub->add_option("--profiles", opts->profiles_csv, "Write the profile frames as CSV");
   sub->add_option("--fields", opts->fields_h5, "Write fields and profiles to HDF5 (+ .xdmf)");
   sub->add_option("--png", opts->png_prefix,

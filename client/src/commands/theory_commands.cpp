@@ -16,6 +16,7 @@
 #include "mesoshock/material.hpp"
 #include "mesoshock/theory.hpp"
 #include "mesoshock/units.hpp"
+#include "output_flag.hpp"
 
 namespace mesoshock::cli {
 namespace {
@@ -50,8 +51,7 @@ void check_velocity(double v_km_s) {
 }
 
 void add_output_option(CLI::App* sub, std::string& output) {
-  sub->add_option("--output", output, "Output format: table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+  add_output_flag(sub, output);
 }
 
 // One aligned row: label, value, unit.

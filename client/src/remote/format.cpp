@@ -10,16 +10,13 @@
 #include <iomanip>
 #include <sstream>
 
+#include "proto_json.hpp"
+#include "spec.hpp"
+
 namespace mesoshock::cli::remote {
 
 std::string to_json(const google::protobuf::Message& m, bool pretty) {
-  google::protobuf::util::JsonPrintOptions o;
-  o.preserve_proto_field_names = true;
-  o.add_whitespace = pretty;
-  std::string s;
-  (void)google::protobuf::util::MessageToJsonString(m, &s, o);
-  if (!pretty && !s.empty() && s.back() == '\n') s.pop_back();
-  return s;
+  return service::message_to_json(m, pretty, /*with_defaults=*/false, /*empty_lists=*/true);
 }
 
 std::string state_text(v1::JobState s) {
@@ -40,16 +37,8 @@ std::string state_text(v1::JobState s) {
 }
 
 std::string regime_text(v1::Regime r) {
-  switch (r) {
-    case v1::REGIME_QUASISTATIC:
-      return "quasistatic";
-    case v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY:
-      return "quasistatic-dynamic-locally";
-    case v1::REGIME_DYNAMIC:
-      return "dynamic";
-    default:
-      return "-";
-  }
+  const std::string label = service::regime_label(r);
+  return label.empty() ? "-" : label;
 }
 
 std::string format_number(double v, int digits) {

@@ -8,7 +8,9 @@
 namespace mesoshock {
 
 enum class Regime { kQuasistatic, kQuasistaticDynamicLocally, kDynamic };
-// REGIME_QUASISTATIC, REGIME_QUASISTATIC_DYNAMIC_LOCALLY, REGIME_DYNAMIC (protobuf enum names).
+// The one spelling of a regime in tables, JSON and SQL: "quasistatic", "transitional" (the paper's
+// "quasistatic, dynamic locally": E_mkin between E_ds and E_dc) and "dynamic". No label is
+// contained in another, so that a filter such as LIKE '%dynamic%' finds the dynamic runs only.
 std::string regime_name(Regime r);
 
 struct HugoniotState {

@@ -32,13 +32,13 @@ void require_porosity(double phi, const char* who) {
 std::string regime_name(Regime r) {
   switch (r) {
     case Regime::kQuasistatic:
-      return "REGIME_QUASISTATIC";
+      return "quasistatic";
     case Regime::kQuasistaticDynamicLocally:
-      return "REGIME_QUASISTATIC_DYNAMIC_LOCALLY";
+      return "transitional";
     case Regime::kDynamic:
-      return "REGIME_DYNAMIC";
+      return "dynamic";
   }
-  return "REGIME_UNSPECIFIED";
+  return "unspecified";
 }
 
 HugoniotState solid_hugoniot(const MaterialParams& m, double up) {
