@@ -35,9 +35,9 @@ TEST_F(CliTest, SubmitWatchListShowResultProfiles) {
 
   const CliRun w = cli("watch " + s + " " + id, err());
   EXPECT_EQ(w.code, 0) << read_text(err());
-  // Plain lines when not on a terminal: the state changes and a line per frame.
-  EXPECT_NE(w.out.find("job " + id + " succeeded"), std::string::npos) << w.out;
-  EXPECT_NE(w.out.find("frame t="), std::string::npos) << w.out;
+  // Plain lines on stderr when not on a terminal: the state changes and a line per frame.
+  EXPECT_NE(read_text(err()).find("job " + id + " succeeded"), std::string::npos);
+  EXPECT_NE(read_text(err()).find("frame t="), std::string::npos);
 
   const CliRun show = cli("show " + s + " " + id + " --output json", err());
   ASSERT_EQ(show.code, 0);

@@ -91,6 +91,9 @@ int watch_job(Connection& conn, const std::string& id, bool json) {
     }
   });
 
+  // stdout holds what the command answers (the result table, or with -o json the events);
+  // what happens on the way (state changes, frames, the bar) goes to stderr, the bar only on a
+  // terminal.
   const bool tty = !json && isatty(STDERR_FILENO);
   bool bar_shown = false;
   auto clear_bar = [&] {
@@ -99,7 +102,6 @@ int watch_job(Connection& conn, const std::string& id, bool json) {
       bar_shown = false;
     }
   };
-  auto last_line = std::chrono::steady_clock::time_point{};
   v1::Job last;
   bool have_job = false;
   v1::WatchEvent ev;
@@ -113,20 +115,25 @@ int watch_job(Connection& conn, const std::string& id, bool json) {
         if (tty) {
           std::cerr << "\r\033[K" << progress_bar(ev.progress()) << std::flush;
           bar_shown = true;
-        } else if (std::chrono::steady_clock::now() - last_line >= std::chrono::seconds(1)) {
-          last_line = std::chrono::steady_clock::now();
-          std::cout << "progress " << progress_line(ev.progress()) << "\n" << std::flush;
         }
         break;
       case v1::WatchEvent::kFrame:
         if (json) break;
         clear_bar();
-        std::cout << frame_summary(ev.frame()) << "\n" << std::flush;
+        std::cerr << frame_summary(ev.frame()) << "\n" << std::flush;
         break;
       case v1::WatchEvent::kJob:
         if (!json && (!have_job || ev.job().state() != last.state())) {
+          if (bar_shown && ev.job().state() == v1::JOB_STATE_SUCCEEDED) {
+            // The bar's last word: the run has reached its end.
+            v1::Progress done = ev.job().progress();
+            done.set_fraction(1.0);
+            done.set_eta_s(0);
+            std::cerr << "\r\033[K" << progress_bar(done) << "\n";
+            bar_shown = false;
+          }
           clear_bar();
-          std::cout << "job " << ev.job().id() << " " << state_text(ev.job().state()) << "\n"
+          std::cerr << "job " << ev.job().id() << " " << state_text(ev.job().state()) << "\n"
                     << std::flush;
         }
         last = ev.job();
@@ -152,7 +159,7 @@ int watch_job(Connection& conn, const std::string& id, bool json) {
     if (last.state() == v1::JOB_STATE_SUCCEEDED) {
       print_result_table(std::cout, last.result());
     } else if (!last.error().empty()) {
-      std::cout << "error: " << last.error() << "\n";
+      std::cerr << "error: " << last.error() << "\n";
     }
   }
   return last.state() == v1::JOB_STATE_SUCCEEDED ? kExitOk : kExitJobFailed;

@@ -172,9 +172,21 @@ Connection::Connection(const ResolvedConnection& c)
 void Connection::ensure_connected() {
   const auto deadline = std::chrono::system_clock::now() +
                         std::chrono::milliseconds(static_cast<long long>(timeout_s_ * 1000));
-  if (!channel_->WaitForConnected(deadline)) {
-    throw RemoteError(kExitUnreachable, unreachable_message(probe_connection(
-                                            server_, tls_, tls_ca_pem_, timeout_s_)));
+  grpc_connectivity_state state = channel_->GetState(/*try_to_connect=*/true);
+  while (state != GRPC_CHANNEL_READY) {
+    if (state == GRPC_CHANNEL_TRANSIENT_FAILURE || state == GRPC_CHANNEL_SHUTDOWN) {
+      // gRPC would retry with backoff until the deadline; a refused connection, a name that
+      // does not resolve or a handshake that cannot succeed is not cured by waiting, so the
+      // probe's answer ends it now. Only a failure the probe cannot explain is waited out.
+      const ProbeResult why = probe_connection(server_, tls_, tls_ca_pem_, timeout_s_);
+      if (why.kind != ProbeResult::Kind::kOther)
+        throw RemoteError(kExitUnreachable, unreachable_message(why));
+    }
+    if (!channel_->WaitForStateChange(state, deadline)) {
+      throw RemoteError(kExitUnreachable, unreachable_message(probe_connection(
+                                              server_, tls_, tls_ca_pem_, timeout_s_)));
+    }
+    state = channel_->GetState(/*try_to_connect=*/true);
   }
 }
 

@@ -113,11 +113,17 @@ PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observ
   lim.end_time = end_time;
   lim.frames = ps.total_frames;
   const double front_stop = bed_bottom + 0.85 * (bed_top - bed_bottom);
+  double front = bed_bottom;  // the compaction front as last measured by `done`
   if (c.end_time <= 0) {
     lim.done = [&, every = std::int64_t{0}](const solver::Solver& sv) mutable {
       if (++every % 16 != 0) return false;
-      return run::compaction_front(solver::compute_profiles(sv), pk.achieved_porosity) >=
-             front_stop;
+      front = run::compaction_front(solver::compute_profiles(sv), pk.achieved_porosity);
+      return front >= front_stop;
+    };
+    // The run ends when the front reaches front_stop, long before end_time (a bound of
+    // kEndInCrossings bed crossings): progress is the front's way across the bed.
+    lim.fraction = [&](const solver::Solver&) {
+      return std::clamp((front - bed_bottom) / (front_stop - bed_bottom), 0.0, 1.0);
     };
   }
   run::LoopOutcome o = run::run_loop(s, lim, observer, cancel);

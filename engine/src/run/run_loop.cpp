@@ -1,11 +1,13 @@
 #include "run/run_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 
+#include "run/eta_estimate.hpp"
 #include "solver/diagnostics.hpp"
 
 namespace mesoshock::run {
@@ -21,6 +23,7 @@ LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* obse
   constexpr double kCollapseRatio = 1e-4;
   double dt_largest = 0;
   int collapsed_steps = 0;
+  EtaEstimate eta;
   auto emit_frame = [&] {
     out.frames.push_back(solver::compute_profiles(s));
     if (observer) observer->on_frame(out.frames.back());
@@ -69,16 +72,29 @@ LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* obse
       p.time_s = s.time();
       p.steps = s.steps();
       p.fraction = std::min(1.0, s.time() / lim.end_time);
+      if (lim.fraction) p.fraction = std::clamp(lim.fraction(s), p.fraction, 1.0);
       p.cell_updates = s.cell_updates();
       const double wall = std::chrono::duration<double>(now - t0).count();
       p.cell_updates_per_s = wall > 0 ? s.cell_updates() / wall : 0;
-      p.eta_s = p.fraction > 0 ? wall * (1 - p.fraction) / p.fraction : 0;
+      eta.add(p.fraction, wall);
+      p.eta_s = eta.remaining_s();
       observer->on_progress(p);
     }
     if (lim.done && lim.done(s)) break;
   }
   if (frame_dt <= 0 || out.frames.empty() || out.frames.back().time_s < s.time()) emit_frame();
   out.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  if (observer && !out.cancelled) {
+    // The run is over: the last report says so, whichever condition ended it.
+    Progress p;
+    p.time_s = s.time();
+    p.steps = s.steps();
+    p.fraction = 1.0;
+    p.cell_updates = s.cell_updates();
+    p.cell_updates_per_s = out.wall_s > 0 ? s.cell_updates() / out.wall_s : 0;
+    p.eta_s = 0;
+    observer->on_progress(p);
+  }
   return out;
 }
 

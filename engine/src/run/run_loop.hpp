@@ -14,6 +14,10 @@ struct LoopLimits {
   int frames = 0;              // profile frames spread evenly over end_time
   // Optional early stop, asked after every step (e.g. the shock has crossed the bed).
   std::function<bool(const solver::Solver&)> done;
+  // Optional measure of how far the run is towards `done`, 0..1, for the progress reports; the
+  // larger of it and time / end_time is reported (end_time alone is only a bound when `done`
+  // ends the run first).
+  std::function<double(const solver::Solver&)> fraction;
 };
 
 struct LoopOutcome {

@@ -1,0 +1,198 @@
+// The CLI's habits through the built binaries: --version, "did you mean", -o as the output
+// format, JSON as programs read it (numbers, empty lists, one regime spelling), progress on
+// stderr, the exit code of a refused connection, and the completion and man page against the
+// commands the binary defines.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "mesoshock/build_version.hpp"
+#include "server_process.hpp"
+#include "temp_dir.hpp"
+#include "test_specs.hpp"
+
+namespace mesoshock::test {
+namespace {
+
+class CliHabits : public ::testing::Test {
+ protected:
+  TempDir dir;
+  std::string err() const { return dir.file("cli.err"); }
+  // The client's stderr of the last command only.
+  CliRun run(const std::string& args) {
+    std::filesystem::remove(err());
+    return cli(args, err());
+  }
+};
+
+// The subcommands `mesoshock --help` lists (its "Subcommands:" section).
+std::vector<std::string> subcommands_of_the_binary() {
+  const CliRun help = cli("--help", "/dev/null");
+  std::vector<std::string> out;
+  std::istringstream in(help.out.substr(help.out.find("Subcommands:")));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_match(line, m, std::regex(R"(^  ([a-z][a-z-]*)\s.*)"))) out.push_back(m[1]);
+  }
+  return out;
+}
+
+TEST_F(CliHabits, VersionNamesTheVersionCommitAndResultsRevision) {
+  const CliRun c = run("--version");
+  EXPECT_EQ(c.code, 0);
+  EXPECT_EQ(c.out, version_text("mesoshock") + "\n");
+  // The commit is git's at configure time (12 hex digits, +dirty) or "unknown" outside git.
+  EXPECT_TRUE(
+      std::regex_search(c.out, std::regex(R"(\(commit ([0-9a-f]{12}(\+dirty)?|unknown), )")))
+      << c.out;
+  EXPECT_NE(c.out.find("results revision " + std::to_string(kResultsRevision) + ")"),
+            std::string::npos);
+  const std::string server = std::string(MESOSHOCK_BINARY_DIR) + "/server/mesoshock-server";
+  FILE* p = popen((server + " --version").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[256] = {};
+  const size_t n = fread(buf, 1, sizeof buf - 1, p);
+  EXPECT_EQ(WEXITSTATUS(pclose(p)), 0);
+  EXPECT_EQ(std::string(buf, n), version_text("mesoshock-server") + "\n");
+}
+
+TEST_F(CliHabits, AMistypedCommandIsAnsweredWithTheNearestOnes) {
+  const CliRun c = run("lsit --output json");
+  EXPECT_EQ(c.code, 2);  // bad usage
+  EXPECT_EQ(c.out, "");
+  const std::string e = read_text(err());
+  EXPECT_NE(e.find("unknown command 'lsit' for 'mesoshock'"), std::string::npos) << e;
+  EXPECT_NE(e.find("Did you mean this?\n\tlist\n"), std::string::npos) << e;
+  // Nothing close: no suggestion, still exit 2.
+  EXPECT_EQ(run("zzzzzz").code, 2);
+  EXPECT_EQ(read_text(err()).find("Did you mean"), std::string::npos);
+}
+
+TEST_F(CliHabits, DashOIsTheOutputFormatAndAnUnknownFormatWritesNothing) {
+  const CliRun j = run("predict --material ni-alloy-1 --porosity 0.4 --velocity 0.75 -o json");
+  ASSERT_EQ(j.code, 0) << read_text(err());
+  // Table 10's dynamic row: the label as tables and SQL spell it.
+  EXPECT_EQ(nlohmann::json::parse(j.out).at("regime"), "dynamic");
+  const CliRun bad = run("predict --material ni-alloy-1 --porosity 0.4 --velocity 0.75 -o yaml");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(bad.out, "");
+  EXPECT_NE(read_text(err()).find("must be one of table, json (got 'yaml')"), std::string::npos)
+      << read_text(err());
+  // profiles: -o is csv|json; a file name given to -o is refused, and no file appears.
+  const std::string file = dir.file("p.csv");
+  const CliRun p = run("profiles j-0123456789ab --server 127.0.0.1:1 -o " + file);
+  EXPECT_EQ(p.code, 2);
+  EXPECT_NE(read_text(err()).find("must be one of csv, json"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(file));
+}
+
+TEST_F(CliHabits, ARefusedConnectionIsExitThree) {
+  // Port 1 on loopback refuses (nothing listens there unprivileged).
+  const CliRun c = run("list --server 127.0.0.1:1");
+  EXPECT_EQ(c.code, 3);
+  EXPECT_NE(read_text(err()).find("Connection refused"), std::string::npos) << read_text(err());
+}
+
+TEST_F(CliHabits, JsonHasNumbersEmptyListsAndTheRegimeLabel) {
+  ServerProcess server(
+      {"--data-dir", dir.file("data"), "--db", dir.file("jobs.db"), "--workers", "1"},
+      dir.file("server.log"));
+  const std::string s = " --server " + server.address();
+  const CliRun empty = run("list" + s + " -o json");
+  ASSERT_EQ(empty.code, 0) << read_text(err());
+  EXPECT_EQ(nlohmann::json::parse(empty.out), nlohmann::json::parse(R"({"jobs": []})"));
+
+  // The demo's bed at the fast preset (a few seconds): Table 10's dynamic row.
+  const CliRun sub = run("submit" + s +
+                         " --material ni-alloy-1 --porosity 0.4 --d-min 0.74 --d-max 0.88"
+                         " --velocity 0.75 --fidelity fast --watch -o json");
+  ASSERT_EQ(sub.code, 0) << read_text(err());
+  // -o json streams one event per line; the last progress event says the run is done.
+  double last_fraction = -1;
+  std::istringstream lines(sub.out);
+  std::string line;
+  std::getline(lines, line);  // the submitted job
+  while (std::getline(lines, line)) {
+    const auto ev = nlohmann::json::parse(line);
+    if (ev.contains("progress")) last_fraction = ev["progress"].value("fraction", 0.0);
+  }
+  EXPECT_EQ(last_fraction, 1.0);  // exactly: the engine's closing report
+
+  const std::string id = nlohmann::json::parse(sub.out.substr(0, sub.out.find('\n'))).at("id");
+  const auto job = nlohmann::json::parse(run("show " + id + s + " -o json").out);
+  EXPECT_TRUE(job["result"]["stats"]["steps"].is_number_integer()) << job["result"]["stats"];
+  EXPECT_GT(job["result"]["stats"]["steps"].get<std::int64_t>(), 10);
+  EXPECT_TRUE(job["progress"]["steps"].is_number_integer());
+  EXPECT_EQ(job["result"]["regime"], "dynamic");
+  // The same word in the table and in the database column.
+  const CliRun table = run("list" + s);
+  EXPECT_NE(table.out.find(" dynamic "), std::string::npos) << table.out;
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(dir.file("jobs.db").c_str(), &db, SQLITE_OPEN_READONLY, nullptr),
+            SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT regime, json_extract(result_json, '$.regime') FROM jobs "
+                               "WHERE id = ?1",
+                               -1, &st, nullptr),
+            SQLITE_OK);
+  sqlite3_bind_text(st, 1, id.c_str(), -1, SQLITE_TRANSIENT);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)), "dynamic");
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(st, 1)), "dynamic");
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+}
+
+TEST_F(CliHabits, WatchKeepsStdoutForTheResult) {
+  ServerProcess server({"--data-dir", dir.file("data"), "--workers", "1"}, dir.file("server.log"));
+  const std::string s = " --server " + server.address();
+  const CliRun sub =
+      run("submit" + s + " --material stainless-steel --slab --cells 200 --velocity 1");
+  ASSERT_EQ(sub.code, 0);
+  const std::string id = sub.out.substr(0, sub.out.find('\n'));
+  const CliRun w = run("watch " + id + s);
+  ASSERT_EQ(w.code, 0) << read_text(err());
+  // stdout: the result table only (no state lines, frames or progress); those go to stderr,
+  // and without a terminal there is no bar (no carriage return) at all.
+  EXPECT_EQ(w.out.rfind("regime", 0), 0u) << w.out;
+  EXPECT_EQ(w.out.find("frame t="), std::string::npos) << w.out;
+  EXPECT_EQ(w.out.find("progress"), std::string::npos) << w.out;
+  const std::string e = read_text(err());
+  EXPECT_NE(e.find("job " + id + " succeeded"), std::string::npos) << e;
+  EXPECT_NE(e.find("frame t="), std::string::npos) << e;
+  EXPECT_EQ(e.find('\r'), std::string::npos);
+}
+
+TEST_F(CliHabits, CompletionAndManPageNameEveryCommand) {
+  const auto commands = subcommands_of_the_binary();
+  // Today's commands at least (a new one must be added to the man page to pass).
+  for (const char* c : {"run", "submit", "watch", "list", "show", "campaign", "plot", "completion"})
+    EXPECT_NE(std::find(commands.begin(), commands.end(), c), commands.end()) << c;
+  const std::string bash = cli("completion bash", "/dev/null").out;
+  const std::string zsh = cli("completion zsh", "/dev/null").out;
+  const std::string man = read_text(std::string(MESOSHOCK_SOURCE_DIR) + "/deploy/man/mesoshock.1");
+  std::smatch top;
+  ASSERT_TRUE(std::regex_search(bash, top, std::regex(R"re(\["mesoshock"\]="([^"]*)")re")));
+  std::set<std::string> bash_words;
+  std::istringstream words(top[1].str());
+  for (std::string w; words >> w;) bash_words.insert(w);
+  for (const auto& c : commands) {
+    EXPECT_TRUE(bash_words.count(c)) << c << " missing from the bash completion";
+    EXPECT_NE(zsh.find("\n    '" + c + ":"), std::string::npos) << c << " missing from zsh";
+    // Each command is an entry of its own: ".TP" then ".B name".
+    EXPECT_NE(man.find(".TP\n.B " + c + "\n"), std::string::npos) << c << " missing from man";
+  }
+  for (const char* env : {"MESOSHOCK_SERVER", "MESOSHOCK_LOCAL_DB", "MESOSHOCK_TOKEN_FILE"})
+    EXPECT_NE(man.find(".B " + std::string(env) + "\n"), std::string::npos) << env;
+}
+
+}  // namespace
+}  // namespace mesoshock::test
