@@ -7,8 +7,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   libeigen3-dev libhdf5-dev libsqlite3-dev sqlite3
-  libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev
+  libgtest-dev libbenchmark-dev
+  nlohmann-json3-dev libcli11-dev
   libpng-dev zlib1g-dev clang-format python3 openssl libssl-dev
   # cpack -G DEB computes the package's Depends with dpkg-shlibdeps (dpkg-dev) and file.
   dpkg-dev file

@@ -183,6 +183,10 @@ int run_server(const ServerConfig& cfg) {
               << " (address in use or not valid)\n";
     return 2;
   }
+  // The default health service knows only the whole server ("") until a service is named to
+  // it: name the API, so that a check for mesoshock.v1.Mesoshock answers (SetServingStatus(bool)
+  // below then moves both together).
+  server->GetHealthCheckService()->SetServingStatus(v1::Mesoshock::service_full_name(), true);
   health_target = server.get();
   try {
     scheduler.start();

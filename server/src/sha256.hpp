@@ -1,6 +1,6 @@
 #pragma once
-// SHA-256 (FIPS 180-4) of a byte string, as 64 lower-case hex digits. Used for the canonical
-// spec hash that keys the result cache.
+// SHA-256 (FIPS 180-4, computed by OpenSSL) of a byte string, as 64 lower-case hex digits. Used
+// for the canonical spec hash that keys the result cache.
 #include <string>
 #include <string_view>
 

@@ -2,10 +2,12 @@
 // format, JSON as programs read it (numbers, empty lists, one regime spelling), progress on
 // stderr, the exit code of a refused connection, and the completion and man page against the
 // commands the binary defines.
+#include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -169,6 +171,77 @@ TEST_F(CliHabits, WatchKeepsStdoutForTheResult) {
   EXPECT_NE(e.find("job " + id + " succeeded"), std::string::npos) << e;
   EXPECT_NE(e.find("frame t="), std::string::npos) << e;
   EXPECT_EQ(e.find('\r'), std::string::npos);
+}
+
+TEST_F(CliHabits, LocalRunsAreReadBackByTheirIds) {
+  // A slab without --cells runs at the default 400 cells, is recorded under l-..., and show,
+  // result and list --db read it back from that database; the HDF5 path is stored absolute.
+  const std::string db = dir.file("local.db");
+  const CliRun r = run("run --slab --material ni-alloy-1-fluid --velocity 1 --db " + db +
+                       " --fields rel.h5 -o json");
+  ASSERT_EQ(r.code, 0) << read_text(err());
+  const auto out = nlohmann::json::parse(r.out);
+  const std::string id = out.at("job_id");
+  EXPECT_TRUE(std::regex_match(id, std::regex("l-[0-9a-f]{12}"))) << id;
+  EXPECT_EQ(out["stats"]["cells"], 400);  // the default, one column of 400 cells
+  std::filesystem::remove("rel.h5");
+  std::filesystem::remove("rel.xdmf");
+
+  const auto job = nlohmann::json::parse(run("show " + id + " --db " + db + " -o json").out);
+  EXPECT_EQ(job["id"], id);
+  EXPECT_EQ(job["state"], "JOB_STATE_SUCCEEDED");
+  EXPECT_EQ(job["spec"]["cells"], 400);
+  EXPECT_EQ(job["result"]["hdf5_path"], (std::filesystem::current_path() / "rel.h5").string());
+  // Us = 4.65 + 1.445 km/s for the fluid variant of Table 1's alloy at 1 km/s; 2% as the solver.
+  const auto res = nlohmann::json::parse(run("result " + id + " --db " + db + " -o json").out);
+  EXPECT_NEAR(res.at("us_km_s").get<double>(), 6.095, 0.02 * 6.095);
+  const auto list = nlohmann::json::parse(run("list --db " + db + " -o json").out);
+  ASSERT_EQ(list["jobs"].size(), 1u);
+  EXPECT_EQ(list["jobs"][0]["id"], id);
+  // An unknown local id, and a database that does not exist, are bad input naming them.
+  EXPECT_EQ(run("show l-000000000000 --db " + db).code, 2);
+  EXPECT_NE(read_text(err()).find("no local run l-000000000000 in " + db), std::string::npos);
+  EXPECT_EQ(run("show " + id + " --db " + dir.file("none.db")).code, 2);
+  EXPECT_NE(read_text(err()).find("no local database at " + dir.file("none.db")),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("none.db")));  // reading creates nothing
+}
+
+TEST_F(CliHabits, AMissingDMinIsNamedAsTheFlag) {
+  const CliRun r = run("run --material ni-alloy-1 --porosity 0.4 --velocity 0.75 --no-record");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(read_text(err()).find("--d-min is required for a powder bed"), std::string::npos)
+      << read_text(err());
+}
+
+// grpc.health.v1.Health/Check for one service name: the status (1 SERVING), or -1 when the
+// call fails (NOT_FOUND for a name the server does not know).
+int health_of(const std::shared_ptr<grpc::Channel>& ch, const std::string& service) {
+  grpc::GenericStub stub(ch);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  std::string request = "\x0a";  // HealthCheckRequest.service, field 1, length-delimited
+  request += static_cast<char>(service.size());
+  request += service;
+  grpc::Slice slice(request);
+  grpc::ByteBuffer req(&slice, 1), resp;
+  std::promise<grpc::Status> done;
+  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &req, &resp,
+                 [&](grpc::Status s) { done.set_value(std::move(s)); });
+  const grpc::Status st = done.get_future().get();
+  if (!st.ok()) return -1;
+  std::vector<grpc::Slice> slices;
+  (void)resp.Dump(&slices);
+  std::string bytes;
+  for (const auto& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  return bytes.size() >= 2 && bytes[0] == 0x08 ? static_cast<unsigned char>(bytes[1]) : 0;
+}
+
+TEST_F(CliHabits, HealthAnswersForTheApiByName) {
+  ServerProcess server({"--data-dir", dir.file("data"), "--workers", "1"}, dir.file("server.log"));
+  EXPECT_EQ(health_of(server.channel(), "mesoshock.v1.Mesoshock"), 1);  // SERVING
+  EXPECT_EQ(health_of(server.channel(), ""), 1);
+  EXPECT_EQ(health_of(server.channel(), "no.such.Service"), -1);  // NOT_FOUND
 }
 
 TEST_F(CliHabits, CompletionAndManPageNameEveryCommand) {

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "local_jobs.hpp"
 #include "output_flag.hpp"
 #include "proto_json.hpp"
 #include "remote/command_support.hpp"
@@ -244,9 +245,13 @@ void add_list(CLI::App& app, CliContext& ctx) {
     std::string state, material;
     std::vector<std::string> labels;
     int limit = 50;
+    std::string db;
   };
   auto st = std::make_shared<State>();
   auto* sub = app.add_subcommand("list", "list jobs, newest first");
+  sub->add_option("--db", st->db,
+                  "list the local runs of this database (mesoshock run's; see "
+                  "MESOSHOCK_LOCAL_DB) instead of a server's jobs");
   sub->add_option("--state", st->state, "only jobs in this state")
       ->check(CLI::IsMember({"queued", "running", "succeeded", "failed", "cancelled"}));
   sub->add_option("--label", st->labels, "only jobs with this label KEY=VALUE (repeatable)");
@@ -261,9 +266,17 @@ void add_list(CLI::App& app, CliContext& ctx) {
       for (const auto& [k, v] : parse_labels(st->labels)) (*req.mutable_labels())[k] = v;
       req.set_material(st->material);
       service::check_utf8_strings(req, "list");
-      auto conn = connect(st->common);
       std::vector<v1::Job> jobs;
-      while (static_cast<int>(jobs.size()) < st->limit) {
+      if (!st->db.empty()) {
+        service::JobFilter f;
+        if (!st->state.empty()) f.state = service::state_from_name(st->state);
+        f.labels = parse_labels(st->labels);
+        f.material = st->material;
+        f.limit = st->limit;
+        jobs = local_jobs(f, st->db);
+      }
+      auto conn = st->db.empty() ? connect(st->common) : nullptr;
+      while (conn && static_cast<int>(jobs.size()) < st->limit) {
         req.set_page_size(std::min(1000, st->limit - static_cast<int>(jobs.size())));
         v1::ListJobsResponse resp;
         auto c = conn->context();
@@ -285,29 +298,43 @@ void add_list(CLI::App& app, CliContext& ctx) {
 }
 
 // A command on one job: `mesoshock NAME ID` with the common flags; body(connection, flags,
-// id) prints and returns the exit code.
+// id) prints and returns the exit code. With local_body, a local run's id (l-...) is answered
+// from the local database (--db, default MESOSHOCK_LOCAL_DB) by local_body(job, flags).
 using JobCommandBody = std::function<int(Connection&, const Common&, const std::string&)>;
+using LocalJobBody = std::function<int(const v1::Job&, const Common&)>;
 void add_job_command(CLI::App& app, CliContext& ctx, const std::string& name,
-                     const std::string& help, JobCommandBody body) {
+                     const std::string& help, JobCommandBody body, LocalJobBody local_body = {}) {
   struct State {
     Common common;
-    std::string id;
+    std::string id, db;
   };
   auto st = std::make_shared<State>();
   auto* sub = app.add_subcommand(name, help);
-  sub->add_option("id", st->id, "job id")->required();
+  sub->add_option("id", st->id, "job id (l-...: a local run of mesoshock run)")->required();
+  if (local_body) {
+    sub->add_option("--db", st->db,
+                    "local database of l-... ids (default $MESOSHOCK_LOCAL_DB or "
+                    "~/.local/share/mesoshock/local.db)");
+  }
   add_common(sub, st->common);
-  sub->callback([st, &ctx, body = std::move(body)] {
+  sub->callback([st, &ctx, body = std::move(body), local_body = std::move(local_body)] {
     run_guarded(ctx, [&]() -> int {
       if (!service::is_valid_utf8(st->id)) throw std::invalid_argument("id must be valid UTF-8");
+      if (is_local_job_id(st->id)) {
+        if (!local_body) {
+          throw std::invalid_argument(st->id +
+                                      " is a local run (mesoshock run): it has no server "
+                                      "job to act on");
+        }
+        return local_body(local_job(st->id, st->db), st->common);
+      }
       auto conn = connect(st->common);
       return body(*conn, st->common, st->id);
     });
   });
 }
 
-int show_job(Connection& conn, const Common& common, const std::string& id) {
-  const v1::Job job = get_job(conn, id);
+int print_job(const v1::Job& job, const Common& common) {
   if (common.json()) {
     std::cout << to_json(job) << "\n";
   } else {
@@ -330,8 +357,11 @@ int cancel_job(Connection& conn, const Common& common, const std::string& id) {
   return kExitOk;
 }
 
-int job_result(Connection& conn, const Common& common, const std::string& id) {
-  const v1::Job job = get_job(conn, id);
+int show_job(Connection& conn, const Common& common, const std::string& id) {
+  return print_job(get_job(conn, id), common);
+}
+
+int print_result(const v1::Job& job, const Common& common) {
   if (job.state() != v1::JOB_STATE_SUCCEEDED) {
     std::string msg = "job " + job.id() + " is " + state_text(job.state());
     if (!job.error().empty()) msg += ": " + job.error();
@@ -346,6 +376,10 @@ int job_result(Connection& conn, const Common& common, const std::string& id) {
     print_result_table(std::cout, job.result());
   }
   return kExitOk;
+}
+
+int job_result(Connection& conn, const Common& common, const std::string& id) {
+  return print_result(get_job(conn, id), common);
 }
 
 void add_profiles(CLI::App& app, CliContext& ctx) {
@@ -396,10 +430,11 @@ void add_remote_commands(CLI::App& app, CliContext& ctx) {
   add_submit(app, ctx);
   add_watch(app, ctx);
   add_list(app, ctx);
-  add_job_command(app, ctx, "show", "a job: its spec, state, times and result summary", show_job);
+  add_job_command(app, ctx, "show", "a job: its spec, state, times and result summary", show_job,
+                  print_job);
   add_job_command(app, ctx, "cancel", "cancel a queued or running job", cancel_job);
   add_job_command(app, ctx, "result", "the result of a finished job (exit 1 if it failed)",
-                  job_result);
+                  job_result, print_result);
   add_profiles(app, ctx);
 }
 

@@ -12,10 +12,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <random>
 #include <string>
 
 #include "commands.hpp"
+#include "local_jobs.hpp"
 #include "log.hpp"
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/output.hpp"
@@ -45,28 +45,6 @@ struct RunOptions {
   bool no_record = false;
   std::vector<std::string> labels;
 };
-
-// Default local database: $MESOSHOCK_LOCAL_DB, else $XDG_DATA_HOME or ~/.local/share.
-std::string default_local_db() {
-  if (const char* e = std::getenv("MESOSHOCK_LOCAL_DB")) return e;
-  fs::path base;
-  if (const char* x = std::getenv("XDG_DATA_HOME"); x && *x)
-    base = x;
-  else if (const char* h = std::getenv("HOME"); h && *h)
-    base = fs::path(h) / ".local" / "share";
-  else
-    base = fs::temp_directory_path();
-  return (base / "mesoshock" / "local.db").string();
-}
-
-std::string local_job_id() {
-  std::mt19937_64 rng{std::random_device{}()};
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::uint64_t v = rng();
-  std::string id = "l-";
-  for (int i = 0; i < 12; ++i, v >>= 4) id += kHex[v & 0xf];
-  return id;
-}
 
 // Progress on stderr when it is a terminal; frames are kept by the engine.
 class TerminalProgress : public RunObserver {
@@ -155,7 +133,7 @@ int run_command(RunOptions& o) {
     fs::create_directories(fs::path(db).parent_path().empty() ? fs::path(".")
                                                               : fs::path(db).parent_path());
     store = std::make_unique<service::Store>(db);
-    id = local_job_id();
+    id = new_local_job_id();
     store->insert_job(id, spec, service::spec_hash(spec), service::now_iso());
     store->mark_running(id, service::now_iso());
   }
@@ -222,7 +200,9 @@ int run_command(RunOptions& o) {
     for (const auto& f : frames)
       store->add_frame(id, seq++,
                        service::frame_to_proto(f, job.rho_solid > 0 ? job.rho_solid : 1.0));
-    store->finish_succeeded(id, proto, o.fields_h5, service::now_iso());
+    // Absolute, so that the record finds the file from any directory.
+    const std::string h5 = o.fields_h5.empty() ? "" : fs::absolute(o.fields_h5).string();
+    store->finish_succeeded(id, proto, h5, service::now_iso());
     out["job_id"] = id;
   }
   if (o.output == "json")

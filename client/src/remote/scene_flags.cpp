@@ -35,7 +35,9 @@ void add_scene_flags(CLI::App* app, SceneFlags& f, bool with_spec_option) {
   app->add_option("--frames", f.frames, "profile frames over the run (default: from the preset)");
   app->add_option("--threads", f.threads, "engine threads for this job (default 1)");
   app->add_flag("--slab", f.slab, "a solid slab of the material (1D) instead of a powder bed");
-  app->add_option("--cells", f.cells, "slab: cells along the shock direction");
+  app->add_option("--cells", f.cells,
+                  "slab: cells along the shock direction, [20, 100000] (default " +
+                      std::to_string(kDefaultSlabCells) + ")");
   app->add_option("--transits", f.transits,
                   "slab: run length in transit times of the slab at its fastest wave speed, "
                   "[0.1, 20] (default 0.8; longer runs lengthen the mesh)");
@@ -93,6 +95,14 @@ v1::JobSpec build_job_spec(const SceneFlags& f, const std::string& spec_file) {
   if (f.slab) s.set_slab(true);
   if (f.cells) s.set_cells(*f.cells);
   if (f.transits) s.set_slab_transits(*f.transits);
+  if (s.slab() && s.cells() == 0) s.set_cells(kDefaultSlabCells);
+  // A powder bed needs its particle sizes; say so as the flag the user leaves out, before the
+  // spec's own check would name its field (sizes).
+  if (!s.slab() && !s.has_scene() && s.sizes_size() == 0) {
+    throw std::invalid_argument(
+        "--d-min is required for a powder bed: the smallest particle diameter, um (--d-max "
+        "defaults to it), or sizes in the spec file; --slab runs a solid slab instead");
+  }
   return s;
 }
 

@@ -15,6 +15,11 @@
 
 namespace mesoshock::cli::remote {
 
+// Cells of a slab when --cells is not given: 400 resolve the shock state of the library's
+// materials to within 2% of the Hugoniot (tests/cli SlabReportsHugoniotPressureAndShockSpeed)
+// in about a second, with the elastic and plastic waves of a strength model apart.
+inline constexpr int kDefaultSlabCells = 400;
+
 struct SceneFlags {
   std::optional<std::string> material;
   std::optional<double> porosity, d_min_um, d_max_um, velocity_km_s;

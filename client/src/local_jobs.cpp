@@ -1,0 +1,69 @@
+// Local runs read back from their database. See local_jobs.hpp.
+#include "local_jobs.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+
+namespace mesoshock::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Opens an existing local database only: reading must not leave an empty one behind.
+service::Store open_existing(const std::string& db_arg) {
+  const std::string db = db_arg.empty() ? default_local_db() : db_arg;
+  if (!fs::is_regular_file(db)) {
+    throw std::invalid_argument("no local database at " + db +
+                                " (mesoshock run records there; --db or MESOSHOCK_LOCAL_DB "
+                                "name another)");
+  }
+  return service::Store(db);
+}
+
+}  // namespace
+
+std::string default_local_db() {
+  if (const char* e = std::getenv("MESOSHOCK_LOCAL_DB"); e && *e) return e;
+  fs::path base;
+  if (const char* x = std::getenv("XDG_DATA_HOME"); x && *x)
+    base = x;
+  else if (const char* h = std::getenv("HOME"); h && *h)
+    base = fs::path(h) / ".local" / "share";
+  else
+    base = fs::temp_directory_path();
+  return (base / "mesoshock" / "local.db").string();
+}
+
+std::string new_local_job_id() {
+  std::mt19937_64 rng{std::random_device{}()};
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::uint64_t v = rng();
+  std::string id = "l-";
+  for (int i = 0; i < 12; ++i, v >>= 4) id += kHex[v & 0xf];
+  return id;
+}
+
+bool is_local_job_id(const std::string& id) {
+  return id.rfind("l-", 0) == 0;
+}
+
+v1::Job local_job(const std::string& id, const std::string& db) {
+  service::Store store = open_existing(db);
+  const auto r = store.get(id);
+  if (!r) {
+    throw std::invalid_argument("no local run " + id + " in " +
+                                (db.empty() ? default_local_db() : db));
+  }
+  return service::job_to_proto(*r);
+}
+
+std::vector<v1::Job> local_jobs(const service::JobFilter& filter, const std::string& db) {
+  service::Store store = open_existing(db);
+  std::vector<v1::Job> out;
+  for (const auto& r : store.list(filter)) out.push_back(service::job_to_proto(r));
+  return out;
+}
+
+}  // namespace mesoshock::cli
