@@ -142,7 +142,8 @@ int run_server(const ServerConfig& cfg) {
 
   SchedulerOptions sopt;
   sopt.workers = cfg.workers;
-  sopt.data_dir = cfg.data_dir;
+  // Absolute, so that the HDF5 paths stored with the results name their files from anywhere.
+  sopt.data_dir = std::filesystem::absolute(cfg.data_dir).lexically_normal().string();
   sopt.limits.max_cells = cfg.max_cells;
   sopt.max_queued = static_cast<std::size_t>(cfg.max_queued);
   sopt.progress_interval_s = cfg.progress_interval_s;

@@ -153,6 +153,8 @@ test_package() {
     "-rw-r--r-- ./usr/share/man/man1/mesoshock.1.gz" \
     "-rw-r--r-- ./usr/share/man/man8/mesoshock-server.8.gz" \
     "-rw-r--r-- ./usr/share/man/man8/mesoshock-backup.8.gz" \
+    "-rw-r--r-- ./usr/share/bash-completion/completions/mesoshock" \
+    "-rw-r--r-- ./usr/share/zsh/vendor-completions/_mesoshock" \
     "-rw-r--r-- ./usr/share/doc/mesoshock/deploy.md"; do
     grep -qxF -- "$entry" "$W/contents.txt" || fail "package lacks '$entry' (contents: $W/contents.txt)"
   done
@@ -375,7 +377,7 @@ test_server() {
   local ID1
   ID1=$(head -n 1 "$S/submit1.out")
   [[ "$ID1" =~ ^[A-Za-z0-9_-]+$ ]] || fail "submit printed no job id first: '$ID1'"
-  grep -qx "job $ID1 succeeded" "$S/submit1.out" || fail "watch did not report 'job $ID1 succeeded'"
+  grep -qx "job $ID1 succeeded" "$S/submit1.err" || fail "watch did not report 'job $ID1 succeeded'"
   ok "job $ID1 submitted and watched to success"
   "$CLIENT" show "$ID1" --server "$SRV" --output json >"$S/show1.json"
   expect_eq "job state" JOB_STATE_SUCCEEDED "$(json_get "$S/show1.json" 'd["state"]')"

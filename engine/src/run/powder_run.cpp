@@ -25,7 +25,7 @@ namespace {
   throw std::invalid_argument(os.str());
 }
 
-// Supported envelope (README "Supported envelope"); outside it a run is refused up front.
+// Supported envelope (docs/method.md, "Supported envelope"); outside it a run is refused up front.
 constexpr double kMinVelocity = 20.0, kMaxVelocity = 5000.0;  // m/s
 constexpr double kMinDiameter = 0.1e-6, kMaxDiameter = 1e-3;  // m
 constexpr double kMaxCells = 2.0e7;
