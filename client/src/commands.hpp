@@ -17,5 +17,7 @@ void add_campaign_command(CLI::App& app, CliContext& ctx);
 void add_plot_command(CLI::App& app, CliContext& ctx);
 void add_worker_command(CLI::App& app, CliContext& ctx);  // worker (a server's batch job)
 void add_study_commands(CLI::App& app, CliContext& ctx);  // ensemble, transition, map
+// completion bash|zsh, generated from the commands registered on app before it runs.
+void add_completion_command(CLI::App& app, CliContext& ctx);
 
 }  // namespace mesoshock::cli

@@ -2,6 +2,7 @@
 // start of a run, the progress and frames it reports, and its end. See queue.hpp, executor.hpp.
 #include "log.hpp"
 #include "queue.hpp"
+#include "spec.hpp"
 
 namespace mesoshock::service {
 
@@ -131,7 +132,7 @@ void Scheduler::end_succeeded(const std::string& id, const v1::JobResult& result
     log_info("job_state", {{"job", id},
                            {"state", "succeeded"},
                            {"executor", executor_->name()},
-                           {"regime", v1::Regime_Name(result.regime())},
+                           {"regime", regime_label(result.regime())},
                            {"wall_s", std::to_string(result.stats().wall_s())},
                            {"cell_updates", std::to_string(result.stats().cell_updates())}});
     std::lock_guard lock(mu_);

@@ -179,7 +179,8 @@ int run_server(const ServerConfig& cfg) {
 
   SchedulerOptions sopt;
   sopt.workers = cfg.workers;
-  sopt.data_dir = cfg.data_dir;
+  // Absolute, so that the HDF5 paths stored with the results name their files from anywhere.
+  sopt.data_dir = std::filesystem::absolute(cfg.data_dir).lexically_normal().string();
   sopt.limits.max_cells = cfg.max_cells;
   sopt.max_queued = static_cast<std::size_t>(cfg.max_queued);
   sopt.progress_interval_s = cfg.progress_interval_s;
@@ -230,6 +231,10 @@ int run_server(const ServerConfig& cfg) {
               << " (address in use or not valid)\n";
     return 2;
   }
+  // The default health service knows only the whole server ("") until a service is named to
+  // it: name the API, so that a check for mesoshock.v1.Mesoshock answers (SetServingStatus(bool)
+  // below then moves both together).
+  server->GetHealthCheckService()->SetServingStatus(v1::Mesoshock::service_full_name(), true);
   health_target = server.get();
   try {
     scheduler.start();

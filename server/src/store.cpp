@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "proto_json.hpp"
+#include "spec.hpp"
 
 namespace mesoshock::service {
 
@@ -111,7 +112,35 @@ ALTER TABLE jobs ADD COLUMN e_int_per_mass_kj_kg REAL;
 ALTER TABLE jobs ADD COLUMN slurm_job_id TEXT;
 CREATE INDEX jobs_by_slurm_job_id ON jobs(slurm_job_id);
 )sql",
-      // v4 -> v5: studies. The classifier's ratio of a run beside its E_mkin; a study (an
+      // v4 -> v5: one spelling of a regime in the column and in result_json, the label of
+      // regime_label ('quasistatic', 'transitional', 'dynamic'; NULL when there is none) in
+      // place of the protobuf enum name, so that no label contains another and a filter for
+      // 'dynamic' cannot match the transitional runs. 64-bit integers of the stored JSON
+      // (steps, cells) become JSON numbers, as message_to_json prints them now.
+      R"sql(
+UPDATE jobs SET regime = CASE regime
+    WHEN 'REGIME_QUASISTATIC' THEN 'quasistatic'
+    WHEN 'REGIME_QUASISTATIC_DYNAMIC_LOCALLY' THEN 'transitional'
+    WHEN 'REGIME_DYNAMIC' THEN 'dynamic'
+    ELSE NULL END
+  WHERE regime LIKE 'REGIME!_%' ESCAPE '!';
+UPDATE jobs SET result_json = json_set(result_json, '$.regime', CASE json_extract(result_json, '$.regime')
+    WHEN 'REGIME_QUASISTATIC' THEN 'quasistatic'
+    WHEN 'REGIME_QUASISTATIC_DYNAMIC_LOCALLY' THEN 'transitional'
+    WHEN 'REGIME_DYNAMIC' THEN 'dynamic'
+    ELSE json('null') END)
+  WHERE json_valid(result_json) AND json_extract(result_json, '$.regime') LIKE 'REGIME!_%' ESCAPE '!';
+UPDATE jobs SET result_json = json_set(result_json,
+    '$.stats.steps', CAST(json_extract(result_json, '$.stats.steps') AS INTEGER))
+  WHERE json_valid(result_json) AND json_type(result_json, '$.stats.steps') = 'text';
+UPDATE jobs SET result_json = json_set(result_json,
+    '$.stats.cells', CAST(json_extract(result_json, '$.stats.cells') AS INTEGER))
+  WHERE json_valid(result_json) AND json_type(result_json, '$.stats.cells') = 'text';
+UPDATE jobs SET progress_json = json_set(progress_json,
+    '$.steps', CAST(json_extract(progress_json, '$.steps') AS INTEGER))
+  WHERE json_valid(progress_json) AND json_type(progress_json, '$.steps') = 'text';
+)sql",
+      // v5 -> v6: studies. The classifier's ratio of a run beside its E_mkin; a study (an
       // ensemble, a transition or a map) with its answer in named columns and its boundaries
       // one row each; its runs are ordinary jobs labelled study=<id> (study_runs). One row per
       // condition of a campaign however often it was re-run (campaign_conditions: the latest
@@ -179,9 +208,9 @@ CREATE VIEW campaign_conditions AS
         AND k.state = 'succeeded'))
   SELECT campaign, material, porosity, d_min_um, d_max_um, velocity_km_s, fidelity,
          particles_across, particles_along, COUNT(*) AS runs,
-         SUM(regime = 'REGIME_QUASISTATIC') AS quasistatic,
-         SUM(regime = 'REGIME_QUASISTATIC_DYNAMIC_LOCALLY') AS dynamic_locally,
-         SUM(regime = 'REGIME_DYNAMIC') AS dynamic,
+         SUM(regime = 'quasistatic') AS quasistatic,
+         SUM(regime = 'transitional') AS transitional,
+         SUM(regime = 'dynamic') AS dynamic,
          AVG(p_st_gpa) AS p_st_gpa_mean, AVG(e_mkin_kj_kg) AS e_mkin_kj_kg_mean,
          AVG(e_mkin_over_e_ds) AS e_mkin_over_e_ds_mean
   FROM runs
@@ -740,7 +769,7 @@ bool Store::finish_succeeded(const std::string& id, const v1::JobResult& result,
   if (regime == v1::REGIME_UNSPECIFIED) {
     s.bind_null(2);
   } else {
-    s.bind(2, v1::Regime_Name(regime));
+    s.bind(2, regime_label(regime));
   }
   s.bind(3, result.p_st_gpa()).bind(4, result.p_cal_gpa()).bind(5, result.rho_final_g_cc());
   s.bind(6, result.e_int_kj_kg()).bind(7, result.e_mkin_kj_kg()).bind(8, result.e_d_kj_kg());

@@ -90,7 +90,7 @@ v1::StudyBoundary boundary_to_proto(const study::TransitionBoundary& b, v1::Fide
 }  // namespace
 
 std::string regime_key(v1::Regime r) {
-  return v1::Regime_Name(r);
+  return regime_label(r);  // one spelling with tables, JSON and SQL ("dynamic")
 }
 
 std::string fidelity_key(v1::Fidelity f) {

@@ -170,9 +170,9 @@ TEST(StudyServer, CampaignWithSeedsGivesMajorityPerCellAndOneRowPerConditionWhen
   run_json(cmd);  // the same campaign again: its jobs are added, answered by the cache
   ASSERT_EQ(first["cells"].size(), 2u);
   EXPECT_EQ(first["cells"][0]["runs"], 3);
-  EXPECT_EQ(first["cells"][0]["majority"], "REGIME_QUASISTATIC");
+  EXPECT_EQ(first["cells"][0]["majority"], "quasistatic");
   EXPECT_EQ(first["cells"][0]["majority_share"], 1.0);
-  EXPECT_EQ(first["cells"][1]["majority"], "REGIME_DYNAMIC");
+  EXPECT_EQ(first["cells"][1]["majority"], "dynamic");
   // The view: one row per condition however often the campaign ran, its three packings.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((dir / "mesoshock.db").string().c_str(), &db), SQLITE_OK);

@@ -3,8 +3,9 @@
 //                    [--watch]
 //   mesoshock watch ID          mesoshock list [--state S] [--label K=V] [--material M]
 //   mesoshock show ID           mesoshock cancel ID          mesoshock result ID
-//   mesoshock profiles ID --format csv|json [-o FILE]
-// Every command takes --server, --token-file, --tls-ca and --output table|json.
+//   mesoshock profiles ID [-o|--output csv|json] [--out FILE]
+// Every command takes --server, --token-file, --tls-ca and -o|--output table|json (profiles:
+// csv|json); -o is always the output format, never a file.
 // Exit codes: 0 success, 1 job failed, 2 bad usage or input, 3 server unreachable (or the
 // connection could not be set up: TLS), 4 the server is out of a resource (disk, queue, rate).
 #include <signal.h>
@@ -19,6 +20,8 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "local_jobs.hpp"
+#include "output_flag.hpp"
 #include "proto_json.hpp"
 #include "remote/command_support.hpp"
 #include "remote/connection.hpp"
@@ -38,8 +41,7 @@ struct Common {
 
 void add_common(CLI::App* sub, Common& c) {
   add_connection_flags(sub, c.conn);
-  sub->add_option("--output", c.output, "output format: table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+  add_output_flag(sub, c.output);
 }
 
 std::unique_ptr<Connection> connect(const Common& c) {
@@ -90,6 +92,9 @@ int watch_job(Connection& conn, const std::string& id, bool json) {
     }
   });
 
+  // stdout holds what the command answers (the result table, or with -o json the events);
+  // what happens on the way (state changes, frames, the bar) goes to stderr, the bar only on a
+  // terminal.
   const bool tty = !json && isatty(STDERR_FILENO);
   bool bar_shown = false;
   auto clear_bar = [&] {
@@ -98,7 +103,6 @@ int watch_job(Connection& conn, const std::string& id, bool json) {
       bar_shown = false;
     }
   };
-  auto last_line = std::chrono::steady_clock::time_point{};
   v1::Job last;
   bool have_job = false;
   v1::WatchEvent ev;
@@ -112,20 +116,25 @@ int watch_job(Connection& conn, const std::string& id, bool json) {
         if (tty) {
           std::cerr << "\r\033[K" << progress_bar(ev.progress()) << std::flush;
           bar_shown = true;
-        } else if (std::chrono::steady_clock::now() - last_line >= std::chrono::seconds(1)) {
-          last_line = std::chrono::steady_clock::now();
-          std::cout << "progress " << progress_line(ev.progress()) << "\n" << std::flush;
         }
         break;
       case v1::WatchEvent::kFrame:
         if (json) break;
         clear_bar();
-        std::cout << frame_summary(ev.frame()) << "\n" << std::flush;
+        std::cerr << frame_summary(ev.frame()) << "\n" << std::flush;
         break;
       case v1::WatchEvent::kJob:
         if (!json && (!have_job || ev.job().state() != last.state())) {
+          if (bar_shown && ev.job().state() == v1::JOB_STATE_SUCCEEDED) {
+            // The bar's last word: the run has reached its end.
+            v1::Progress done = ev.job().progress();
+            done.set_fraction(1.0);
+            done.set_eta_s(0);
+            std::cerr << "\r\033[K" << progress_bar(done) << "\n";
+            bar_shown = false;
+          }
           clear_bar();
-          std::cout << "job " << ev.job().id() << " " << state_text(ev.job().state()) << "\n"
+          std::cerr << "job " << ev.job().id() << " " << state_text(ev.job().state()) << "\n"
                     << std::flush;
         }
         last = ev.job();
@@ -151,7 +160,7 @@ int watch_job(Connection& conn, const std::string& id, bool json) {
     if (last.state() == v1::JOB_STATE_SUCCEEDED) {
       print_result_table(std::cout, last.result());
     } else if (!last.error().empty()) {
-      std::cout << "error: " << last.error() << "\n";
+      std::cerr << "error: " << last.error() << "\n";
     }
   }
   return last.state() == v1::JOB_STATE_SUCCEEDED ? kExitOk : kExitJobFailed;
@@ -236,9 +245,13 @@ void add_list(CLI::App& app, CliContext& ctx) {
     std::string state, material;
     std::vector<std::string> labels;
     int limit = 50;
+    std::string db;
   };
   auto st = std::make_shared<State>();
   auto* sub = app.add_subcommand("list", "list jobs, newest first");
+  sub->add_option("--db", st->db,
+                  "list the local runs of this database (mesoshock run's; see "
+                  "MESOSHOCK_LOCAL_DB) instead of a server's jobs");
   sub->add_option("--state", st->state, "only jobs in this state")
       ->check(CLI::IsMember({"queued", "running", "succeeded", "failed", "cancelled"}));
   sub->add_option("--label", st->labels, "only jobs with this label KEY=VALUE (repeatable)");
@@ -253,9 +266,17 @@ void add_list(CLI::App& app, CliContext& ctx) {
       for (const auto& [k, v] : parse_labels(st->labels)) (*req.mutable_labels())[k] = v;
       req.set_material(st->material);
       service::check_utf8_strings(req, "list");
-      auto conn = connect(st->common);
       std::vector<v1::Job> jobs;
-      while (static_cast<int>(jobs.size()) < st->limit) {
+      if (!st->db.empty()) {
+        service::JobFilter f;
+        if (!st->state.empty()) f.state = service::state_from_name(st->state);
+        f.labels = parse_labels(st->labels);
+        f.material = st->material;
+        f.limit = st->limit;
+        jobs = local_jobs(f, st->db);
+      }
+      auto conn = st->db.empty() ? connect(st->common) : nullptr;
+      while (conn && static_cast<int>(jobs.size()) < st->limit) {
         req.set_page_size(std::min(1000, st->limit - static_cast<int>(jobs.size())));
         v1::ListJobsResponse resp;
         auto c = conn->context();
@@ -277,29 +298,43 @@ void add_list(CLI::App& app, CliContext& ctx) {
 }
 
 // A command on one job: `mesoshock NAME ID` with the common flags; body(connection, flags,
-// id) prints and returns the exit code.
+// id) prints and returns the exit code. With local_body, a local run's id (l-...) is answered
+// from the local database (--db, default MESOSHOCK_LOCAL_DB) by local_body(job, flags).
 using JobCommandBody = std::function<int(Connection&, const Common&, const std::string&)>;
+using LocalJobBody = std::function<int(const v1::Job&, const Common&)>;
 void add_job_command(CLI::App& app, CliContext& ctx, const std::string& name,
-                     const std::string& help, JobCommandBody body) {
+                     const std::string& help, JobCommandBody body, LocalJobBody local_body = {}) {
   struct State {
     Common common;
-    std::string id;
+    std::string id, db;
   };
   auto st = std::make_shared<State>();
   auto* sub = app.add_subcommand(name, help);
-  sub->add_option("id", st->id, "job id")->required();
+  sub->add_option("id", st->id, "job id (l-...: a local run of mesoshock run)")->required();
+  if (local_body) {
+    sub->add_option("--db", st->db,
+                    "local database of l-... ids (default $MESOSHOCK_LOCAL_DB or "
+                    "~/.local/share/mesoshock/local.db)");
+  }
   add_common(sub, st->common);
-  sub->callback([st, &ctx, body = std::move(body)] {
+  sub->callback([st, &ctx, body = std::move(body), local_body = std::move(local_body)] {
     run_guarded(ctx, [&]() -> int {
       if (!service::is_valid_utf8(st->id)) throw std::invalid_argument("id must be valid UTF-8");
+      if (is_local_job_id(st->id)) {
+        if (!local_body) {
+          throw std::invalid_argument(st->id +
+                                      " is a local run (mesoshock run): it has no server "
+                                      "job to act on");
+        }
+        return local_body(local_job(st->id, st->db), st->common);
+      }
       auto conn = connect(st->common);
       return body(*conn, st->common, st->id);
     });
   });
 }
 
-int show_job(Connection& conn, const Common& common, const std::string& id) {
-  const v1::Job job = get_job(conn, id);
+int print_job(const v1::Job& job, const Common& common) {
   if (common.json()) {
     std::cout << to_json(job) << "\n";
   } else {
@@ -322,8 +357,11 @@ int cancel_job(Connection& conn, const Common& common, const std::string& id) {
   return kExitOk;
 }
 
-int job_result(Connection& conn, const Common& common, const std::string& id) {
-  const v1::Job job = get_job(conn, id);
+int show_job(Connection& conn, const Common& common, const std::string& id) {
+  return print_job(get_job(conn, id), common);
+}
+
+int print_result(const v1::Job& job, const Common& common) {
   if (job.state() != v1::JOB_STATE_SUCCEEDED) {
     std::string msg = "job " + job.id() + " is " + state_text(job.state());
     if (!job.error().empty()) msg += ": " + job.error();
@@ -340,21 +378,24 @@ int job_result(Connection& conn, const Common& common, const std::string& id) {
   return kExitOk;
 }
 
+int job_result(Connection& conn, const Common& common, const std::string& id) {
+  return print_result(get_job(conn, id), common);
+}
+
 void add_profiles(CLI::App& app, CliContext& ctx) {
   struct State {
-    Common common;
+    ConnectionFlags conn;
     std::string id, format, out;
   };
   auto st = std::make_shared<State>();
   auto* sub = app.add_subcommand("profiles", "a job's profile frames as CSV or JSON");
   sub->add_option("id", st->id, "job id")->required();
-  sub->add_option("--format", st->format, "csv (default) or json")
-      ->check(CLI::IsMember({"csv", "json"}));
-  sub->add_option("-o,--out", st->out, "write to this file instead of stdout");
-  add_common(sub, st->common);
+  add_output_flag(sub, st->format, {"csv", "json"});
+  sub->add_option("--out", st->out, "write to this file instead of stdout");
+  add_connection_flags(sub, st->conn);
   sub->callback([st, &ctx] {
     run_guarded(ctx, [&]() -> int {
-      auto conn = connect(st->common);
+      auto conn = remote::connect(st->conn);
       v1::GetProfilesRequest req;
       req.set_id(st->id);
       auto c = conn->context(120);
@@ -363,8 +404,7 @@ void add_profiles(CLI::App& app, CliContext& ctx) {
       v1::ProfileFrame f;
       while (reader->Read(&f)) frames.push_back(f);
       conn->check(reader->Finish(), "profiles " + st->id);
-      const std::string format =
-          !st->format.empty() ? st->format : (st->common.json() ? "json" : "csv");
+      const std::string& format = st->format;
       std::ofstream file;
       if (!st->out.empty()) {
         file.open(st->out);
@@ -390,10 +430,11 @@ void add_remote_commands(CLI::App& app, CliContext& ctx) {
   add_submit(app, ctx);
   add_watch(app, ctx);
   add_list(app, ctx);
-  add_job_command(app, ctx, "show", "a job: its spec, state, times and result summary", show_job);
+  add_job_command(app, ctx, "show", "a job: its spec, state, times and result summary", show_job,
+                  print_job);
   add_job_command(app, ctx, "cancel", "cancel a queued or running job", cancel_job);
   add_job_command(app, ctx, "result", "the result of a finished job (exit 1 if it failed)",
-                  job_result);
+                  job_result, print_result);
   add_profiles(app, ctx);
 }
 

@@ -1,6 +1,6 @@
 // mesoshock run: one scene, locally and in-process, recorded in a local SQLite database with
 // the server's schema (so local and remote results are queried the same way).
-//   mesoshock run [FILE.json] [--scene FILE.json] [scene flags] [--output table|json]
+//   mesoshock run [FILE.json] [--scene FILE.json] [scene flags] [-o|--output table|json]
 //                 [--profiles FILE.csv] [--fields FILE.h5] [--png PREFIX] [--db PATH]
 //                 [--no-record] [--label K=V]...
 // FILE.json / --scene is a JobSpec in the protobuf JSON mapping (a powder spec, a general
@@ -12,16 +12,17 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <random>
 #include <string>
 
 #include "commands.hpp"
+#include "local_jobs.hpp"
 #include "log.hpp"
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/output.hpp"
 #include "mesoshock/results_revision.hpp"
 #include "mesoshock/run.hpp"
 #include "mesoshock/units.hpp"
+#include "output_flag.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
 #include "remote/scene_flags.hpp"
@@ -44,28 +45,6 @@ struct RunOptions {
   bool no_record = false;
   std::vector<std::string> labels;
 };
-
-// Default local database: $MESOSHOCK_LOCAL_DB, else $XDG_DATA_HOME or ~/.local/share.
-std::string default_local_db() {
-  if (const char* e = std::getenv("MESOSHOCK_LOCAL_DB")) return e;
-  fs::path base;
-  if (const char* x = std::getenv("XDG_DATA_HOME"); x && *x)
-    base = x;
-  else if (const char* h = std::getenv("HOME"); h && *h)
-    base = fs::path(h) / ".local" / "share";
-  else
-    base = fs::temp_directory_path();
-  return (base / "mesoshock" / "local.db").string();
-}
-
-std::string local_job_id() {
-  std::mt19937_64 rng{std::random_device{}()};
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::uint64_t v = rng();
-  std::string id = "l-";
-  for (int i = 0; i < 12; ++i, v >>= 4) id += kHex[v & 0xf];
-  return id;
-}
 
 // Progress on stderr when it is a terminal; frames are kept by the engine.
 class TerminalProgress : public RunObserver {
@@ -154,7 +133,7 @@ int run_command(RunOptions& o) {
     fs::create_directories(fs::path(db).parent_path().empty() ? fs::path(".")
                                                               : fs::path(db).parent_path());
     store = std::make_unique<service::Store>(db);
-    id = local_job_id();
+    id = new_local_job_id();
     store->insert_job(id, spec, service::spec_hash(spec), service::now_iso());
     store->mark_running(id, service::now_iso());
   }
@@ -221,7 +200,9 @@ int run_command(RunOptions& o) {
     for (const auto& f : frames)
       store->add_frame(id, seq++,
                        service::frame_to_proto(f, job.rho_solid > 0 ? job.rho_solid : 1.0));
-    store->finish_succeeded(id, proto, o.fields_h5, service::now_iso());
+    // Absolute, so that the record finds the file from any directory.
+    const std::string h5 = o.fields_h5.empty() ? "" : fs::absolute(o.fields_h5).string();
+    store->finish_succeeded(id, proto, h5, service::now_iso());
     out["job_id"] = id;
   }
   if (o.output == "json")
@@ -241,8 +222,7 @@ void add_run_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("spec", opts->positional_spec, "JobSpec file (protobuf JSON mapping)");
   sub->add_option("--scene", opts->scene_file, "JobSpec file holding a general scene")
       ->check(CLI::ExistingFile);
-  sub->add_option("--output", opts->output, "table (default) or json")
-      ->check(CLI::IsMember({"table", "json"}));
+  add_output_flag(sub, opts->output);
   sub->add_option("--profiles", opts->profiles_csv, "Write the profile frames as CSV");
   sub->add_option("--fields", opts->fields_h5, "Write fields and profiles to HDF5 (+ .xdmf)");
   sub->add_option("--png", opts->png_prefix,
