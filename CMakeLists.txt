@@ -42,7 +42,10 @@ find_package(OpenMP REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
-find_package(PNG REQUIRED)
+find_package(PNG REQUIRED)  # the tests read figures back with it
+# Figures are drawn with cairo (engine/src/output/canvas.hpp says why).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(Threads REQUIRED)
 
 add_subdirectory(engine)

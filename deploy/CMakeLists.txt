@@ -71,7 +71,8 @@ set(CPACK_DEBIAN_PACKAGE_PRIORITY "optional")
 set(CPACK_PACKAGING_INSTALL_PREFIX "/usr")
 set(CPACK_STRIP_FILES ON)
 # postinst uses useradd and groupadd (package passwd: priority required, not essential).
-set(mesoshock_deb_depends "passwd")
+# Figures are drawn in DejaVu Sans through fontconfig (engine/src/output/canvas.hpp).
+set(mesoshock_deb_depends "passwd, fonts-dejavu-core")
 find_program(MESOSHOCK_DPKG_SHLIBDEPS dpkg-shlibdeps)
 if(MESOSHOCK_DPKG_SHLIBDEPS)
   # The libraries the binaries are linked to, with the versions they need.
@@ -79,7 +80,7 @@ if(MESOSHOCK_DPKG_SHLIBDEPS)
 else()
   # What dpkg-shlibdeps finds on Debian 12 for the server and the client.
   string(APPEND mesoshock_deb_depends ", libc6 (>= 2.34), libstdc++6 (>= 12), libgcc-s1,"
-         " libgrpc++1.51, libgrpc29, libprotobuf32, libsqlite3-0, libhdf5-103-1, libpng16-16,"
+         " libgrpc++1.51, libgrpc29, libprotobuf32, libsqlite3-0, libhdf5-103-1, libcairo2,"
          " libgomp1")
 endif()
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "${mesoshock_deb_depends}")

@@ -10,6 +10,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev
   libpng-dev zlib1g-dev clang-format python3 openssl libssl-dev
+  # Figures: cairo draws them, in DejaVu Sans; docs/python.md's examples read the outputs.
+  libcairo2-dev fonts-dejavu-core python3-pandas python3-h5py python3-meshio
   # cpack -G DEB computes the package's Depends with dpkg-shlibdeps (dpkg-dev) and file.
   dpkg-dev file
 )

@@ -5,7 +5,7 @@ target_include_directories(mesoshock_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mesoshock_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-  PRIVATE mesoshock_warnings ${HDF5_C_LIBRARIES} PNG::PNG)
+  PRIVATE mesoshock_warnings ${HDF5_C_LIBRARIES} PkgConfig::CAIRO)
 target_include_directories(mesoshock_engine PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_options(mesoshock_engine PRIVATE $<$<CONFIG:Release>:-O3>)
 # No code here reads floating-point exception flags or errno, so the compiler may evaluate both

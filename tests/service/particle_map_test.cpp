@@ -1,7 +1,8 @@
 // The particle map of a remote job: GetParticleMap against a real server (the map is the last
 // snapshot of the job's HDF5 file, byte for byte; the status codes of the cases without one;
-// the token and the message-size limit), and `mesoshock plot` drawing PREFIX_particles.png
-// from it, or only the profiles, with a note, from a server that has no map to give.
+// the token and the message-size limit), and `mesoshock plot` drawing the particle map and
+// energy profiles from it, or only the profile figures, with a note, from a server that has no
+// map to give.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -178,40 +179,44 @@ TEST_F(ParticleMapTest, PlotWritesTheParticleMapAndTheProfiles) {
 
   const std::string prefix = dir.file("fig");
   const std::string s = " --server " + server->address();
-  const CliRun js = cli("plot " + job.id() + s + " -o " + prefix + " --output json", err());
+  const CliRun js = cli("plot " + job.id() + s + " --out " + prefix + " -o json", err());
   ASSERT_EQ(js.code, 0) << read_text(err());
   const auto j = nlohmann::json::parse(js.out);
   EXPECT_EQ(j.at("id"), job.id());
-  EXPECT_EQ(j.at("profiles_png"), prefix + "_profiles.png");
-  EXPECT_EQ(j.at("particles_png"), prefix + "_particles.png");
-  EXPECT_GT(fs::file_size(prefix + "_profiles.png"), 1000u);
-  // write_material_png magnifies the mesh by a whole factor to at least ~400 px.
-  const int scale = std::max(1, static_cast<int>(std::ceil(400.0 / std::max(file.nx, file.ny))));
-  EXPECT_EQ(png_size(prefix + "_particles.png"), std::make_pair(file.nx * scale, file.ny * scale));
+  const std::vector<std::string> want = {prefix + "_compaction.png",
+                                         prefix + "_density_pressure.png", prefix + "_spin.png"};
+  EXPECT_EQ(j.at("figures").get<std::vector<std::string>>(), want);
+  EXPECT_FALSE(j.contains("particles_not_drawn"));
+  // The map is the server's snapshot: a bed 2 diameters across and 1 along, with half a
+  // diameter of piston and the compacted layer, is less than 1.6 times wider than tall, so the
+  // profiles sit beside the map in an 1800 px wide figure.
+  EXPECT_GT(file.nx, 0);
+  EXPECT_EQ(png_size(prefix + "_compaction.png").first, 1800);
+  for (const auto& p : want) EXPECT_GT(fs::file_size(p), 1000u) << p;
 
-  // The table output: the two paths, one a line.
-  const CliRun table = cli("plot " + job.id() + s + " -o " + prefix, err());
+  // The table output: the paths, one a line.
+  const CliRun table = cli("plot " + job.id() + s + " --out " + prefix, err());
   ASSERT_EQ(table.code, 0);
-  EXPECT_EQ(table.out, prefix + "_profiles.png\n" + prefix + "_particles.png\n");
+  EXPECT_EQ(table.out, want[0] + "\n" + want[1] + "\n" + want[2] + "\n");
 
   // Without the fields file: the profiles still, a note, exit 0.
   fs::remove(job.result().hdf5_path());
-  fs::remove(prefix + "_particles.png");
-  const CliRun partial = cli("plot " + job.id() + s + " -o " + prefix + " --output json", err());
+  for (const auto& p : want) fs::remove(p);
+  const CliRun partial = cli("plot " + job.id() + s + " --out " + prefix + " -o json", err());
   ASSERT_EQ(partial.code, 0) << read_text(err());
   const auto p = nlohmann::json::parse(partial.out);
-  EXPECT_EQ(p.at("profiles_png"), prefix + "_profiles.png");
-  EXPECT_TRUE(p.at("particles_png").is_null());
+  EXPECT_EQ(p.at("figures").get<std::vector<std::string>>(),
+            (std::vector<std::string>{prefix + "_profiles.png", want[1], want[2]}));
   EXPECT_NE(p.at("particles_not_drawn").get<std::string>().find("no longer on the server"),
             std::string::npos);
-  EXPECT_FALSE(fs::exists(prefix + "_particles.png"));
+  EXPECT_FALSE(fs::exists(prefix + "_compaction.png"));
   EXPECT_NE(read_text(err()).find("particle map not drawn"), std::string::npos);
 
   // Bad usage and an unreachable server keep their exit codes.
-  EXPECT_EQ(cli("plot " + job.id() + s + " --output yaml", err()).code, 2);
+  EXPECT_EQ(cli("plot " + job.id() + s + " -o yaml", err()).code, 2);
   server->signal(SIGTERM);
   ASSERT_EQ(server->wait(), 0);
-  EXPECT_EQ(cli("plot " + job.id() + s + " -o " + prefix, err()).code, 3);
+  EXPECT_EQ(cli("plot " + job.id() + s + " --out " + prefix, err()).code, 3);
 }
 
 // A server from before GetParticleMap: it answers GetJob and GetProfiles, and UNIMPLEMENTED
@@ -250,15 +255,17 @@ TEST_F(ParticleMapTest, PlotAgainstAnOlderServerDrawsTheProfilesOnly) {
   ASSERT_TRUE(server && port > 0);
 
   const std::string prefix = dir.file("old");
-  const CliRun js = cli("plot j-0123456789ab --server 127.0.0.1:" + std::to_string(port) + " -o " +
-                            prefix + " --output json",
+  const CliRun js = cli("plot j-0123456789ab --server 127.0.0.1:" + std::to_string(port) +
+                            " --out " + prefix + " -o json",
                         err());
   ASSERT_EQ(js.code, 0) << read_text(err());
   const auto j = nlohmann::json::parse(js.out);
-  EXPECT_EQ(j.at("profiles_png"), prefix + "_profiles.png");
-  EXPECT_TRUE(j.at("particles_png").is_null());
+  // Its frames carry the energies only: the energy profiles alone.
+  EXPECT_EQ(j.at("figures").get<std::vector<std::string>>(),
+            (std::vector<std::string>{prefix + "_profiles.png"}));
+  EXPECT_TRUE(j.contains("particles_not_drawn"));
   EXPECT_TRUE(fs::exists(prefix + "_profiles.png"));
-  EXPECT_FALSE(fs::exists(prefix + "_particles.png"));
+  EXPECT_FALSE(fs::exists(prefix + "_compaction.png"));
   const std::string note = read_text(err());
   EXPECT_NE(note.find("predates"), std::string::npos) << note;
   EXPECT_NE(note.find("/srv/mesoshock/jobs/j-0123456789ab.h5"), std::string::npos) << note;

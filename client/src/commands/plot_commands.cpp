@@ -1,10 +1,11 @@
 // mesoshock plot: figures of a remote job.
-//   mesoshock plot ID [--server ADDR] [-o PREFIX] [--output table|json]
-// Writes PREFIX_profiles.png (e_tkin, e_int, e_mkin against y/d, as Fig. 5b) from the job's
-// last profile frame and PREFIX_particles.png (the deformed particles, as Fig. 5a) from the
-// material map of its last field snapshot, which the server reads from its HDF5 file and sends
-// (GetParticleMap): the client need not share a file system with the server. A server that
-// predates that call, or a job without fields, still gets its profiles drawn, with a note.
+//   mesoshock plot ID [--server ADDR] [--out PREFIX] [-o table|json]
+// Writes the figures of mesoshock/figures.hpp (PREFIX_compaction.png: the particle map beside
+// the energy profiles, as Fig. 5; PREFIX_density_pressure.png, Fig. 4; PREFIX_spin.png,
+// Fig. 15) from the job's last profile frame and the material map of its last field snapshot,
+// which the server reads from its HDF5 file and sends (GetParticleMap): the client need not
+// share a file system with the server. A server that predates that call, or a job without
+// fields, still gets its profiles drawn, with a note.
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -13,8 +14,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "mesoshock/material.hpp"
-#include "mesoshock/output.hpp"
+#include "figure_context.hpp"
+#include "mesoshock/figures.hpp"
 #include "mesoshock/run.hpp"
 #include "particle_map.hpp"
 #include "remote/command_support.hpp"
@@ -49,30 +50,6 @@ ProfileFrame frame_from_proto(const v1::ProfileFrame& f, double rho_solid) {
   for (double v : f.porosity()) out.porosity.push_back(v);
   for (double v : f.velocity_km_s()) out.velocity_m_s.push_back(v * 1000.0);
   return out;
-}
-
-// kg/m^3 of the job's material; 0 when the spec names none (general scenes).
-double solid_density(const v1::JobSpec& spec) {
-  const auto& ref = spec.has_material()                 ? spec.material()
-                    : spec.scene().materials_size() > 0 ? spec.scene().materials(0)
-                                                        : v1::MaterialRef{};
-  if (ref.has_params()) return ref.params().rho0_g_cc() * 1000.0;
-  if (!ref.name().empty()) {
-    if (auto m = find_material(ref.name())) return m->rho0;
-  }
-  return 0;
-}
-
-// m: the mean of the spec's size intervals' midpoints, weighted; 1 um when there are none, so
-// the plot's axis reads in um.
-double mean_diameter(const v1::JobSpec& spec) {
-  double sum = 0, wsum = 0;
-  for (const auto& s : spec.sizes()) {
-    const double w = s.weight() > 0 ? s.weight() : 1.0;
-    sum += w * 0.5 * (s.d_min_um() + s.d_max_um());
-    wsum += w;
-  }
-  return (wsum > 0 && sum > 0 ? sum / wsum : 1.0) * 1e-6;
 }
 
 // The job's particle map from the server; nullopt, with the reason in *why, when the server
@@ -117,36 +94,28 @@ int plot_command(const PlotOptions& o) {
     throw RemoteError(kExitJobFailed, "job " + o.id + " (" + state_text(job.state()) +
                                           ") has no profile frames yet");
   }
-  double rho_solid = solid_density(job.spec());
-  if (!(rho_solid > 0)) rho_solid = 1000.0;  // energies then read per g/cc of 1
+  const FigureContext fig = service::figure_context(job.spec());
+  std::vector<ProfileFrame> engine_frames;
+  for (const auto& pf : frames) engine_frames.push_back(frame_from_proto(pf, fig.rho_solid));
   const std::string prefix = o.prefix.empty() ? "./" + o.id : o.prefix;
-  const std::string profiles_path = prefix + "_profiles.png";
-  write_profiles_png(profiles_path, frame_from_proto(frames.back(), rho_solid), rho_solid,
-                     mean_diameter(job.spec()));
 
   std::string why;
-  std::string particles_path;
-  if (const auto map = fetch_particle_map(*conn, job, &why)) {
-    particles_path = prefix + "_particles.png";
-    write_material_png(particles_path, service::particle_map_from_proto(*map));
-  } else {
+  std::optional<FieldSnapshot> fields;
+  if (const auto map = fetch_particle_map(*conn, job, &why))
+    fields = service::particle_map_from_proto(*map);
+  else
     std::cerr << "mesoshock: particle map not drawn: " << why << "\n";
-  }
+  const std::vector<std::string> paths =
+      write_run_figures(prefix, fields ? &*fields : nullptr, engine_frames, fig);
 
   if (o.output == "json") {
     nlohmann::ordered_json j;
     j["id"] = o.id;
-    j["profiles_png"] = profiles_path;
-    if (particles_path.empty()) {
-      j["particles_png"] = nullptr;
-      j["particles_not_drawn"] = why;
-    } else {
-      j["particles_png"] = particles_path;
-    }
+    j["figures"] = paths;
+    if (!fields) j["particles_not_drawn"] = why;
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << profiles_path << "\n";
-    if (!particles_path.empty()) std::cout << particles_path << "\n";
+    for (const std::string& p : paths) std::cout << p << "\n";
   }
   return kExitOk;
 }
@@ -157,11 +126,11 @@ void add_plot_command(CLI::App& app, CliContext& ctx) {
   auto o = std::make_shared<PlotOptions>();
   auto* sub = app.add_subcommand(
       "plot",
-      "write PREFIX_profiles.png (energy profiles of the last frame) and PREFIX_particles.png "
-      "(the particle material map at the end) of a remote job");
+      "write a remote job's figures: PREFIX_compaction.png (particle map and energy profiles, "
+      "Fig. 5), PREFIX_density_pressure.png (Fig. 4), PREFIX_spin.png (Fig. 15)");
   sub->add_option("id", o->id, "job id")->required();
-  sub->add_option("-o,--out", o->prefix, "output prefix (default ./ID)");
-  sub->add_option("--output", o->output,
+  sub->add_option("--out", o->prefix, "output prefix (default ./ID)");
+  sub->add_option("-o,--output", o->output,
                   "output format: table (default; the paths, one a line) or json")
       ->check(CLI::IsMember({"table", "json"}));
   add_connection_flags(sub, o->conn);

@@ -16,7 +16,9 @@
 #include <string>
 
 #include "commands.hpp"
+#include "figure_context.hpp"
 #include "log.hpp"
+#include "mesoshock/figures.hpp"
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/output.hpp"
 #include "mesoshock/results_revision.hpp"
@@ -107,8 +109,9 @@ void print_powder_table(const PowderRunResult& r) {
   std::printf("%-22s %12d\n", "results_revision", kResultsRevision);
 }
 
-void write_outputs(const RunOptions& o, const std::vector<ProfileFrame>& frames,
-                   const FieldSnapshot& fields, double rho_solid, double mean_diameter) {
+void write_outputs(const RunOptions& o, const v1::JobSpec& spec,
+                   const std::vector<ProfileFrame>& frames, const FieldSnapshot& fields,
+                   double rho_solid, double mean_diameter) {
   if (!o.profiles_csv.empty()) {
     std::vector<v1::ProfileFrame> pf;
     for (const auto& f : frames) pf.push_back(service::frame_to_proto(f, rho_solid));
@@ -122,10 +125,9 @@ void write_outputs(const RunOptions& o, const std::vector<ProfileFrame>& frames,
   }
   if (!o.fields_h5.empty()) write_hdf5(o.fields_h5, {fields}, frames);
   if (!o.png_prefix.empty()) {
-    write_material_png(o.png_prefix + "_particles.png", fields);
-    if (!frames.empty())
-      write_profiles_png(o.png_prefix + "_profiles.png", frames.back(), rho_solid,
-                         mean_diameter > 0 ? mean_diameter : 1.0);
+    FigureContext fig = service::figure_context(spec, mean_diameter);
+    if (rho_solid > 0) fig.rho_solid = rho_solid;
+    write_run_figures(o.png_prefix, &fields, frames, fig);
   }
 }
 
@@ -170,7 +172,7 @@ int run_command(RunOptions& o) {
         progress.finish();
         out = result_to_json(r);
         proto = service::result_to_proto(r);
-        write_outputs(o, r.frames, r.final_fields, r.rho_solid, r.mean_diameter);
+        write_outputs(o, spec, r.frames, r.final_fields, r.rho_solid, r.mean_diameter);
         if (o.output != "json") print_powder_table(r);
         frames = std::move(r.frames);
         break;
@@ -180,7 +182,8 @@ int run_command(RunOptions& o) {
         progress.finish();
         out = scene_result_to_json(r);
         proto = service::result_to_proto(r);
-        write_outputs(o, r.frames, r.final_fields, job.rho_solid > 0 ? job.rho_solid : 1.0, 0);
+        write_outputs(o, spec, r.frames, r.final_fields, job.rho_solid > 0 ? job.rho_solid : 1.0,
+                      0);
         frames = std::move(r.frames);
         break;
       }
@@ -201,7 +204,7 @@ int run_command(RunOptions& o) {
                {"stats", stats_to_json(r.run.stats)},
                {"field_summary", field_summary_to_json(r.run.field_summary)}};
         proto = service::result_to_proto(r);
-        write_outputs(o, r.run.frames, r.run.final_fields, job.slab.material.rho0, 0);
+        write_outputs(o, spec, r.run.frames, r.run.final_fields, job.slab.material.rho0, 0);
         frames = std::move(r.run.frames);
         break;
       }
@@ -246,7 +249,9 @@ void add_run_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("--profiles", opts->profiles_csv, "Write the profile frames as CSV");
   sub->add_option("--fields", opts->fields_h5, "Write fields and profiles to HDF5 (+ .xdmf)");
   sub->add_option("--png", opts->png_prefix,
-                  "Write PREFIX_particles.png (material map) and PREFIX_profiles.png");
+                  "Write the figures: PREFIX_compaction.png (particle map and energy profiles, "
+                  "Fig. 5), PREFIX_density_pressure.png (Fig. 4), PREFIX_spin.png (Fig. 15), "
+                  "PREFIX_plastic_strain.png (Fig. 14)");
   sub->add_option("--db", opts->db,
                   "Local job database (default $MESOSHOCK_LOCAL_DB or "
                   "~/.local/share/mesoshock/local.db)");

@@ -1,8 +1,6 @@
 #pragma once
 // Output files: HDF5 fields and profiles with an XDMF index beside them (ParaView, VisIt), the
-// last snapshot of such a file read back, and PNG figures (particle material map as Fig. 5a,
-// energy profiles as Fig. 5b).
-#include <cstdint>
+// last snapshot of such a file read back. Figures are in mesoshock/figures.hpp.
 #include <string>
 #include <vector>
 
@@ -26,17 +24,5 @@ void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snaps
 // field absent, a field whose shape is not [ny][nx]).
 FieldSnapshot read_hdf5_last_fields(const std::string& path,
                                     const std::vector<std::string>& names = {});
-
-// PNG of a material map: one colour per value of the field named "material" (0 = void, black).
-// y up (row j = 0, the piston face, at the bottom); small meshes are magnified by a whole factor
-// to at least ~400 px. Throws std::runtime_error (with the path) on failure.
-void write_material_png(const std::string& path, const FieldSnapshot& snapshot);
-// The colour (0xRRGGBB) write_material_png gives a material value: 0 black, slots from a fixed
-// palette of 10 distinct colours, repeating.
-std::uint32_t material_colour(int material);
-// PNG line plot of a profile frame's e_tkin, e_int, e_mkin (kJ/kg of dense material) against
-// y/d, with axes, ticks and a legend.
-void write_profiles_png(const std::string& path, const ProfileFrame& frame, double rho_solid,
-                        double mean_diameter);
 
 }  // namespace mesoshock

@@ -52,6 +52,18 @@ double compaction_front(const ProfileFrame& f, double porosity0) {
   return f.y_m.back();
 }
 
+double closed_porosity(double porosity0) {
+  return std::max(0.01, 0.02 * porosity0);
+}
+
+std::optional<std::size_t> complete_densification_row(const ProfileFrame& f, double porosity0,
+                                                      double y_front, double y_floor) {
+  const double closed = closed_porosity(porosity0);
+  for (std::size_t k = f.y_m.size(); k-- > 0;)
+    if (f.y_m[k] < y_front && f.y_m[k] > y_floor && f.porosity[k] <= closed) return k;
+  return std::nullopt;
+}
+
 PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double porosity0,
                               double rho_solid, double velocity, double bed_bottom,
                               double mean_diameter, double ramp_time) {
@@ -92,14 +104,12 @@ PowderMeasures measure_powder(const std::vector<ProfileFrame>& frames, double po
     double e_collapse = mean_in(f, f.e_int, y_lo, y_hi);
     double rho_collapse = rho_f;
     double mkin_collapse = mean_in(f, f.e_mkin, y_lo, y_hi);
-    const double closed = std::max(0.01, 0.02 * porosity0);
-    for (std::size_t k = f.y_m.size(); k-- > 0;)
-      if (f.y_m[k] < y_front && f.y_m[k] > y_piston + mean_diameter && f.porosity[k] <= closed) {
-        e_collapse = f.e_int[k];
-        rho_collapse = f.density_kg_m3[k];
-        mkin_collapse = f.e_mkin[k];
-        break;
-      }
+    if (const auto k =
+            complete_densification_row(f, porosity0, y_front, y_piston + mean_diameter)) {
+      e_collapse = f.e_int[*k];
+      rho_collapse = f.density_kg_m3[*k];
+      mkin_collapse = f.e_mkin[*k];
+    }
     // Peak microkinetic energy across the front, away from the piston's start-up layer.
     double mkin = 0;
     for (std::size_t k = 0; k < f.y_m.size(); ++k)

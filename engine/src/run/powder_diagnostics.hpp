@@ -3,6 +3,8 @@
 // final density, P_cal = (P_max + P_min)/2 behind the front, internal energy at complete pore
 // collapse, peak microkinetic energy (both per unit mass of dense material, as the tables),
 // the 0.1-0.9 front thickness over the mean diameter, and the compaction-front speed.
+#include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "mesoshock/run.hpp"
@@ -12,6 +14,15 @@ namespace mesoshock::run {
 // Position (m) of the compaction front: the first row above the piston whose porosity is back
 // above half the initial porosity. For a solid bed (porosity ~ 0) the pressure front instead.
 double compaction_front(const ProfileFrame& f, double porosity0);
+
+// Porosity at or below which a row's pores count as closed: 2% of the initial porosity, or 0.01.
+double closed_porosity(double porosity0);
+
+// The row of complete pore collapse (the paper's "point of complete densification", Fig. 5):
+// the row nearest the compaction front y_front, behind it and above y_floor, whose porosity is
+// closed (closed_porosity). None when no row qualifies.
+std::optional<std::size_t> complete_densification_row(const ProfileFrame& f, double porosity0,
+                                                      double y_front, double y_floor);
 
 struct PowderMeasures {
   double rho_final = 0;  // kg/m^3
