@@ -31,8 +31,6 @@ ROOT = os.path.dirname(HERE)
 # The hand-written sections of docs/accuracy.md ("The envelope: ..."), kept from the first on
 # when the file is regenerated.
 KEPT_SECTION = "## The envelope"
-sys.path.insert(0, HERE)
-import pngplot  # noqa: E402
 
 REGIME = {"REGIME_QUASISTATIC": "QS", "REGIME_QUASISTATIC_DYNAMIC_LOCALLY": "QDL",
           "REGIME_DYNAMIC": "D"}
@@ -44,7 +42,7 @@ QUANTITIES = [("e_int_kj_kg", "E_int", "kJ/kg"), ("e_mkin_kj_kg", "E_mkin", "kJ/
               ("shock_width_over_d", "Delta/d", "")]
 COLORS = [(214, 39, 40), (31, 119, 180), (44, 160, 44), (148, 103, 189), (255, 127, 14)]
 MARKERS = ["o", "s", "^", "d", "x"]
-PNG_SIZE = (1500, 640)
+PNG_SIZE = (1500, 700)
 
 
 def csv_floats(s):
@@ -377,14 +375,16 @@ def render_md(data, summary, json_note):
 # Plot
 
 
-def render_png(data, summary, path):
+def hex_colour(rgb):
+    return "#%02x%02x%02x" % rgb
+
+
+def chart_panels(data, summary):
+    """The error-vs-wall-time figure as `mesoshock plot --chart` JSON: one panel per velocity,
+    log-log, each quantity's error against the wall time of the resolutions below the reference,
+    its noise floor (the seed-to-seed spread at the reference) dashed in its colour, the
+    resolutions as vertical lines labelled with their cells per diameter (and preset)."""
     cfg = data["config"]
-    finest = max(cfg["resolutions"])
-    W, H = PNG_SIZE
-    c = pngplot.Canvas(W, H)
-    c.text(W // 2, 10, f"{cfg['material']}, porosity {cfg['porosity']}, d {cfg['d_min']}-{cfg['d_max']} um: "
-           "error vs the reference run of the same seed, against wall time",
-           scale=2, align="center")
     errs_all, walls = [], []
     for v in summary:
         for r in v["rows"]:
@@ -393,43 +393,51 @@ def render_png(data, summary, path):
             walls.append(r["wall_s_median"])
             errs_all += [e for e in r["error_pct"].values() if e]
         errs_all += [s for s in v["spread_pct"].values() if s]
-    x_range = pngplot.nice_log_range(walls, pad=0.1)
-    if walls:  # decade below, but no empty decade above the slowest run
-        x_range = (x_range[0], min(x_range[1], 1.6 * max(walls)))
-    y_range = pngplot.nice_log_range(errs_all, pad=0.1)
-    npan = max(1, len(summary))
-    pw = (W - 20) // npan
-    top, bottom = 70, H - 150
+    # One y range over the panels, so they compare; an error of exactly 0 sits on the bottom axis.
+    y_lo = 10 ** math.floor(math.log10(min(errs_all))) if errs_all else 0.1
+    y_hi = 10 ** math.ceil(math.log10(max(errs_all))) if errs_all else 100
+    x_lo = 10 ** math.floor(math.log10(min(walls) / 1.1)) if walls else 0.1
+    x_hi = 1.6 * max(walls) if walls else 100
+    panels = []
     for i, v in enumerate(summary):
-        x0 = 10 + i * pw
-        ax = pngplot.LogAxes(c, (x0 + 100, top, x0 + pw - 20, bottom), x_range, y_range)
-        ax.frame(x_label="wall time (s)", y_label="error (%)" if i == 0 else "",
-                 title=f"u = {fmt_n(v['velocity'])} km/s (ref. {fmt_n(v['reference'])} cells/d)")
         rows = [r for r in v["rows"] if r["cells_per_diameter"] < v["reference"] and r["wall_s_median"]]
+        ch = {"title": f"u = {fmt_n(v['velocity'])} km/s (ref. {fmt_n(v['reference'])} cells/d)",
+              "x_label": "wall time (s)", "y_label": "error (%)" if i == 0 else "",
+              "x_log": True, "y_log": True, "x_min": x_lo, "x_max": x_hi, "y_min": y_lo, "y_max": y_hi,
+              "curves": [], "vlines": []}
         for r in rows:
-            p = ax.px(r["wall_s_median"])
-            ax.vline(r["wall_s_median"], pngplot.GREY if r["preset"] else pngplot.LIGHT_GREY, dash=(2, 3))
-            c.text(p, top + 5, fmt_n(r["cells_per_diameter"]), scale=2, align="center")
-            if r["preset"]:  # along the line, reading upwards from the bottom axis
-                c.text(p + 3, bottom - 6, r["preset"], scale=2, valign="bottom", vertical=True)
-        for k, (q, _, _) in enumerate(QUANTITIES):
+            label = fmt_n(r["cells_per_diameter"]) + (f" {r['preset']}" if r["preset"] else "")
+            ch["vlines"].append({"x": r["wall_s_median"], "text": label, "dashed": True,
+                                 "colour": "#808080" if r["preset"] else "#c8c8c8"})
+        for k, (q, name, _) in enumerate(QUANTITIES):
+            pts = [(r["wall_s_median"], r["error_pct"][q]) for r in rows if r["error_pct"][q] is not None]
+            ch["curves"].append({"label": name if i == 0 else "", "colour": hex_colour(COLORS[k]),
+                                 "x": [x for x, _ in pts], "y": [y if y > 0 else y_lo for _, y in pts],
+                                 "marker": MARKERS[k] if MARKERS[k] in "os^d" else "o"})
             s = v["spread_pct"][q]
             if s:
-                ax.hline(s, COLORS[k], width=2, dash=(8, 6))
-            pts = [(r["wall_s_median"], r["error_pct"][q]) for r in rows if r["error_pct"][q] is not None]
-            pts = [(x, y if y > 0 else y_range[0]) for x, y in pts]
-            ax.polyline(pts, COLORS[k], width=2, marker=MARKERS[k], marker_size=4)
-    entries = [(f"{name}", COLORS[k], MARKERS[k]) for k, (_, name, _) in enumerate(QUANTITIES)]
-    ly = bottom + 60
-    x = 110
-    for label, color, style in entries:
-        pngplot.legend(c, x, ly, [(label, color, style)])
-        x += 60 + c.text_width(label, 2)
-    pngplot.legend(c, 110, ly + 30, [("noise floor: seed-to-seed spread at the reference (dashed, in the "
-                                      "quantity's colour)", pngplot.GREY, "dash")])
-    c.text(110, ly + 60, "numbers at the top: cells per diameter (fast, standard, fine: the presets); "
-           "an error of 0 sits on the bottom axis", scale=2)
-    c.save(path)
+                ch["curves"].append({"label": "", "colour": hex_colour(COLORS[k]), "dashed": True,
+                                     "width": 1.5, "x": [x_lo, x_hi], "y": [s, s]})
+        panels.append(ch)
+    panels[0]["notes"] = [
+        f"{cfg['material']}, porosity {cfg['porosity']}, d {cfg['d_min']}–{cfg['d_max']} µm: error against "
+        "the reference run of the same seed, against wall time.",
+        "Dashed in a quantity's colour: its noise floor (the seed-to-seed spread at the reference).",
+        "Vertical lines: cells per diameter (fast, standard, fine: the presets); an error of 0 sits on the "
+        "bottom axis."]
+    return {"panels": panels}
+
+
+def render_png(data, summary, path, mesoshock):
+    """Draws the figure with `mesoshock plot --chart` (cairo, the CLI's own figures' library)."""
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        json.dump(chart_panels(data, summary), f)
+    try:
+        W, H = PNG_SIZE
+        subprocess.run([mesoshock, "plot", "--chart", f.name, "--out", path, "--width", str(W),
+                        "--height", str(H)], check=True, stdout=subprocess.DEVNULL)
+    finally:
+        os.remove(f.name)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -519,7 +527,7 @@ def main():
     with open(args.out, "w") as f:
         f.write(render_md(data, summary, json_note) + kept)
     if args.png:
-        render_png(data, summary, args.png)
+        render_png(data, summary, args.png, args.mesoshock)
     nfail = sum(1 for r in data["runs"] if "failed" in r)
     print(f"wrote {args.out}" + (f" and {args.png}" if args.png else "")
           + (f"; {nfail} run(s) failed" if nfail else ""))

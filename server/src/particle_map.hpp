@@ -12,7 +12,7 @@ namespace mesoshock::service {
 // The "material" field of s as a ParticleMap (lengths in um, time in us). Throws
 // std::runtime_error when s has no material field or a value is not a whole number in [0, 255].
 v1::ParticleMap particle_map_to_proto(const std::string& id, const FieldSnapshot& s);
-// Back to a snapshot with one field, "material", in SI units (what write_material_png takes).
+// Back to a snapshot with one field, "material", in SI units (what the figures' maps take).
 // Throws std::invalid_argument when the sizes disagree.
 FieldSnapshot particle_map_from_proto(const v1::ParticleMap& m);
 

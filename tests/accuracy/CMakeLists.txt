@@ -1,13 +1,17 @@
-# scripts/convergence.py (docs/accuracy.md) at a tiny cost, and its PNG writer scripts/pngplot.py.
+# scripts/convergence.py (docs/accuracy.md) at a tiny cost, and its figure (drawn by
+# `mesoshock plot --chart`).
 find_program(MESOSHOCK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT MESOSHOCK_PYTHON3)
   find_program(MESOSHOCK_PYTHON3 python3 REQUIRED)
 endif()
 
-add_test(NAME accuracy.pngplot
-  COMMAND ${MESOSHOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/pngplot_test.py
-          --scripts ${PROJECT_SOURCE_DIR}/scripts --work ${CMAKE_CURRENT_BINARY_DIR}/pngplot)
-set_tests_properties(accuracy.pngplot PROPERTIES LABELS accuracy TIMEOUT 60)
+if(TARGET mesoshock)
+  add_test(NAME accuracy.error_figure
+    COMMAND ${MESOSHOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/error_figure_test.py
+            --scripts ${PROJECT_SOURCE_DIR}/scripts --mesoshock $<TARGET_FILE:mesoshock>
+            --results ${PROJECT_SOURCE_DIR}/docs/accuracy-results.json)
+  set_tests_properties(accuracy.error_figure PROPERTIES LABELS accuracy TIMEOUT 120)
+endif()
 
 add_test(NAME accuracy.preset_trade
   COMMAND ${MESOSHOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/preset_trade_test.py

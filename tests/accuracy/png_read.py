@@ -24,3 +24,35 @@ def read_png(data):
     assert (comp, filt, interlace) == (0, 0, 0)
     raw = zlib.decompress(b"".join(b for k, b in chunks if k == b"IDAT"))
     return w, h, depth, ctype, raw
+
+
+def rgb_pixels(data):
+    """The pixels of an 8-bit RGB PNG (non-interlaced) as a list of rows of (r, g, b), the scanline
+    filters (PNG specification, section 9) undone."""
+    w, h, depth, ctype, raw = read_png(data)
+    assert (depth, ctype) == (8, 2), "not 8-bit RGB"
+    stride, bpp = 3 * w, 3
+    rows, prev, pos = [], bytearray(stride), 0
+    for _ in range(h):
+        kind, line = raw[pos], bytearray(raw[pos + 1:pos + 1 + stride])
+        pos += 1 + stride
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b = prev[i]
+            c = prev[i - bpp] if i >= bpp else 0
+            if kind == 1:
+                line[i] = (line[i] + a) & 0xFF
+            elif kind == 2:
+                line[i] = (line[i] + b) & 0xFF
+            elif kind == 3:
+                line[i] = (line[i] + (a + b) // 2) & 0xFF
+            elif kind == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+                line[i] = (line[i] + pred) & 0xFF
+            else:
+                assert kind == 0, "unknown filter %d" % kind
+        rows.append([tuple(line[3 * x:3 * x + 3]) for x in range(w)])
+        prev = line
+    return rows

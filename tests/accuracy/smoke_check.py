@@ -111,7 +111,8 @@ def main():
 
     md2_path = os.path.join(args.work, "accuracy-rerender.md")
     proc = subprocess.run([sys.executable, script, "--from-json", json_path, "--out", md2_path,
-                           "--png", os.path.join(args.work, "accuracy-rerender.png")],
+                           "--png", os.path.join(args.work, "accuracy-rerender.png"),
+                           "--mesoshock", args.mesoshock],
                           capture_output=True, text=True)
     check(proc.returncode == 0, "--from-json re-renders: " + proc.stderr.strip())
     if proc.returncode == 0:

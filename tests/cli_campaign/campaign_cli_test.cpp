@@ -97,10 +97,10 @@ TEST_F(CampaignCli, GridOfTwoJobsSucceedsWithRegimesAndPrediction) {
   EXPECT_NEAR(j.at("predict")[0].at("p_c1_gpa").get<double>(), 3.20, 0.05);
 
   const std::string prefix = (dir_ / "fast").string();
-  const Output p = run("plot " + fast_id + " --server " + addr_ + " -o " + prefix);
+  const Output p = run("plot " + fast_id + " --server " + addr_ + " --out " + prefix);
   ASSERT_EQ(p.status, 0) << p.out;
-  EXPECT_NE(p.out.find(prefix + "_profiles.png"), std::string::npos) << p.out;
-  EXPECT_GT(fs::file_size(prefix + "_profiles.png"), 1000u);
+  EXPECT_NE(p.out.find(prefix + "_compaction.png"), std::string::npos) << p.out;
+  EXPECT_GT(fs::file_size(prefix + "_compaction.png"), 1000u);
 }
 
 TEST_F(CampaignCli, BedSidesReachTheJobs) {

@@ -1,11 +1,15 @@
 // mesoshock plot: figures of a remote job.
 //   mesoshock plot ID [--server ADDR] [--out PREFIX] [-o table|json]
+//   mesoshock plot --chart FILE.json --out FILE.png [--width PX] [--height PX]
 // Writes the figures of mesoshock/figures.hpp (PREFIX_compaction.png: the particle map beside
 // the energy profiles, as Fig. 5; PREFIX_density_pressure.png, Fig. 4; PREFIX_spin.png,
 // Fig. 15) from the job's last profile frame and the material map of its last field snapshot,
 // which the server reads from its HDF5 file and sends (GetParticleMap): the client need not
 // share a file system with the server. A server that predates that call, or a job without
-// fields, still gets its profiles drawn, with a note.
+// fields, still gets its profiles drawn, with a note. With --chart, a chart described in JSON
+// (mesoshock/figures.hpp, chart_from_json; {"panels": [...]} for several side by side) is drawn
+// locally: scripts draw their figures with the same library and font as the CLI.
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -29,6 +33,8 @@ using namespace remote;
 
 struct PlotOptions {
   std::string id;
+  std::string chart;
+  int width = 1000, height = 700;
   std::string prefix;
   std::string output = "table";
   ConnectionFlags conn;
@@ -77,6 +83,35 @@ std::optional<v1::ParticleMap> fetch_particle_map(Connection& conn, const v1::Jo
       conn.check(st, "particle map of " + job.id());
       return std::nullopt;  // not reached: check throws
   }
+}
+
+int chart_command(const PlotOptions& o) {
+  if (o.prefix.empty()) {
+    std::cerr << "mesoshock: plot --chart needs --out FILE.png\n";
+    return kExitBadInput;
+  }
+  std::vector<Chart> panels;
+  try {
+    std::ifstream in(o.chart);
+    if (!in) throw std::invalid_argument("cannot read " + o.chart);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.is_object() && j.contains("panels")) {
+      if (!j["panels"].is_array() || j["panels"].empty())
+        throw std::invalid_argument("chart: panels must be a non-empty array of charts");
+      for (const auto& p : j["panels"]) panels.push_back(chart_from_json(p));
+    } else {
+      panels.push_back(chart_from_json(j));
+    }
+  } catch (const std::exception& e) {  // parse errors and bad keys alike
+    std::cerr << "mesoshock: " << o.chart << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  write_charts_png(o.prefix, panels, o.width, o.height);
+  if (o.output == "json")
+    std::cout << nlohmann::json{{"figures", {o.prefix}}}.dump() << "\n";
+  else
+    std::cout << o.prefix << "\n";
+  return kExitOk;
 }
 
 int plot_command(const PlotOptions& o) {
@@ -128,13 +163,29 @@ void add_plot_command(CLI::App& app, CliContext& ctx) {
       "plot",
       "write a remote job's figures: PREFIX_compaction.png (particle map and energy profiles, "
       "Fig. 5), PREFIX_density_pressure.png (Fig. 4), PREFIX_spin.png (Fig. 15)");
-  sub->add_option("id", o->id, "job id")->required();
-  sub->add_option("--out", o->prefix, "output prefix (default ./ID)");
+  auto* id = sub->add_option("id", o->id, "job id");
+  auto* chart = sub->add_option("--chart", o->chart,
+                                "draw the chart described in this JSON file (no job) to --out")
+                    ->check(CLI::ExistingFile);
+  id->excludes(chart);
+  sub->add_option("--out", o->prefix, "output prefix (default ./ID); with --chart, the PNG");
+  sub->add_option("--width", o->width, "--chart: figure width, px [200, 8000]")
+      ->check(CLI::Range(200, 8000));
+  sub->add_option("--height", o->height, "--chart: figure height, px [150, 8000]")
+      ->check(CLI::Range(150, 8000));
   sub->add_option("-o,--output", o->output,
                   "output format: table (default; the paths, one a line) or json")
       ->check(CLI::IsMember({"table", "json"}));
   add_connection_flags(sub, o->conn);
-  sub->callback([o, &ctx] { run_guarded(ctx, [&] { return plot_command(*o); }); });
+  sub->callback([o, &ctx] {
+    run_guarded(ctx, [&] {
+      if (o->chart.empty() && o->id.empty()) {
+        std::cerr << "mesoshock: plot needs a job id, or --chart FILE\n";
+        return kExitBadInput;
+      }
+      return o->chart.empty() ? plot_command(*o) : chart_command(*o);
+    });
+  });
 }
 
 }  // namespace mesoshock::cli

@@ -5,6 +5,7 @@
 // points (the regime map, error against cost). Every writer throws std::runtime_error naming
 // the path and what is wrong; a file is written under a temporary name and renamed when whole.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -98,5 +99,23 @@ struct Chart {
 // fewest data, or beside the plot when every corner would cover some.
 void write_chart_png(const std::string& path, const Chart& chart, int width = 1000,
                      int height = 700);
+
+// Charts side by side in one width x height PNG, each its own axes (one panel per velocity,
+// say); the notes of the first chart run under all of them.
+void write_charts_png(const std::string& path, const std::vector<Chart>& panels, int width,
+                      int height);
+
+// A chart from JSON, for scripts (`mesoshock plot --chart FILE`): keys as the struct's fields,
+// colours as "#rrggbb", markers as one-letter strings:
+//   {"title": "...", "x_label": "...", "y_label": "...", "x_log": false, "y_log": true,
+//    "x_min": 0, "x_max": 1, "y_min": 0, "y_max": 1, "y_from_zero": false,
+//    "curves": [{"label": "P_c1", "colour": "#555555", "x": [...], "y": [...],
+//                "dashed": true, "width": 2.5, "marker": "o"}],
+//    "points": [{"x": 0.4, "y": 0.75, "text": "D 67%", "colour": "#d62728", "marker": "o",
+//                "x_lo": 0.3, "x_hi": 0.5, "y_lo": 0.5, "y_hi": 1.1, "legend": "dynamic"}],
+//    "vlines": [{"x": 3.0, "text": "...", "colour": "#808080", "dashed": true}],
+//    "notes": ["..."]}
+// Every key is optional. Throws std::invalid_argument naming the key and what it must be.
+Chart chart_from_json(const nlohmann::json& j);
 
 }  // namespace mesoshock

@@ -88,6 +88,8 @@ std::string log_label(double v) {
   return buf;
 }
 
+}  // namespace
+
 void marker(const Canvas& c, char m, double x, double y, double r, Colour col) {
   cairo_t* cr = c.cr();
   c.colour(col);
@@ -113,16 +115,6 @@ void marker(const Canvas& c, char m, double x, double y, double r, Colour col) {
   }
   cairo_fill(cr);
 }
-
-struct LegendEntry {
-  std::string text;
-  Colour colour;
-  bool dashed;
-  char marker;
-  bool line;
-};
-
-}  // namespace
 
 double PlotFrame::px(double x) const {
   const double t = x_log
@@ -227,6 +219,9 @@ PlotFrame draw_chart(const Canvas& c, const Rect& panel, const Chart& ch, double
         const int n = std::clamp(static_cast<int>(std::hypot(x1 - x0, y1 - y0) / 3), 1, 1000);
         for (int m = 0; m <= n; ++m) s.push_back({x0 + (x1 - x0) * m / n, y0 + (y1 - y0) * m / n});
       }
+    for (const ChartVLine& v : ch.vlines)  // the line's text, near the top
+      for (int m = 0; m <= 8; ++m)
+        s.push_back({pf.px(v.x) + 0.5 * fs, pf.area.y0 + (0.4 + m) * fs});
     for (const ChartPoint& p : ch.points) {
       s.push_back({pf.px(p.x), pf.py(p.y)});
       if (!p.text.empty())  // and its text, to the right of it
@@ -354,8 +349,14 @@ PlotFrame draw_chart(const Canvas& c, const Rect& panel, const Chart& ch, double
     c.text(left_side ? x - 0.6 * fs : x + 0.6 * fs, y, p.text, 0.85 * fs,
            left_side ? HAlign::kRight : HAlign::kLeft, VAlign::kMiddle, 0x202020);
   }
+  // Several marked lines: their texts read upwards along them, so neighbours do not collide.
+  const bool upright = ch.vlines.size() > 1;
   for (const ChartVLine& v : ch.vlines)
-    if (!v.text.empty()) {
+    if (!v.text.empty() && upright) {
+      const double w = c.text_width(v.text, 0.85 * fs);
+      c.text(f.px(v.x) + 2, area.y0 + 0.4 * fs + w, v.text, 0.85 * fs, HAlign::kLeft, VAlign::kTop,
+             v.colour == 0xc8c8c8 ? 0x909090 : v.colour, false, M_PI / 2);
+    } else if (!v.text.empty()) {
       // On a white ground, to the right of the line, or to its left near the right edge.
       const double w = c.text_width(v.text, 0.85 * fs), p = f.px(v.x);
       const bool left_side = p + 0.3 * fs + w > area.x1 - 2;
@@ -391,6 +392,45 @@ void write_chart_png(const std::string& path, const Chart& chart, int width, int
     c.write_png(path);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error("write_chart_png: " + path + ": " + e.what());
+  }
+}
+
+void write_charts_png(const std::string& path, const std::vector<Chart>& panels, int width,
+                      int height) {
+  try {
+    if (panels.empty()) throw std::runtime_error("no chart to draw");
+    output::Canvas c(width, height);
+    const double fs = std::min(height / 38.0, width / (panels.size() * 28.0));
+    // The legend (the first chart's entries) runs in one row under all the panels, and the first
+    // chart's notes under it: a legend inside narrow panels would hide data or squeeze them.
+    std::vector<output::LegendEntry> legend;
+    for (const ChartCurve& cv : panels[0].curves)
+      if (!cv.label.empty()) legend.push_back({cv.label, cv.colour, cv.dashed, cv.marker, true});
+    const double legend_h = legend.empty() ? 0 : 2.0 * fs;
+    const double notes_h = panels[0].notes.size() * 1.35 * fs + (panels[0].notes.empty() ? 0 : fs);
+    const double bottom = height - notes_h - legend_h;
+    const double pw = static_cast<double>(width) / panels.size();
+    for (std::size_t k = 0; k < panels.size(); ++k) {
+      Chart ch = panels[k];
+      ch.notes.clear();
+      for (ChartCurve& cv : ch.curves) cv.label.clear();
+      for (ChartPoint& p : ch.points) p.legend.clear();
+      output::draw_chart(c, {k * pw, 0, (k + 1) * pw - 0.5 * fs, bottom}, ch, fs);
+    }
+    double x = fs;
+    for (const output::LegendEntry& e : legend) {
+      const double y = bottom + legend_h / 2, sw = 2.0 * fs;
+      c.line(x, y, x + sw, y, e.colour, 2.5, e.dashed);
+      if (e.marker) output::marker(c, e.marker, x + sw / 2, y, 0.32 * fs, e.colour);
+      c.text(x + sw + 0.4 * fs, y, e.text, fs, output::HAlign::kLeft, output::VAlign::kMiddle);
+      x += sw + 1.8 * fs + c.text_width(e.text, fs);
+    }
+    for (std::size_t k = 0; k < panels[0].notes.size(); ++k)
+      c.text(fs, bottom + legend_h + 0.3 * fs + k * 1.35 * fs, panels[0].notes[k], 0.9 * fs,
+             output::HAlign::kLeft, output::VAlign::kTop);
+    c.write_png(path);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("write_charts_png: " + path + ": " + e.what());
   }
 }
 

@@ -25,6 +25,17 @@ PlotFrame draw_chart(const Canvas& c, const Rect& panel, const Chart& chart, dou
 // ten; *step gets the spacing.
 std::vector<double> nice_ticks(double lo, double hi, int target, double* step);
 
+// A legend entry: a line swatch (line) and/or a marker ('o', 's', '^', 'd'; 0 none).
+struct LegendEntry {
+  std::string text;
+  Colour colour;
+  bool dashed;
+  char marker;
+  bool line;
+};
+// A filled marker of radius r centred at (x, y).
+void marker(const Canvas& c, char m, double x, double y, double r, Colour col);
+
 // "1", "0.25", "1500": a tick value with the decimals its step needs.
 std::string tick_label(double v, double step);
 
