@@ -7,6 +7,7 @@
 
 #include "cost_estimate.hpp"
 #include "disk_space.hpp"
+#include "hdf5_provenance.hpp"
 #include "log.hpp"
 #include "mesoshock/output.hpp"
 #include "mesoshock/results_revision.hpp"
@@ -481,7 +482,7 @@ void Scheduler::run_job(const std::string& id) {
           PowderRunResult r = run_powder(job.powder, &observer, &live->token);
           cancelled = r.cancelled;
           result = result_to_proto(r);
-          if (r.final_fields.nx > 0) snapshots.push_back(std::move(r.final_fields));
+          snapshots = field_series(r);  // the series asked for, then the end state
           frames = std::move(r.frames);
           break;
         }
@@ -550,7 +551,7 @@ void Scheduler::run_job(const std::string& id) {
     if (opt_.write_hdf5) {
       h5 = (fs::path(jobs_dir()) / (id + ".h5")).string();
       try {
-        write_hdf5(h5, snapshots, frames);
+        write_hdf5(h5, snapshots, frames, hdf5_provenance(rec->spec, job));
       } catch (const std::exception& e) {
         // write_hdf5 leaves no partial file. A full disk: the job waits for room and runs
         // again (a few times at most); any other failure fails it, the reason in its error.

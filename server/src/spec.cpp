@@ -201,6 +201,8 @@ EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   c.end_time = spec.end_time_us() * 1e-6;
   check_int_range(spec.frames(), 0, env::kFramesMax, "frames");
   c.frames = spec.frames();
+  check_int_range(spec.snapshots(), 0, 100, "snapshots");
+  c.snapshots = spec.snapshots();
   c.threads = spec.threads() == 0 ? 1 : spec.threads();
   if (spec.cells() != 0)
     fail("cells", "is used only with slab: true (got " + std::to_string(spec.cells()) + ")");
@@ -495,6 +497,9 @@ double estimate_powder_cells(int particles_across, int particles_along, double c
 EngineJob spec_to_engine(const v1::JobSpec& spec, const SpecLimits& limits) {
   check_common(spec);
   if (spec.has_scene() && spec.slab()) fail("slab", "and scene are exclusive: set one of them");
+  if (spec.snapshots() != 0 && (spec.has_scene() || spec.slab()))
+    fail("snapshots",
+         "is used only with powder beds (got " + std::to_string(spec.snapshots()) + ")");
   if (spec.has_scene()) return scene_job(spec, limits);
   if (spec.slab()) return slab_job(spec, limits);
   return powder_job(spec, limits);

@@ -202,15 +202,17 @@ TEST(WriteHdf5, XdmfIndexesEverySnapshotRelativeToTheFile) {
   EXPECT_NE(x.find("<Xdmf Version=\"3.0\""), std::string::npos);
   EXPECT_NE(x.find("</Xdmf>"), std::string::npos);
   EXPECT_NE(x.find("CollectionType=\"Temporal\""), std::string::npos);
-  // Relative references, one per field and snapshot.
-  for (const char* ref : {"run.h5:/fields/0000/density", "run.h5:/fields/0000/material",
-                          "run.h5:/fields/0001/density", "run.h5:/fields/0001/material"})
+  // Relative references, one per field and snapshot, to the flat views of the fields.
+  for (const char* ref :
+       {"run.h5:/xdmf/0000/density", "run.h5:/xdmf/0000/material", "run.h5:/xdmf/0001/density",
+        "run.h5:/xdmf/0001/material", "run.h5:/mesh/quads", "run.h5:/mesh/xy"})
     EXPECT_NE(x.find(ref), std::string::npos) << ref;
   EXPECT_EQ(x.find(dir.string()), std::string::npos);  // no absolute path
-  // Cell data "ny nx", topology in nodes "ny+1 nx+1", slowest dimension first.
-  EXPECT_NE(x.find("Dimensions=\"4 7\""), std::string::npos);
-  EXPECT_NE(x.find("TopologyType=\"2DCoRectMesh\" Dimensions=\"5 8\""), std::string::npos);
-  EXPECT_NE(x.find("GeometryType=\"ORIGIN_DXDY\""), std::string::npos);
+  // 7 x 4 cells: 28 quadrilaterals on 8 x 5 = 40 nodes, one value per cell.
+  EXPECT_NE(x.find("TopologyType=\"Quadrilateral\" NumberOfElements=\"28\""), std::string::npos);
+  EXPECT_NE(x.find("Dimensions=\"28 4\""), std::string::npos);
+  EXPECT_NE(x.find("GeometryType=\"XY\""), std::string::npos);
+  EXPECT_NE(x.find("Dimensions=\"40 2\""), std::string::npos);
   EXPECT_NE(x.find("<Time Value=\"2e-10\"/>"), std::string::npos);
   // Balanced grids: the collection plus one per snapshot.
   size_t open = 0, close = 0;
@@ -218,6 +220,59 @@ TEST(WriteHdf5, XdmfIndexesEverySnapshotRelativeToTheFile) {
   for (size_t p = 0; (p = x.find("</Grid>", p)) != std::string::npos; ++p) ++close;
   EXPECT_EQ(open, 3u);
   EXPECT_EQ(close, 3u);
+
+  // One snapshot: a lone uniform grid without a time (what meshio.read takes).
+  mesoshock::write_hdf5(path, {snaps[0]}, {});
+  const std::string one = slurp(xdmf);
+  EXPECT_EQ(one.find("Collection"), std::string::npos);
+  EXPECT_EQ(one.find("<Time"), std::string::npos);
+  EXPECT_NE(one.find("<Grid Name=\"fields\" GridType=\"Uniform\">"), std::string::npos);
+}
+
+TEST(WriteHdf5, TheFlatViewsAreTheFieldsAndTheMeshIsTheCells) {
+  const fs::path dir = fresh_dir("views");
+  const std::string path = (dir / "run.h5").string();
+  const FieldSnapshot s = snapshot(1e-10, 7, 4, 3.0f);
+  mesoshock::write_hdf5(path, {s}, {}, {"{\"porosity\": 0.4}", "[{\"name\": \"x\"}]"});
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  // The virtual dataset reads back as the 2D field's bytes in row-major order.
+  for (size_t k = 0; k < s.names.size(); ++k) {
+    const hid_t d = H5Dopen2(f, ("/xdmf/0000/" + s.names[k]).c_str(), H5P_DEFAULT);
+    ASSERT_GE(d, 0) << s.names[k];
+    std::vector<float> got(28);
+    ASSERT_GE(H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, got.data()), 0);
+    EXPECT_EQ(got, s.values[k]) << s.names[k];
+    H5Dclose(d);
+  }
+  // Cell j*nx+i = 2*7+3 is the quad of nodes (3,2), (4,2), (4,3), (3,3): node j*(nx+1)+i.
+  const hid_t q = H5Dopen2(f, "/mesh/quads", H5P_DEFAULT);
+  std::vector<int> quads(28 * 4);
+  ASSERT_GE(H5Dread(q, H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, quads.data()), 0);
+  H5Dclose(q);
+  EXPECT_EQ(std::vector<int>(quads.begin() + 17 * 4, quads.begin() + 18 * 4),
+            (std::vector<int>{2 * 8 + 3, 2 * 8 + 4, 3 * 8 + 4, 3 * 8 + 3}));
+  const hid_t xy = H5Dopen2(f, "/mesh/xy", H5P_DEFAULT);
+  std::vector<double> nodes(40 * 2);
+  ASSERT_GE(H5Dread(xy, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, nodes.data()), 0);
+  H5Dclose(xy);
+  EXPECT_DOUBLE_EQ(nodes[(3 * 8 + 4) * 2], 4 * s.dx);
+  EXPECT_DOUBLE_EQ(nodes[(3 * 8 + 4) * 2 + 1], 3 * s.dy);
+  // The provenance strings at the root.
+  for (const char* name : {"spec_json", "materials_json"}) {
+    const hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+    ASSERT_GE(a, 0) << name;
+    H5Aclose(a);
+  }
+  H5Fclose(f);
+  // Snapshots of two meshes are refused, naming the one that differs.
+  try {
+    mesoshock::write_hdf5(path, {s, snapshot(2e-10, 6, 4, 1.0f)}, {});
+    FAIL() << "two meshes accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("snapshot 1: its mesh differs"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(WriteHdf5, OverwritesAnEarlierFile) {

@@ -17,6 +17,7 @@
 
 #include "commands.hpp"
 #include "figure_context.hpp"
+#include "hdf5_provenance.hpp"
 #include "log.hpp"
 #include "mesoshock/figures.hpp"
 #include "mesoshock/general_scene.hpp"
@@ -42,6 +43,7 @@ struct RunOptions {
   std::string scene_file;
   std::string output = "table";
   std::string profiles_csv, fields_h5, png_prefix;
+  int snapshots = 0;
   std::string db;
   bool no_record = false;
   std::vector<std::string> labels;
@@ -109,9 +111,10 @@ void print_powder_table(const PowderRunResult& r) {
   std::printf("%-22s %12d\n", "results_revision", kResultsRevision);
 }
 
-void write_outputs(const RunOptions& o, const v1::JobSpec& spec,
+void write_outputs(const RunOptions& o, const v1::JobSpec& spec, const service::EngineJob& job,
                    const std::vector<ProfileFrame>& frames, const FieldSnapshot& fields,
-                   double rho_solid, double mean_diameter) {
+                   double rho_solid, double mean_diameter,
+                   const std::vector<FieldSnapshot>& earlier = {}) {
   if (!o.profiles_csv.empty()) {
     std::vector<v1::ProfileFrame> pf;
     for (const auto& f : frames) pf.push_back(service::frame_to_proto(f, rho_solid));
@@ -123,7 +126,11 @@ void write_outputs(const RunOptions& o, const v1::JobSpec& spec,
     }
     fs::rename(tmp, o.profiles_csv);
   }
-  if (!o.fields_h5.empty()) write_hdf5(o.fields_h5, {fields}, frames);
+  if (!o.fields_h5.empty()) {
+    std::vector<FieldSnapshot> series = earlier;  // the time series asked for, then the end
+    series.push_back(fields);
+    write_hdf5(o.fields_h5, series, frames, service::hdf5_provenance(spec, job));
+  }
   if (!o.png_prefix.empty()) {
     FigureContext fig = service::figure_context(spec, mean_diameter);
     if (rho_solid > 0) fig.rho_solid = rho_solid;
@@ -143,6 +150,7 @@ int run_command(RunOptions& o) {
         throw std::invalid_argument("--label must be KEY=VALUE (got " + kv + ")");
       (*spec.mutable_labels())[kv.substr(0, eq)] = kv.substr(eq + 1);
     }
+    if (o.snapshots != 0) spec.set_snapshots(o.snapshots);
     job = service::spec_to_engine(spec);
   } catch (const std::exception& e) {
     std::cerr << "mesoshock: " << e.what() << "\n";
@@ -172,7 +180,8 @@ int run_command(RunOptions& o) {
         progress.finish();
         out = result_to_json(r);
         proto = service::result_to_proto(r);
-        write_outputs(o, spec, r.frames, r.final_fields, r.rho_solid, r.mean_diameter);
+        write_outputs(o, spec, job, r.frames, r.final_fields, r.rho_solid, r.mean_diameter,
+                      r.snapshots);
         if (o.output != "json") print_powder_table(r);
         frames = std::move(r.frames);
         break;
@@ -182,8 +191,8 @@ int run_command(RunOptions& o) {
         progress.finish();
         out = scene_result_to_json(r);
         proto = service::result_to_proto(r);
-        write_outputs(o, spec, r.frames, r.final_fields, job.rho_solid > 0 ? job.rho_solid : 1.0,
-                      0);
+        write_outputs(o, spec, job, r.frames, r.final_fields,
+                      job.rho_solid > 0 ? job.rho_solid : 1.0, 0);
         frames = std::move(r.frames);
         break;
       }
@@ -204,7 +213,7 @@ int run_command(RunOptions& o) {
                {"stats", stats_to_json(r.run.stats)},
                {"field_summary", field_summary_to_json(r.run.field_summary)}};
         proto = service::result_to_proto(r);
-        write_outputs(o, spec, r.run.frames, r.run.final_fields, job.slab.material.rho0, 0);
+        write_outputs(o, spec, job, r.run.frames, r.run.final_fields, job.slab.material.rho0, 0);
         frames = std::move(r.run.frames);
         break;
       }
@@ -248,6 +257,9 @@ void add_run_command(CLI::App& app, CliContext& ctx) {
       ->check(CLI::IsMember({"table", "json"}));
   sub->add_option("--profiles", opts->profiles_csv, "Write the profile frames as CSV");
   sub->add_option("--fields", opts->fields_h5, "Write fields and profiles to HDF5 (+ .xdmf)");
+  sub->add_option("--snapshots", opts->snapshots,
+                  "With --fields: up to N field snapshots over the run, the last at the end (an "
+                  "XDMF time series, a movie in ParaView), [0, 100]; powder beds");
   sub->add_option("--png", opts->png_prefix,
                   "Write the figures: PREFIX_compaction.png (particle map and energy profiles, "
                   "Fig. 5), PREFIX_density_pressure.png (Fig. 4), PREFIX_spin.png (Fig. 15), "

@@ -72,6 +72,9 @@ struct PowderRunConfig {
   BedSides bed_sides = BedSides::kWalls;  // the bed's sides: deposition walls or cut (scene.hpp)
   double end_time = 0;                    // s; 0: until the shock has crossed the bed (automatic)
   int frames = 0;                         // profile frames over the run; 0: from the preset
+  // Field snapshots of the run's time series, the last the end state: up to this many, evenly
+  // spaced in time on the profile frames; 0 or 1: the end state only.
+  int snapshots = 0;
   int threads = 1;
   bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
 };
@@ -117,7 +120,10 @@ struct PowderRunResult {
   FieldSummary field_summary;
   std::vector<ProfileFrame> frames;
   FieldSnapshot final_fields;  // cell fields at the end (for HDF5 and the particle map)
-  double mean_diameter = 0;    // m, of the packed particles
+  // The time series asked for (PowderRunConfig::snapshots) before the end: final_fields
+  // follows them. Empty when no series was asked for.
+  std::vector<FieldSnapshot> snapshots;
+  double mean_diameter = 0;  // m, of the packed particles
   // Mesh cells per mean particle diameter as built (d_mean / dx): E_mkin and so the regime label
   // depend on it (docs/validation-notes.md, "The mesh in the validation's beds").
   double cells_per_diameter = 0;

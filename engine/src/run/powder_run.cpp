@@ -19,6 +19,27 @@
 namespace mesoshock {
 namespace {
 
+// The series before the end state, n - 1 snapshots at t_end k / n (k = 1 ... n - 1): of those
+// taken, the nearest to each of these times, each used once.
+std::vector<FieldSnapshot> thin_series(std::vector<FieldSnapshot> all, int n, double t_end) {
+  std::vector<FieldSnapshot> out;
+  std::vector<bool> used(all.size(), false);
+  for (int k = 1; k < n; ++k) {
+    const double t = t_end * k / n;
+    std::size_t best = all.size();
+    for (std::size_t m = 0; m < all.size(); ++m)
+      if (!used[m] && all[m].time_s < t_end &&
+          (best == all.size() || std::abs(all[m].time_s - t) < std::abs(all[best].time_s - t)))
+        best = m;
+    if (best == all.size()) break;
+    used[best] = true;
+    out.push_back(std::move(all[best]));
+  }
+  std::sort(out.begin(), out.end(),
+            [](const FieldSnapshot& a, const FieldSnapshot& b) { return a.time_s < b.time_s; });
+  return out;
+}
+
 [[noreturn]] void bad(const std::string& field, const std::string& range, double got) {
   std::ostringstream os;
   os << field << " must be " << range << " (got " << got << ")";
@@ -84,6 +105,7 @@ void validate_powder_config(const PowderRunConfig& c) {
     bad("cells_per_diameter", "0 (from the fidelity preset) or in [4, 64]", c.cells_per_diameter);
   if (!(c.end_time >= 0 && std::isfinite(c.end_time))) bad("end_time_us", ">= 0", c.end_time * 1e6);
   if (c.frames < 0 || c.frames > 1000) bad("frames", "in [0, 1000]", c.frames);
+  if (c.snapshots < 0 || c.snapshots > 100) bad("snapshots", "in [0, 100]", c.snapshots);
   if (c.threads < 0 || c.threads > 64) bad("threads", "in [0, 64]", c.threads);
   const double cpd = c.cells_per_diameter > 0 ? c.cells_per_diameter
                                               : run::fidelity_preset(c.fidelity).cells_per_diameter;
@@ -112,6 +134,10 @@ PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observ
   run::LoopLimits lim;
   lim.end_time = end_time;
   lim.frames = ps.total_frames;
+  // ps.frames frames span the run's nominal length (end_time, or one crossing of the bed, which
+  // an automatic stop cuts short): snapshots at twice the asked rate, thinned at the end to
+  // the ones nearest an even spacing of the time the run actually took.
+  if (c.snapshots > 1) lim.snapshot_every = std::max(1, ps.frames / (2 * c.snapshots));
   const double front_stop = bed_bottom + 0.85 * (bed_top - bed_bottom);
   if (c.end_time <= 0) {
     lim.done = [&, every = std::int64_t{0}](const solver::Solver& sv) mutable {
@@ -136,6 +162,7 @@ PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observ
   s.release_scratch();
   r.field_summary = solver::summarise(s);
   r.final_fields = solver::snapshot(s);
+  r.snapshots = thin_series(std::move(o.snapshots), c.snapshots, r.final_fields.time_s);
   run::PowderMeasures pm = run::measure_powder(o.frames, pk.achieved_porosity, rho_s,
                                                c.piston_velocity, bed_bottom, d_mean, ramp_time);
   r.rho_final = pm.rho_final;

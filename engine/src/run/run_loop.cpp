@@ -24,6 +24,9 @@ LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* obse
   auto emit_frame = [&] {
     out.frames.push_back(solver::compute_profiles(s));
     if (observer) observer->on_frame(out.frames.back());
+    // Snapshots read the state and change nothing in it.
+    if (lim.snapshot_every > 0 && out.frames.size() % lim.snapshot_every == 0)
+      out.snapshots.push_back(solver::snapshot(s));
   };
   while (s.time() < lim.end_time * (1 - 1e-12)) {
     if (lim.max_steps > 0 && s.steps() >= lim.max_steps) break;

@@ -12,6 +12,7 @@ struct LoopLimits {
   double end_time = 0;         // s
   std::int64_t max_steps = 0;  // 0: no limit
   int frames = 0;              // profile frames spread evenly over end_time
+  int snapshot_every = 0;      // a field snapshot at every this many frames (0: none)
   // Optional early stop, asked after every step (e.g. the shock has crossed the bed).
   std::function<bool(const solver::Solver&)> done;
 };
@@ -20,6 +21,7 @@ struct LoopOutcome {
   bool cancelled = false;
   double wall_s = 0;
   std::vector<ProfileFrame> frames;
+  std::vector<FieldSnapshot> snapshots;  // LoopLimits::snapshot_every
 };
 
 LoopOutcome run_loop(solver::Solver& s, const LoopLimits& lim, RunObserver* observer,

@@ -39,6 +39,11 @@ void scale_result(PowderRunResult& r, double k) {
   r.final_fields.time_s *= k;
   r.final_fields.dx *= k;
   r.final_fields.dy *= k;
+  for (FieldSnapshot& f : r.snapshots) {
+    f.time_s *= k;
+    f.dx *= k;
+    f.dy *= k;
+  }
   // Per unit depth: volume m^2, mass kg/m, energies J/m all go with the area.
   FieldSummary& s = r.field_summary;
   const double k2 = k * k;
