@@ -1,6 +1,8 @@
 // The engine run of one job. See job_runner.hpp.
 #include "job_runner.hpp"
 
+#include "hdf5_provenance.hpp"
+
 namespace mesoshock::service {
 
 double frame_density(const EngineJob& job) {
@@ -16,7 +18,7 @@ EngineRunOutput run_engine_job(const EngineJob& job, RunObserver* observer,
         PowderRunResult r = run_powder(job.powder, observer, cancel);
         out.cancelled = r.cancelled;
         out.result = result_to_proto(r);
-        if (r.final_fields.nx > 0) out.snapshots.push_back(std::move(r.final_fields));
+        out.snapshots = field_series(r);  // the series asked for, then the end state
         out.frames = std::move(r.frames);
         break;
       }

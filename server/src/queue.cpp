@@ -7,6 +7,7 @@
 
 #include "cost_estimate.hpp"
 #include "disk_space.hpp"
+#include "hdf5_provenance.hpp"
 #include "job_runner.hpp"
 #include "local_pool.hpp"
 #include "log.hpp"
@@ -550,7 +551,7 @@ void Scheduler::run_job(const std::string& id) {
     if (opt_.write_hdf5) {
       h5 = (fs::path(jobs_dir()) / (id + ".h5")).string();
       try {
-        write_hdf5(h5, snapshots, frames);
+        write_hdf5(h5, snapshots, frames, hdf5_provenance(rec->spec, job));
       } catch (const std::exception& e) {
         // write_hdf5 leaves no partial file. A full disk: the job waits for room and runs
         // again (a few times at most); any other failure fails it, the reason in its error.

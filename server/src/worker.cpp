@@ -8,6 +8,7 @@
 #include <limits>
 #include <ostream>
 
+#include "hdf5_provenance.hpp"
 #include "job_files.hpp"
 #include "job_runner.hpp"
 #include "mesoshock/output.hpp"
@@ -81,6 +82,7 @@ int run_worker(const std::string& run_dir, std::ostream& err) {
   int run = 0;
   if (const char* r = std::getenv("SLURM_RESTART_COUNT"); r && *r) run = std::atoi(r);
   EngineJob job;
+  v1::JobSpec spec;
   try {
     const auto text = read_whole_file(files.spec());
     if (!text) {
@@ -91,7 +93,8 @@ int run_worker(const std::string& run_dir, std::ostream& err) {
     // what it was given.
     SpecLimits limits;
     limits.max_cells = std::numeric_limits<double>::max();
-    job = spec_to_engine(spec_from_json(*text), limits);
+    spec = spec_from_json(*text);
+    job = spec_to_engine(spec, limits);
   } catch (const std::exception& e) {
     return fail(files, e.what(), err);
   }
@@ -114,7 +117,7 @@ int run_worker(const std::string& run_dir, std::ostream& err) {
       }
     }
     try {
-      write_hdf5(files.fields(), out.snapshots, out.frames);
+      write_hdf5(files.fields(), out.snapshots, out.frames, hdf5_provenance(spec, job));
     } catch (const std::exception& e) {
       return fail(files,
                   std::string("the run finished but its fields file could not be written, so "

@@ -1,10 +1,15 @@
 // mesoshock plot: figures of a remote job.
-//   mesoshock plot ID [--server ADDR] [-o PREFIX] [--output table|json]
-// Writes PREFIX_profiles.png (e_tkin, e_int, e_mkin against y/d, as Fig. 5b) from the job's
-// last profile frame and PREFIX_particles.png (the deformed particles, as Fig. 5a) from the
-// material map of its last field snapshot, which the server reads from its HDF5 file and sends
-// (GetParticleMap): the client need not share a file system with the server. A server that
-// predates that call, or a job without fields, still gets its profiles drawn, with a note.
+//   mesoshock plot ID [--server ADDR] [--out PREFIX] [-o table|json]
+//   mesoshock plot --chart FILE.json --out FILE.png [--width PX] [--height PX]
+// Writes the figures of mesoshock/figures.hpp (PREFIX_compaction.png: the particle map beside
+// the energy profiles, as Fig. 5; PREFIX_density_pressure.png, Fig. 4; PREFIX_spin.png,
+// Fig. 15) from the job's last profile frame and the material map of its last field snapshot,
+// which the server reads from its HDF5 file and sends (GetParticleMap): the client need not
+// share a file system with the server. A server that predates that call, or a job without
+// fields, still gets its profiles drawn, with a note. With --chart, a chart described in JSON
+// (mesoshock/figures.hpp, chart_from_json; {"panels": [...]} for several side by side) is drawn
+// locally: scripts draw their figures with the same library and font as the CLI.
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -13,8 +18,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "mesoshock/material.hpp"
-#include "mesoshock/output.hpp"
+#include "figure_context.hpp"
+#include "mesoshock/figures.hpp"
 #include "mesoshock/run.hpp"
 #include "particle_map.hpp"
 #include "remote/command_support.hpp"
@@ -28,6 +33,8 @@ using namespace remote;
 
 struct PlotOptions {
   std::string id;
+  std::string chart;
+  int width = 1000, height = 700;
   std::string prefix;
   std::string output = "table";
   ConnectionFlags conn;
@@ -49,30 +56,6 @@ ProfileFrame frame_from_proto(const v1::ProfileFrame& f, double rho_solid) {
   for (double v : f.porosity()) out.porosity.push_back(v);
   for (double v : f.velocity_km_s()) out.velocity_m_s.push_back(v * 1000.0);
   return out;
-}
-
-// kg/m^3 of the job's material; 0 when the spec names none (general scenes).
-double solid_density(const v1::JobSpec& spec) {
-  const auto& ref = spec.has_material()                 ? spec.material()
-                    : spec.scene().materials_size() > 0 ? spec.scene().materials(0)
-                                                        : v1::MaterialRef{};
-  if (ref.has_params()) return ref.params().rho0_g_cc() * 1000.0;
-  if (!ref.name().empty()) {
-    if (auto m = find_material(ref.name())) return m->rho0;
-  }
-  return 0;
-}
-
-// m: the mean of the spec's size intervals' midpoints, weighted; 1 um when there are none, so
-// the plot's axis reads in um.
-double mean_diameter(const v1::JobSpec& spec) {
-  double sum = 0, wsum = 0;
-  for (const auto& s : spec.sizes()) {
-    const double w = s.weight() > 0 ? s.weight() : 1.0;
-    sum += w * 0.5 * (s.d_min_um() + s.d_max_um());
-    wsum += w;
-  }
-  return (wsum > 0 && sum > 0 ? sum / wsum : 1.0) * 1e-6;
 }
 
 // The job's particle map from the server; nullopt, with the reason in *why, when the server
@@ -102,6 +85,35 @@ std::optional<v1::ParticleMap> fetch_particle_map(Connection& conn, const v1::Jo
   }
 }
 
+int chart_command(const PlotOptions& o) {
+  if (o.prefix.empty()) {
+    std::cerr << "mesoshock: plot --chart needs --out FILE.png\n";
+    return kExitBadInput;
+  }
+  std::vector<Chart> panels;
+  try {
+    std::ifstream in(o.chart);
+    if (!in) throw std::invalid_argument("cannot read " + o.chart);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.is_object() && j.contains("panels")) {
+      if (!j["panels"].is_array() || j["panels"].empty())
+        throw std::invalid_argument("chart: panels must be a non-empty array of charts");
+      for (const auto& p : j["panels"]) panels.push_back(chart_from_json(p));
+    } else {
+      panels.push_back(chart_from_json(j));
+    }
+  } catch (const std::exception& e) {  // parse errors and bad keys alike
+    std::cerr << "mesoshock: " << o.chart << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  write_charts_png(o.prefix, panels, o.width, o.height);
+  if (o.output == "json")
+    std::cout << nlohmann::json{{"figures", {o.prefix}}}.dump() << "\n";
+  else
+    std::cout << o.prefix << "\n";
+  return kExitOk;
+}
+
 int plot_command(const PlotOptions& o) {
   auto conn = connect(o.conn);
   const v1::Job job = get_job(*conn, o.id);
@@ -117,36 +129,28 @@ int plot_command(const PlotOptions& o) {
     throw RemoteError(kExitJobFailed, "job " + o.id + " (" + state_text(job.state()) +
                                           ") has no profile frames yet");
   }
-  double rho_solid = solid_density(job.spec());
-  if (!(rho_solid > 0)) rho_solid = 1000.0;  // energies then read per g/cc of 1
+  const FigureContext fig = service::figure_context(job.spec());
+  std::vector<ProfileFrame> engine_frames;
+  for (const auto& pf : frames) engine_frames.push_back(frame_from_proto(pf, fig.rho_solid));
   const std::string prefix = o.prefix.empty() ? "./" + o.id : o.prefix;
-  const std::string profiles_path = prefix + "_profiles.png";
-  write_profiles_png(profiles_path, frame_from_proto(frames.back(), rho_solid), rho_solid,
-                     mean_diameter(job.spec()));
 
   std::string why;
-  std::string particles_path;
-  if (const auto map = fetch_particle_map(*conn, job, &why)) {
-    particles_path = prefix + "_particles.png";
-    write_material_png(particles_path, service::particle_map_from_proto(*map));
-  } else {
+  std::optional<FieldSnapshot> fields;
+  if (const auto map = fetch_particle_map(*conn, job, &why))
+    fields = service::particle_map_from_proto(*map);
+  else
     std::cerr << "mesoshock: particle map not drawn: " << why << "\n";
-  }
+  const std::vector<std::string> paths =
+      write_run_figures(prefix, fields ? &*fields : nullptr, engine_frames, fig);
 
   if (o.output == "json") {
     nlohmann::ordered_json j;
     j["id"] = o.id;
-    j["profiles_png"] = profiles_path;
-    if (particles_path.empty()) {
-      j["particles_png"] = nullptr;
-      j["particles_not_drawn"] = why;
-    } else {
-      j["particles_png"] = particles_path;
-    }
+    j["figures"] = paths;
+    if (!fields) j["particles_not_drawn"] = why;
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << profiles_path << "\n";
-    if (!particles_path.empty()) std::cout << particles_path << "\n";
+    for (const std::string& p : paths) std::cout << p << "\n";
   }
   return kExitOk;
 }
@@ -157,15 +161,31 @@ void add_plot_command(CLI::App& app, CliContext& ctx) {
   auto o = std::make_shared<PlotOptions>();
   auto* sub = app.add_subcommand(
       "plot",
-      "write PREFIX_profiles.png (energy profiles of the last frame) and PREFIX_particles.png "
-      "(the particle material map at the end) of a remote job");
-  sub->add_option("id", o->id, "job id")->required();
-  sub->add_option("-o,--out", o->prefix, "output prefix (default ./ID)");
-  sub->add_option("--output", o->output,
+      "write a remote job's figures: PREFIX_compaction.png (particle map and energy profiles, "
+      "Fig. 5), PREFIX_density_pressure.png (Fig. 4), PREFIX_spin.png (Fig. 15)");
+  auto* id = sub->add_option("id", o->id, "job id");
+  auto* chart = sub->add_option("--chart", o->chart,
+                                "draw the chart described in this JSON file (no job) to --out")
+                    ->check(CLI::ExistingFile);
+  id->excludes(chart);
+  sub->add_option("--out", o->prefix, "output prefix (default ./ID); with --chart, the PNG");
+  sub->add_option("--width", o->width, "--chart: figure width, px [200, 8000]")
+      ->check(CLI::Range(200, 8000));
+  sub->add_option("--height", o->height, "--chart: figure height, px [150, 8000]")
+      ->check(CLI::Range(150, 8000));
+  sub->add_option("-o,--output", o->output,
                   "output format: table (default; the paths, one a line) or json")
       ->check(CLI::IsMember({"table", "json"}));
   add_connection_flags(sub, o->conn);
-  sub->callback([o, &ctx] { run_guarded(ctx, [&] { return plot_command(*o); }); });
+  sub->callback([o, &ctx] {
+    run_guarded(ctx, [&] {
+      if (o->chart.empty() && o->id.empty()) {
+        std::cerr << "mesoshock: plot needs a job id, or --chart FILE\n";
+        return kExitBadInput;
+      }
+      return o->chart.empty() ? plot_command(*o) : chart_command(*o);
+    });
+  });
 }
 
 }  // namespace mesoshock::cli

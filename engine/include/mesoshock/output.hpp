@@ -1,8 +1,6 @@
 #pragma once
 // Output files: HDF5 fields and profiles with an XDMF index beside them (ParaView, VisIt), the
-// last snapshot of such a file read back, and PNG figures (particle material map as Fig. 5a,
-// energy profiles as Fig. 5b).
-#include <cstdint>
+// last snapshot of such a file read back. Figures are in mesoshock/figures.hpp.
 #include <string>
 #include <vector>
 
@@ -11,13 +9,21 @@
 
 namespace mesoshock {
 
-// Writes PATH (HDF5: /fields/NNNN/<name>, /profiles/NNNN/<quantity>, attributes with units and
-// times) and PATH with extension .xdmf beside it. Writes to a temporary name and renames, so a
+// What a file says about where it came from, as root attributes (JSON text).
+struct Hdf5Provenance {
+  std::string spec_json;       // the job as run (protobuf JSON mapping of its JobSpec)
+  std::string materials_json;  // the material table: [{...material_to_json...}, ...]
+};
+
+// Writes PATH (HDF5: /fields/NNNN/<name>, /profiles/NNNN/<quantity>, the mesh, attributes with
+// units and times; engine/src/output/hdf5_writer.cpp has the layout) and PATH with extension
+// .xdmf beside it (one snapshot: a uniform grid; several: a temporal collection, a movie in
+// ParaView). The snapshots of one file share one mesh. Writes to a temporary name and renames, so a
 // half-written file is never presented as whole. Throws std::runtime_error on failure, leaving
 // neither file nor a temporary behind; when the disk refuses the bytes, the std::system_error
 // subclass carrying errno (std::errc::no_space_on_device on a full disk).
 void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snapshots,
-                const std::vector<ProfileFrame>& frames);
+                const std::vector<ProfileFrame>& frames, const Hdf5Provenance& about = {});
 
 // Reads back a file written by write_hdf5: the last snapshot (the /fields group of the highest
 // index) with the fields in `names`, in that order (every dataset of the group when empty).
@@ -26,17 +32,5 @@ void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snaps
 // field absent, a field whose shape is not [ny][nx]).
 FieldSnapshot read_hdf5_last_fields(const std::string& path,
                                     const std::vector<std::string>& names = {});
-
-// PNG of a material map: one colour per value of the field named "material" (0 = void, black).
-// y up (row j = 0, the piston face, at the bottom); small meshes are magnified by a whole factor
-// to at least ~400 px. Throws std::runtime_error (with the path) on failure.
-void write_material_png(const std::string& path, const FieldSnapshot& snapshot);
-// The colour (0xRRGGBB) write_material_png gives a material value: 0 black, slots from a fixed
-// palette of 10 distinct colours, repeating.
-std::uint32_t material_colour(int material);
-// PNG line plot of a profile frame's e_tkin, e_int, e_mkin (kJ/kg of dense material) against
-// y/d, with axes, ticks and a legend.
-void write_profiles_png(const std::string& path, const ProfileFrame& frame, double rho_solid,
-                        double mean_diameter);
 
 }  // namespace mesoshock
