@@ -7,6 +7,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "mesoshock/study_statistics.hpp"
 #include "mesoshock/theory.hpp"
@@ -321,6 +322,44 @@ v1::StudyResult run_study(const v1::StudySpec& in, StudyExecutor& exec,
   return result;
 }
 
+std::vector<RegimeMapTransition> map_transitions(const RegimeMapData& d) {
+  // Between neighbouring velocities of one porosity whose median ratios lie on either side of
+  // a threshold: u* where log ratio, interpolated linearly in log u, meets it; the interval is
+  // the two velocities (the grid resolves no more); P_st interpolated alike.
+  std::vector<RegimeMapTransition> out;
+  const RegimeThresholds t;
+  const std::size_t nv = d.velocities_km_s.size();
+  for (std::size_t i = 0; i < d.porosities.size(); ++i)
+    for (std::size_t k = 0; k + 1 < nv; ++k) {
+      const std::size_t a = i * nv + k, b = a + 1;
+      if (b >= d.cells.size()) break;
+      const RegimeMapCell &lo = d.cells[a], &hi = d.cells[b];
+      if (!(lo.ratio_median > 0) || !(hi.ratio_median > 0)) continue;
+      for (auto [th, from, to] :
+           {std::tuple{t.quasistatic_below, Regime::kQuasistatic,
+                       Regime::kQuasistaticDynamicLocally},
+            std::tuple{t.dynamic_from, Regime::kQuasistaticDynamicLocally, Regime::kDynamic}}) {
+        if (!(lo.ratio_median < th && hi.ratio_median >= th)) continue;
+        const double f =
+            std::log(th / lo.ratio_median) / std::log(hi.ratio_median / lo.ratio_median);
+        const double xu =
+            std::log(lo.velocity_km_s) + f * std::log(hi.velocity_km_s / lo.velocity_km_s);
+        RegimeMapTransition tr;
+        tr.porosity = d.porosities[i];
+        tr.from = from;
+        tr.to = to;
+        tr.velocity_km_s = std::exp(xu);
+        tr.low_km_s = lo.velocity_km_s;
+        tr.high_km_s = hi.velocity_km_s;
+        if (lo.p_st_gpa_median > 0 && hi.p_st_gpa_median > 0)
+          tr.p_st_gpa = std::exp(std::log(lo.p_st_gpa_median) +
+                                 f * std::log(hi.p_st_gpa_median / lo.p_st_gpa_median));
+        out.push_back(tr);
+      }
+    }
+  return out;
+}
+
 RegimeMapData regime_map_data(const v1::StudySpec& spec, const v1::StudyResult& r) {
   RegimeMapData d;
   const auto& m = spec.base().material();
@@ -354,6 +393,7 @@ RegimeMapData regime_map_data(const v1::StudySpec& spec, const v1::StudyResult& 
     d.nesterenko.push_back(
         {d.porosities[i], n.p_c1_gpa(), n.p_c2_gpa(), n.u_c1_km_s(), n.u_c2_km_s()});
   }
+  d.transitions = map_transitions(d);
   return d;
 }
 

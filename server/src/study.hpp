@@ -57,8 +57,13 @@ v1::StudyResult run_study(const v1::StudySpec& spec, StudyExecutor& exec,
 // The ensemble of these jobs (all of one condition, succeeded).
 v1::EnsembleSummary summarise_ensemble(const std::vector<v1::Job>& jobs);
 
-// The map's data for a drawing function (mesoshock/regime_map.hpp).
+// The map's data for a drawing function (mesoshock/regime_map.hpp), its transitions from
+// map_transitions.
 RegimeMapData regime_map_data(const v1::StudySpec& spec, const v1::StudyResult& result);
+// The transition points a map's grid shows: per porosity, where the median classifier ratio of
+// neighbouring velocities crosses a threshold (u* interpolated in log-log, the interval the two
+// velocities).
+std::vector<RegimeMapTransition> map_transitions(const RegimeMapData& d);
 
 // The CLI's --output json of each kind (docs/studies.md lists the keys).
 nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::StudyResult& r);

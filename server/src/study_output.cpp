@@ -163,6 +163,15 @@ nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::St
     n["porosity"] = spec.porosities(i);
     j["nesterenko"].push_back(n);
   }
+  j["transitions"] = Json::array();
+  for (const auto& t : regime_map_data(spec, r).transitions)
+    j["transitions"].push_back({{"porosity", t.porosity},
+                                {"from", regime_key(regime_to_proto(t.from))},
+                                {"to", regime_key(regime_to_proto(t.to))},
+                                {"velocity_km_s", t.velocity_km_s},
+                                {"low_km_s", t.low_km_s},
+                                {"high_km_s", t.high_km_s},
+                                {"p_st_gpa", t.p_st_gpa}});
   return j;
 }
 
@@ -224,6 +233,11 @@ std::string study_result_table(const v1::StudySpec& spec, const v1::StudyResult&
     }
     out << "\n";
   }
+  for (const auto& t : regime_map_data(spec, r).transitions)
+    out << "porosity " << num(t.porosity) << ": " << short_regime(regime_to_proto(t.from)) << " -> "
+        << short_regime(regime_to_proto(t.to)) << " near " << num(t.velocity_km_s)
+        << " km/s (between " << num(t.low_km_s) << " and " << num(t.high_km_s) << "), P_st "
+        << num(t.p_st_gpa, 3) << " GPa\n";
   out << r.runs() << " runs\n";
   return out.str();
 }
