@@ -514,6 +514,21 @@ TEST_F(StoreTest, AFullDiskRefusesTheWriteAsStoreFullAndKeepsTheDatabaseWhole) {
       }
     }
     ASSERT_TRUE(full) << "a 1 MiB disk took 64 frames of 64 KiB";
+    // The pages a refused 64 KiB frame did not get may still hold a small write: fill them with
+    // frames of 1 KiB until one of those is refused too (how much room is left over depends on
+    // the schema's own pages).
+    v1::ProfileFrame small;
+    for (int k = 0; k < 128; ++k) small.add_y_um(k);
+    bool small_full = false;
+    for (int k = 64; k < 64 + 2048 && !small_full; ++k) {
+      try {
+        store.add_frame("j", k, small);
+        ++stored;
+      } catch (const StoreFull&) {
+        small_full = true;
+      }
+    }
+    ASSERT_TRUE(small_full);
     EXPECT_THROW(store.finish_failed("j", "x", "t2"), StoreFull);
     EXPECT_EQ(store.get("j")->state, JobState::kRunning);  // rolled back whole
     ASSERT_EQ(::mount("tmpfs", mnt.path().c_str(), "tmpfs", MS_REMOUNT, "size=16m"), 0);
