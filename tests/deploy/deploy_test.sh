@@ -398,7 +398,7 @@ p_expected = 8.26 * us_expected * 0.5
 assert abs(r["us_km_s"] - us_expected) < 0.02 * us_expected, f"us_km_s {r['us_km_s']} vs {us_expected}"
 assert abs(r["p_cal_gpa"] - p_expected) < 0.02 * p_expected, f"p_cal_gpa {r['p_cal_gpa']} vs {p_expected}"
 assert r.get("hel_gpa", 0) == 0, f"hel_gpa {r.get('hel_gpa')} for a material without strength"
-assert r["stats"]["cells"] == "200", f"stats.cells {r['stats']['cells']} (int64 as a JSON string)"
+assert r["stats"]["cells"] == 200, f"stats.cells {r['stats']['cells']} (a 64-bit integer, printed as a JSON number)"
 assert r["stats"]["mass_error"] < 1e-10, f"mass_error {r['stats']['mass_error']}"
 h5 = r["hdf5_path"]
 assert h5.startswith(state + "/jobs/"), f"hdf5_path {h5} is not under the data dir {state}/jobs"
