@@ -427,13 +427,17 @@ TEST(SpecTest, PowderResultConvertsToUserUnits) {
   EXPECT_EQ(p.stats().steps(), 42);
 
   // The engine's own JSON of the result (used by the local run) says the same in the same keys.
+  // The regime is the label both print ("dynamic"), which the plain protobuf parser does not
+  // know: compared as text, the other keys parsed.
+  nlohmann::json engine_json = result_to_json(r);
+  EXPECT_EQ(engine_json.at("regime"), regime_label(p.regime()));
+  EXPECT_EQ(engine_json.at("regime"), "dynamic");
+  engine_json.erase("regime");
   v1::JobResult from_engine;
   google::protobuf::util::JsonParseOptions opts;
   opts.ignore_unknown_fields = true;
   ASSERT_TRUE(
-      google::protobuf::util::JsonStringToMessage(result_to_json(r).dump(), &from_engine, opts)
-          .ok());
-  EXPECT_EQ(from_engine.regime(), p.regime());
+      google::protobuf::util::JsonStringToMessage(engine_json.dump(), &from_engine, opts).ok());
   EXPECT_DOUBLE_EQ(from_engine.rho_final_g_cc(), p.rho_final_g_cc());
   EXPECT_DOUBLE_EQ(from_engine.p_st_gpa(), p.p_st_gpa());
   EXPECT_DOUBLE_EQ(from_engine.e_mkin_kj_kg(), p.e_mkin_kj_kg());
