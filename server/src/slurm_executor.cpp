@@ -504,13 +504,19 @@ bool SlurmExecutor::read_files(const std::string& id, Tracked& t) {
       return true;
     }
   }
-  if (t.tailer) {
+  auto read_events = [&] {
+    if (!t.tailer) return;
     for (auto& ev : t.tailer->read_new()) {
       if (ev.has_progress()) s_->report_progress(id, ev.progress());
       if (ev.has_frame()) s_->report_frame(id, t.frames++, ev.frame());
     }
-  }
+  };
+  read_events();
   if (auto bytes = read_whole_file(f.result())) {
+    // The worker wrote its last events before the result: those that came after the read
+    // above are read now, so every frame is stored before the job is recorded succeeded.
+    if (latest_events_run(f) > t.run) return false;  // a newer run: read from its start
+    read_events();
     v1::JobResult result;
     if (!result.ParseFromString(*bytes)) {
       if (!forget(id)) return true;
@@ -693,6 +699,11 @@ void SlurmExecutor::batch_job_ended(const std::string& id, Tracked& t) {
     s_->end_failed(id, job + " was cancelled outside mesoshock" + where +
                            " (scancel or an administrator); submit the job again to run it");
     return;
+  }
+  {
+    // Cancelled meanwhile: nothing is submitted for it again.
+    std::lock_guard lock(mu_);
+    if (!tracked_.count(id)) return;
   }
   // A node that failed, a worker killed or lost: another run may succeed, elsewhere.
   t.history.push_back(t.slurm_id + " " + t.state + where);
