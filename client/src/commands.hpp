@@ -15,5 +15,6 @@ void add_run_command(CLI::App& app, CliContext& ctx);      // run (local, in-pro
 void add_remote_commands(CLI::App& app, CliContext& ctx);  // submit, watch, list, ... (gRPC)
 void add_campaign_command(CLI::App& app, CliContext& ctx);
 void add_plot_command(CLI::App& app, CliContext& ctx);
+void add_fields_command(CLI::App& app, CliContext& ctx);  // fields ID --out F.h5 (GetFieldsFile)
 
 }  // namespace mesoshock::cli

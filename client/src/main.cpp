@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   mesoshock::cli::add_remote_commands(app, ctx);
   mesoshock::cli::add_campaign_command(app, ctx);
   mesoshock::cli::add_plot_command(app, ctx);
+  mesoshock::cli::add_fields_command(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,9 +1,11 @@
 // gRPC service. See service.hpp.
 #include "service.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "log.hpp"
@@ -353,6 +355,49 @@ Status MesoshockService::GetParticleMap(grpc::ServerContext* ctx,
                         " bytes) exceeds the server's max-message-bytes (" +
                         std::to_string(opt_.max_message_bytes) + "); raise it to fetch this map");
     }
+    return Status::OK;
+  });
+}
+
+Status MesoshockService::GetFieldsFile(grpc::ServerContext* ctx,
+                                       const v1::GetFieldsFileRequest* req,
+                                       grpc::ServerWriter<v1::FieldsFileChunk>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  return guarded("GetFieldsFile", [&]() -> Status {
+    JobRecord r;
+    if (auto st = find(req->id(), &r); !st.ok()) return st;
+    const std::string job = "job '" + r.id + "' (" + state_name(r.state) + ")";
+    if (!is_terminal(r.state))
+      return Status(StatusCode::FAILED_PRECONDITION,
+                    job + " has not finished; its fields file is written when it succeeds");
+    if (r.state != JobState::kSucceeded || r.hdf5_path.empty())
+      return Status(StatusCode::NOT_FOUND, job + " has no fields file");
+    // The file is published by rename when whole, so the one opened here stays whole however
+    // long the transfer takes.
+    std::ifstream in(r.hdf5_path, std::ios::binary);
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(r.hdf5_path, ec);
+    if (!in || ec)
+      return Status(StatusCode::NOT_FOUND,
+                    job + ": its fields file " + r.hdf5_path + " is no longer on the server");
+    // 1 MiB, or less when the message limit is lower (a chunk carries ~20 bytes besides data).
+    const std::size_t chunk = static_cast<std::size_t>(
+        std::clamp<long long>(opt_.max_message_bytes - 1024, 4096, 1 << 20));
+    std::vector<char> buf(chunk);
+    v1::FieldsFileChunk c;
+    long long offset = 0;
+    do {
+      if (ctx->IsCancelled()) return Status(StatusCode::CANCELLED, "the client went away");
+      in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+      const std::streamsize n = in.gcount();
+      if (n <= 0 && offset < static_cast<long long>(size))
+        return Status(StatusCode::DATA_LOSS, job + ": reading " + r.hdf5_path + " failed");
+      c.set_data(buf.data(), static_cast<std::size_t>(std::max<std::streamsize>(n, 0)));
+      c.set_offset(offset);
+      c.set_total_bytes(static_cast<long long>(size));
+      if (!writer->Write(c)) return Status(StatusCode::CANCELLED, "the client went away");
+      offset += n;
+    } while (offset < static_cast<long long>(size));
     return Status::OK;
   });
 }

@@ -80,6 +80,8 @@ class MesoshockService final : public v1::Mesoshock::Service {
                            grpc::ServerWriter<v1::ProfileFrame>* writer) override;
   grpc::Status GetParticleMap(grpc::ServerContext* ctx, const v1::GetParticleMapRequest* req,
                               v1::ParticleMap* out) override;
+  grpc::Status GetFieldsFile(grpc::ServerContext* ctx, const v1::GetFieldsFileRequest* req,
+                             grpc::ServerWriter<v1::FieldsFileChunk>* writer) override;
   grpc::Status ListMaterials(grpc::ServerContext* ctx, const v1::ListMaterialsRequest* req,
                              v1::ListMaterialsResponse* out) override;
   grpc::Status Predict(grpc::ServerContext* ctx, const v1::PredictRequest* req,

@@ -32,3 +32,9 @@ if(MESOSHOCK_PYTHON3_OUTPUT AND TARGET mesoshock)
                          ENVIRONMENT MESOSHOCK_PVBATCH=${MESOSHOCK_PVBATCH})
   endif()
 endif()
+if(MESOSHOCK_PYTHON3_OUTPUT AND TARGET mesoshock)
+  add_test(NAME output.python_docs
+    COMMAND ${MESOSHOCK_PYTHON3_OUTPUT} ${CMAKE_CURRENT_SOURCE_DIR}/python_docs_test.py
+            --mesoshock $<TARGET_FILE:mesoshock> --doc ${PROJECT_SOURCE_DIR}/docs/python.md)
+  set_tests_properties(output.python_docs PROPERTIES LABELS unit TIMEOUT 120)
+endif()

@@ -136,4 +136,5 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--mesoshock", required=True)
     ARGS, rest = ap.parse_known_args()
+    ARGS.mesoshock = os.path.abspath(ARGS.mesoshock)
     unittest.main(argv=[sys.argv[0]] + rest)

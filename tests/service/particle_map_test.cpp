@@ -219,6 +219,36 @@ TEST_F(ParticleMapTest, PlotWritesTheParticleMapAndTheProfiles) {
   EXPECT_EQ(cli("plot " + job.id() + s + " --out " + prefix, err()).code, 3);
 }
 
+TEST_F(ParticleMapTest, FieldsFetchesTheJobsFileWholeAndWritesItsIndex) {
+  auto server = start();
+  auto stub = server->stub();
+  const v1::Job job = wait_done(*stub, submit(*stub, tiny_powder()).id());
+  ASSERT_EQ(job.state(), v1::JOB_STATE_SUCCEEDED) << job.error();
+  const std::string out = dir.file("copy.h5");
+  const CliRun js =
+      cli("fields " + job.id() + " --server " + server->address() + " --out " + out + " -o json",
+          err());
+  ASSERT_EQ(js.code, 0) << read_text(err());
+  // Byte for byte the server's file, its size reported; no temporary left behind.
+  EXPECT_EQ(read_text(out), read_text(job.result().hdf5_path()));
+  EXPECT_EQ(nlohmann::json::parse(js.out).at("bytes").get<std::uintmax_t>(),
+            fs::file_size(job.result().hdf5_path()));
+  EXPECT_FALSE(fs::exists(out + ".tmp"));
+  // The index beside it names the copy, not the server's file.
+  const std::string x = read_text(dir.file("copy.xdmf"));
+  EXPECT_NE(x.find("copy.h5:/mesh/quads"), std::string::npos) << x;
+  EXPECT_EQ(x.find(job.id() + ".h5"), std::string::npos);
+  EXPECT_EQ(read_hdf5_last_fields(out, {"material"}).values,
+            read_hdf5_last_fields(job.result().hdf5_path(), {"material"}).values);
+
+  // An unknown job: NOT_FOUND (exit 2), nothing written.
+  const std::string none = dir.file("none.h5");
+  EXPECT_EQ(
+      cli("fields j-000000000000 --server " + server->address() + " --out " + none, err()).code, 2);
+  EXPECT_FALSE(fs::exists(none));
+  EXPECT_FALSE(fs::exists(none + ".tmp"));
+}
+
 // A server from before GetParticleMap: it answers GetJob and GetProfiles, and UNIMPLEMENTED
 // (the generated base class) for the map.
 class OldServer final : public v1::Mesoshock::Service {

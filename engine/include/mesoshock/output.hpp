@@ -33,4 +33,9 @@ void write_hdf5(const std::string& path, const std::vector<FieldSnapshot>& snaps
 FieldSnapshot read_hdf5_last_fields(const std::string& path,
                                     const std::vector<std::string>& names = {});
 
+// Writes the XDMF index of the file at path beside it (path with extension .xdmf), naming the
+// file by its own name: for a fields file copied or renamed (mesoshock fields). Throws
+// std::runtime_error naming the file and what is missing.
+void write_xdmf_index(const std::string& path);
+
 }  // namespace mesoshock

@@ -3,6 +3,7 @@
 // on another machine, so every failure names the file and the object that is missing.
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
@@ -14,6 +15,7 @@
 
 #include "mesoshock/output.hpp"
 #include "output/hdf5_common.hpp"
+#include "output/output_internal.hpp"
 
 namespace mesoshock {
 namespace {
@@ -107,20 +109,24 @@ std::optional<std::uint64_t> snapshot_index(const std::string& name) {
   return k;
 }
 
-FieldSnapshot read_last(const Reader& r, hid_t file, const std::vector<std::string>& names) {
-  Hid fields = r.group(file, "fields", "/fields");
-  std::string last;
-  std::uint64_t last_index = 0;
-  for (const std::string& name : r.links(fields.get(), "/fields")) {
-    const auto k = snapshot_index(name);
-    if (k && (last.empty() || *k > last_index)) {
-      last = name;
-      last_index = *k;
-    }
-  }
-  if (last.empty()) r.fail("/fields holds no snapshot group (0000, 0001, ...)");
+// The snapshot groups of /fields by index.
+std::vector<std::string> snapshot_groups(const Reader& r, hid_t fields) {
+  std::vector<std::pair<std::uint64_t, std::string>> found;
+  for (const std::string& name : r.links(fields, "/fields"))
+    if (const auto k = snapshot_index(name)) found.push_back({*k, name});
+  std::sort(found.begin(), found.end());
+  std::vector<std::string> out;
+  for (auto& f : found) out.push_back(std::move(f.second));
+  if (out.empty()) r.fail("/fields holds no snapshot group (0000, 0001, ...)");
+  return out;
+}
+
+// One snapshot group: its attributes, the fields in `names` (every dataset when empty), their
+// values only when with_values.
+FieldSnapshot read_group(const Reader& r, hid_t fields, const std::string& last,
+                         const std::vector<std::string>& names, bool with_values) {
   const std::string where = "/fields/" + last;
-  Hid g = r.group(fields.get(), last, where);
+  Hid g = r.group(fields, last, where);
 
   FieldSnapshot s;
   r.attribute(g.get(), "time_s", H5T_NATIVE_DOUBLE, &s.time_s, where);
@@ -138,8 +144,14 @@ FieldSnapshot read_last(const Reader& r, hid_t file, const std::vector<std::stri
   } else {
     s.names = names;
   }
-  for (const std::string& name : s.names) s.values.push_back(r.field(g.get(), name, s, where));
+  if (with_values)
+    for (const std::string& name : s.names) s.values.push_back(r.field(g.get(), name, s, where));
   return s;
+}
+
+FieldSnapshot read_last(const Reader& r, hid_t file, const std::vector<std::string>& names) {
+  Hid fields = r.group(file, "fields", "/fields");
+  return read_group(r, fields.get(), snapshot_groups(r, fields.get()).back(), names, true);
 }
 
 }  // namespace
@@ -155,6 +167,32 @@ FieldSnapshot read_hdf5_last_fields(const std::string& path,
   Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (file.get() < 0) r.fail("cannot open");
   return read_last(r, file.get(), names);
+}
+
+void write_xdmf_index(const std::string& path) {
+  const Reader r{path};
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) r.fail("no such file");
+  std::vector<FieldSnapshot> index;
+  {
+    std::lock_guard lock(output::hdf5_mutex());
+    const output::QuietHdf5Errors quiet;
+    if (H5Fis_hdf5(path.c_str()) <= 0) r.fail("not an HDF5 file");
+    Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (file.get() < 0) r.fail("cannot open");
+    if (H5Lexists(file.get(), "mesh", H5P_DEFAULT) <= 0 ||
+        H5Lexists(file.get(), "xdmf", H5P_DEFAULT) <= 0)
+      r.fail("has no /mesh and /xdmf (a file of format version 1): no XDMF index to write");
+    Hid fields = r.group(file.get(), "fields", "/fields");
+    for (const std::string& g : snapshot_groups(r, fields.get()))
+      index.push_back(read_group(r, fields.get(), g, {}, false));
+  }
+  const std::string xdmf = output::xdmf_path_for(path);
+  const std::string text =
+      output::xdmf_document(std::filesystem::path(path).filename().string(), index);
+  const std::string tmp = output::temporary_path(xdmf);
+  output::write_file(tmp, text.data(), text.size(), "write_xdmf_index");
+  output::publish(tmp, xdmf);
 }
 
 }  // namespace mesoshock
