@@ -209,7 +209,7 @@ PlotFrame draw_chart(const Canvas& c, const Rect& panel, const Chart& ch, double
   Rect area{panel.x0 + left, panel.y0 + top, panel.x1 - right, panel.y1 - bottom};
 
   // Pixel samples of the data, to find where a legend hides none.
-  auto samples = [&](const PlotFrame& pf) {
+  auto samples = [&](const PlotFrame& pf, bool with_vline_texts = true) {
     std::vector<std::pair<double, double>> s;
     for (const ChartCurve& cv : ch.curves)
       for (std::size_t k = 0; k + 1 < std::min(cv.x.size(), cv.y.size()); ++k) {
@@ -220,7 +220,7 @@ PlotFrame draw_chart(const Canvas& c, const Rect& panel, const Chart& ch, double
         for (int m = 0; m <= n; ++m) s.push_back({x0 + (x1 - x0) * m / n, y0 + (y1 - y0) * m / n});
       }
     for (const ChartVLine& v : ch.vlines)  // the line's text, near the top
-      for (int m = 0; m <= 8; ++m)
+      for (int m = 0; with_vline_texts && m <= 8; ++m)
         s.push_back({pf.px(v.x) + 0.5 * fs, pf.area.y0 + (0.4 + m) * fs});
     for (const ChartPoint& p : ch.points) {
       s.push_back({pf.px(p.x), pf.py(p.y)});
@@ -357,12 +357,27 @@ PlotFrame draw_chart(const Canvas& c, const Rect& panel, const Chart& ch, double
       c.text(f.px(v.x) + 2, area.y0 + 0.4 * fs + w, v.text, 0.85 * fs, HAlign::kLeft, VAlign::kTop,
              v.colour == 0xc8c8c8 ? 0x909090 : v.colour, false, M_PI / 2);
     } else if (!v.text.empty()) {
-      // On a white ground, to the right of the line, or to its left near the right edge.
+      // Beside the line, at the top or the bottom of the plot, on the side that covers the
+      // fewest data (a peak at the line stays in view), on a white ground.
       const double w = c.text_width(v.text, 0.85 * fs), p = f.px(v.x);
-      const bool left_side = p + 0.3 * fs + w > area.x1 - 2;
-      const double x0 = left_side ? p - 0.3 * fs - w : p + 0.3 * fs;
-      c.fill_rect({x0 - 2, area.y0 + 0.2 * fs, x0 + w + 2, area.y0 + 1.4 * fs}, kWhite);
-      c.text(x0, area.y0 + 0.3 * fs, v.text, 0.85 * fs, HAlign::kLeft, VAlign::kTop, v.colour);
+      const auto pts = samples(f, false);
+      Rect best{};
+      std::size_t best_n = std::numeric_limits<std::size_t>::max();
+      for (int side = 0; side < 4; ++side) {
+        const double x0 = side % 2 == 0 ? p + 0.3 * fs : p - 0.3 * fs - w;
+        const double y0 = side < 2 ? area.y0 + 0.2 * fs : area.y1 - 1.4 * fs;
+        const Rect r{x0 - 2, y0, x0 + w + 2, y0 + 1.2 * fs};
+        if (r.x0 < area.x0 || r.x1 > area.x1) continue;
+        const std::size_t n = std::count_if(pts.begin(), pts.end(), [&](const auto& q) {
+          return q.first >= r.x0 - 3 && q.first <= r.x1 + 3 && q.second >= r.y0 - 3 &&
+                 q.second <= r.y1 + 3;
+        });
+        if (n < best_n) best = r, best_n = n;
+      }
+      if (best_n == std::numeric_limits<std::size_t>::max()) continue;
+      c.fill_rect(best, kWhite);
+      c.text(best.x0 + 2, best.y0 + 0.1 * fs, v.text, 0.85 * fs, HAlign::kLeft, VAlign::kTop,
+             v.colour);
     }
 
   // Legend.
