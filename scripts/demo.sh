@@ -32,13 +32,15 @@ id=$(./build/client/mesoshock list --server "$addr" --label campaign=demo --outp
 ./build/client/mesoshock result "$id" --server "$addr" --output json > "$out/result.json"
 regime=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["regime"])' "$out/result.json")
 
-# The figures of the same job, drawn by the client from what the server stored: the energy
-# profiles of the last frame and the particle map at the end (Fig. 5).
+# The figures of the same job, drawn by the client from what the server stored: the particle
+# map at the end beside the energy profiles of the last frame (Fig. 5), Figs. 4 and 15.
 ./build/client/mesoshock plot "$id" --server "$addr" --out "$out/demo" --output json > "$out/plot.json"
 echo "demo: job $id regime $regime"
 python3 - "$out/plot.json" <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1]))
-print("demo: particle map  %s" % (p.get("particles_png") or "not drawn: %s" % p.get("particles_not_drawn")))
-print("demo: profiles      %s" % p["profiles_png"])
+for path in p["figures"]:
+    print("demo: figure  %s" % path)
+if "particles_not_drawn" in p:
+    print("demo: particle map not drawn: %s" % p["particles_not_drawn"])
 PY
