@@ -130,12 +130,12 @@ test_package() {
   expect_eq Recommends sqlite3 "$(dpkg-deb -f "$deb" Recommends)"
   # Depends must name the runtime library packages the binaries are linked to (found by
   # dpkg-shlibdeps, or the fallback list): without them an installed server would not start.
-  # passwd: postinst runs useradd.
+  # passwd: postinst runs useradd. libcairo2 and fonts-dejavu-core: the figures.
   local depends lib
   depends=$(dpkg-deb -f "$deb" Depends)
   echo "Depends: $depends"
-  for lib in 'libgrpc\+\+1\.51' libprotobuf32 libsqlite3-0 libhdf5-103-1 libpng16-16 libgomp1 \
-    libc6 libstdc\\+\\+6 passwd; do
+  for lib in 'libgrpc\+\+1\.51' libprotobuf32 libsqlite3-0 libhdf5-103-1 libcairo2 libgomp1 \
+    libc6 libstdc\\+\\+6 passwd fonts-dejavu-core; do
     [[ ", $depends," =~ ,\ ${lib}[\ ,] ]] || fail "Depends lacks ${lib//\\/}: $depends"
   done
   ok "Depends names the runtime libraries"
