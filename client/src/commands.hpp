@@ -15,6 +15,7 @@ void add_run_command(CLI::App& app, CliContext& ctx);      // run (local, in-pro
 void add_remote_commands(CLI::App& app, CliContext& ctx);  // submit, watch, list, ... (gRPC)
 void add_campaign_command(CLI::App& app, CliContext& ctx);
 void add_plot_command(CLI::App& app, CliContext& ctx);
+void add_fields_command(CLI::App& app, CliContext& ctx);  // fields ID --out F.h5 (GetFieldsFile)
 void add_worker_command(CLI::App& app, CliContext& ctx);  // worker (a server's batch job)
 void add_study_commands(CLI::App& app, CliContext& ctx);  // ensemble, transition, map
 // completion bash|zsh, generated from the commands registered on app before it runs.

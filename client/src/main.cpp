@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   mesoshock::cli::add_plot_command(app, ctx);
   mesoshock::cli::add_worker_command(app, ctx);
   mesoshock::cli::add_study_commands(app, ctx);
+  mesoshock::cli::add_fields_command(app, ctx);
   mesoshock::cli::add_completion_command(app, ctx);
   if (auto unknown = mesoshock::cli::unknown_command_message(app, argc, argv)) {
     std::cerr << "mesoshock: " << *unknown << "\n";
