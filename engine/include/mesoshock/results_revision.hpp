@@ -29,7 +29,9 @@
 //      into the bed no longer dilutes the density, pressure, energies and porosity there; rows
 //      without piston material are unchanged to the bit. rho_f, P_cal, E_int and E_mkin move
 //      where the measuring window holds piston material (most at the highest velocities:
-//      porosity 0.7 at 5 km/s, rho_f 4.54 -> 5.94 g/cc, P_cal 84 -> 106 GPa).
+//      porosity 0.7 at 5 km/s, rho_f 4.54 -> 5.94 g/cc, P_cal 84 -> 106 GPa). New result:
+//      the classifier's ratio e_mkin_over_e_ds. The regime is spelled quasistatic,
+//      transitional or dynamic in every output (the values are those of revision 4).
 namespace mesoshock {
 
 inline constexpr int kResultsRevision = 5;
