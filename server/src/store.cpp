@@ -1165,7 +1165,7 @@ bool Store::finish_study(const std::string& id, StudyState state, const v1::Stud
   u.bind_opt(4, error).bind(5, result.runs());
   if (result.ensembles_size() == 1) {
     const auto& e = result.ensembles(0);
-    u.bind(6, v1::Regime_Name(e.majority())).bind(7, e.majority_share());
+    u.bind(6, regime_label(e.majority())).bind(7, e.majority_share());
     auto it = e.quantities().find("e_mkin_over_e_ds");
     if (it != e.quantities().end()) {
       u.bind(8, it->second.median());
@@ -1185,7 +1185,7 @@ bool Store::finish_study(const std::string& id, StudyState state, const v1::Stud
              "u_low_km_s, u_high_km_s, p_star_gpa, found, converged, runs, note) "
              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     ins.bind(1, id).bind(2, v1::Fidelity_Name(b.fidelity()));
-    ins.bind(3, v1::Regime_Name(b.from()) + "->" + v1::Regime_Name(b.to()));
+    ins.bind(3, regime_label(b.from()) + "->" + regime_label(b.to()));
     if (b.found()) {
       ins.bind(4, b.velocity_km_s()).bind(5, b.low_km_s()).bind(6, b.high_km_s());
       ins.bind(7, b.p_st_gpa());

@@ -396,11 +396,11 @@ nlohmann::ordered_json campaign_json(const Campaign& c, const std::vector<Materi
                                    {"runs", cl.runs},
                                    {"failed", cl.failed}};
           if (cl.runs > 0) {
-            e["majority"] = v1::Regime_Name(service::regime_to_proto(cl.labels.majority));
+            e["majority"] = service::regime_label(service::regime_to_proto(cl.labels.majority));
             e["majority_share"] = cl.labels.majority_share;
             nlohmann::ordered_json probs = nlohmann::ordered_json::object();
             for (const auto& [r, pr] : cl.labels.probabilities)
-              probs[v1::Regime_Name(service::regime_to_proto(r))] = pr;
+              probs[service::regime_label(service::regime_to_proto(r))] = pr;
             e["label_probabilities"] = probs;
           } else {
             e["majority"] = nullptr;

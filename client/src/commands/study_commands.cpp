@@ -83,7 +83,7 @@ class LocalExecutor : public service::StudyExecutor {
                     << format_number(specs[i].velocity_km_s()) << " km/s, seed " << specs[i].seed()
                     << ": "
                     << (j.state() == v1::JOB_STATE_SUCCEEDED
-                            ? v1::Regime_Name(j.result().regime()) + ", E_mkin/E_ds " +
+                            ? service::regime_label(j.result().regime()) + ", E_mkin/E_ds " +
                                   format_number(j.result().e_mkin_over_e_ds(), 3)
                             : "failed: " + j.error())
                     << "\n";
