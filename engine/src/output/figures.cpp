@@ -162,39 +162,38 @@ void write_energy_profiles(const std::string& path, const ProfileFrame& frame,
   }
 }
 
-void write_particle_map(const std::string& path, const FieldSnapshot& fields,
-                        const FigureContext& ctx) {
+namespace {
+// One map figure: the header, then the map of `kind` filling the width. key_width_fs: the
+// room the map's key takes beside it, in font sizes (the height follows the bed's aspect).
+void write_map_figure(const char* what, const std::string& path, const FieldSnapshot& fields,
+                      const FigureContext& ctx, output::MapKind kind, const std::string& title,
+                      double key_width_fs) {
   try {
     const double fs = 17, aspect = output::map_aspect(fields, ctx);
     const int W = 1400;
-    const int H = static_cast<int>(std::clamp((W - 9 * fs) / aspect + 8.5 * fs, 300.0, 1500.0));
+    const int H =
+        static_cast<int>(std::clamp((W - key_width_fs * fs) / aspect + 8.5 * fs, 300.0, 1500.0));
     Canvas c(W, H);
     c.text(fs, 0.6 * fs, header(ctx, fields.time_s), 1.1 * fs, output::HAlign::kLeft,
            output::VAlign::kTop, output::kInk, true);
-    output::draw_field_map(c, {fs, 2.2 * fs, W - fs, H - fs}, fields, ctx,
-                           output::MapKind::kMaterial, "particles (void black)", fs);
+    output::draw_field_map(c, {fs, 2.2 * fs, W - fs, H - fs}, fields, ctx, kind, title, fs);
     c.write_png(path);
   } catch (const std::runtime_error& e) {
-    fail("write_particle_map", path, e);
+    fail(what, path, e);
   }
+}
+}  // namespace
+
+void write_particle_map(const std::string& path, const FieldSnapshot& fields,
+                        const FigureContext& ctx) {
+  write_map_figure("write_particle_map", path, fields, ctx, output::MapKind::kMaterial,
+                   "particles (void black)", 9);
 }
 
 void write_plastic_strain_map(const std::string& path, const FieldSnapshot& fields,
                               const FigureContext& ctx) {
-  try {
-    const double fs = 17, aspect = output::map_aspect(fields, ctx);
-    const int W = 1400;
-    const int H = static_cast<int>(std::clamp((W - 14 * fs) / aspect + 8.5 * fs, 300.0, 1500.0));
-    Canvas c(W, H);
-    c.text(fs, 0.6 * fs, header(ctx, fields.time_s), 1.1 * fs, output::HAlign::kLeft,
-           output::VAlign::kTop, output::kInk, true);
-    output::draw_field_map(
-        c, {fs, 2.2 * fs, W - fs, H - fs}, fields, ctx, output::MapKind::kPlasticStrain,
-        "equivalent plastic strain (void black; scale to the 99th percentile)", fs);
-    c.write_png(path);
-  } catch (const std::runtime_error& e) {
-    fail("write_plastic_strain_map", path, e);
-  }
+  write_map_figure("write_plastic_strain_map", path, fields, ctx, output::MapKind::kPlasticStrain,
+                   "equivalent plastic strain (void black; scale to the 99th percentile)", 14);
 }
 
 void write_density_pressure_figure(const std::string& path, const ProfileFrame& f,
