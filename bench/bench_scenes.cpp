@@ -80,77 +80,9 @@ PowderBuild build_powder_solver(const PowderRunConfig& c) {
   return b;
 }
 
-namespace {
-
-template <class F>
-void for_each_array(const solver::Solver& s, F&& f) {
-  for (std::size_t m = 0; m < s.slots().size(); ++m) {
-    const auto& sl = s.slots()[m];
-    const std::string p = "slot" + std::to_string(m) + ".";
-    f(p + "vol", sl.vol);
-    f(p + "rho", sl.rho);
-    f(p + "e", sl.e);
-    f(p + "p", sl.p);
-    f(p + "sxx", sl.sxx);
-    f(p + "syy", sl.syy);
-    f(p + "sxy", sl.sxy);
-    f(p + "szz", sl.szz);
-    f(p + "eps", sl.eps);
-    f(p + "f_vol", sl.f_vol);
-    f(p + "f_mass", sl.f_mass);
-    f(p + "f_energy", sl.f_energy);
-    f(p + "f_sxx", sl.f_sxx);
-    f(p + "f_syy", sl.f_syy);
-    f(p + "f_sxy", sl.f_sxy);
-    f(p + "f_szz", sl.f_szz);
-    f(p + "f_eps", sl.f_eps);
-  }
-  const auto& c = s.cells();
-  f("cell.mass", c.mass);
-  f("cell.pressure", c.pressure);
-  f("cell.p_force", c.p_force);
-  f("cell.q", c.q);
-  f("cell.cs", c.cs);
-  f("cell.sxx", c.sxx);
-  f("cell.syy", c.syy);
-  f("cell.sxy", c.sxy);
-  f("cell.shear_speed2", c.shear_speed2);
-  f("cell.vol_lag", c.vol_lag);
-  f("cell.vfx", c.vfx);
-  f("cell.vfy", c.vfy);
-  f("cell.mfx", c.mfx);
-  f("cell.mfy", c.mfy);
-  f("cell.void_vol", c.void_vol);
-  f("cell.f_void", c.f_void);
-  f("cell.mass_post", c.mass_post);
-  const auto& n = s.nodes();
-  f("node.u", n.u);
-  f("node.v", n.v);
-  // After a step these four hold the momentum remap's scratch (NodeFields): summed masses,
-  // dual mass fluxes and face velocities.
-  f("node.u0_mass4", n.u0);
-  f("node.v0_dual_flux", n.v0);
-  f("node.uc_face_u", n.uc);
-  f("node.vc_face_v", n.vc);
-  f("node.ke_loss_specific", n.ke_loss_specific);
-  f("node.u_new", n.u_new);
-  f("node.v_new", n.v_new);
-}
-
-template <class T>
-std::int64_t count_diff(const std::vector<T>& a, const std::vector<T>& b) {
-  if (a.size() != b.size()) return static_cast<std::int64_t>(std::max(a.size(), b.size()));
-  std::int64_t d = 0;
-  for (std::size_t k = 0; k < a.size(); ++k)
-    if (std::memcmp(&a[k], &b[k], sizeof(T)) != 0) ++d;
-  return d;
-}
-
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
-
-}  // namespace
+using solver::count_diff;
+using solver::for_each_array;
+using solver::same_bits;
 
 std::size_t solver_array_bytes(const solver::Solver& s) {
   std::size_t bytes = 0;
@@ -162,40 +94,6 @@ std::size_t solver_array_bytes(const solver::Solver& s) {
   bytes += cf.open.capacity() + cf.pure_slot.capacity() +
            cf.flux_slots.capacity() * sizeof(std::uint16_t);
   return bytes;
-}
-
-std::int64_t compare_state(const solver::Solver& a, const solver::Solver& b, std::string* first) {
-  std::vector<const std::vector<double>*> arrays_b;
-  for_each_array(b,
-                 [&](const std::string&, const std::vector<double>& v) { arrays_b.push_back(&v); });
-  std::int64_t diff = 0;
-  std::size_t k = 0;
-  if (a.slots().size() != b.slots().size()) {
-    if (first) *first = "slot count";
-    return 1;
-  }
-  for_each_array(a, [&](const std::string& name, const std::vector<double>& v) {
-    const std::int64_t d = count_diff(v, *arrays_b[k++]);
-    if (d > 0 && first && first->empty()) *first = name;
-    diff += d;
-  });
-  if (!same_bits(a.time(), b.time()) || a.steps() != b.steps()) {
-    if (first && first->empty()) *first = "time";
-    ++diff;
-  }
-  const solver::Balance ba = a.balance(), bb = b.balance();
-  const double xa[] = {ba.mass,    ba.internal,  ba.kinetic,
-                       ba.mass_in, ba.energy_in, ba.energy_exchanged};
-  const double xb[] = {bb.mass,    bb.internal,  bb.kinetic,
-                       bb.mass_in, bb.energy_in, bb.energy_exchanged};
-  const char* names[] = {"balance.mass",    "balance.internal",  "balance.kinetic",
-                         "balance.mass_in", "balance.energy_in", "balance.energy_exchanged"};
-  for (int i = 0; i < 6; ++i)
-    if (!same_bits(xa[i], xb[i])) {
-      if (first && first->empty()) *first = names[i];
-      ++diff;
-    }
-  return diff;
 }
 
 std::int64_t compare_snapshots(const FieldSnapshot& a, const FieldSnapshot& b, std::string* first) {

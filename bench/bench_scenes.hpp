@@ -8,12 +8,9 @@
 
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/run.hpp"
+#include "run/scene_solver.hpp"
 #include "solver/solver.hpp"
-
-namespace mesoshock::run {
-// Defined in engine/src/run/scene_run.cpp: the solver of a general scene, built but not run.
-solver::Solver build_scene_solver(const GeneralSceneConfig& c);
-}  // namespace mesoshock::run
+#include "solver/state_compare.hpp"
 
 namespace mesoshock::bench {
 
@@ -47,10 +44,8 @@ PowderBuild build_powder_solver(const PowderRunConfig& c);
 // Bytes held by every array of the solver (sum of the vectors' capacities).
 std::size_t solver_array_bytes(const solver::Solver& s);
 
-// Bit-for-bit comparison of the complete solver state (every slot, cell and node array the
-// step reads, and time / step count). Returns the number of values that differ; `first` names
-// the first differing array.
-std::int64_t compare_state(const solver::Solver& a, const solver::Solver& b, std::string* first);
+// Bit-for-bit comparison of the complete solver state (solver/state_compare.hpp).
+using solver::compare_state;
 
 // Number of values that differ bit for bit between two snapshots (different shapes count all).
 std::int64_t compare_snapshots(const FieldSnapshot& a, const FieldSnapshot& b, std::string* first);

@@ -4,3 +4,8 @@ mesoshock_add_test(solver_verification_test
     noh_balance_test.cpp
   LIBS mesoshock_engine LABELS solver)
 target_include_directories(solver_verification_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+
+# The fast paths against their general loops, bit for bit (Solver::set_fast_paths).
+mesoshock_add_test(solver_fast_path_test SOURCES fast_path_test.cpp
+  LIBS mesoshock_engine LABELS solver)
+target_include_directories(solver_fast_path_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)

@@ -7,6 +7,7 @@
 
 #include "mesoshock/general_scene.hpp"
 #include "run/run_loop.hpp"
+#include "run/scene_solver.hpp"
 #include "solver/diagnostics.hpp"
 
 namespace mesoshock {

@@ -187,8 +187,9 @@ inline void Solver::partition_volume_change(std::size_t c, double d_vol, double*
 }
 
 void Solver::lagrange_step(double dt) {
-  // A single-material scene takes a body compiled for one slot.
-  if (slots_.size() == 1)
+  // A single-material scene takes a body compiled for one slot (a fast path: see
+  // set_fast_paths).
+  if (slots_.size() == 1 && fast_paths_)
     lagrange_step_slots<1>(dt);
   else
     lagrange_step_slots<0>(dt);

@@ -88,7 +88,8 @@ MESOSHOCK_HOT_LOOPS void Solver::remap(bool x_first) {
 void Solver::sweep(bool along_x) {
   // A single-material scene (the gas problems) takes a body compiled for one slot; each is
   // compiled per direction, so the index arithmetic of the direction folds away.
-  const bool one = slots_.size() == 1;
+  // (The one-slot body is a fast path: see set_fast_paths.)
+  const bool one = slots_.size() == 1 && fast_paths_;
   if (along_x)
     one ? sweep_slots<1, true>() : sweep_slots<0, true>();
   else
@@ -171,7 +172,8 @@ void Solver::sweep_slots() {
   const std::ptrdiff_t sweep_step = along_x ? 1 : g.cell_stride();
   // Shorter runs go to the general loop (the vector loop's set-up would not pay).
   constexpr int kMinRun = 8;
-  const bool runs_allowed = nslot <= kMasked;  // every slot has a bit in flux_slots
+  // Every slot must have a bit in flux_slots; and the runs are a fast path (set_fast_paths).
+  const bool runs_allowed = nslot <= kMasked && fast_paths_;
   // The slot whose material alone fills face fi's stencil, or -1.
   auto stencil_slot = [&](int fi, int fj) __attribute__((always_inline)) {
     const signed char* ps = &pure_slot[g.c(fi, fj)];

@@ -132,8 +132,9 @@ void Solver::remap_momentum_along() {
     for (int j = share.begin; j < share.end; ++j) {
       const bool row_inside = along_x ? (j >= 1 && j <= j_end - 1) : (j >= 0 && j + 1 <= j_end);
       for (int i = ni_lo; i < ni_hi; ++i) {
-        const bool inside =
-            row_inside && (along_x ? (i >= 0 && i + 1 <= g.nx) : (i >= 1 && i <= g.nx - 1));
+        // (The direct read is a fast path: off, every node takes node_flux; set_fast_paths.)
+        const bool inside = fast_paths_ && row_inside &&
+                            (along_x ? (i >= 0 && i + 1 <= g.nx) : (i >= 1 && i <= g.nx - 1));
         if (!inside) {
           dual_flux[g.n(i, j)] = node_flux(i, j);
           continue;

@@ -84,6 +84,14 @@ class Solver {
     skip_quiet_rows_ = on;
     if (!on) active_rows_ = grid_.ny;
   }
+  // The fast paths (on by default) compute their general loop's arithmetic to the bit, only
+  // faster: the bodies compiled for one slot, the row loops of the predictor, the corrector
+  // and the sweep's cell update, the sweep's runs of pure faces, the momentum remap's interior
+  // node fluxes and the strength model's vector loop. Off, every one of them falls back to its
+  // general loop; the switch exists so that tests can hold each fast path to that contract
+  // (tests/solver/fast_path_test.cpp).
+  void set_fast_paths(bool on) { fast_paths_ = on; }
+  bool fast_paths() const { return fast_paths_; }
 
  private:
   // Phases of one step, in order.
@@ -167,6 +175,7 @@ class Solver {
   // Which rows each thread takes in the parallel loops, from the threads' measured speeds.
   RowBalance row_balance_;
   bool skip_quiet_rows_ = true;
+  bool fast_paths_ = true;
   bool scratch_released_ = false;
   double top_p0_ = 0;  // ambient pressure outside a transmitting top boundary
   double top_v0_ = 0;  // ambient normal velocity there

@@ -118,8 +118,9 @@ double Solver::closing_volume(int i, int j) const {
 }
 
 void Solver::update_eos() {
-  // A single-material scene takes a body compiled for one slot (as sweep_slots).
-  if (slots_.size() == 1)
+  // A single-material scene takes a body compiled for one slot (as sweep_slots; a fast path,
+  // see set_fast_paths).
+  if (slots_.size() == 1 && fast_paths_)
     update_eos_slots<1>();
   else
     update_eos_slots<0>();

@@ -98,7 +98,17 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
           hi = i + 1;
           mode[i] = kElastoplastic;  // for now: wanted
         }
-        s.strength->evaluate_range(lo, hi, mode, rho, e, p_half, eps, shear, yield);
+        if (fast_paths_) {
+          s.strength->evaluate_range(lo, hi, mode, rho, e, p_half, eps, shear, yield);
+        } else {
+          // The general form of the range's vector loop, cell by cell (set_fast_paths).
+          for (std::size_t i = lo; i < hi; ++i) {
+            if (mode[i] == kUntouched) continue;
+            const StrengthState st = s.strength->evaluate(rho[i], e[i], p_half[i], eps[i]);
+            shear[i] = st.shear_modulus;
+            yield[i] = st.yield;
+          }
+        }
         // At the melt energy G and Y vanish: the plastic strain increment (vm - Y)/3G would
         // diverge.
         for (std::size_t i = lo; i < hi; ++i)
