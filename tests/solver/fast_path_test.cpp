@@ -10,8 +10,8 @@
 //   with deviators, the runs with the strength fluxes, the strength model's vector loop;
 // - a small powder bed (several slots, void, strength): runs across particles in the general
 //   body, mixed cells and void around them;
-// - a many-slot scene (18 gases, two beyond the crossing mask's 16 bits): the general body's
-//   runs next to slots that have no mask bit.
+// - many-slot scenes: 16 gases (the general body's runs of pure faces with every slot in the
+//   crossing mask) and 18 (two slots beyond the mask: no runs).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -106,24 +106,22 @@ TEST(FastPaths, PowderBedComputesTheGeneralLoopsBits) {
   expect_same_bits(std::move(*a.solver), std::move(*b.solver), 300, 100, a.end_time);
 }
 
-TEST(FastPaths, ManySlotSceneComputesTheGeneralLoopsBits) {
-  // 18 gases (gamma 1.30 ... 1.64) in 18 horizontal bands of a 72 x 72 box, a disk of the last
-  // one moving through them: slots 16 and 17 have no bit in the crossing mask, and faces carry
-  // one gas, two, or one with a mask bit next to one without.
-  constexpr int kGases = 18;
+// Gases (gamma 1.30, 1.32, ...) in as many horizontal bands of a 72 x 72 box, a disk of the
+// last one moving through them, so that faces carry one gas, two, or more.
+GeneralSceneConfig gas_bands(int gases) {
   GeneralSceneConfig c;
   c.width = c.height = 1.0;
   c.nx = c.ny = 72;
-  for (int m = 0; m < kGases; ++m)
+  for (int m = 0; m < gases; ++m)
     c.materials.push_back(ideal_gas(1.30 + 0.02 * m, "gas-" + std::to_string(m)));
   c.background = RegionState{0, 1.0, 2.5, 0.1, 0.0};
-  for (int m = 1; m < kGases; ++m) {
+  for (int m = 1; m < gases; ++m) {
     SceneShape band;
     band.kind = SceneShape::Kind::kRect;
     band.x0 = 0;
     band.x1 = 1;
-    band.y0 = static_cast<double>(m) / kGases;
-    band.y1 = static_cast<double>(m + 1) / kGases;
+    band.y0 = static_cast<double>(m) / gases;
+    band.y1 = static_cast<double>(m + 1) / gases;
     band.state = RegionState{m, 1.0 + 0.05 * m, 2.5 - 0.05 * m, 0.1, 0.0};
     c.shapes.push_back(band);
   }
@@ -132,10 +130,25 @@ TEST(FastPaths, ManySlotSceneComputesTheGeneralLoopsBits) {
   disk.cx = 0.4;
   disk.cy = 0.55;
   disk.r = 0.2;
-  disk.state = RegionState{kGases - 1, 0.5, 4.0, 0.4, -0.2};
+  disk.state = RegionState{gases - 1, 0.5, 4.0, 0.4, -0.2};
   c.shapes.push_back(disk);
   c.left = c.right = c.bottom = c.top = Boundary::kSymmetry;
   c.max_steps = 1;  // (the scene's checks want an end; the test steps the solver itself)
+  return c;
+}
+
+TEST(FastPaths, ManySlotSceneComputesTheGeneralLoopsBits) {
+  // 16 gases, every slot with a bit in the crossing mask: the general body takes runs of pure
+  // faces inside each band.
+  static_assert(CellFields::kMaskedSlots == 16, "the slot counts below straddle the mask limit");
+  const GeneralSceneConfig c = gas_bands(16);
+  expect_same_bits(run::build_scene_solver(c), run::build_scene_solver(c), 40, 20, 1e30);
+}
+
+TEST(FastPaths, SlotsBeyondTheMaskComputeTheGeneralLoopsBits) {
+  // 18 gases: slots 16 and 17 have no bit in the crossing mask, so the sweep takes no runs; the
+  // momentum remap's interior node fluxes remain.
+  const GeneralSceneConfig c = gas_bands(18);
   expect_same_bits(run::build_scene_solver(c), run::build_scene_solver(c), 40, 20, 1e30);
 }
 

@@ -2,7 +2,7 @@
 // the server's schema (so local and remote results are queried the same way).
 //   mesoshock run [FILE.json] [--scene FILE.json] [scene flags] [-o|--output table|json]
 //                 [--profiles FILE.csv] [--fields FILE.h5] [--png PREFIX] [--db PATH]
-//                 [--no-record] [--label K=V]...
+//                 [--no-record] [--no-skip-quiet] [--label K=V]...
 // FILE.json / --scene is a JobSpec in the protobuf JSON mapping (a powder spec, a general
 // scene under "scene", or a slab); flags override the file.
 #include <unistd.h>
@@ -47,6 +47,7 @@ struct RunOptions {
   int snapshots = 0;
   std::string db;
   bool no_record = false;
+  bool no_skip_quiet = false;
   std::vector<std::string> labels;
 };
 
@@ -131,6 +132,9 @@ int run_command(RunOptions& o) {
     }
     if (o.snapshots != 0) spec.set_snapshots(o.snapshots);
     job = service::spec_to_engine(spec);
+    // Every cell advanced every step: the same results, the work of a code without the
+    // skipping (the per-cell cost of the benchmarks, docs/performance.md).
+    if (o.no_skip_quiet) job.powder.skip_quiet = job.scene.skip_quiet = false;
   } catch (const std::exception& e) {
     std::cerr << "mesoshock: " << e.what() << "\n";
     return remote::kExitBadInput;
@@ -178,6 +182,7 @@ int run_command(RunOptions& o) {
       case service::EngineJob::Kind::kSlab: {
         SlabRunOptions slab_options;
         slab_options.transits = job.slab.transits;
+        slab_options.skip_quiet = !o.no_skip_quiet;
         SlabRunResult r = run_slab(job.slab.material, job.slab.velocity, job.slab.cells,
                                    slab_options, &progress, nullptr);
         progress.finish();
@@ -249,6 +254,9 @@ void add_run_command(CLI::App& app, CliContext& ctx) {
                   "~/.local/share/mesoshock/local.db)");
   sub->add_flag("--no-record", opts->no_record, "Do not record the run in the local database");
   sub->add_option("--label", opts->labels, "Label KEY=VALUE (repeatable)");
+  sub->add_flag("--no-skip-quiet", opts->no_skip_quiet,
+                "Advance every cell every step, also the rows no wave has reached yet (the "
+                "results are the same bit for bit; the work is a code's that does not skip)");
   sub->callback([opts, &ctx] { ctx.exit_code = run_command(*opts); });
 }
 

@@ -71,6 +71,7 @@ struct SlabRunOptions {
   // crossed 80% of the slab; a longer run lengthens the mesh at the same cell size, so the
   // fronts stay within 80% of it. Allowed range [0.1, 20].
   double transits = 0.8;
+  bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
 };
 
 // What a slab run measures, every value from the last frame and the one at half the run

@@ -157,6 +157,7 @@ SlabRunResult run_slab(const MaterialParams& m, double velocity, int cells,
   c.ramp_time = 0.02 * kDefaultTransits * kSlabLength / c_fast;
   c.frames = 10;
   c.subsamples = 1;
+  c.skip_quiet = options.skip_quiet;
   SlabRunResult r;
   r.run = run_scene(c, observer, cancel);
   if (r.run.cancelled || r.run.frames.size() < 2) return r;
