@@ -47,6 +47,27 @@ GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps, GasFlow flo
   return c;
 }
 
+GeneralSceneConfig clover_bm_short(int n, int threads, bool skip_quiet) {
+  GeneralSceneConfig c;
+  c.width = c.height = 10e-3;
+  c.nx = c.ny = n;
+  c.materials = {ideal_gas(1.4)};
+  c.background = RegionState{0, 200.0, 1e3, 0, 0};
+  SceneShape block;
+  block.kind = SceneShape::Kind::kRect;
+  block.x0 = block.y0 = 0;
+  block.x1 = 5e-3;
+  block.y1 = 2e-3;
+  block.state = RegionState{0, 1000.0, 2.5e3, 0, 0};
+  c.shapes = {block};
+  c.left = c.right = c.bottom = c.top = Boundary::kSymmetry;
+  c.end_time = 15.905e-6;
+  c.frames = 1;
+  c.threads = threads;
+  c.skip_quiet = skip_quiet;
+  return c;
+}
+
 PowderRunConfig paper_scene(int threads) {
   PowderRunConfig c;
   c.material = *find_material("ni-alloy-1");

@@ -26,6 +26,12 @@ enum class GasFlow { kBlastAtRest, kMovingEverywhere };
 GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps,
                              GasFlow flow = GasFlow::kMovingEverywhere);
 
+// CloverLeaf's benchmark problem clover_bm_short, as tests/scenes/clover_bm_short.json holds it
+// (in SI here: 10 x 10 mm, 960 x 960 cells, reflective walls, ideal gas gamma 1.4, rho 200
+// kg/m^3 and e 1 kJ/kg but 1000 kg/m^3 and 2.5 kJ/kg in [0, 5] x [0, 2] mm, to 15.905 us),
+// with n x n cells; skip_quiet as GeneralSceneConfig's.
+GeneralSceneConfig clover_bm_short(int n, int threads, bool skip_quiet);
+
 // The standard paper scene: ni-alloy-1, porosity 0.4, d in [0.74, 0.88] um, piston 750 m/s,
 // 10 x 5 particles, fidelity standard (10 cells per diameter).
 PowderRunConfig paper_scene(int threads);

@@ -108,6 +108,37 @@ BENCHMARK(BM_GasThreadRatio)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// CloverLeaf's clover_bm_short at its full 960 x 960 through run_scene (build, run, summary
+// all timed), skipping quiet rows (skip 1, the default) or advancing every cell every step
+// (skip 0, the work CloverLeaf does). ns_per_cell_step is the loop's wall time per cell
+// update; the field summary's kinetic energy (J/m, CloverLeaf's 1.193) and the step count
+// (CloverLeaf's 87) are counters. The side-by-side with CloverLeaf: docs/performance.md.
+void BM_CloverBmShort(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const bool skip = state.range(1) != 0;
+  const GeneralSceneConfig cfg = clover_bm_short(960, threads, skip);
+  double updates = 0, loop_wall = 0, kinetic = 0, steps = 0;
+  for (auto _ : state) {
+    const SceneRunResult r = run_scene(cfg, nullptr, nullptr);
+    updates += r.stats.cell_updates;
+    loop_wall += r.stats.wall_s;
+    kinetic = r.field_summary.kinetic_energy;
+    steps = static_cast<double>(r.stats.steps);
+  }
+  state.counters["ns_per_cell_step"] = updates > 0 ? 1e9 * loop_wall / updates : 0;
+  state.counters["kinetic_energy"] = kinetic;
+  state.counters["steps"] = steps;
+}
+BENCHMARK(BM_CloverBmShort)
+    ->ArgNames({"threads", "skip"})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // The same scene through the public run_scene(): build, run, summarise and snapshot, all timed.
 void BM_GasRunScene(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

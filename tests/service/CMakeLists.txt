@@ -40,3 +40,8 @@ if(TARGET mesoshock-server)
     add_dependencies(service_particle_map_test mesoshock-server mesoshock)
   endif()
 endif()
+
+# CloverLeaf's benchmark problem, read from tests/scenes/clover_bm_short.json and run at a fifth
+# of its resolution: its field summary against CloverLeaf's.
+mesoshock_add_test(service_clover_bm_test SOURCES clover_bm_test.cpp LIBS mesoshock_service
+                   LABELS solver)
