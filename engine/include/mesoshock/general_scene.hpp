@@ -6,13 +6,12 @@
 #include <optional>
 #include <vector>
 
+#include "mesoshock/boundary.hpp"
 #include "mesoshock/material.hpp"
 #include "mesoshock/output.hpp"
 #include "mesoshock/run.hpp"
 
 namespace mesoshock {
-
-enum class Boundary { kSymmetry, kTransmitting, kPiston };
 
 struct RegionState {
   int material = 0;       // index into GeneralSceneConfig::materials; -1 = void

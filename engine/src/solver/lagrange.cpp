@@ -7,6 +7,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "solver/lagrange_cell.hpp"
 #include "solver/solver.hpp"
 
 namespace mesoshock::solver {
@@ -47,9 +48,8 @@ MESOSHOCK_HOT_LOOPS void Solver::compute_viscosity() {
       double* q = &cf.q[g.c(0, j)];
 #pragma omp simd
       for (int i = 0; i < g.nx; ++i) {
-        const double dudx = (u_lo[i + 1] + u_hi[i + 1] - u_lo[i] - u_hi[i]) / two_dx;
-        const double dvdy = (v_hi[i] + v_hi[i + 1] - v_lo[i] - v_lo[i + 1]) / two_dy;
-        const double div = dudx + dvdy;
+        const VelocityGradient gr = velocity_gradient(u_lo, u_hi, v_lo, v_hi, i, two_dx, two_dy);
+        const double div = gr.dudx + gr.dvdy;
         const double rho = mass[i] / vcell;
         // No viscosity while the cell has open pore space: the mixed-cell closure closes the void
         // first, so the solid is not being compressed and there is no shock in it to spread.
@@ -253,11 +253,10 @@ void Solver::lagrange_step_slots(double dt) {
       int general = 0;
 #pragma omp simd reduction(+ : general)
       for (int i = 0; i < g.nx; ++i) {
-        const double d = vfx[i + 1] - vfx[i] + vfy[i + up] - vfy[i];
-        const double mass = rho[i] * vol[i];
-        const double vol_half = std::max(vol[i] + d, 1e-3 * vol[i]);
-        rho_half[i] = mass / vol_half;
-        e_half[i] = e[i] - (p[i] + q[i]) * d / std::max(mass, 1e-300);
+        const double d = cell_volume_change(vfx + i, vfy + i, up);
+        const HalfStepState h = half_step_state(rho[i], vol[i], e[i], p[i], q[i], d);
+        rho_half[i] = h.rho;
+        e_half[i] = h.e;
         general += ((vol[i] > 0) & !(void_vol[i] > 0)) ? 0 : 1;
       }
       if (general > 0) return false;
@@ -283,19 +282,18 @@ void Solver::lagrange_step_slots(double dt) {
       std::fill(count.begin(), count.end(), std::size_t{0});
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
-        const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
+        const double dv = cell_volume_change(&cf.vfx[c], &cf.vfy[c], g.cell_stride());
         double dvoid;
         std::size_t sole;
         partition_volume_change<kSlots>(c, dv, dvm.data(), dvoid, sole);
         sole_row[i] = sole;
         auto half_step = [&](std::size_t m) __attribute__((always_inline)) {
           auto& s = slots_[m];
-          const double d = dvm[m];
-          const double mass = s.rho[c] * s.vol[c];
-          const double vol = std::max(s.vol[c] + d, 1e-3 * s.vol[c]);
+          const HalfStepState h =
+              half_step_state(s.rho[c], s.vol[c], s.e[c], s.p[c], cf.q[c], dvm[m]);
           const std::size_t k = m * nx + count[m]++;
-          rho_h[k] = mass / vol;
-          e_h[k] = s.e[c] - (s.p[c] + cf.q[c]) * d / std::max(mass, 1e-300);
+          rho_h[k] = h.rho;
+          e_h[k] = h.e;
           at[k] = c;
         };
         if (sole < nslot) {
@@ -515,15 +513,16 @@ void Solver::lagrange_step_slots(double dt) {
     int general = 0;
 #pragma omp simd reduction(+ : general)
     for (int i = 0; i < g.nx; ++i) {
-      const double dv = vfx[i + 1] - vfx[i] + vfy[i + up] - vfy[i];
-      const double w_cell = -(p_force[i] + q[i]) * dv;
+      const double dv = cell_volume_change(vfx + i, vfy + i, up);
+      const double w_cell = cell_pdv_work(p_force[i], q[i], dv);
       const double w = -p_half[i] * dv;
-      const double dvm = std::max(dv, -0.999 * vol[i]);
-      const double mm = rho[i] * vol[i];
-      vol_new[i] = vol[i] + dvm;
-      rho_new[i] = mm / vol_new[i];
+      const CorrectedState m = corrected_state(vol[i], rho[i], e[i], dv, w);
+      vol_new[i] = m.vol;
+      rho_new[i] = m.rho;
+      // The rest of the cell's work as the general loop shares it (w_own: the sum, from zero,
+      // of the materials' own work).
       const double w_own = 0.0 + w;
-      e_new[i] = e[i] + w / mm + (w_cell - w_own) / mass[i];
+      e_new[i] = m.e + (w_cell - w_own) / mass[i];
       // The general loop writes the same Lagrangian volume, so it may be stored already.
       vol_lag[i] = vcell + dv;
       general += ((mass[i] > 0) & (vol[i] > 0) & !(void_vol[i] > 0)) ? 0 : 1;
@@ -550,7 +549,7 @@ void Solver::lagrange_step_slots(double dt) {
       }
       for (int i = 0; i < g.nx; ++i) {
         const std::size_t c = g.c(i, j);
-        const double dv = cf.vfx[g.c(i + 1, j)] - cf.vfx[c] + cf.vfy[g.c(i, j + 1)] - cf.vfy[c];
+        const double dv = cell_volume_change(&cf.vfx[c], &cf.vfy[c], g.cell_stride());
         cf.vol_lag[c] = vcell + dv;
         const double mass = cf.mass[c];
         if (mass <= 0) {
@@ -560,7 +559,7 @@ void Solver::lagrange_step_slots(double dt) {
         // Cell work: -(p + q) dV + s:d V dt, exactly what the nodal forces did. The deviator's
         // part needs the time-centred strain rate, the same discrete gradient as the nodal
         // forces; without deviators it is zero (and so is every material's, below).
-        double w_cell = -(cf.p_force[c] + cf.q[c]) * dv;
+        double w_cell = cell_pdv_work(cf.p_force[c], cf.q[c], dv);
         double dudx = 0, dvdy = 0, dxy = 0;
         if (deviators) {
           const VelocityGradient gr = centred_gradient(i, j);
@@ -579,11 +578,10 @@ void Solver::lagrange_step_slots(double dt) {
           double w = -s.p[c] * dvm[m];  // half-step pressure
           if (s.has_strength() && !open)
             w += (s.sxx[c] * dudx + s.syy[c] * dvdy + 2 * s.sxy[c] * dxy) * s.vol[c] * dt;
-          dvm[m] = std::max(dvm[m], -0.999 * s.vol[c]);
-          const double mm = s.rho[c] * s.vol[c];
-          s.vol[c] += dvm[m];
-          s.rho[c] = mm / s.vol[c];
-          s.e[c] += w / mm;
+          const CorrectedState next = corrected_state(s.vol[c], s.rho[c], s.e[c], dvm[m], w);
+          s.vol[c] = next.vol;
+          s.rho[c] = next.rho;
+          s.e[c] = next.e;
           w_own += w;
         };
         // A cell of one material (most of them) visits that slot alone; the loop would skip

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "solver/plic.hpp"
+#include "solver/remap_cell.hpp"
 #include "solver/solver.hpp"
 
 namespace mesoshock::solver {
@@ -21,20 +22,6 @@ constexpr double kPure = 1.0 - 1e-9;
 // specific energies would diverge). Its mass and energy are counted as removed (RunStats).
 constexpr double kSliver = 1e-9;
 constexpr double kMinDensityRatio = 0.05;
-
-// van Leer's harmonic slope, zero at extrema: the monotonic limiter of MUSCL.
-inline double van_leer_slope(double up, double mid, double down) {
-  const double a = mid - up, b = down - mid;
-  if (a * b <= 0) return 0;
-  return 2 * a * b / (a + b);
-}
-// The same slope with the extremum test as a select, for loops that vectorise: the quotient is
-// formed either way (a + b may then be zero) and dropped at an extremum.
-inline double van_leer_slope_select(double up, double mid, double down) {
-  const double a = mid - up, b = down - mid;
-  const double slope = 2 * a * b / (a + b);
-  return a * b <= 0 ? 0.0 : slope;
-}
 
 }  // namespace
 
@@ -218,11 +205,11 @@ void Solver::sweep_slots() {
       const double vl_m1 = vol_lag[fi - step], vl_0 = vol_lag[fi];
       const double v_m1 = vol[fi - step], v_0 = vol[fi];
       const double vd = positive ? vl_m1 : vl_0;
-      const double w = std::min(std::abs(flux) / vd, 1.0);
       const double aflux = std::abs(flux), sgn = positive ? 1.0 : -1.0;
+      const double w = swept_fraction(aflux, vd);
       const double other_out =
           positive ? std::max(0.0, -vf[fi - step]) : std::max(0.0, vf[fi + step]);
-      const double share = other_out > 0 ? aflux / (aflux + other_out) : 1.0;
+      const double share = donor_out_share(aflux, other_out);
       const double fv = std::min(aflux, share * (positive ? v_m1 : v_0));
       // MUSCL face value: van Leer's slope through (up, d, a) for a positive flux, (a, d, up)
       // otherwise; the four cells are read whatever the sign.
@@ -231,8 +218,7 @@ void Solver::sweep_slots() {
         const double q_d = positive ? q_m1 : q_0;
         const double first = positive ? q_m2 : q_m1;
         const double last = positive ? q_0 : q_p1;
-        const double slope = van_leer_slope_select(first, q_d, last);
-        return q_d + 0.5 * (1.0 - w) * slope;
+        return muscl_face_value(first, q_d, last, w);
       };
       const double rho_f = face(rho);
       const double fm = fv * rho_f;
@@ -311,11 +297,10 @@ void Solver::sweep_slots() {
         const double* vf_row = &(along_x ? cf.vfx : cf.vfy)[cface];
         const double other_out =
             positive ? std::max(0.0, -vf_row[-sweep_step]) : std::max(0.0, vf_row[sweep_step]);
-        const double out_share =
-            other_out > 0 ? std::abs(flux) / (std::abs(flux) + other_out) : 1.0;
+        const double out_share = donor_out_share(std::abs(flux), other_out);
         const std::size_t d = cell_at(kd), a = cell_at(ka), up = cell_at(ku);
         const double vd = cf.vol_lag[d];
-        const double w = std::min(std::abs(flux) / vd, 1.0);  // swept fraction of the donor
+        const double w = swept_fraction(std::abs(flux), vd);
         // Youngs' normal from the 3x3 volume-fraction stencil around the donor.
         const int di = along_x ? fi + kd : fi, dj = along_x ? fj : fj + kd;
         auto strip = [&](auto&& vf_at) {
@@ -405,9 +390,8 @@ void Solver::sweep_slots() {
           const bool smooth = full_slot(up) == mi && full_slot(d) == mi && full_slot(a) == mi;
           auto face = [&](const std::vector<double>& q) {
             if (!smooth) return q[d];
-            const double slope =
-                positive ? van_leer_slope(q[up], q[d], q[a]) : van_leer_slope(q[a], q[d], q[up]);
-            return q[d] + 0.5 * (1.0 - w) * slope;
+            return positive ? muscl_face_value(q[up], q[d], q[a], w)
+                            : muscl_face_value(q[a], q[d], q[up], w);
           };
           const double rho_f = face(s.rho);
           const double fm = fv * rho_f;
@@ -498,12 +482,13 @@ void Solver::sweep_slots() {
     int general = 0;
 #pragma omp simd reduction(+ : general)
     for (int i = 0; i < g.nx; ++i) {
-      const double dvol = through(f_vol, i) - through(f_vol, i + step);
-      const double dmass = through(f_mass, i) - through(f_mass, i + step);
-      const double m_old = rho[i] * vol[i];
-      vol_new[i] = vol[i] + dvol;
-      m_new[i] = m_old + dmass;
-      e_new[i] = (m_old * e[i] + through(f_energy, i) - through(f_energy, i + step)) / m_new[i];
+      const AdvectedState a =
+          advected_state(vol[i], rho[i] * vol[i], e[i], through(f_vol, i), through(f_vol, i + step),
+                         through(f_mass, i), through(f_mass, i + step), through(f_energy, i),
+                         through(f_energy, i + step));
+      vol_new[i] = a.vol;
+      m_new[i] = a.mass;
+      e_new[i] = a.e;
       const bool removed = (vol_new[i] <= sliver) | (m_new[i] <= density_floor * vol_new[i]);
       general += ((vol[i] > 0) & !removed) ? 0 : 1;
     }
@@ -541,7 +526,6 @@ void Solver::sweep_slots() {
           auto in = [&](const std::vector<double>& f) { return in_lo ? f[c] : 0.0; };
           auto out = [&](const std::vector<double>& f) { return in_hi ? f[hi] : 0.0; };
           const double dvol = in(s.f_vol) - out(s.f_vol);
-          const double dmass = in(s.f_mass) - out(s.f_mass);
           if (s.vol[c] <= 0 && dvol <= 0) continue;
           // A material entering a cell it was absent from brings its whole state with it: the
           // stale values kept for an empty slot must not leak in (0 * inf is NaN).
@@ -552,12 +536,12 @@ void Solver::sweep_slots() {
             if (s.has_strength()) s.sxx[c] = s.syy[c] = s.sxy[c] = s.szz[c] = s.eps[c] = 0;
           }
           const double m_old = had ? s.rho[c] * s.vol[c] : 0.0;
-          const double vol_new = s.vol[c] + dvol;
-          const double m_new = m_old + dmass;
+          const AdvectedState next =
+              advected_state(s.vol[c], m_old, s.e[c], in(s.f_vol), out(s.f_vol), in(s.f_mass),
+                             out(s.f_mass), in(s.f_energy), out(s.f_energy));
+          const double vol_new = next.vol, m_new = next.mass;
           if (vol_new <= kSliver * vcell || m_new <= kMinDensityRatio * s.params.rho0 * vol_new) {
-            const double e_gone =
-                std::max(m_new, 0.0) *
-                (m_new > 0 ? (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new : 0.0);
+            const double e_gone = std::max(m_new, 0.0) * (m_new > 0 ? next.e : 0.0);
             row_removed_mass[j] += std::max(m_new, 0.0);
             // Its kinetic energy goes with it: the cell gave each of its four nodes a quarter
             // of its mass, at the nodes' velocities before this sweep's momentum remap (which
@@ -571,7 +555,7 @@ void Solver::sweep_slots() {
             s.vol[c] = 0;
             continue;
           }
-          const double e_new = (m_old * s.e[c] + in(s.f_energy) - out(s.f_energy)) / m_new;
+          const double e_new = next.e;
           if (s.has_strength()) {
             const double v_old = s.vol[c];
             s.sxx[c] = (s.sxx[c] * v_old + in(s.f_sxx) - out(s.f_sxx)) / vol_new;

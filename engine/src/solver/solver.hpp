@@ -7,9 +7,10 @@
 #include <vector>
 
 #include "hot_loops.hpp"
-#include "mesoshock/general_scene.hpp"
+#include "mesoshock/boundary.hpp"
 #include "solver/fields.hpp"
 #include "solver/row_balance.hpp"
+#include "solver/velocity_gradient.hpp"
 
 namespace mesoshock::solver {
 
@@ -132,23 +133,13 @@ class Solver {
   }
   double closing_volume(int i, int j) const;
 
-  // Helpers.
-  struct VelocityGradient {
-    double dudx, dvdy, dudy, dvdx;
-  };
-  // Cell (i, j)'s gradient of the time-centred velocity (NodeFields::uc, vc), the same
-  // discrete gradient as the nodal forces use: the corrector's work and the strength update
-  // both read it.
+  // Cell (i, j)'s gradient of the time-centred velocity (NodeFields::uc, vc): the corrector's
+  // deviator work reads it.
   VelocityGradient centred_gradient(int i, int j) const {
     const auto& g = grid_;
-    const auto& uc = nodes_.uc;
-    const auto& vc = nodes_.vc;
-    const std::size_t n00 = g.n(i, j), n10 = g.n(i + 1, j), n01 = g.n(i, j + 1),
-                      n11 = g.n(i + 1, j + 1);
-    return {(uc[n10] + uc[n11] - uc[n00] - uc[n01]) / (2 * g.dx),
-            (vc[n01] + vc[n11] - vc[n00] - vc[n10]) / (2 * g.dy),
-            (uc[n01] + uc[n11] - uc[n00] - uc[n10]) / (2 * g.dy),
-            (vc[n10] + vc[n11] - vc[n00] - vc[n01]) / (2 * g.dx)};
+    const std::size_t lo = g.n(0, j), hi = g.n(0, j + 1);
+    return velocity_gradient(&nodes_.uc[lo], &nodes_.uc[hi], &nodes_.vc[lo], &nodes_.vc[hi],
+                             static_cast<std::size_t>(i), 2 * g.dx, 2 * g.dy);
   }
   void face_volume_fluxes(double dt);
   template <std::size_t kSlots>

@@ -59,10 +59,8 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
       const double* v_hi = &nodes_.v[g.n(0, j + 1)];
 #pragma omp simd
       for (std::size_t i = 0; i < nx; ++i) {
-        const double dudx = (u_lo[i + 1] + u_hi[i + 1] - u_lo[i] - u_hi[i]) / two_dx;
-        const double dvdy = (v_hi[i] + v_hi[i + 1] - v_lo[i] - v_lo[i + 1]) / two_dy;
-        const double dudy = (u_hi[i] + u_hi[i + 1] - u_lo[i] - u_lo[i + 1]) / two_dy;
-        const double dvdx = (v_lo[i + 1] + v_hi[i + 1] - v_lo[i] - v_hi[i]) / two_dx;
+        const VelocityGradient gr = velocity_gradient(u_lo, u_hi, v_lo, v_hi, i, two_dx, two_dy);
+        const double dudx = gr.dudx, dvdy = gr.dvdy, dudy = gr.dudy, dvdx = gr.dvdx;
         const double tr = (dudx + dvdy) / 3.0;
         dxx[i] = dudx - tr;
         dyy[i] = dvdy - tr;
