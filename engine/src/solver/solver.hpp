@@ -103,9 +103,19 @@ class Solver {
   double compute_timestep();
   void lagrange_step(double dt);
   // The Lagrange step's body for a fixed slot count (kSlots > 0) or any (kSlots == 0), as
-  // sweep_slots.
+  // sweep_slots: its kernels in order (pdv.cpp, accelerate.cpp).
   template <std::size_t kSlots>
   MESOSHOCK_HOT_LOOPS void lagrange_step_slots(double dt);
+  // 1. Predictor: half-step states and the pressure p_force that accelerates the nodes.
+  template <std::size_t kSlots>
+  MESOSHOCK_HOT_LOOPS void predict_half_step(double dt);
+  // The ghost cells' p_force and q, for the edge nodes' forces.
+  void fill_force_halo();
+  // 2. Nodal forces and velocities, the boundaries' work.
+  void accelerate(double dt);
+  // 3. Corrector: volumes and energies with the time-centred velocities.
+  template <std::size_t kSlots>
+  MESOSHOCK_HOT_LOOPS void correct(double dt);
   void update_strength(double dt);
   void remap(bool x_first);
   void sweep(bool along_x);

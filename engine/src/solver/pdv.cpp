@@ -1,111 +1,17 @@
-// The Lagrange step on the staggered grid: artificial viscosity, time step, a predictor for
-// the half-step pressure, nodal acceleration from the cell stresses, and the corrector that
-// updates volumes and energies with the time-centred velocities. The nodal forces and the
-// cell work use the same discrete gradients, so the step conserves total energy exactly.
+// The PdV step of the Lagrange step (CloverLeaf's PdV kernel, predictor and corrector): the
+// volumes the faces sweep, the mixed-cell closure that shares a cell's volume change among its
+// materials, the predictor's half-step states and pressure, and the corrector that updates
+// volumes and energies with the time-centred velocities. The step in order:
+// lagrange_step_slots. The nodal forces and the cell work use the same discrete gradients, so
+// the step conserves total energy exactly.
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <type_traits>
+#include <vector>
 
 #include "solver/lagrange_cell.hpp"
 #include "solver/solver.hpp"
 
 namespace mesoshock::solver {
-namespace {
-// Artificial viscosity coefficients: quadratic (von Neumann-Richtmyer) 1.5, the usual
-// hydrocode default, and linear (Landshoff) 0.15, above the common 0.06: behind an
-// elastic-plastic front in ni-alloy-1 the elastic unloading rings without damping at 0.06
-// (a +-10% pressure pattern on the 2000-cell slab), and 0.15 removes it with the plastic front
-// still within 0.3% of its Hugoniot speed (tests/solver/slab_test.cpp).
-constexpr double kQuadraticQ = 1.5;
-constexpr double kLinearQ = 0.15;
-// Nodes whose mass is below this fraction of a full solid node carry no velocity of their own:
-// they sit in void and are reset to rest.
-constexpr double kVoidNodeMassFraction = 1e-6;
-}  // namespace
-
-MESOSHOCK_HOT_LOOPS void Solver::compute_viscosity() {
-  const auto& g = grid_;
-  auto& cf = cells_;
-  const auto& u = nodes_.u;
-  const auto& v = nodes_.v;
-  const double vcell = g.cell_volume();
-  const double len = std::sqrt(g.dx * g.dy);
-  const int j_end = std::min(g.ny, active_rows_);
-  const double two_dx = 2 * g.dx, two_dy = 2 * g.dy;
-  // Row by row through plain pointers, the branch as a select: the loop vectorises.
-#pragma omp parallel num_threads(threads_)
-  {
-    const RowBalance::Share share(row_balance_, 0, j_end);
-    for (int j = share.begin; j < share.end; ++j) {
-      const double* u_lo = &u[g.n(0, j)];
-      const double* u_hi = &u[g.n(0, j + 1)];
-      const double* v_lo = &v[g.n(0, j)];
-      const double* v_hi = &v[g.n(0, j + 1)];
-      const double* mass = &cf.mass[g.c(0, j)];
-      const double* cs = &cf.cs[g.c(0, j)];
-      const unsigned char* open = &cf.open[g.c(0, j)];
-      double* q = &cf.q[g.c(0, j)];
-#pragma omp simd
-      for (int i = 0; i < g.nx; ++i) {
-        const VelocityGradient gr = velocity_gradient(u_lo, u_hi, v_lo, v_hi, i, two_dx, two_dy);
-        const double div = gr.dudx + gr.dvdy;
-        const double rho = mass[i] / vcell;
-        // No viscosity while the cell has open pore space: the mixed-cell closure closes the void
-        // first, so the solid is not being compressed and there is no shock in it to spread.
-        // (Otherwise the collapse of a nearly empty cell would deposit q dV in the sliver of
-        // solid it holds, heating it without bound.) Dissipation comes when the pore has closed
-        // and the solids meet.
-        const double dl = len * div;
-        const double q_shock = rho * (kQuadraticQ * dl * dl - kLinearQ * cs[i] * dl);
-        q[i] = ((div < 0) & (rho > 0) & (open[i] == 0)) ? q_shock : 0.0;
-      }
-    }
-  }
-}
-
-MESOSHOCK_HOT_LOOPS double Solver::compute_timestep() {
-  const auto& g = grid_;
-  const auto& cf = cells_;
-  const double vcell = g.cell_volume();
-  const double h = std::min(g.dx, g.dy);
-  // The largest signal speed, then one division: h / max(s) is exactly min(h / s), since a
-  // correctly rounded division is monotonic in its divisor.
-  double fastest = 0;
-  const int j_end = std::min(g.ny, active_rows_);
-  // Row by row through plain pointers, an empty cell as a zero speed: the loop vectorises.
-  // (Every speed is >= 0, so a zero changes no maximum.)
-#pragma omp parallel reduction(max : fastest) num_threads(threads_)
-  {
-    const RowBalance::Share share(row_balance_, 0, j_end);
-    for (int j = share.begin; j < share.end; ++j) {
-      const double* mass = &cf.mass[g.c(0, j)];
-      const double* cs = &cf.cs[g.c(0, j)];
-      const double* shear2 = &cf.shear_speed2[g.c(0, j)];
-      const double* q = &cf.q[g.c(0, j)];
-      const double* u_lo = &nodes_.u[g.n(0, j)];
-      const double* u_hi = &nodes_.u[g.n(0, j + 1)];
-      const double* v_lo = &nodes_.v[g.n(0, j)];
-      const double* v_hi = &nodes_.v[g.n(0, j + 1)];
-      double row_fastest = 0;
-#pragma omp simd reduction(max : row_fastest)
-      for (int i = 0; i < g.nx; ++i) {
-        const double rho = mass[i] / vcell;
-        // Cells with open pore space carry no stress (cs = 0 there): only their motion counts.
-        // Signal speed: sound, elastic shear stiffening (4G/3 rho) and viscosity (2q/rho).
-        const double c2 = cs[i] * cs[i] + shear2[i] + 2.0 * q[i] / rho;
-        // The cell's velocity: the mean of its four nodes (cell_velocity).
-        const double uc = 0.25 * (u_lo[i] + u_lo[i + 1] + u_hi[i] + u_hi[i + 1]);
-        const double vc = 0.25 * (v_lo[i] + v_lo[i + 1] + v_hi[i] + v_hi[i + 1]);
-        const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
-        row_fastest = std::max(row_fastest, mass[i] > 0 ? speed : 0.0);
-      }
-      fastest = std::max(fastest, row_fastest);
-    }
-  }
-  const double dt = fastest > 0 ? h / fastest : std::numeric_limits<double>::max();
-  return cfl_ * dt;
-}
 
 MESOSHOCK_HOT_LOOPS void Solver::face_volume_fluxes(double dt) {
   // Volume swept by each face during the step, with the time-centred nodal velocities.
@@ -194,9 +100,16 @@ void Solver::lagrange_step(double dt) {
   else
     lagrange_step_slots<0>(dt);
 }
-
 template <std::size_t kSlots>
 void Solver::lagrange_step_slots(double dt) {
+  predict_half_step<kSlots>(dt);
+  fill_force_halo();
+  accelerate(dt);
+  correct<kSlots>(dt);
+}
+
+template <std::size_t kSlots>
+void Solver::predict_half_step(double dt) {
   const auto& g = grid_;
   auto& cf = cells_;
   auto& nf = nodes_;
@@ -328,164 +241,16 @@ void Solver::lagrange_step_slots(double dt) {
       }
     }
   }
-  // Ghost rows and columns take the half-step pressure of the cells they copy; a transmitting
-  // top is closed by the impedance pressure of the outgoing wave (non-reflecting for normal
-  // incidence): p = p0 + rho c v.
-  for (int j = 0; j < j_pred; ++j)
-    for (int k = 1; k <= Grid::kGhost; ++k) {
-      cf.p_force[g.c(-k, j)] = cf.p_force[g.c(left_ == Boundary::kSymmetry ? k - 1 : 0, j)];
-      cf.p_force[g.c(g.nx - 1 + k, j)] =
-          cf.p_force[g.c(right_ == Boundary::kSymmetry ? g.nx - k : g.nx - 1, j)];
-      cf.q[g.c(-k, j)] = cf.q[g.c(left_ == Boundary::kSymmetry ? k - 1 : 0, j)];
-      cf.q[g.c(g.nx - 1 + k, j)] =
-          cf.q[g.c(right_ == Boundary::kSymmetry ? g.nx - k : g.nx - 1, j)];
-    }
-  for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
-    for (int k = 1; k <= Grid::kGhost; ++k) {
-      const int src = bottom_ == Boundary::kSymmetry ? k - 1 : 0;
-      cf.p_force[g.c(i, -k)] = cf.p_force[g.c(i, src)];
-      cf.q[g.c(i, -k)] = cf.q[g.c(i, src)];
-    }
-    if (j_end == g.ny) {
-      const std::size_t top = g.c(std::clamp(i, 0, g.nx - 1), g.ny - 1);
-      for (int k = 1; k <= Grid::kGhost; ++k) {
-        const std::size_t gc = g.c(i, g.ny - 1 + k);
-        if (top_ == Boundary::kSymmetry) {
-          cf.p_force[gc] = cf.p_force[g.c(i, g.ny - k)];
-          cf.q[gc] = cf.q[g.c(i, g.ny - k)];
-        } else {
-          const int ii = std::clamp(i, 0, g.nx - 1);
-          const double vn = 0.5 * (nf.v[g.n(ii, g.ny)] + nf.v[g.n(ii + 1, g.ny)]);
-          const double rho = cf.mass[top] / vcell;
-          cf.p_force[gc] = top_p0_ + rho * cf.cs[top] * (vn - top_v0_);
-          cf.q[gc] = 0;
-          cf.sxx[gc] = cf.syy[gc] = cf.sxy[gc] = 0;
-        }
-      }
-    }
-  }
+}
 
-  // 2. Accelerate: nodal forces from the stress of the four surrounding cells, F = -int sigma
-  //    grad N dA for bilinear N; sigma = -(p + q) I + s. Without a material with strength the
-  //    cell deviators s are zero everywhere (update_eos writes them so), and the forces are
-  //    those of the pressure alone: -(-pq ax + 0 ay) is pq ax, the same value.
+template <std::size_t kSlots>
+void Solver::correct(double dt) {
+  const auto& g = grid_;
+  auto& cf = cells_;
+  const double vcell = g.cell_volume();
+  const int j_end = std::min(g.ny, active_rows_);
+  const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
   const bool deviators = any_strength();
-  double full_node_mass = 0;
-  for (const auto& s : slots_) full_node_mass = std::max(full_node_mass, s.params.rho0);
-  full_node_mass *= vcell;
-  const double m_floor = kVoidNodeMassFraction * full_node_mass;
-  double injected = 0;
-  // Row by row through plain pointers: the loops vectorise. Node (i, j) sums over its cells
-  // (i-1, j-1), (i, j-1), (i-1, j), (i, j), whose face-normal halves (ax, ay) are
-  // (+dy/2, +dx/2), (-dy/2, +dx/2), (+dy/2, -dx/2), (-dy/2, -dx/2).
-  const double hx = 0.5 * g.dx, hy = 0.5 * g.dy;
-  // One node row. Inlined into the parallel loops below, so that it is compiled with them
-  // (MESOSHOCK_HOT_LOOPS).
-  auto accelerate_row = [&](int j, auto with_deviators) __attribute__((always_inline)) {
-    constexpr bool kDeviators = decltype(with_deviators)::value;
-    // Rows of the cells below (lo) and above (hi) the node row; index i is cell i - 1.
-    const std::size_t lo = g.c(-1, j - 1), hi = g.c(-1, j);
-    const double* p_force = cf.p_force.data();
-    const double* q = cf.q.data();
-    const double* sxx = cf.sxx.data();
-    const double* syy = cf.syy.data();
-    const double* sxy = cf.sxy.data();
-    const double* m_lo = &cf.mass[lo];
-    const double* m_hi = &cf.mass[hi];
-    const double* u0 = &nf.u0[g.n(0, j)];
-    const double* v0 = &nf.v0[g.n(0, j)];
-    double* u = &nf.u[g.n(0, j)];
-    double* v = &nf.v[g.n(0, j)];
-#pragma omp simd
-    for (int i = 0; i <= g.nx; ++i) {
-      double fx = 0, fy = 0;
-      auto add_cell = [&](std::size_t c, double ax, double ay) {
-        const double pq = p_force[c] + q[c];
-        if constexpr (kDeviators) {
-          const double sxx_c = sxx[c] - pq, syy_c = syy[c] - pq, sxy_c = sxy[c];
-          fx += -(sxx_c * ax + sxy_c * ay);
-          fy += -(sxy_c * ax + syy_c * ay);
-        } else {
-          fx += pq * ax;
-          fy += pq * ay;
-        }
-      };
-      add_cell(lo + i, hy, hx);
-      add_cell(lo + i + 1, -hy, hx);
-      add_cell(hi + i, hy, -hx);
-      add_cell(hi + i + 1, -hy, -hx);
-      // Nodal mass: a quarter of each surrounding cell's (ghost cells included).
-      const double m = 0.25 * (m_lo[i] + m_lo[i + 1] + m_hi[i] + m_hi[i + 1]);
-      // A node without mass is set to rest. Written as arithmetic on selects of constants so
-      // that the compiler cannot sink the force sums into a branch (it would not then
-      // vectorise): keep * x + 0.0 is x where the node moves (x + 0.0 only turns -0 into +0)
-      // and +0 where it does not.
-      const bool moves = m > m_floor;
-      const double keep = moves ? 1.0 : 0.0, m_div = moves ? m : 1.0;
-      u[i] = keep * (u0[i] + dt * fx / m_div) + 0.0;
-      v[i] = keep * (v0[i] + dt * fy / m_div) + 0.0;
-    }
-  };
-  if (deviators) {
-#pragma omp parallel num_threads(threads_)
-    {
-      const RowBalance::Share share(row_balance_, 0, j_end + 1);
-      for (int j = share.begin; j < share.end; ++j) accelerate_row(j, std::true_type{});
-    }
-  } else {
-#pragma omp parallel num_threads(threads_)
-    {
-      const RowBalance::Share share(row_balance_, 0, j_end + 1);
-      for (int j = share.begin; j < share.end; ++j) accelerate_row(j, std::false_type{});
-    }
-  }
-  apply_node_boundaries(nf.u, nf.v);
-  // The time-centred velocity feeds only the strain rate (centred_gradient) of the deviators'
-  // work below (the strength update takes the end-of-step velocity): a scene without strength
-  // has no use for it.
-  if (deviators) {
-#pragma omp parallel num_threads(threads_)
-    {
-      const RowBalance::Share share(row_balance_, 0, j_end + 1);
-      for (int j = share.begin; j < share.end; ++j)
-        for (int i = 0; i <= g.nx; ++i) {
-          const std::size_t n = g.n(i, j);
-          nf.uc[n] = 0.5 * (nf.u0[n] + nf.u[n]);
-          nf.vc[n] = 0.5 * (nf.v0[n] + nf.v[n]);
-        }
-    }
-  }
-  // Energy put in by the boundaries during the Lagrange step: the change of nodal kinetic
-  // energy not paid for by the interior cells' forces (prescribed and externally loaded nodes).
-  for (int j = 0; j <= j_end; ++j) {
-    // Boundary nodes only: the whole bottom and top rows, the two end nodes of the others.
-    const bool edge_row = j == 0 || j == g.ny;
-    for (int i = 0; i <= g.nx; i += (edge_row || i == g.nx) ? 1 : g.nx) {
-      double m_in = 0, fx_in = 0, fy_in = 0;
-      const int cis[4] = {i - 1, i, i - 1, i};
-      const int cjs[4] = {j - 1, j - 1, j, j};
-      const double sxs[4] = {+1, -1, +1, -1};
-      const double sys[4] = {+1, +1, -1, -1};
-      for (int k = 0; k < 4; ++k) {
-        if (cis[k] < 0 || cjs[k] < 0 || cis[k] >= g.nx || cjs[k] >= g.ny) continue;
-        const std::size_t c = g.c(cis[k], cjs[k]);
-        m_in += 0.25 * cf.mass[c];
-        const double pq = cf.p_force[c] + cf.q[c];
-        const double sxx = cf.sxx[c] - pq, syy = cf.syy[c] - pq, sxy = cf.sxy[c];
-        const double ax = sxs[k] * 0.5 * g.dy, ay = sys[k] * 0.5 * g.dx;
-        fx_in += -(sxx * ax + sxy * ay);
-        fy_in += -(sxy * ax + syy * ay);
-      }
-      const std::size_t n = g.n(i, j);
-      const double ub = 0.5 * (nf.u0[n] + nf.u[n]), vb = 0.5 * (nf.v0[n] + nf.v[n]);
-      const double dke =
-          0.5 * m_in *
-          (nf.u[n] * nf.u[n] + nf.v[n] * nf.v[n] - nf.u0[n] * nf.u0[n] - nf.v0[n] * nf.v0[n]);
-      injected += dke - dt * (fx_in * ub + fy_in * vb);
-    }
-  }
-  energy_in_ += injected;
-  energy_exchanged_ += std::abs(injected);
 
   // 3. Corrector: volumes and energies with the time-centred velocities.
   face_volume_fluxes(dt);
