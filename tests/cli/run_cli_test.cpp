@@ -44,6 +44,23 @@ TEST(RunCli, SodSceneFileConservesMassAndEnergy) {
   EXPECT_LT(j.at("stats").at("mass_error").get<double>(), 1e-10);
 }
 
+TEST(RunCli, NoSkipQuietAdvancesEveryCellWithTheSameResult) {
+  const std::string cmd = "run --scene " + scene("sod.json") + " --output json --no-record";
+  const Output skip = run(cmd);
+  const Output every = run(cmd + " --no-skip-quiet");
+  ASSERT_EQ(skip.status, 0) << skip.out;
+  ASSERT_EQ(every.status, 0) << every.out;
+  const auto a = last_json_line(skip.out), b = last_json_line(every.out);
+  // Skipping rows no wave has reached changes no result: the field summary is the same to the
+  // last digit JSON prints (17 significant), and so is the step count.
+  EXPECT_EQ(a.at("field_summary"), b.at("field_summary"));
+  EXPECT_EQ(a.at("stats").at("steps"), b.at("stats").at("steps"));
+  // ...but the work: every cell every step with the flag, fewer without (the tube's upper half
+  // is quiet until the waves from its middle reach it).
+  EXPECT_EQ(b.at("stats").at("cells_advanced_fraction").get<double>(), 1.0);
+  EXPECT_LT(a.at("stats").at("cells_advanced_fraction").get<double>(), 1.0);
+}
+
 TEST(RunCli, SlabReportsHugoniotPressureAndShockSpeed) {
   const Output o = run(
       "run --slab --material ni-alloy-1-fluid --velocity 2 --cells 400 --output json --no-record");
