@@ -8,12 +8,9 @@
 
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/run.hpp"
+#include "run/scene_solver.hpp"
 #include "solver/solver.hpp"
-
-namespace mesoshock::run {
-// Defined in engine/src/run/scene_run.cpp: the solver of a general scene, built but not run.
-solver::Solver build_scene_solver(const GeneralSceneConfig& c);
-}  // namespace mesoshock::run
+#include "solver/state_compare.hpp"
 
 namespace mesoshock::bench {
 
@@ -28,6 +25,12 @@ namespace mesoshock::bench {
 enum class GasFlow { kBlastAtRest, kMovingEverywhere };
 GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps,
                              GasFlow flow = GasFlow::kMovingEverywhere);
+
+// CloverLeaf's benchmark problem clover_bm_short, as tests/scenes/clover_bm_short.json holds it
+// (in SI here: 10 x 10 mm, 960 x 960 cells, reflective walls, ideal gas gamma 1.4, rho 200
+// kg/m^3 and e 1 kJ/kg but 1000 kg/m^3 and 2.5 kJ/kg in [0, 5] x [0, 2] mm, to 15.905 us),
+// with n x n cells; skip_quiet as GeneralSceneConfig's.
+GeneralSceneConfig clover_bm_short(int n, int threads, bool skip_quiet);
 
 // The standard paper scene: ni-alloy-1, porosity 0.4, d in [0.74, 0.88] um, piston 750 m/s,
 // 10 x 5 particles, fidelity standard (10 cells per diameter).
@@ -47,10 +50,8 @@ PowderBuild build_powder_solver(const PowderRunConfig& c);
 // Bytes held by every array of the solver (sum of the vectors' capacities).
 std::size_t solver_array_bytes(const solver::Solver& s);
 
-// Bit-for-bit comparison of the complete solver state (every slot, cell and node array the
-// step reads, and time / step count). Returns the number of values that differ; `first` names
-// the first differing array.
-std::int64_t compare_state(const solver::Solver& a, const solver::Solver& b, std::string* first);
+// Bit-for-bit comparison of the complete solver state (solver/state_compare.hpp).
+using solver::compare_state;
 
 // Number of values that differ bit for bit between two snapshots (different shapes count all).
 std::int64_t compare_snapshots(const FieldSnapshot& a, const FieldSnapshot& b, std::string* first);

@@ -7,9 +7,10 @@
 #include <vector>
 
 #include "hot_loops.hpp"
-#include "mesoshock/general_scene.hpp"
+#include "mesoshock/boundary.hpp"
 #include "solver/fields.hpp"
 #include "solver/row_balance.hpp"
+#include "solver/velocity_gradient.hpp"
 
 namespace mesoshock::solver {
 
@@ -84,6 +85,14 @@ class Solver {
     skip_quiet_rows_ = on;
     if (!on) active_rows_ = grid_.ny;
   }
+  // The fast paths (on by default) compute their general loop's arithmetic to the bit, only
+  // faster: the bodies compiled for one slot, the row loops of the predictor, the corrector
+  // and the sweep's cell update, the sweep's runs of pure faces, the momentum remap's interior
+  // node fluxes and the strength model's vector loop. Off, every one of them falls back to its
+  // general loop; the switch exists so that tests can hold each fast path to that contract
+  // (tests/solver/fast_path_test.cpp).
+  void set_fast_paths(bool on) { fast_paths_ = on; }
+  bool fast_paths() const { return fast_paths_; }
 
  private:
   // Phases of one step, in order.
@@ -94,9 +103,19 @@ class Solver {
   double compute_timestep();
   void lagrange_step(double dt);
   // The Lagrange step's body for a fixed slot count (kSlots > 0) or any (kSlots == 0), as
-  // sweep_slots.
+  // sweep_slots: its kernels in order (pdv.cpp, accelerate.cpp).
   template <std::size_t kSlots>
   MESOSHOCK_HOT_LOOPS void lagrange_step_slots(double dt);
+  // 1. Predictor: half-step states and the pressure p_force that accelerates the nodes.
+  template <std::size_t kSlots>
+  MESOSHOCK_HOT_LOOPS void predict_half_step(double dt);
+  // The ghost cells' p_force and q, for the edge nodes' forces.
+  void fill_force_halo();
+  // 2. Nodal forces and velocities, the boundaries' work.
+  void accelerate(double dt);
+  // 3. Corrector: volumes and energies with the time-centred velocities.
+  template <std::size_t kSlots>
+  MESOSHOCK_HOT_LOOPS void correct(double dt);
   void update_strength(double dt);
   void remap(bool x_first);
   void sweep(bool along_x);
@@ -124,23 +143,13 @@ class Solver {
   }
   double closing_volume(int i, int j) const;
 
-  // Helpers.
-  struct VelocityGradient {
-    double dudx, dvdy, dudy, dvdx;
-  };
-  // Cell (i, j)'s gradient of the time-centred velocity (NodeFields::uc, vc), the same
-  // discrete gradient as the nodal forces use: the corrector's work and the strength update
-  // both read it.
+  // Cell (i, j)'s gradient of the time-centred velocity (NodeFields::uc, vc): the corrector's
+  // deviator work reads it.
   VelocityGradient centred_gradient(int i, int j) const {
     const auto& g = grid_;
-    const auto& uc = nodes_.uc;
-    const auto& vc = nodes_.vc;
-    const std::size_t n00 = g.n(i, j), n10 = g.n(i + 1, j), n01 = g.n(i, j + 1),
-                      n11 = g.n(i + 1, j + 1);
-    return {(uc[n10] + uc[n11] - uc[n00] - uc[n01]) / (2 * g.dx),
-            (vc[n01] + vc[n11] - vc[n00] - vc[n10]) / (2 * g.dy),
-            (uc[n01] + uc[n11] - uc[n00] - uc[n10]) / (2 * g.dy),
-            (vc[n10] + vc[n11] - vc[n00] - vc[n01]) / (2 * g.dx)};
+    const std::size_t lo = g.n(0, j), hi = g.n(0, j + 1);
+    return velocity_gradient(&nodes_.uc[lo], &nodes_.uc[hi], &nodes_.vc[lo], &nodes_.vc[hi],
+                             static_cast<std::size_t>(i), 2 * g.dx, 2 * g.dy);
   }
   void face_volume_fluxes(double dt);
   template <std::size_t kSlots>
@@ -167,6 +176,7 @@ class Solver {
   // Which rows each thread takes in the parallel loops, from the threads' measured speeds.
   RowBalance row_balance_;
   bool skip_quiet_rows_ = true;
+  bool fast_paths_ = true;
   bool scratch_released_ = false;
   double top_p0_ = 0;  // ambient pressure outside a transmitting top boundary
   double top_v0_ = 0;  // ambient normal velocity there

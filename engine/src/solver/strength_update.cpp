@@ -59,10 +59,8 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
       const double* v_hi = &nodes_.v[g.n(0, j + 1)];
 #pragma omp simd
       for (std::size_t i = 0; i < nx; ++i) {
-        const double dudx = (u_lo[i + 1] + u_hi[i + 1] - u_lo[i] - u_hi[i]) / two_dx;
-        const double dvdy = (v_hi[i] + v_hi[i + 1] - v_lo[i] - v_lo[i + 1]) / two_dy;
-        const double dudy = (u_hi[i] + u_hi[i + 1] - u_lo[i] - u_lo[i + 1]) / two_dy;
-        const double dvdx = (v_lo[i + 1] + v_hi[i + 1] - v_lo[i] - v_hi[i]) / two_dx;
+        const VelocityGradient gr = velocity_gradient(u_lo, u_hi, v_lo, v_hi, i, two_dx, two_dy);
+        const double dudx = gr.dudx, dvdy = gr.dvdy, dudy = gr.dudy, dvdx = gr.dvdx;
         const double tr = (dudx + dvdy) / 3.0;
         dxx[i] = dudx - tr;
         dyy[i] = dvdy - tr;
@@ -98,7 +96,17 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
           hi = i + 1;
           mode[i] = kElastoplastic;  // for now: wanted
         }
-        s.strength->evaluate_range(lo, hi, mode, rho, e, p_half, eps, shear, yield);
+        if (fast_paths_) {
+          s.strength->evaluate_range(lo, hi, mode, rho, e, p_half, eps, shear, yield);
+        } else {
+          // The general form of the range's vector loop, cell by cell (set_fast_paths).
+          for (std::size_t i = lo; i < hi; ++i) {
+            if (mode[i] == kUntouched) continue;
+            const StrengthState st = s.strength->evaluate(rho[i], e[i], p_half[i], eps[i]);
+            shear[i] = st.shear_modulus;
+            yield[i] = st.yield;
+          }
+        }
         // At the melt energy G and Y vanish: the plastic strain increment (vm - Y)/3G would
         // diverge.
         for (std::size_t i = lo; i < hi; ++i)
