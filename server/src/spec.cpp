@@ -645,6 +645,9 @@ v1::JobResult result_to_proto(const PowderRunResult& r) {
   out.set_e_mkin_kj_kg(u::j_kg_to_kj_kg(r.e_mkin));
   out.set_e_d_kj_kg(u::j_kg_to_kj_kg(r.e_d));
   out.set_e_mkin_over_e_ds(r.e_mkin_over_e_ds);
+  out.set_regime_margin(r.regime_margin);
+  out.set_regime_threshold(r.regime_threshold);
+  out.set_regime_certainty(regime_certainty_of(r));
   out.set_shock_width_over_d(r.shock_width_over_d);
   out.set_achieved_porosity(r.achieved_porosity);
   out.set_us_km_s(u::m_s_to_km_s(r.us));

@@ -393,6 +393,16 @@ RegimeMapData regime_map_data(const v1::StudySpec& spec, const v1::StudyResult& 
     d.nesterenko.push_back(
         {d.porosities[i], n.p_c1_gpa(), n.p_c2_gpa(), n.u_c1_km_s(), n.u_c2_km_s()});
   }
+  // Nesterenko's curves over the grid's porosity range, finely enough to draw (24 intervals).
+  if (d.porosities.size() >= 2) {
+    const double lo = *std::min_element(d.porosities.begin(), d.porosities.end());
+    const double hi = *std::max_element(d.porosities.begin(), d.porosities.end());
+    for (int k = 0; k <= 24; ++k) {
+      const double phi = lo + (hi - lo) * k / 24.0;
+      const v1::NesterenkoCriterion n = nesterenko_criterion(spec, phi);
+      d.nesterenko_curve.push_back({phi, n.p_c1_gpa(), n.p_c2_gpa(), n.u_c1_km_s(), n.u_c2_km_s()});
+    }
+  }
   d.transitions = map_transitions(d);
   return d;
 }

@@ -38,3 +38,8 @@ if(MESOSHOCK_PYTHON3_OUTPUT AND TARGET mesoshock)
             --mesoshock $<TARGET_FILE:mesoshock> --doc ${PROJECT_SOURCE_DIR}/docs/python.md)
   set_tests_properties(output.python_docs PROPERTIES LABELS unit TIMEOUT 120)
 endif()
+
+# The regime map's PNG: each point's colour at the pixel the chart's axes give it.
+mesoshock_add_test(output_regime_map_figure_test SOURCES regime_map_figure_test.cpp
+                   LIBS mesoshock_engine PNG::PNG PkgConfig::CAIRO LABELS unit)
+target_include_directories(output_regime_map_figure_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)

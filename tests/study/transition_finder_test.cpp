@@ -25,14 +25,32 @@ double packing_noise(double u, std::uint64_t seed, std::uint64_t salt) {
 
 struct Synthetic {
   std::function<double(double)> log_ratio;  // the noiseless log ratio at u (km/s)
-  double sigma = 0.08;                      // the scatter of log ratio over packings
+  double sigma = 0.08;                      // the scatter of log ratio from run to run
+  // A packing's own offset of log ratio, the same at every velocity (a packing high at one
+  // velocity is high at all, as the engine's are): its standard deviation over packings.
+  double packing_sigma = 0;
   std::uint64_t salt = 1;
+  double offset(std::uint64_t seed) const {
+    return packing_sigma * packing_noise(0.0, seed, salt + 1000003u);
+  }
+  // u* of the study's packings (seeds 1-4, the ones every velocity runs): where the noiseless
+  // log ratio plus their mean offset meets ln t, by bisection (the log ratio increases in u).
+  double truth(double threshold) const {
+    double mean_offset = 0;
+    for (std::uint64_t k = 1; k <= 4; ++k) mean_offset += offset(k) / 4;
+    double lo = 0.05, hi = 5.0;
+    for (int i = 0; i < 200; ++i) {
+      const double mid = std::sqrt(lo * hi);
+      (log_ratio(mid) + mean_offset < std::log(threshold) ? lo : hi) = mid;
+    }
+    return std::sqrt(lo * hi);
+  }
   StudyRun run(const RunRequest& q) const {
     StudyRun r;
     r.velocity_km_s = q.velocity_km_s;
     r.seed = q.seed;
-    r.ratio =
-        std::exp(log_ratio(q.velocity_km_s) + sigma * packing_noise(q.velocity_km_s, q.seed, salt));
+    r.ratio = std::exp(log_ratio(q.velocity_km_s) + offset(q.seed) +
+                       sigma * packing_noise(q.velocity_km_s, q.seed, salt));
     r.p_st_gpa = 10.0 * q.velocity_km_s * q.velocity_km_s;  // P ~ rho00 Us up, Us ~ up
     r.regime = regime_of_ratio(r.ratio);
     return r;
@@ -72,10 +90,17 @@ double power_law(double u) {
 const double kU1 = 0.45, kU2 = 0.45 * std::cbrt(0.72 / 0.37);
 
 TEST(TransitionFinder, FindsBothBoundariesOfAPowerLawWithinTheWidthAndBudget) {
+  // The engine's structure (docs/studies.md): each packing an offset of 8% at every velocity,
+  // 3% from run to run. truth() is u* of the study's packings, within 0.3% of kU1, kU2.
   const TransitionOptions o = options();
-  const TransitionPlan p = run_study(o, Synthetic{power_law});
+  Synthetic s{power_law};
+  s.packing_sigma = 0.08;
+  s.sigma = 0.03;
+  const TransitionPlan p = run_study(o, s);
   ASSERT_EQ(p.boundaries.size(), 2u);
-  const double truth[2] = {kU1, kU2};
+  const double truth[2] = {s.truth(0.37), s.truth(0.72)};
+  EXPECT_NEAR(truth[0], kU1, 0.02 * kU1);
+  EXPECT_NEAR(truth[1], kU2, 0.02 * kU2);
   for (int k = 0; k < 2; ++k) {
     const TransitionBoundary& b = p.boundaries[k];
     SCOPED_TRACE(b.note);
@@ -104,6 +129,47 @@ TEST(TransitionFinder, IntervalsCoverTheTruthAtAboutTheirLevel) {
     s.salt = salt;
     const TransitionPlan p = run_study(options(), s);
     const double truth[2] = {kU1, kU2};
+    for (std::size_t k = 0; k < p.boundaries.size() && k < 2; ++k, ++total)
+      covered += p.boundaries[k].low_km_s <= truth[k] && truth[k] <= p.boundaries[k].high_km_s;
+  }
+  EXPECT_EQ(total, 40);
+  EXPECT_GE(covered, 32);
+}
+
+TEST(TransitionFinder, PackingOffsetsAreFittedNotCountedAsScatter) {
+  // The engine's packings: each a fixed offset of 10% in the ratio (the spread measured at
+  // fast, docs/studies.md) and 3% from run to run. Fitted as offsets, the packings' spread
+  // leaves the interval, so both boundaries converge to 5% within the 40 runs of the cost
+  // target, and the interval holds u* of the study's packings.
+  Synthetic s{power_law};
+  s.packing_sigma = 0.10;
+  s.sigma = 0.03;
+  TransitionOptions o = options();
+  o.max_runs = 40;
+  const TransitionPlan p = run_study(o, s);
+  ASSERT_EQ(p.boundaries.size(), 2u);
+  const double truth[2] = {s.truth(0.37), s.truth(0.72)};
+  for (int k = 0; k < 2; ++k) {
+    SCOPED_TRACE(p.boundaries[k].note);
+    EXPECT_TRUE(p.boundaries[k].converged);
+    EXPECT_LE(p.boundaries[k].low_km_s, truth[k]);
+    EXPECT_GE(p.boundaries[k].high_km_s, truth[k]);
+  }
+  EXPECT_LE(p.runs, 40);
+}
+
+TEST(TransitionFinder, IntervalsCoverTheTruthWithPackingOffsets) {
+  // As IntervalsCoverTheTruthAtAboutTheirLevel, with the packings' offsets of the test above:
+  // at least 32 of 40 intervals hold the study's packings' u* (binomial(40, 0.9) < 32 with
+  // probability 0.04).
+  int covered = 0, total = 0;
+  for (std::uint64_t salt = 1; salt <= 20; ++salt) {
+    Synthetic s{power_law};
+    s.packing_sigma = 0.10;
+    s.sigma = 0.03;
+    s.salt = salt;
+    const TransitionPlan p = run_study(options(), s);
+    const double truth[2] = {s.truth(0.37), s.truth(0.72)};
     for (std::size_t k = 0; k < p.boundaries.size() && k < 2; ++k, ++total)
       covered += p.boundaries[k].low_km_s <= truth[k] && truth[k] <= p.boundaries[k].high_km_s;
   }

@@ -67,7 +67,7 @@ class TerminalProgress : public RunObserver {
   bool enabled_;
 };
 
-void print_powder_table(const PowderRunResult& r) {
+void print_powder_table(const PowderRunResult& r, const v1::JobResult& proto) {
   auto row = [](const char* k, double v, const char* unit) {
     std::printf("%-22s %12s %s\n", k, remote::format_number(v).c_str(), unit);
   };
@@ -79,6 +79,9 @@ void print_powder_table(const PowderRunResult& r) {
   row("e_int per mass", u::j_kg_to_kj_kg(r.e_int_per_mass), "kJ/kg");
   row("e_mkin (peak)", u::j_kg_to_kj_kg(r.e_mkin), "kJ/kg");
   row("e_d (Carroll-Holt)", u::j_kg_to_kj_kg(r.e_d), "kJ/kg");
+  std::fflush(stdout);
+  remote::print_regime_certainty(std::cout, proto);
+  std::cout.flush();
   row("shock_width/d", r.shock_width_over_d, "");
   row("achieved_porosity", r.achieved_porosity, "");
   row("cells/diameter", r.cells_per_diameter, "(mesh as built: e_mkin depends on it)");
@@ -161,7 +164,7 @@ int run_command(RunOptions& o) {
         proto = service::result_to_proto(r);
         write_outputs(o, spec, job, r.frames, r.final_fields, r.rho_solid, r.mean_diameter,
                       r.snapshots);
-        if (o.output != "json") print_powder_table(r);
+        if (o.output != "json") print_powder_table(r, proto);
         frames = std::move(r.frames);
         break;
       }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "mesoshock/figures.hpp"
 #include "mesoshock/run.hpp"
 #include "remote/command_support.hpp"
 #include "remote/connection.hpp"
@@ -44,6 +45,7 @@ struct StudyOptions {
   std::string output = "table";
   ConnectionFlags conn;
   bool no_wait = false;
+  std::string png;  // map: the regime map's PNG
 };
 
 v1::Fidelity fidelity_of(const std::string& f) {
@@ -125,6 +127,10 @@ void print_result(const StudyOptions& o, const v1::StudySpec& s, const v1::Study
     std::cout << service::study_result_json(s, r).dump() << "\n";
   else
     std::cout << service::study_result_table(s, r);
+  if (!o.png.empty()) {
+    write_regime_map_png(o.png, service::regime_map_data(s, r));
+    std::cerr << "mesoshock: wrote " << o.png << "\n";
+  }
 }
 
 int run_remote(const StudyOptions& o, const v1::StudySpec& spec) {
@@ -229,6 +235,9 @@ void add_study_commands(CLI::App& app, CliContext& ctx) {
   m->add_option("--velocities", mp->velocities, "piston velocities, km/s, e.g. 0.3,0.5,0.75")
       ->delimiter(',')
       ->required();
+  m->add_option("--png", mp->png,
+                "write the map as a PNG: porosity x velocity, each point's majority label and "
+                "share, P_c1 and P_c2 as curves, the transitions with their intervals");
   m->callback([mp, &ctx] { run_guarded(ctx, [&] { return study_command(*mp); }); });
 }
 

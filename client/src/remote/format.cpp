@@ -10,6 +10,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "mesoshock/theory.hpp"
 #include "proto_json.hpp"
 #include "spec.hpp"
 
@@ -156,6 +157,32 @@ void print_job_list(std::ostream& out, const std::vector<v1::Job>& jobs) {
   }
 }
 
+void print_regime_certainty(std::ostream& out, const v1::JobResult& r) {
+  if (r.regime_certainty().empty()) return;  // not a powder run, or stored before it was kept
+  auto key = [&](const char* k) { out << std::left << std::setw(22) << k << " "; };
+  if (!std::isfinite(r.regime_margin())) {
+    key("regime_certainty");
+    out << r.regime_certainty() << "\n";
+    return;
+  }
+  key("e_mkin/e_ds");
+  out << format_number(r.e_mkin_over_e_ds(), 3) << " (the classifier's ratio)\n";
+  key("regime_margin");
+  char margin[32];
+  std::snprintf(margin, sizeof margin, "%+.3f", r.regime_margin());
+  out << margin << " ln(ratio / " << format_number(r.regime_threshold(), 2)
+      << "): " << r.regime_certainty() << "\n";
+  // One run is one packing in one bed: the label that reproduces the paper's (22 of 22) is the
+  // majority of 4 packings in the validation's beds; one run in the default bed gives 19 of 22
+  // (docs/studies.md, "One run's certainty").
+  key("");
+  out << (std::abs(r.regime_margin()) < kPackingSpreadLog
+              ? "inside the packings' spread (+-0.16): another packing may take the other label;\n"
+              : "one packing: its label can still differ from the paper's (the bed's bias);\n");
+  key("");
+  out << "the paper's answer: mesoshock ensemble --seeds 4 --bed-sides cut --particles-along 20\n";
+}
+
 void print_result_table(std::ostream& out, const v1::JobResult& r) {
   auto row = [&](const char* k, double v, const char* unit) {
     out << std::left << std::setw(22) << k << " " << std::right << std::setw(14)
@@ -170,6 +197,7 @@ void print_result_table(std::ostream& out, const v1::JobResult& r) {
   row("e_int per mass", r.e_int_per_mass_kj_kg(), "kJ/kg");
   row("e_mkin", r.e_mkin_kj_kg(), "kJ/kg");
   row("e_d", r.e_d_kj_kg(), "kJ/kg");
+  print_regime_certainty(out, r);
   row("shock_width/d", r.shock_width_over_d(), "");
   row("achieved_porosity", r.achieved_porosity(), "");
   row("us", r.us_km_s(), "km/s");

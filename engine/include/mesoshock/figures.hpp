@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mesoshock/field_snapshot.hpp"
+#include "mesoshock/regime_map.hpp"
 #include "mesoshock/run.hpp"
 
 namespace mesoshock {
@@ -104,6 +105,23 @@ void write_chart_png(const std::string& path, const Chart& chart, int width = 10
 // say); the notes of the first chart run under all of them.
 void write_charts_png(const std::string& path, const std::vector<Chart>& panels, int width,
                       int height);
+
+// The regime map (regime_map.hpp's data) as a chart: x the initial porosity, y the piston
+// velocity (linear); each grid point a marker in its majority label's style with "D 75%"
+// (label, share of packings) beside it; Nesterenko's P_c1 and P_c2 as the curves u_c1, u_c2 of
+// porosity (dashed, solid); each transition a green diamond at u* with its interval as a bar.
+// Throws std::invalid_argument for a map without cells.
+Chart regime_map_chart(const RegimeMapData& d);
+void write_regime_map_png(const std::string& path, const RegimeMapData& d, int width = 1000,
+                          int height = 700);
+// How the map draws a label: its colour, marker, abbreviation and legend text.
+struct RegimeStyle {
+  std::uint32_t colour = 0;
+  char marker = 'o';
+  const char* abbreviation = "";
+  const char* legend = "";
+};
+RegimeStyle regime_style(Regime r);
 
 // A chart from JSON, for scripts (`mesoshock plot --chart FILE`): keys as the struct's fields,
 // colours as "#rrggbb", markers as one-letter strings:

@@ -38,7 +38,10 @@ struct RegimeMapData {
   std::vector<double> porosities, velocities_km_s;  // the grid's axes, increasing
   std::vector<RegimeMapCell> cells;                 // porosity-major: [i_porosity * nv + i_v]
   std::vector<RegimeMapCurvePoint> nesterenko;      // one per porosity
-  std::vector<RegimeMapTransition> transitions;     // may be empty
+  // The same criterion sampled finely over the grid's porosity range, for drawing the curves
+  // (empty: the map draws `nesterenko`'s points).
+  std::vector<RegimeMapCurvePoint> nesterenko_curve;
+  std::vector<RegimeMapTransition> transitions;  // may be empty
 };
 
 }  // namespace mesoshock

@@ -113,6 +113,11 @@ struct PowderRunResult {
   // What the classifier reads: E_mkin / E_ds(Y0, achieved porosity) (classifier_ratio); NaN for
   // a material without strength.
   double e_mkin_over_e_ds = 0;
+  // How sure the label is (theory.hpp, regime_margin): ln(ratio / nearest threshold), that
+  // threshold, and whether the margin is inside the packings' spread; NaN, NaN, false without
+  // strength (every such run is dynamic whatever its energy).
+  double regime_margin = 0, regime_threshold = 0;
+  bool near_threshold = false;
   double e_int_behind = 0;     // J/kg, specific internal energy of the compacted layer
   double e_mkin_collapse = 0;  // J/kg of dense material, at the row of complete pore collapse
   std::vector<double> e_mkin_frame_peaks;  // J/kg of dense material, each counted frame's peak
@@ -154,6 +159,9 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
 // diagnostics e_int_behind_kj_kg, e_mkin_collapse_kj_kg, e_mkin_frames_kj_kg{...} and
 // cells_per_diameter (the mesh as built).
 nlohmann::json result_to_json(const PowderRunResult& r);
+// The plain word for the run's regime margin ("near the threshold", "clear of the threshold"),
+// the JSON's regime_certainty.
+std::string regime_certainty_of(const PowderRunResult& r);
 nlohmann::json stats_to_json(const RunStats& s);
 nlohmann::json field_summary_to_json(const FieldSummary& f);
 

@@ -97,4 +97,24 @@ double classifier_ratio(double e_mkin_peak, const MaterialParams& m, double poro
 // The label of a classifier ratio (a material with strength).
 Regime regime_of_ratio(double ratio, const RegimeThresholds& t = {});
 
+// How sure one run's label is: the signed distance of its classifier ratio from the nearest
+// threshold on a log scale, ln(ratio / threshold) (> 0 above it; the ratio grows as a power of
+// the velocity, so equal log distances are equal velocity factors).
+// The label is "near the threshold" when |margin| is inside the packings' spread: a different
+// packing of the same condition could carry the ratio across. kPackingSpreadLog is that spread
+// as measured in the default bed (5 particles along, between deposition walls, standard): over
+// 8 packings the three threshold rows of Tables 12, 13 and 16 give E_mkin/E_ds 0.90-1.23,
+// 0.91-1.73 and 0.88-1.21 (docs/validation-notes.md), half log ranges 0.16, 0.32 and 0.16;
+// their median 0.16 is taken.
+inline constexpr double kPackingSpreadLog = 0.16;
+struct RegimeMargin {
+  double threshold = 0;   // the nearest of RegimeThresholds' two
+  double log_margin = 0;  // ln(ratio / threshold)
+  bool near_threshold = false;
+};
+// Throws std::invalid_argument unless the ratio is > 0 and finite.
+RegimeMargin regime_margin(double ratio, const RegimeThresholds& t = {});
+// The plain word for a margin: "near the threshold" or "clear of the threshold".
+const char* regime_certainty(const RegimeMargin& m);
+
 }  // namespace mesoshock

@@ -9,10 +9,14 @@
 //
 // The model: the classifier's ratio r = E_mkin / E_ds (theory.hpp) against log u. Near a
 // boundary of threshold t (0.37 or 0.72), log r is fitted as a straight line in log u over the
-// runs whose velocities bracket the crossing (least squares with Eigen), and u* is where the
-// line meets log t. The interval is the 90% interval of that crossing from the fit's scatter
-// (the delta method on the inverse regression, with Student's t for the residual degrees of
-// freedom): the packings' spread enters through the residuals.
+// runs whose velocities bracket the crossing, with one offset per packing seed (least squares
+// with Eigen): log r = a + b log u + c_seed. The same packings recur at every velocity and one
+// that is high at one velocity is high at all, so the offsets are parameters and the scatter
+// left is the run-to-run one. u* is where the line of the packings' mean (offsets summing to
+// zero) meets log t; the interval is the 90% interval of that crossing (the delta method on
+// the inverse regression, with Student's t for the residual degrees of freedom). It is the u*
+// of the study's packings (seeds 1..N): a single other packing crosses at u* shifted by its
+// own offset over the slope.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -2,6 +2,7 @@
 // piston (eq 14), the mesoscale diagnostics of section 3.3 and the regime label.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -187,17 +188,36 @@ PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observ
   r.e_d = c.porosity > 0 ? e_ds_carroll_holt(c.material.y0, rho_s, pk.achieved_porosity) : 0;
   r.regime = classify_regime(r.e_mkin, c.material, std::max(pk.achieved_porosity, 1e-6));
   r.e_mkin_over_e_ds = classifier_ratio(r.e_mkin, c.material, std::max(pk.achieved_porosity, 1e-6));
+  if (std::isfinite(r.e_mkin_over_e_ds) && r.e_mkin_over_e_ds > 0) {
+    const RegimeMargin m = regime_margin(r.e_mkin_over_e_ds);
+    r.regime_margin = m.log_margin;
+    r.regime_threshold = m.threshold;
+    r.near_threshold = m.near_threshold;
+  } else {
+    r.regime_margin = r.regime_threshold = std::numeric_limits<double>::quiet_NaN();
+  }
   r.frames = std::move(o.frames);
   run::scale_result(r, ref.k);
   return r;
 }
 
+namespace {
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+}  // namespace
+
+std::string regime_certainty_of(const PowderRunResult& r) {
+  if (!std::isfinite(r.regime_margin)) return "no threshold (no strength: always dynamic)";
+  RegimeMargin m;
+  m.near_threshold = r.near_threshold;
+  return regime_certainty(m);
+}
+
 nlohmann::json result_to_json(const PowderRunResult& r) {
   using namespace units;
   // NaN (a material without strength) as null.
-  const nlohmann::json ratio = std::isfinite(r.e_mkin_over_e_ds)
-                                   ? nlohmann::json(r.e_mkin_over_e_ds)
-                                   : nlohmann::json(nullptr);
+  const nlohmann::json ratio = finite_or_null(r.e_mkin_over_e_ds);
   return {{"regime", regime_name(r.regime)},
           {"rho_final_g_cc", kg_m3_to_g_cc(r.rho_final)},
           {"p_st_gpa", pa_to_gpa(r.p_st)},
@@ -207,6 +227,9 @@ nlohmann::json result_to_json(const PowderRunResult& r) {
           {"e_mkin_kj_kg", j_kg_to_kj_kg(r.e_mkin)},
           {"e_d_kj_kg", j_kg_to_kj_kg(r.e_d)},
           {"e_mkin_over_e_ds", ratio},
+          {"regime_margin", finite_or_null(r.regime_margin)},
+          {"regime_threshold", finite_or_null(r.regime_threshold)},
+          {"regime_certainty", regime_certainty_of(r)},
           {"e_int_behind_kj_kg", j_kg_to_kj_kg(r.e_int_behind)},
           {"e_mkin_collapse_kj_kg", j_kg_to_kj_kg(r.e_mkin_collapse)},
           {"e_mkin_frames_kj_kg", frame_peaks_to_json(r.e_mkin_frame_peaks)},

@@ -2,6 +2,7 @@
 // A straight line y = a + b (x - x_mean) by least squares (Eigen), with what the inverse
 // prediction of the transition finder needs: the residual variance and the design's sums.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -40,35 +41,111 @@ inline LineFit fit_line(const std::vector<double>& x, const std::vector<double>&
   return f;
 }
 
-// Where the least-squares parabola y = c0 + c1 t + c2 t^2 (t = x - x_mean) crosses y_t, the
-// root nearest x_near; NaN without one or with fewer than three abscissae (the caller reads the
-// gap to the line's crossing as the model's own uncertainty).
-inline double quadratic_crossing(const std::vector<double>& x, const std::vector<double>& y,
-                                 double x_mean, double y_t, double x_near) {
-  const int n = static_cast<int>(x.size());
-  int distinct = 0;
-  for (int i = 0; i < n; ++i) {
-    bool seen = false;
-    for (int j = 0; j < i; ++j) seen |= x[j] == x[i];
-    distinct += !seen;
+// The line y = a + b (x - x0) + c_seed with one offset per packing seed, by least squares
+// (Eigen): the same packings recur at every velocity of a study, and one packing that is high at
+// one velocity is high at all (its arrangement, not chance), so its offset is a parameter, not
+// scatter. The offsets are effect-coded (they sum to zero over the seeds present), so a, b are
+// the line of the seeds' mean; sigma2 is the scatter left within each packing. The columns are
+// 1, x - x0, then for seed k < K: [seed = k] - [seed = K].
+struct OffsetLineFit {
+  int n = 0, params = 0;
+  double x0 = 0;
+  double a = 0, b = 0;
+  double sigma2 = 0;       // residual sum of squares / (n - params); 0 if n <= params
+  Eigen::MatrixXd xtx;     // the design's X^T X (params x params)
+  std::vector<int> seeds;  // the distinct seeds, in the columns' order
+  bool ok = false;         // the design has full rank and residual degrees of freedom
+  int dof() const { return n - params; }
+  // The row of the design for (x, seed); seed must be one of seeds.
+  Eigen::VectorXd row(double x, int seed) const {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(params);
+    r(0) = 1.0;
+    r(1) = x - x0;
+    const int k = static_cast<int>(seeds.size());
+    for (int j = 0; j + 1 < k; ++j)
+      r(2 + j) = seed == seeds[j] ? 1.0 : (seed == seeds[k - 1] ? -1.0 : 0.0);
+    return r;
   }
-  if (distinct < 3) return NAN;
-  Eigen::MatrixXd design(n, 3);
+  // The variance of the crossing x* = x0 + (y_t - a) / b by the delta method, with X^T X as
+  // given (the fitted one, or one with planned rows added): sigma^2 g^T (X^T X)^-1 g, g = the
+  // gradient of x* in (a, b, offsets) = (-1/b, -(x* - x0)/b, 0...).
+  double crossing_var(double x_star, const Eigen::MatrixXd& m) const {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(params);
+    g(0) = -1.0 / b;
+    g(1) = -(x_star - x0) / b;
+    return sigma2 * g.dot(m.ldlt().solve(g));
+  }
+};
+
+inline OffsetLineFit fit_line_with_offsets(const std::vector<double>& x,
+                                           const std::vector<double>& y,
+                                           const std::vector<int>& seed) {
+  OffsetLineFit f;
+  f.n = static_cast<int>(x.size());
+  if (f.n == 0) return f;
+  for (double v : x) f.x0 += v;
+  f.x0 /= f.n;
+  for (int s : seed)
+    if (std::find(f.seeds.begin(), f.seeds.end(), s) == f.seeds.end()) f.seeds.push_back(s);
+  std::sort(f.seeds.begin(), f.seeds.end());
+  f.params = 1 + static_cast<int>(f.seeds.size());
+  Eigen::MatrixXd design(f.n, f.params);
+  Eigen::VectorXd rhs(f.n);
+  for (int i = 0; i < f.n; ++i) {
+    design.row(i) = f.row(x[i], seed[i]).transpose();
+    rhs(i) = y[i];
+  }
+  f.xtx = design.transpose() * design;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
+  if (qr.rank() < f.params || f.n <= f.params) return f;
+  const Eigen::VectorXd coef = qr.solve(rhs);
+  f.a = coef(0);
+  f.b = coef(1);
+  f.sigma2 = (design * coef - rhs).squaredNorm() / (f.n - f.params);
+  f.ok = true;
+  return f;
+}
+
+// Where the parabola y = c0 + c1 t + c2 t^2 + c_seed (t = x - x0, offsets as above) of the
+// seeds' mean crosses y_t, the root nearest x_near; NaN without one, with fewer than three
+// abscissae or a design short of rank.
+inline double quadratic_crossing_with_offsets(const std::vector<double>& x,
+                                              const std::vector<double>& y,
+                                              const std::vector<int>& seed, double x0, double y_t,
+                                              double x_near) {
+  const int n = static_cast<int>(x.size());
+  std::vector<double> distinct_x;
+  std::vector<int> seeds;
+  for (int i = 0; i < n; ++i) {
+    if (std::find(distinct_x.begin(), distinct_x.end(), x[i]) == distinct_x.end())
+      distinct_x.push_back(x[i]);
+    if (std::find(seeds.begin(), seeds.end(), seed[i]) == seeds.end()) seeds.push_back(seed[i]);
+  }
+  if (distinct_x.size() < 3) return NAN;
+  std::sort(seeds.begin(), seeds.end());
+  const int k = static_cast<int>(seeds.size());
+  const int params = 2 + k;
+  if (n <= params) return NAN;
+  Eigen::MatrixXd design = Eigen::MatrixXd::Zero(n, params);
   Eigen::VectorXd rhs(n);
   for (int i = 0; i < n; ++i) {
-    const double t = x[i] - x_mean;
+    const double t = x[i] - x0;
     design(i, 0) = 1.0;
     design(i, 1) = t;
     design(i, 2) = t * t;
+    for (int j = 0; j + 1 < k; ++j)
+      design(i, 3 + j) = seed[i] == seeds[j] ? 1.0 : (seed[i] == seeds[k - 1] ? -1.0 : 0.0);
     rhs(i) = y[i];
   }
-  const Eigen::Vector3d c = design.colPivHouseholderQr().solve(rhs);
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
+  if (qr.rank() < params) return NAN;
+  const Eigen::VectorXd c = qr.solve(rhs);
   const double c0 = c(0) - y_t, c1 = c(1), c2 = c(2);
-  if (std::abs(c2) < 1e-12 * (std::abs(c1) + 1e-300)) return c1 != 0 ? x_mean - c0 / c1 : NAN;
+  if (std::abs(c2) < 1e-12 * (std::abs(c1) + 1e-300)) return c1 != 0 ? x0 - c0 / c1 : NAN;
   const double disc = c1 * c1 - 4 * c2 * c0;
   if (disc < 0) return NAN;
-  const double r1 = x_mean + (-c1 + std::sqrt(disc)) / (2 * c2);
-  const double r2 = x_mean + (-c1 - std::sqrt(disc)) / (2 * c2);
+  const double r1 = x0 + (-c1 + std::sqrt(disc)) / (2 * c2);
+  const double r2 = x0 + (-c1 - std::sqrt(disc)) / (2 * c2);
   return std::abs(r1 - x_near) <= std::abs(r2 - x_near) ? r1 : r2;
 }
 

@@ -111,12 +111,10 @@ LabelSummary summarise_labels(const std::vector<Regime>& labels, const std::vect
 ThresholdDistance threshold_distance(double median_ratio, const RegimeThresholds& t) {
   if (!(median_ratio > 0.0) || !std::isfinite(median_ratio))
     throw std::invalid_argument("threshold_distance: the ratio must be > 0 and finite");
-  // Nearest on a log scale: the ratio grows as a power of the velocity.
-  const double d1 = std::abs(std::log(median_ratio / t.quasistatic_below));
-  const double d2 = std::abs(std::log(median_ratio / t.dynamic_from));
+  const RegimeMargin m = regime_margin(median_ratio, t);
   ThresholdDistance d;
-  d.threshold = d1 <= d2 ? t.quasistatic_below : t.dynamic_from;
-  d.median_over_threshold = median_ratio / d.threshold;
+  d.threshold = m.threshold;
+  d.median_over_threshold = std::exp(m.log_margin);
   return d;
 }
 

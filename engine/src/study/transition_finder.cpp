@@ -70,12 +70,6 @@ std::vector<RunRequest> missing_seeds(const std::vector<StudyRun>& runs, double 
   return out;
 }
 
-// The predicted standard deviation of the crossing x* (log u) of a line fit f, by the delta
-// method on x* = x_mean + (y_t - a) / b: var = sigma^2 / b^2 (1/n + (x* - x_mean)^2 / Sxx).
-double crossing_sd(double sigma2, double b, int n, double x_mean, double sxx, double x_star) {
-  return std::sqrt(sigma2 / (b * b) * (1.0 / n + (x_star - x_mean) * (x_star - x_mean) / sxx));
-}
-
 struct BoundaryWork {
   TransitionBoundary boundary;
   std::vector<RunRequest> next;
@@ -115,48 +109,56 @@ BoundaryWork find_boundary(const TransitionOptions& o, const std::vector<StudyRu
   const double v_lo = below.back(), v_hi = above.front();
   const double a = std::min(v_lo, v_hi), b = std::max(v_lo, v_hi);
   // The fit's window: the bracket and the nearest velocity outside it on either side if it is
-  // within twice the bracket's width of it (in log u). The bracket alone is two velocities,
-  // which cannot show a curvature; the limit lets the window close on the crossing as runs land
-  // near it, so that a curved log ratio biases the line less and less.
+  // within twice the bracket's width of it (in log u), and at least the nearer of the two when
+  // neither is: the bracket alone is two velocities, which cannot show a curvature (the
+  // parabola's check needs three). The limit lets the window close on the crossing as runs
+  // land near it, so that a curved log ratio biases the line less and less.
   const double span = std::log(b / a);
   double win_lo = a, win_hi = b;
-  if (auto it = g.runs.find(a);
-      it != g.runs.begin() && std::log(a / std::prev(it)->first) <= 2 * span)
-    win_lo = std::prev(it)->first;
-  if (auto jt = std::next(g.runs.find(b));
-      jt != g.runs.end() && std::log(jt->first / b) <= 2 * span)
-    win_hi = jt->first;
+  const auto below_a = g.runs.find(a), above_b = std::next(g.runs.find(b));
+  const double gap_lo =
+      below_a != g.runs.begin() ? std::log(a / std::prev(below_a)->first) : INFINITY;
+  const double gap_hi = above_b != g.runs.end() ? std::log(above_b->first / b) : INFINITY;
+  if (gap_lo <= 2 * span) win_lo = std::prev(below_a)->first;
+  if (gap_hi <= 2 * span) win_hi = above_b->first;
+  if (win_lo == a && win_hi == b && std::isfinite(std::min(gap_lo, gap_hi))) {
+    if (gap_lo <= gap_hi)
+      win_lo = std::prev(below_a)->first;
+    else
+      win_hi = above_b->first;
+  }
   std::vector<double> x, y, xp, yp;
+  std::vector<int> seed;
   for (auto it = g.runs.find(win_lo); it != g.runs.end() && it->first <= win_hi; ++it)
     for (const auto* r : it->second) {
       x.push_back(std::log(it->first));
       y.push_back(std::log(r->ratio));
+      seed.push_back(static_cast<int>(r->seed));
       if (r->p_st_gpa > 0) {
         xp.push_back(std::log(it->first));
         yp.push_back(std::log(r->p_st_gpa));
       }
     }
-  const LineFit f = fit_line(x, y);
+  const OffsetLineFit f = fit_line_with_offsets(x, y, seed);
   bd.found = true;
   const double y_t = std::log(threshold);
   double x_star = 0;
   bool curvature_unknown = false;
   double model_gap = 0, stat_half = 0;  // the parabola's gap and the line's own half-width
-  if (f.n <= 2 || !(f.b > 0) || !(f.sigma2 >= 0)) {
+  if (!f.ok || !(f.b > 0)) {
     // Too few runs for a line with scatter, or the scatter hides the slope: the bracket itself.
     x_star = 0.5 * (std::log(a) + std::log(b));
     bd.low_km_s = a;
     bd.high_km_s = b;
     bd.note = "the fit has no increasing slope yet: the interval is the bracket";
   } else {
-    x_star = f.x_mean + (y_t - f.a) / f.b;
-    const double sd = crossing_sd(f.sigma2, f.b, f.n, f.x_mean, f.sxx, x_star);
-    stat_half = student_t_90(f.n - 2) * sd;
+    x_star = f.x0 + (y_t - f.a) / f.b;
+    stat_half = student_t_90(f.dof()) * std::sqrt(f.crossing_var(x_star, f.xtx));
     double half = stat_half;
     // The straight line is a model: where three or more velocities allow it, the gap between
     // its crossing and a parabola's is added to the interval (a curved ratio shows there).
     // With two velocities a curvature cannot be seen, so the study goes on until it can.
-    const double xq = quadratic_crossing(x, y, f.x_mean, y_t, x_star);
+    const double xq = quadratic_crossing_with_offsets(x, y, seed, f.x0, y_t, x_star);
     if (std::isfinite(xq) && std::abs(xq - x_star) < std::log(win_hi / win_lo)) {
       model_gap = std::abs(xq - x_star);
       half += model_gap;
@@ -173,23 +175,26 @@ BoundaryWork find_boundary(const TransitionOptions& o, const std::vector<StudyRu
                  (bd.high_km_s - bd.low_km_s) / bd.velocity_km_s <= o.rel_width;
   if (bd.converged) return w;
 
-  // Next: the velocity in the bracket whose k new runs would make the crossing's interval
-  // narrowest, if the line and its scatter stayed as fitted. Without a usable fit: the
-  // bracket's geometric middle.
+  // Next: a velocity not yet run in the bracket (a run of a known packing at a new velocity
+  // tells the slope; a new packing at a velocity run before only tells its own offset) whose
+  // runs of the study's packings would make the crossing's interval narrowest, if the line
+  // and its scatter stayed as fitted. Without a usable fit: the bracket's geometric middle.
   double best_x = 0.5 * (std::log(a) + std::log(b));
-  // Two velocities cannot show a curvature: a third, in the bracket's middle, before any more
-  // seeds at the ends.
   if (bd.note.empty() && !curvature_unknown) {
     double best_sd = INFINITY;
     const int k = o.seeds_per_velocity;
     for (int i = 0; i <= kCandidates; ++i) {
       const double xc = i == kCandidates ? std::clamp(x_star, std::log(a), std::log(b))
                                          : std::log(a) + span * i / (kCandidates - 1.0);
-      const int n2 = f.n + k;
-      const double mean2 = (f.n * f.x_mean + k * xc) / n2;
-      const double sxx2 =
-          f.sxx + f.n * (f.x_mean - mean2) * (f.x_mean - mean2) + k * (xc - mean2) * (xc - mean2);
-      const double sd = crossing_sd(f.sigma2, f.b, n2, mean2, sxx2, x_star);
+      if (g.runs.count(round_velocity_km_s(std::exp(xc)))) continue;
+      Eigen::MatrixXd m = f.xtx;
+      for (const auto& q : new_seeds(runs, round_velocity_km_s(std::exp(xc)), k)) {
+        const int s_q = static_cast<int>(q.seed);
+        if (std::find(f.seeds.begin(), f.seeds.end(), s_q) == f.seeds.end()) continue;
+        const Eigen::VectorXd r = f.row(xc, s_q);
+        m += r * r.transpose();
+      }
+      const double sd = f.crossing_var(x_star, m);
       if (sd < best_sd) best_sd = sd, best_x = xc;
     }
   }
@@ -198,7 +203,7 @@ BoundaryWork find_boundary(const TransitionOptions& o, const std::vector<StudyRu
     // sides, where runs at the crossing alone would leave far velocities in it.
     for (double xe : {x_star - model_gap - stat_half, x_star + model_gap + stat_half}) {
       const double v = round_velocity_km_s(std::exp(std::clamp(xe, std::log(a), std::log(b))));
-      if (v == a || v == b) continue;
+      if (v == a || v == b || g.runs.count(v)) continue;
       for (const auto& r : new_seeds(runs, v, o.seeds_per_velocity)) w.next.push_back(r);
     }
     if (!w.next.empty()) return w;

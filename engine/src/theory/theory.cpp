@@ -290,4 +290,21 @@ Regime regime_of_ratio(double ratio, const RegimeThresholds& t) {
   return Regime::kDynamic;
 }
 
+RegimeMargin regime_margin(double ratio, const RegimeThresholds& t) {
+  if (!(ratio > 0.0) || !std::isfinite(ratio))
+    throw std::invalid_argument("regime_margin: the classifier ratio must be > 0 and finite");
+  const double m1 = std::log(ratio / t.quasistatic_below);
+  const double m2 = std::log(ratio / t.dynamic_from);
+  RegimeMargin m;
+  const bool first = std::abs(m1) <= std::abs(m2);
+  m.threshold = first ? t.quasistatic_below : t.dynamic_from;
+  m.log_margin = first ? m1 : m2;
+  m.near_threshold = std::abs(m.log_margin) < kPackingSpreadLog;
+  return m;
+}
+
+const char* regime_certainty(const RegimeMargin& m) {
+  return m.near_threshold ? "near the threshold" : "clear of the threshold";
+}
+
 }  // namespace mesoshock

@@ -1,0 +1,121 @@
+// The regime map as a chart (figures.hpp): porosity across, piston velocity up (linear, the
+// grid's velocities in km/s), each grid point a marker of its majority label with the
+// label and share beside it, Nesterenko's boundaries as curves of velocity against porosity,
+// and the transitions found as points with their intervals as bars.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "mesoshock/figures.hpp"
+
+namespace mesoshock {
+
+RegimeStyle regime_style(Regime r) {
+  switch (r) {
+    case Regime::kQuasistatic:
+      return {0x1f77b4, 'o', "QS", "quasistatic (majority)"};
+    case Regime::kQuasistaticDynamicLocally:
+      return {0xff7f0e, 's', "QDL", "locally dynamic (majority)"};
+    case Regime::kDynamic:
+    default:
+      return {0xd62728, '^', "D", "dynamic (majority)"};
+  }
+}
+
+namespace {
+
+std::string percent(double share) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%.0f%%", 100 * share);
+  return b;
+}
+
+std::string fixed(double v, int decimals) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+
+}  // namespace
+
+Chart regime_map_chart(const RegimeMapData& d) {
+  if (d.cells.empty()) throw std::invalid_argument("regime map: no cells to draw");
+  Chart ch;
+  ch.title = "regime map, " + d.material + ", d = " + fixed(d.d_min_um, 2) + "–" +
+             fixed(d.d_max_um, 2) + " µm, " + d.fidelity;
+  ch.x_label = "initial porosity φ0";
+  ch.y_label = "piston velocity u (km/s)";
+  // Room either side of the grid's porosities for the points' texts.
+  double lo = d.cells.front().porosity, hi = lo;
+  for (const auto& c : d.cells) lo = std::min(lo, c.porosity), hi = std::max(hi, c.porosity);
+  const double pad = std::max(0.15 * (hi - lo), 0.03);
+  ch.x_min = std::max(0.0, lo - pad);
+  ch.x_max = hi + pad;
+  // Nesterenko's P_c1 (K = 0.5) and P_c2 (K = 0.25) of eq (1) as velocities: E = u^2 / 2 on
+  // the porous Hugoniot (eq 12) reaches E_ds / K at u_c = sqrt(2 E_ds / K).
+  const auto& curve = d.nesterenko_curve.size() >= 2 ? d.nesterenko_curve : d.nesterenko;
+  if (!curve.empty()) {
+    ChartCurve c1{"P_c1: eq (1), K = 0.5", 0x555555, {}, {}, true};
+    ChartCurve c2{"P_c2: eq (1), K = 0.25", 0x111111, {}, {}, false};
+    for (const auto& n : curve) {
+      if (!(n.u_c1_km_s > 0) || !(n.u_c2_km_s > 0)) continue;
+      c1.x.push_back(n.porosity);
+      c1.y.push_back(n.u_c1_km_s);
+      c2.x.push_back(n.porosity);
+      c2.y.push_back(n.u_c2_km_s);
+    }
+    if (curve.size() == 1) c1.marker = c2.marker = 'o';  // one porosity: a point, not a line
+    ch.curves.push_back(c1);
+    ch.curves.push_back(c2);
+  }
+  // The transitions first: their bars end at the grid's velocities, and each grid point's
+  // marker is drawn over them.
+  for (const RegimeMapTransition& t : d.transitions) {
+    ChartPoint p;
+    p.x = t.porosity;
+    p.y = t.velocity_km_s;
+    p.y_lo = t.low_km_s;
+    p.y_hi = t.high_km_s;
+    p.colour = 0x2ca02c;
+    p.marker = 'd';
+    p.text = std::string(regime_style(t.from).abbreviation) + "→" +
+             regime_style(t.to).abbreviation + " " + fixed(t.velocity_km_s, 3);
+    p.legend = "transition u* (bar: its interval)";
+    ch.points.push_back(p);
+  }
+  for (const RegimeMapCell& c : d.cells) {
+    const RegimeStyle s = regime_style(c.majority);
+    ChartPoint p;
+    p.x = c.porosity;
+    p.y = c.velocity_km_s;
+    p.colour = s.colour;
+    p.marker = s.marker;
+    p.text = std::string(s.abbreviation) + " " + percent(c.majority_share);
+    p.legend = s.legend;
+    ch.points.push_back(p);
+  }
+  int runs = 0;
+  for (const auto& c : d.cells) runs = std::max(runs, c.runs);
+  ch.notes.push_back("each point: the most frequent label of " + std::to_string(runs) +
+                     " packings and its share; P_c1, P_c2 at u_c = √(2 E_ds / K)");
+  // Room above and below the velocities drawn, so that no marker sits on the frame.
+  double v_lo = INFINITY, v_hi = -INFINITY;
+  for (const auto& p : ch.points) {
+    v_lo = std::min({v_lo, p.y, p.y_lo.value_or(p.y)});
+    v_hi = std::max({v_hi, p.y, p.y_hi.value_or(p.y)});
+  }
+  for (const auto& c : ch.curves)
+    for (double y : c.y) v_lo = std::min(v_lo, y), v_hi = std::max(v_hi, y);
+  const double v_pad = 0.08 * std::max(v_hi - v_lo, 0.05);
+  ch.y_min = std::max(0.0, v_lo - v_pad);
+  ch.y_max = v_hi + v_pad;
+  return ch;
+}
+
+void write_regime_map_png(const std::string& path, const RegimeMapData& d, int width, int height) {
+  write_chart_png(path, regime_map_chart(d), width, height);
+}
+
+}  // namespace mesoshock

@@ -1,0 +1,124 @@
+// The regime map's PNG (mesoshock map --png): drawn from a map's data, read back with libpng,
+// and each grid point's pixel checked against its majority label's colour where the chart's own
+// axes put it (the chart is drawn a second time on a scratch canvas to get those axes).
+#include <gtest/gtest.h>
+#include <png.h>
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mesoshock/figures.hpp"
+#include "mesoshock/regime_map.hpp"
+#include "output/canvas.hpp"
+#include "output/chart_internal.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using mesoshock::Regime;
+
+struct Rgb {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> px;
+  std::uint32_t at(int x, int y) const {
+    const std::uint8_t* p = &px[(static_cast<size_t>(y) * width + x) * 3];
+    return (std::uint32_t{p[0]} << 16) | (std::uint32_t{p[1]} << 8) | p[2];
+  }
+};
+
+Rgb read_png(const std::string& path) {
+  png_image img{};
+  img.version = PNG_IMAGE_VERSION;
+  EXPECT_NE(png_image_begin_read_from_file(&img, path.c_str()), 0) << path;
+  img.format = PNG_FORMAT_RGB;
+  Rgb out;
+  out.width = static_cast<int>(img.width);
+  out.height = static_cast<int>(img.height);
+  out.px.resize(PNG_IMAGE_SIZE(img));
+  EXPECT_NE(png_image_finish_read(&img, nullptr, out.px.data(), 0, nullptr), 0) << path;
+  return out;
+}
+
+// Two porosities by three velocities of ni-alloy-1 as `mesoshock map` measured them at fast
+// (docs/studies.md), Nesterenko's velocities at each porosity and one transition.
+mesoshock::RegimeMapData example_map() {
+  mesoshock::RegimeMapData d;
+  d.material = "ni-alloy-1";
+  d.d_min_um = 0.74;
+  d.d_max_um = 0.88;
+  d.fidelity = "fast";
+  d.porosities = {0.19, 0.4};
+  d.velocities_km_s = {0.3, 0.5, 0.75};
+  const Regime qs = Regime::kQuasistatic, qdl = Regime::kQuasistaticDynamicLocally,
+               dyn = Regime::kDynamic;
+  const Regime label[2][3] = {{qs, dyn, dyn}, {qs, qdl, dyn}};
+  const double share[2][3] = {{1, 1, 1}, {1, 0.5, 1}};
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 3; ++k)
+      d.cells.push_back({d.porosities[i], d.velocities_km_s[k], 2, label[i][k], share[i][k], 0, 0});
+  d.nesterenko = {{0.19, 4.52, 8.54, 0.46, 0.65}, {0.4, 3.17, 6.29, 0.5083, 0.7189}};
+  d.transitions.push_back({0.4, qdl, dyn, 0.668, 0.5, 0.75, 5.82});
+  return d;
+}
+
+TEST(RegimeMapFigure, EachPointIsDrawnInItsMajorityColourWhereTheAxesPutIt) {
+  const mesoshock::RegimeMapData d = example_map();
+  const fs::path dir = fs::path(MESOSHOCK_BINARY_DIR) / "test_output" / "figures";
+  fs::create_directories(dir);
+  const std::string path = (dir / "regime_map_study.png").string();
+  mesoshock::write_regime_map_png(path, d, 1000, 700);
+  const Rgb img = read_png(path);
+  ASSERT_EQ(img.width, 1000);
+  ASSERT_EQ(img.height, 700);
+
+  // The same chart on a scratch canvas of the same size and font (write_chart_png's height/38)
+  // gives the data-to-pixel map the PNG was drawn with.
+  mesoshock::output::Canvas scratch(1000, 700);
+  const mesoshock::output::PlotFrame f = mesoshock::output::draw_chart(
+      scratch, {0, 0, 1000.0, 700.0}, mesoshock::regime_map_chart(d), 700 / 38.0);
+  // A marker's radius is 0.35 x 18.4 px = 6.4 px: its centre pixel is its exact fill colour
+  // (anti-aliasing touches only the rim), so the colour is asserted exactly.
+  for (const auto& c : d.cells) {
+    SCOPED_TRACE("porosity " + std::to_string(c.porosity) + ", " + std::to_string(c.velocity_km_s) +
+                 " km/s");
+    const int x = static_cast<int>(std::lround(f.px(c.porosity)));
+    const int y = static_cast<int>(std::lround(f.py(c.velocity_km_s)));
+    ASSERT_TRUE(x > 0 && x < img.width && y > 0 && y < img.height);
+    EXPECT_EQ(img.at(x, y), mesoshock::regime_style(c.majority).colour);
+  }
+  // The transition's bar: its interval 0.5-0.75 km/s at porosity 0.4, a 1.5 px line, so the
+  // column at the porosity holds its green in the middle of the upper half (between u* and the
+  // QDL point at 0.5 nothing else is drawn there; the column is searched +-1 px for the line).
+  const double y_mid = f.py(0.5 * (0.668 + 0.75));
+  bool green = false;
+  for (int dx = -1; dx <= 1; ++dx)
+    green |= img.at(static_cast<int>(std::lround(f.px(0.4))) + dx,
+                    static_cast<int>(std::lround(y_mid))) == 0x2ca02c;
+  EXPECT_TRUE(green);
+  // The velocity axis holds Nesterenko's u_c1 and u_c2 (the curves are in the axes, not clipped
+  // away): both lie inside the plotted range.
+  EXPECT_LE(f.y_lo, 0.46);
+  EXPECT_GE(f.y_hi, 0.7189);
+}
+
+TEST(RegimeMapFigure, PointsSayTheirLabelAndShare) {
+  const mesoshock::Chart ch = mesoshock::regime_map_chart(example_map());
+  // One transition (drawn first, under the grid's markers) and six cells; the cell at porosity
+  // 0.4, 0.5 km/s is QDL in half of its packings; the transition's text names its boundary
+  // and u*.
+  ASSERT_EQ(ch.points.size(), 7u);
+  EXPECT_EQ(ch.points[0].text, "QDL→D 0.668");
+  EXPECT_EQ(ch.points[5].text, "QDL 50%");
+  EXPECT_FALSE(ch.y_log);
+  ASSERT_EQ(ch.curves.size(), 2u);
+  EXPECT_DOUBLE_EQ(ch.curves[0].y[1], 0.5083);  // u_c1 at porosity 0.4
+}
+
+TEST(RegimeMapFigure, AMapWithoutCellsIsRefused) {
+  EXPECT_THROW(mesoshock::regime_map_chart({}), std::invalid_argument);
+}
+
+}  // namespace
