@@ -1,6 +1,7 @@
 // Ensemble statistics against hand-computed cases.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
@@ -117,6 +118,30 @@ TEST(StudyStatistics, ThresholdDistanceIsTheNearestOnALogScale) {
   EXPECT_NEAR(d.median_over_threshold, 0.5 / 0.37, 1e-12);
   const ThresholdDistance e = threshold_distance(0.6);  // ln(0.72/0.6) = 0.18 < ln(0.6/0.37)
   EXPECT_DOUBLE_EQ(e.threshold, 0.72);
+}
+
+TEST(StudyStatistics, OneRunsMarginIsItsLogDistanceFromTheNearestThreshold) {
+  // The ensemble's example (docs/studies.md): 0.342 is ln(0.342/0.37) = -0.078692 from 0.37,
+  // inside the packings' spread 0.16, so near the threshold.
+  const RegimeMargin a = regime_margin(0.342);
+  EXPECT_DOUBLE_EQ(a.threshold, 0.37);
+  EXPECT_NEAR(a.log_margin, -0.078692, 1e-6);
+  EXPECT_TRUE(a.near_threshold);
+  EXPECT_STREQ(regime_certainty(a), "near the threshold");
+  // Table 12 at 0.48 km/s in the default bed, packing 1: ratio about 1.0, ln(1/0.72) = +0.3285
+  // above the dynamic threshold: clear of it (and still not the paper's label).
+  const RegimeMargin b = regime_margin(1.0);
+  EXPECT_DOUBLE_EQ(b.threshold, 0.72);
+  EXPECT_NEAR(b.log_margin, 0.328504, 1e-6);
+  EXPECT_FALSE(b.near_threshold);
+  EXPECT_STREQ(regime_certainty(b), "clear of the threshold");
+  // The band's edge: 0.72 e^0.16 = 0.8449 is just outside, 0.8448 just inside.
+  EXPECT_FALSE(regime_margin(0.72 * std::exp(0.16) * 1.0001).near_threshold);
+  EXPECT_TRUE(regime_margin(0.72 * std::exp(0.16) * 0.9999).near_threshold);
+  // The ensemble's distance is the same margin: exp(margin) = median / threshold.
+  EXPECT_NEAR(threshold_distance(0.342).median_over_threshold, std::exp(a.log_margin), 1e-12);
+  EXPECT_THROW(regime_margin(0.0), std::invalid_argument);
+  EXPECT_THROW(regime_margin(std::nan("")), std::invalid_argument);
 }
 
 }  // namespace

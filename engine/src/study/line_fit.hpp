@@ -75,6 +75,12 @@ struct OffsetLineFit {
     g(1) = -(x_star - x0) / b;
     return sigma2 * g.dot(m.ldlt().solve(g));
   }
+  // The slope's standard error, sigma sqrt([(X^T X)^-1]_bb).
+  double slope_se() const {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(params);
+    e(1) = 1.0;
+    return std::sqrt(sigma2 * e.dot(xtx.ldlt().solve(e)));
+  }
 };
 
 inline OffsetLineFit fit_line_with_offsets(const std::vector<double>& x,
