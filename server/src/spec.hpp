@@ -11,6 +11,7 @@
 
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/run.hpp"
+#include "mesoshock/spec_limits.hpp"
 #include "mesoshock/v1/mesoshock.pb.h"
 #include "proto_json.hpp"
 
@@ -36,23 +37,30 @@ struct SpecLimits {
   double max_cells = 4.0e6;
 };
 
-// The supported envelope of a powder spec (user units). Kept here so that messages, docs and
-// tests quote the same numbers.
+// The supported envelope of a spec (user units), under the names the checks use: every number
+// is the one table's, engine/include/mesoshock/spec_limits.hpp.
 namespace envelope {
-inline constexpr double kPorosityMin = 0.0, kPorosityMax = 0.7;
-inline constexpr double kVelocityMin = 0.02, kVelocityMax = 5.0;    // km/s
-inline constexpr double kDiameterMin = 0.1, kDiameterMax = 1000.0;  // um
-inline constexpr int kAcrossMin = 2, kAcrossMax = 100;
-inline constexpr int kAlongMin = 1, kAlongMax = 100;
-inline constexpr double kCellsPerDiameterMin = 4, kCellsPerDiameterMax = 64;
-inline constexpr int kFramesMax = 1000;
-inline constexpr double kEndTimeMaxUs = 1.0e6;
-inline constexpr int kThreadsMax = 64;
-inline constexpr int kSizeIntervalsMax = 16;
-inline constexpr int kSlabCellsMin = 20, kSlabCellsMax = 100000;
-inline constexpr double kSlabTransitsMin = 0.1, kSlabTransitsMax = 20.0;
-inline constexpr int kLabelsMax = 32;
-inline constexpr int kPriorityMin = -1000, kPriorityMax = 1000;
+namespace l = limits;
+inline constexpr double kPorosityMin = l::kPorosity.min, kPorosityMax = l::kPorosity.max;
+inline constexpr double kVelocityMin = l::kVelocity.min, kVelocityMax = l::kVelocity.max;
+inline constexpr double kDiameterMin = l::kDiameter.min, kDiameterMax = l::kDiameter.max;
+inline constexpr int kAcrossMin = static_cast<int>(l::kParticlesAcross.min),
+                     kAcrossMax = static_cast<int>(l::kParticlesAcross.max);
+inline constexpr int kAlongMin = static_cast<int>(l::kParticlesAlong.min),
+                     kAlongMax = static_cast<int>(l::kParticlesAlong.max);
+inline constexpr double kCellsPerDiameterMin = l::kCellsPerDiameter.min,
+                        kCellsPerDiameterMax = l::kCellsPerDiameter.max;
+inline constexpr int kFramesMax = static_cast<int>(l::kFrames.max);
+inline constexpr double kEndTimeMaxUs = l::kEndTime.max;
+inline constexpr int kThreadsMax = static_cast<int>(l::kThreads.max);
+inline constexpr int kSizeIntervalsMax = static_cast<int>(l::kSizeIntervals.max);
+inline constexpr int kSlabCellsMin = static_cast<int>(l::kSlabCells.min),
+                     kSlabCellsMax = static_cast<int>(l::kSlabCells.max);
+inline constexpr double kSlabTransitsMin = l::kSlabTransits.min,
+                        kSlabTransitsMax = l::kSlabTransits.max;
+inline constexpr int kLabelsMax = static_cast<int>(l::kLabels.max);
+inline constexpr int kPriorityMin = static_cast<int>(l::kPriority.min),
+                     kPriorityMax = static_cast<int>(l::kPriority.max);
 }  // namespace envelope
 
 // Throws SpecError "FIELD must be in [lo, hi] (got v)"; NaN and infinities are named as such.
@@ -65,7 +73,7 @@ struct SlabJob {
   MaterialParams material;
   double velocity = 0;  // m/s
   int cells = 0;
-  double transits = 0.8;  // SlabRunOptions::transits
+  double transits = limits::kSlabTransits.default_value;  // SlabRunOptions::transits
 };
 
 // What a validated spec asks the engine to run.

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "mesoshock/spec_limits.hpp"
 #include "proto_json.hpp"
 #include "spec.hpp"
 
@@ -579,8 +580,8 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
       ins.bind_null(9).bind_null(10);
     }
     ins.bind(11, spec.velocity_km_s());
-    ins.bind(12, spec.particles_across() == 0 ? 10 : spec.particles_across());
-    ins.bind(13, spec.particles_along() == 0 ? 5 : spec.particles_along());
+    ins.bind(12, limits::int_default(limits::kParticlesAcross, spec.particles_across()));
+    ins.bind(13, limits::int_default(limits::kParticlesAlong, spec.particles_along()));
     ins.bind(14, spec.cells_per_diameter());
     // SQLite integers are signed 64-bit: seeds above 2^63 read back negative here (the exact
     // seed is always in spec_json).

@@ -13,16 +13,17 @@ namespace mesoshock::cli::remote {
 void add_scene_flags(CLI::App* app, SceneFlags& f, bool with_spec_option) {
   app->add_option("--material", f.material,
                   "library material (see `mesoshock materials`) or a JSON file of one material");
-  app->add_option("--porosity", f.porosity, "initial porosity of the bed, [0, 0.7]");
-  app->add_option("--d-min", f.d_min_um, "smallest particle diameter, um");
-  app->add_option("--d-max", f.d_max_um, "largest particle diameter, um (default: --d-min)");
-  app->add_option("--velocity", f.velocity_km_s, "piston velocity, km/s, [0.02, 5]");
-  app->add_option("--particles-across", f.particles_across,
-                  "particles across the shock direction (default 10)");
-  app->add_option("--particles-along", f.particles_along,
-                  "particles along the shock direction (default 5)");
+  namespace l = mesoshock::limits;
+  app->add_option("--porosity", f.porosity, l::help_text(l::kPorosity));
+  app->add_option("--d-min", f.d_min_um, "smallest " + l::help_text(l::kDiameter));
+  app->add_option("--d-max", f.d_max_um,
+                  "largest " + l::help_text(l::kDiameter) + " (default: --d-min)");
+  app->add_option("--velocity", f.velocity_km_s, l::help_text(l::kVelocity));
+  app->add_option("--particles-across", f.particles_across, l::help_text(l::kParticlesAcross));
+  app->add_option("--particles-along", f.particles_along, l::help_text(l::kParticlesAlong));
   app->add_option("--cells-per-diameter", f.cells_per_diameter,
-                  "mesh cells per mean diameter, [4, 64] (default: from --fidelity)");
+                  std::string(l::kCellsPerDiameter.what) + ", " +
+                      l::range_text(l::kCellsPerDiameter) + " (default: from --fidelity)");
   app->add_option("--seed", f.seed, "packing seed (default 1)");
   app->add_option("--fidelity", f.fidelity, "resolution preset: fast, standard (default), fine")
       ->check(CLI::IsMember({"fast", "standard", "fine"}));
@@ -31,16 +32,16 @@ void add_scene_flags(CLI::App* app, SceneFlags& f, bool with_spec_option) {
                   "middle of a wider deposition, bulk packing at the sides)")
       ->check(CLI::IsMember({"walls", "cut"}));
   app->add_option("--end-time-us", f.end_time_us,
-                  "simulated time, us (default: until the shock has crossed the bed)");
-  app->add_option("--frames", f.frames, "profile frames over the run (default: from the preset)");
-  app->add_option("--threads", f.threads, "engine threads for this job (default 1)");
+                  std::string(l::kEndTime.what) + ", " + l::range_text(l::kEndTime) +
+                      " (default: until the shock has crossed the bed)");
+  app->add_option("--frames", f.frames,
+                  std::string(l::kFrames.what) + ", " + l::range_text(l::kFrames) +
+                      " (default: from the preset)");
+  app->add_option("--threads", f.threads, l::help_text(l::kThreads));
   app->add_flag("--slab", f.slab, "a solid slab of the material (1D) instead of a powder bed");
-  app->add_option("--cells", f.cells,
-                  "slab: cells along the shock direction, [20, 100000] (default " +
-                      std::to_string(kDefaultSlabCells) + ")");
+  app->add_option("--cells", f.cells, l::help_text(l::kSlabCells));
   app->add_option("--transits", f.transits,
-                  "slab: run length in transit times of the slab at its fastest wave speed, "
-                  "[0.1, 20] (default 0.8; longer runs lengthen the mesh)");
+                  l::help_text(l::kSlabTransits) + "; longer runs lengthen the mesh");
   if (with_spec_option) {
     app->add_option("--spec", f.spec_file,
                     "JobSpec JSON file (protobuf JSON mapping); flags override its values");

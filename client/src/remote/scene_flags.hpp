@@ -11,14 +11,16 @@
 #include <optional>
 #include <string>
 
+#include "mesoshock/spec_limits.hpp"
 #include "mesoshock/v1/mesoshock.pb.h"
 
 namespace mesoshock::cli::remote {
 
 // Cells of a slab when --cells is not given: 400 resolve the shock state of the library's
 // materials to within 2% of the Hugoniot (tests/cli SlabReportsHugoniotPressureAndShockSpeed)
-// in about a second, with the elastic and plastic waves of a strength model apart.
-inline constexpr int kDefaultSlabCells = 400;
+// in about a second, with the elastic and plastic waves of a strength model apart. The table's
+// default (spec_limits.hpp).
+inline constexpr int kDefaultSlabCells = static_cast<int>(limits::kSlabCells.default_value);
 
 struct SceneFlags {
   std::optional<std::string> material;

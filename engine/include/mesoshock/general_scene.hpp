@@ -69,8 +69,8 @@ struct SlabRunOptions {
   // How long the run lasts, in transit times of the slab at its fastest wave speed (the
   // elastic precursor when the material has strength). The default 0.8 ends as that front has
   // crossed 80% of the slab; a longer run lengthens the mesh at the same cell size, so the
-  // fronts stay within 80% of it. Allowed range [0.1, 20].
-  double transits = 0.8;
+  // fronts stay within 80% of it. Default and range: limits::kSlabTransits.
+  double transits = limits::kSlabTransits.default_value;
 };
 
 // What a slab run measures, every value from the last frame and the one at half the run

@@ -12,6 +12,7 @@
 #include "mesoshock/field_snapshot.hpp"
 #include "mesoshock/material.hpp"
 #include "mesoshock/scene.hpp"
+#include "mesoshock/spec_limits.hpp"
 #include "mesoshock/theory.hpp"
 
 namespace mesoshock {
@@ -61,11 +62,12 @@ double fidelity_cells_per_diameter(Fidelity f);
 
 struct PowderRunConfig {
   MaterialParams material;
-  double porosity = 0.4;
+  // Defaults and limits: spec_limits.hpp.
+  double porosity = limits::kPorosity.default_value;
   std::vector<SizeInterval> sizes;  // m
   double piston_velocity = 0;       // m/s
-  int particles_across = 10;
-  int particles_along = 5;
+  int particles_across = static_cast<int>(limits::kParticlesAcross.default_value);
+  int particles_along = static_cast<int>(limits::kParticlesAlong.default_value);
   double cells_per_diameter = 0;  // 0: from the fidelity preset
   Fidelity fidelity = Fidelity::kStandard;
   std::uint64_t seed = 1;
@@ -75,7 +77,7 @@ struct PowderRunConfig {
   // Field snapshots of the run's time series, the last the end state: up to this many, evenly
   // spaced in time on the profile frames; 0 or 1: the end state only.
   int snapshots = 0;
-  int threads = 1;
+  int threads = static_cast<int>(limits::kThreads.default_value);
   bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
 };
 

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "mesoshock/run.hpp"
+#include "mesoshock/spec_limits.hpp"
 #include "mesoshock/units.hpp"
 #include "run/fidelity.hpp"
 #include "run/powder_diagnostics.hpp"
@@ -47,11 +48,6 @@ std::vector<FieldSnapshot> thin_series(std::vector<FieldSnapshot> all, int n, do
   throw std::invalid_argument(os.str());
 }
 
-// Supported envelope (docs/method.md, "Supported envelope"); outside it a run is refused up front.
-constexpr double kMinVelocity = 20.0, kMaxVelocity = 5000.0;  // m/s
-constexpr double kMinDiameter = 0.1e-6, kMaxDiameter = 1e-3;  // m
-constexpr double kMaxCells = 2.0e7;
-
 // Quantile q of sorted values, linear between neighbours (the median of an even count is the
 // mean of the middle two). The values must not be empty.
 double quantile(const std::vector<double>& sorted, double q) {
@@ -85,34 +81,31 @@ void validate_powder_config(const PowderRunConfig& c) {
   validate_material(c.material);
   if (c.material.eos != EosKind::kMieGruneisen)
     throw std::invalid_argument("material must be a Mie-Grueneisen solid for a powder scene");
-  if (!(c.porosity >= 0 && c.porosity <= 0.7)) bad("porosity", "in [0, 0.7]", c.porosity);
-  if (!(c.piston_velocity >= kMinVelocity && c.piston_velocity <= kMaxVelocity))
-    bad("velocity_km_s", "in [0.02, 5]", units::m_s_to_km_s(c.piston_velocity));
+  // The supported envelope (spec_limits.hpp; docs/method.md, "Supported envelope"): outside it
+  // a run is refused up front.
+  limits::require(limits::kPorosity, c.porosity);
+  limits::require(limits::kVelocity, units::m_s_to_km_s(c.piston_velocity));
   if (c.sizes.empty()) throw std::invalid_argument("sizes must hold at least one interval");
   for (std::size_t k = 0; k < c.sizes.size(); ++k) {
     const auto& s = c.sizes[k];
     const std::string f = "sizes[" + std::to_string(k) + "]";
-    if (!(s.d_min >= kMinDiameter && s.d_min <= kMaxDiameter))
-      bad(f + ".d_min_um", "in [0.1, 1000]", units::m_to_um(s.d_min));
-    if (!(s.d_max >= s.d_min && s.d_max <= kMaxDiameter))
-      bad(f + ".d_max_um", "in [d_min_um, 1000]", units::m_to_um(s.d_max));
+    limits::require(limits::kDiameter, units::m_to_um(s.d_min), f + ".d_min_um");
+    limits::require(limits::kDiameter, units::m_to_um(s.d_max), f + ".d_max_um");
+    if (!(s.d_max >= s.d_min)) bad(f + ".d_max_um", ">= d_min_um", units::m_to_um(s.d_max));
     if (!(s.weight > 0 && std::isfinite(s.weight))) bad(f + ".weight", "> 0", s.weight);
   }
-  if (c.particles_across < 2 || c.particles_across > 100)
-    bad("particles_across", "in [2, 100]", c.particles_across);
-  if (c.particles_along < 1 || c.particles_along > 100)
-    bad("particles_along", "in [1, 100]", c.particles_along);
-  if (!(c.cells_per_diameter == 0 || (c.cells_per_diameter >= 4 && c.cells_per_diameter <= 64)))
-    bad("cells_per_diameter", "0 (from the fidelity preset) or in [4, 64]", c.cells_per_diameter);
-  if (!(c.end_time >= 0 && std::isfinite(c.end_time))) bad("end_time_us", ">= 0", c.end_time * 1e6);
-  if (c.frames < 0 || c.frames > 1000) bad("frames", "in [0, 1000]", c.frames);
-  if (c.snapshots < 0 || c.snapshots > 100) bad("snapshots", "in [0, 100]", c.snapshots);
-  if (c.threads < 0 || c.threads > 64) bad("threads", "in [0, 64]", c.threads);
+  limits::require(limits::kParticlesAcross, c.particles_across);
+  limits::require(limits::kParticlesAlong, c.particles_along);
+  if (c.cells_per_diameter != 0) limits::require(limits::kCellsPerDiameter, c.cells_per_diameter);
+  limits::require(limits::kEndTime, c.end_time * 1e6);
+  limits::require(limits::kFrames, c.frames);
+  limits::require(limits::kSnapshots, c.snapshots);
+  limits::require(limits::kThreads, c.threads);
   const double cpd = c.cells_per_diameter > 0 ? c.cells_per_diameter
                                               : run::fidelity_preset(c.fidelity).cells_per_diameter;
   // The bed is about across x along mean diameters, scaled by S ~ 1.1 at porosity 0.4.
   const double cells = 1.5 * (c.particles_across * cpd) * ((c.particles_along + 1) * cpd);
-  if (cells > kMaxCells) bad("cells (particles x cells_per_diameter)", "<= 2e7", cells);
+  limits::require(limits::kMeshCells, cells);
 }
 
 PowderRunResult run_powder(const PowderRunConfig& user, RunObserver* user_observer,

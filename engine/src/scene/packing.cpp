@@ -34,6 +34,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mesoshock/spec_limits.hpp"
 #include "scene/scene_internal.hpp"
 
 namespace mesoshock {
@@ -57,11 +58,13 @@ void validate(const PackingRequest& req) {
     if (!(s.weight > 0) || !std::isfinite(s.weight)) reject(name + "weight", "> 0", s.weight);
   }
   // The negated comparisons also reject NaN.
-  if (!(req.porosity >= 0 && req.porosity <= 0.7)) reject("porosity", "in [0, 0.7]", req.porosity);
-  if (req.particles_across < 2 || req.particles_across > 100)
-    reject("particles_across", "in [2, 100]", req.particles_across);
-  if (req.particles_along < 1 || req.particles_along > 100)
-    reject("particles_along", "in [1, 100]", req.particles_along);
+  namespace l = limits;
+  if (!l::within(l::kPorosity, req.porosity))
+    reject("porosity", "in " + l::range_text(l::kPorosity), req.porosity);
+  if (!l::within(l::kParticlesAcross, req.particles_across))
+    reject("particles_across", "in " + l::range_text(l::kParticlesAcross), req.particles_across);
+  if (!l::within(l::kParticlesAlong, req.particles_along))
+    reject("particles_along", "in " + l::range_text(l::kParticlesAlong), req.particles_along);
   if (!(req.contact_gap >= 0) || !std::isfinite(req.contact_gap))
     reject("contact_gap", ">= 0", req.contact_gap);
 }
