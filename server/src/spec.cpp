@@ -170,12 +170,12 @@ EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   check_range(spec.velocity_km_s(), env::kVelocityMin, env::kVelocityMax, "velocity_km_s");
   c.piston_velocity = u::km_s_to_m_s(spec.velocity_km_s());
 
-  c.particles_across = int_or_default(spec.particles_across(),
-                                      static_cast<int>(limits::kParticlesAcross.default_value),
-                                      env::kAcrossMin, env::kAcrossMax, "particles_across");
-  c.particles_along = int_or_default(spec.particles_along(),
-                                     static_cast<int>(limits::kParticlesAlong.default_value),
-                                     env::kAlongMin, env::kAlongMax, "particles_along");
+  c.particles_across = int_or_default(
+      spec.particles_across(), static_cast<int>(mesoshock::limits::kParticlesAcross.default_value),
+      env::kAcrossMin, env::kAcrossMax, "particles_across");
+  c.particles_along = int_or_default(
+      spec.particles_along(), static_cast<int>(mesoshock::limits::kParticlesAlong.default_value),
+      env::kAlongMin, env::kAlongMax, "particles_along");
 
   const double cpd = spec.cells_per_diameter();
   if (!std::isfinite(cpd) ||
@@ -245,7 +245,8 @@ EngineJob slab_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   }
   // A run longer than the default transits lengthens the mesh in proportion.
   job.estimated_cells =
-      spec.cells() * std::max(1.0, job.slab.transits / limits::kSlabTransits.default_value);
+      spec.cells() *
+      std::max(1.0, job.slab.transits / mesoshock::limits::kSlabTransits.default_value);
   if (job.estimated_cells > limits.max_cells)
     too_large("cells", job.estimated_cells, limits, "reduce cells");
   job.rho_solid = job.slab.material.rho0;

@@ -580,8 +580,10 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
       ins.bind_null(9).bind_null(10);
     }
     ins.bind(11, spec.velocity_km_s());
-    ins.bind(12, limits::int_default(limits::kParticlesAcross, spec.particles_across()));
-    ins.bind(13, limits::int_default(limits::kParticlesAlong, spec.particles_along()));
+    ins.bind(12, mesoshock::limits::int_default(mesoshock::limits::kParticlesAcross,
+                                                spec.particles_across()));
+    ins.bind(13, mesoshock::limits::int_default(mesoshock::limits::kParticlesAlong,
+                                                spec.particles_along()));
     ins.bind(14, spec.cells_per_diameter());
     // SQLite integers are signed 64-bit: seeds above 2^63 read back negative here (the exact
     // seed is always in spec_json).

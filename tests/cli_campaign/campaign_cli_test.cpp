@@ -103,6 +103,43 @@ TEST_F(CampaignCli, GridOfTwoJobsSucceedsWithRegimesAndPrediction) {
   EXPECT_GT(fs::file_size(prefix + "_compaction.png"), 1000u);
 }
 
+TEST_F(CampaignCli, LocalCampaignRunsInProcessAsTheServerWould) {
+  // --local: the same grid in this process, no server. Each job is the engine's run of its
+  // spec, so its E_mkin equals `mesoshock run` of that spec to the bit, and the majority over
+  // 2 packings is reported per cell as with a server.
+  const Output o =
+      run("campaign --materials ni-alloy-1 --porosities 0.4 --velocities 1.1 --sizes 0.74-0.88 "
+          "--fidelity fast --particles-across 3 --particles-along 2 --seeds 2 --name local-test "
+          "--local --parallel 2 --output json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto j = nlohmann::json::parse(o.out.substr(o.out.find('{')));
+  ASSERT_EQ(j.at("jobs").size(), 2u);
+  double e_mkin_seed1 = 0;
+  for (const auto& job : j.at("jobs")) {
+    EXPECT_EQ(job.at("state"), "succeeded");
+    EXPECT_EQ(job.at("regime"), "dynamic");
+    if (job.at("seed") == 1) e_mkin_seed1 = job.at("e_mkin_kj_kg").get<double>();
+  }
+  ASSERT_EQ(j.at("cells").size(), 1u);
+  EXPECT_EQ(j.at("cells")[0].at("majority"), "dynamic");
+  EXPECT_DOUBLE_EQ(j.at("cells")[0].at("majority_share").get<double>(), 1.0);
+  const Output r =
+      run("run --material ni-alloy-1 --porosity 0.4 --velocity 1.1 --d-min 0.74 --d-max 0.88 "
+          "--fidelity fast --particles-across 3 --particles-along 2 --output json --no-record");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string last = r.out.substr(r.out.find_last_of('\n', r.out.size() - 2) + 1);
+  EXPECT_EQ(nlohmann::json::parse(last).at("e_mkin_kj_kg").get<double>(), e_mkin_seed1);
+  // --local with --server is refused, naming both.
+  const Output bad =
+      run("campaign --materials ni-alloy-1 --porosities 0.4 --velocities 1.1 "
+          "--sizes 0.8 --local "
+          "--server " +
+              addr_,
+          "&1");
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--local"), std::string::npos) << bad.out;
+}
+
 TEST_F(CampaignCli, BedSidesReachTheJobs) {
   // A campaign of cut beds runs the same job as `mesoshock run --bed-sides cut` locally: the
   // same E_mkin to the bit (same engine, same spec), and not the walls' (another bed).

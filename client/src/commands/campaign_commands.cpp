@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "commands/local_executor.hpp"
 #include "commands/material_arg.hpp"
 #include "mesoshock/material.hpp"
 #include "mesoshock/study_statistics.hpp"
@@ -61,6 +62,8 @@ struct CampaignOptions {
   ConnectionFlags conn;
   bool no_wait = false;
   std::string output = "table";
+  bool local = false;  // run in this process
+  int parallel = 1;
 };
 
 // The campaign after the file and the flags are merged.
@@ -423,6 +426,9 @@ nlohmann::ordered_json campaign_json(const Campaign& c, const std::vector<Materi
   return out;
 }
 
+int finish_campaign(const CampaignOptions& o, const Campaign& c,
+                    const std::vector<MaterialParams>& mats, const std::vector<CampaignJob>& jobs);
+
 int campaign_command(const CampaignOptions& o) {
   const Campaign c = load_campaign(o);
   std::vector<MaterialParams> mats;
@@ -464,8 +470,23 @@ int campaign_command(const CampaignOptions& o) {
             jobs.push_back(j);
           }
 
-  auto conn = connect(o.conn);
   const bool json = o.output == "json";
+  if (o.local) {
+    // In this process, --parallel runs at a time; the jobs are not recorded anywhere.
+    if (!o.conn.server.empty() || o.no_wait)
+      throw std::invalid_argument(
+          "--local runs in this process: it takes no --server or --no-wait");
+    std::cerr << "mesoshock: campaign " << c.name << ": " << jobs.size()
+              << " runs in this process\n";
+    LocalExecutor exec(o.parallel, isatty(STDERR_FILENO) || !json);
+    const std::vector<v1::Job> done = exec.run(specs);
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      jobs[k].job = done[k];
+      jobs[k].id = done[k].id();
+    }
+    return finish_campaign(o, c, mats, jobs);
+  }
+  auto conn = connect(o.conn);
   for (std::size_t k = 0; k < specs.size(); ++k) {
     v1::SubmitJobRequest req;
     *req.mutable_spec() = specs[k];
@@ -511,7 +532,13 @@ int campaign_command(const CampaignOptions& o) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
   if (bar_shown) std::cerr << "\n";
+  return finish_campaign(o, c, mats, jobs);
+}
 
+// The tables or the JSON of a finished campaign, and its exit code.
+int finish_campaign(const CampaignOptions& o, const Campaign& c,
+                    const std::vector<MaterialParams>& mats, const std::vector<CampaignJob>& jobs) {
+  const bool json = o.output == "json";
   bool any_failed = false;
   for (const auto& j : jobs) any_failed |= j.job.state() != v1::JOB_STATE_SUCCEEDED;
   if (json) {
@@ -559,6 +586,9 @@ void add_campaign_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("--name", o->name, "campaign label (default campaign-<UTC timestamp>)");
   add_connection_flags(sub, o->conn);
   sub->add_flag("--no-wait", o->no_wait, "submit and print the job ids, do not wait");
+  sub->add_flag("--local", o->local,
+                "run the grid in this process instead of on a server (not recorded)");
+  sub->add_option("--parallel", o->parallel, "with --local: runs at once (default 1)");
   add_output_flag(sub, o->output);
   sub->callback([o, &ctx] { run_guarded(ctx, [&] { return campaign_command(*o); }); });
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "commands/local_executor.hpp"
 #include "mesoshock/figures.hpp"
 #include "mesoshock/run.hpp"
 #include "remote/command_support.hpp"
@@ -55,56 +56,6 @@ v1::Fidelity fidelity_of(const std::string& f) {
   throw std::invalid_argument("--fidelities: each must be fast, standard or fine (got '" + f +
                               "')");
 }
-
-// Runs a batch in this process on --parallel threads, one engine thread each (unless the
-// condition asks for more).
-class LocalExecutor : public service::StudyExecutor {
- public:
-  LocalExecutor(int parallel, bool verbose) : parallel_(std::max(1, parallel)), verbose_(verbose) {}
-  std::vector<v1::Job> run(const std::vector<v1::JobSpec>& specs) override {
-    std::vector<v1::Job> jobs(specs.size());
-    std::atomic<std::size_t> next{0};
-    std::mutex mu;
-    auto work = [&] {
-      for (std::size_t i; (i = next.fetch_add(1)) < specs.size();) {
-        v1::Job& j = jobs[i];
-        *j.mutable_spec() = specs[i];
-        j.set_id("local-" + std::to_string(++counter_));
-        try {
-          const service::EngineJob e = service::spec_to_engine(specs[i]);
-          const PowderRunResult r = run_powder(e.powder, nullptr, nullptr);
-          *j.mutable_result() = service::result_to_proto(r);
-          j.set_state(v1::JOB_STATE_SUCCEEDED);
-        } catch (const std::exception& ex) {
-          j.set_state(v1::JOB_STATE_FAILED);
-          j.set_error(ex.what());
-        }
-        if (verbose_) {
-          std::lock_guard<std::mutex> lock(mu);
-          std::cerr << "mesoshock: run " << ++done_ << ": "
-                    << format_number(specs[i].velocity_km_s()) << " km/s, seed " << specs[i].seed()
-                    << ": "
-                    << (j.state() == v1::JOB_STATE_SUCCEEDED
-                            ? service::regime_label(j.result().regime()) + ", E_mkin/E_ds " +
-                                  format_number(j.result().e_mkin_over_e_ds(), 3)
-                            : "failed: " + j.error())
-                    << "\n";
-        }
-      }
-    };
-    std::vector<std::thread> threads;
-    for (int t = 1; t < parallel_; ++t) threads.emplace_back(work);
-    work();
-    for (auto& t : threads) t.join();
-    return jobs;
-  }
-
- private:
-  int parallel_;
-  bool verbose_;
-  std::atomic<int> counter_{0};
-  int done_ = 0;
-};
 
 v1::StudySpec build_study(const StudyOptions& o) {
   v1::StudySpec s;
