@@ -12,6 +12,7 @@
 #include "mesoshock/field_snapshot.hpp"
 #include "mesoshock/material.hpp"
 #include "mesoshock/scene.hpp"
+#include "mesoshock/spec_limits.hpp"
 #include "mesoshock/theory.hpp"
 
 namespace mesoshock {
@@ -61,11 +62,12 @@ double fidelity_cells_per_diameter(Fidelity f);
 
 struct PowderRunConfig {
   MaterialParams material;
-  double porosity = 0.4;
+  // Defaults and limits: spec_limits.hpp.
+  double porosity = limits::kPorosity.default_value;
   std::vector<SizeInterval> sizes;  // m
   double piston_velocity = 0;       // m/s
-  int particles_across = 10;
-  int particles_along = 5;
+  int particles_across = static_cast<int>(limits::kParticlesAcross.default_value);
+  int particles_along = static_cast<int>(limits::kParticlesAlong.default_value);
   double cells_per_diameter = 0;  // 0: from the fidelity preset
   Fidelity fidelity = Fidelity::kStandard;
   std::uint64_t seed = 1;
@@ -75,7 +77,7 @@ struct PowderRunConfig {
   // Field snapshots of the run's time series, the last the end state: up to this many, evenly
   // spaced in time on the profile frames; 0 or 1: the end state only.
   int snapshots = 0;
-  int threads = 1;
+  int threads = static_cast<int>(limits::kThreads.default_value);
   bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
 };
 
@@ -113,6 +115,11 @@ struct PowderRunResult {
   // What the classifier reads: E_mkin / E_ds(Y0, achieved porosity) (classifier_ratio); NaN for
   // a material without strength.
   double e_mkin_over_e_ds = 0;
+  // How sure the label is (theory.hpp, regime_margin): ln(ratio / nearest threshold), that
+  // threshold, and whether the margin is inside the packings' spread; NaN, NaN, false without
+  // strength (every such run is dynamic whatever its energy).
+  double regime_margin = 0, regime_threshold = 0;
+  bool near_threshold = false;
   double e_int_behind = 0;     // J/kg, specific internal energy of the compacted layer
   double e_mkin_collapse = 0;  // J/kg of dense material, at the row of complete pore collapse
   std::vector<double> e_mkin_frame_peaks;  // J/kg of dense material, each counted frame's peak
@@ -154,6 +161,9 @@ PowderRunResult run_powder(const PowderRunConfig& c, RunObserver* observer,
 // diagnostics e_int_behind_kj_kg, e_mkin_collapse_kj_kg, e_mkin_frames_kj_kg{...} and
 // cells_per_diameter (the mesh as built).
 nlohmann::json result_to_json(const PowderRunResult& r);
+// The plain word for the run's regime margin ("near the threshold", "clear of the threshold"),
+// the JSON's regime_certainty.
+std::string regime_certainty_of(const PowderRunResult& r);
 nlohmann::json stats_to_json(const RunStats& s);
 nlohmann::json field_summary_to_json(const FieldSummary& f);
 
