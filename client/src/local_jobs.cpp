@@ -3,7 +3,6 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <random>
 #include <stdexcept>
 
 namespace mesoshock::cli {
@@ -36,15 +35,6 @@ std::string default_local_db() {
   return (base / "mesoshock" / "local.db").string();
 }
 
-std::string new_local_job_id() {
-  std::mt19937_64 rng{std::random_device{}()};
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::uint64_t v = rng();
-  std::string id = "l-";
-  for (int i = 0; i < 12; ++i, v >>= 4) id += kHex[v & 0xf];
-  return id;
-}
-
 bool is_local_job_id(const std::string& id) {
   return id.rfind("l-", 0) == 0;
 }
@@ -57,6 +47,13 @@ v1::Job local_job(const std::string& id, const std::string& db) {
                                 (db.empty() ? default_local_db() : db));
   }
   return service::job_to_proto(*r);
+}
+
+std::vector<v1::ProfileFrame> local_frames(const std::string& id, const std::string& db) {
+  service::Store store = open_existing(db);
+  std::vector<v1::ProfileFrame> out;
+  for (auto& f : store.frames(id)) out.push_back(std::move(f.frame));
+  return out;
 }
 
 std::vector<v1::Job> local_jobs(const service::JobFilter& filter, const std::string& db) {

@@ -1,7 +1,8 @@
 #pragma once
 // Local runs: `mesoshock run` records each in a SQLite database with the server's schema under
-// an id "l-" + 12 hex digits. show, result and list --db read them back here, and any other
-// command given an id can ask whether it is local and fetch it the same way.
+// an id "l-" + 12 hex digits (its scheduler's ids, SchedulerOptions::id_prefix). show, result and
+// list --db read them back here, and any other command given an id can ask whether it is local and
+// fetch it the same way.
 #include <string>
 #include <vector>
 
@@ -13,14 +14,14 @@ namespace mesoshock::cli {
 // $MESOSHOCK_LOCAL_DB, else $XDG_DATA_HOME/mesoshock/local.db, else
 // ~/.local/share/mesoshock/local.db.
 std::string default_local_db();
-// A fresh local id: "l-" and 12 hex digits.
-std::string new_local_job_id();
 // Whether `id` names a local run ("l-" prefix): it is read from a local database, not a server.
 bool is_local_job_id(const std::string& id);
 
 // The local run `id` from `db` (default_local_db() when empty) as the API's Job. Throws
 // std::invalid_argument naming the database when it does not exist or holds no such run.
 v1::Job local_job(const std::string& id, const std::string& db = "");
+// The profile frames of the local run `id`, in order.
+std::vector<v1::ProfileFrame> local_frames(const std::string& id, const std::string& db = "");
 // The local runs of `db` that pass `filter`, newest first.
 std::vector<v1::Job> local_jobs(const service::JobFilter& filter, const std::string& db = "");
 

@@ -4,6 +4,8 @@
 //   command-line flag  >  environment (MESOSHOCK_<KEY>, e.g. MESOSHOCK_DATA_DIR)  >
 //   config file (--config FILE or MESOSHOCK_CONFIG: key=value lines or one JSON object)  >
 //   built-in default.
+// The layers are merged here rather than by CLI11 (which parses the flags): Debian's CLI11 2.1
+// takes a value from its config file before the environment, the reverse of this order.
 #include <functional>
 #include <map>
 #include <stdexcept>

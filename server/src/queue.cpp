@@ -110,6 +110,14 @@ void Scheduler::enqueue_locked(const JobRecord& r) {
 }
 
 void Scheduler::start() {
+  if (!opt_.adopt_stored_jobs) {
+    // Nothing of the store's is touched: its running and queued jobs belong to other processes.
+    check_free_space();
+    executor_->start(*this);
+    executor_started_ = true;
+    space_thread_ = std::thread([this] { space_loop(); });
+    return;
+  }
   fs::create_directories(fs::path(opt_.data_dir) / "jobs");
   // Jobs a stopped server left running: those its executor still runs (Slurm batch jobs) are
   // re-attached, the others run again.
@@ -166,7 +174,7 @@ std::string Scheduler::new_job_id() {
   static constexpr char kHex[] = "0123456789abcdef";
   for (;;) {
     std::uint64_t v = rng();
-    std::string id = "j-";
+    std::string id = opt_.id_prefix;
     for (int i = 0; i < 12; ++i, v >>= 4) id += kHex[v & 0xf];
     if (!store_.get(id)) return id;
   }
@@ -442,11 +450,16 @@ void Scheduler::finish_leader(const std::string& id, const std::string& hash,
 
 namespace {
 
-// Bytes of the HDF5 file of these snapshots and frames (float32 fields, float64 profiles), for
+// Bytes of the HDF5 file of these snapshots and frames (float32 fields, float64 profiles, and
+// the mesh of /mesh: float64 node coordinates and int32 quads, counted undeflated, a bound), for
 // the room a retry needs; the file's own structure adds a few per cent.
 std::int64_t fields_file_bytes(const std::vector<FieldSnapshot>& snapshots,
                                const std::vector<ProfileFrame>& frames) {
   double bytes = 0;
+  if (!snapshots.empty()) {
+    const double nx = snapshots.front().nx, ny = snapshots.front().ny;
+    bytes += 8.0 * 2 * (nx + 1) * (ny + 1) + 4.0 * 4 * nx * ny;
+  }
   for (const auto& s : snapshots) bytes += 4.0 * s.nx * s.ny * static_cast<double>(s.names.size());
   for (const auto& f : frames) bytes += 8.0 * 10.0 * static_cast<double>(f.y_m.size());
   return static_cast<std::int64_t>(1.1 * bytes) + (64 << 10);
@@ -549,7 +562,7 @@ void Scheduler::run_job(const std::string& id) {
     }
     std::string h5;
     if (opt_.write_hdf5) {
-      h5 = (fs::path(jobs_dir()) / (id + ".h5")).string();
+      h5 = opt_.fields_path ? opt_.fields_path(id) : (fs::path(jobs_dir()) / (id + ".h5")).string();
       try {
         write_hdf5(h5, snapshots, frames, hdf5_provenance(rec->spec, job));
       } catch (const std::exception& e) {
@@ -603,8 +616,11 @@ void Scheduler::run_job(const std::string& id) {
                            {"regime", regime_label(result.regime())},
                            {"wall_s", std::to_string(result.stats().wall_s())},
                            {"cell_updates", std::to_string(result.stats().cell_updates())}});
-    std::lock_guard lock(mu_);
-    finished_updates_ += result.stats().cell_updates();
+    {
+      std::lock_guard lock(mu_);
+      finished_updates_ += result.stats().cell_updates();
+    }
+    if (opt_.on_run_output) opt_.on_run_output(id, std::move(run));
   } catch (const StoreFull& e) {
     hold(id, db_dir(), e.what());
   }

@@ -30,6 +30,7 @@
 
 #include "cost_estimate.hpp"
 #include "executor.hpp"
+#include "job_runner.hpp"
 #include "spec.hpp"
 #include "store.hpp"
 
@@ -61,6 +62,17 @@ struct SchedulerOptions {
   std::function<void(bool has_space)> on_space_change;
   // Where jobs run; null: the local pool of `workers` threads.
   std::shared_ptr<Executor> executor;
+  // Whether start() takes over the jobs the store holds (requeues those a stopped server left
+  // running, queues the queued ones). A server does; the CLI's local run, whose database other
+  // runs may be using at the same time, runs only the jobs submitted to it.
+  bool adopt_stored_jobs = true;
+  // The ids it gives: the prefix and 12 hex digits ("l-" for the local runs of the CLI).
+  std::string id_prefix = "j-";
+  // Where a job's fields file is written; null: data_dir/jobs/<id>.h5.
+  std::function<std::string(const std::string& id)> fields_path;
+  // Called (from the worker thread) with a succeeded job's engine output once its result is
+  // recorded: the local run prints it and draws its profiles and figures from it.
+  std::function<void(const std::string& id, EngineRunOutput&& output)> on_run_output;
 };
 
 // Refusals of submit() that are not a bad spec.

@@ -164,6 +164,29 @@ void slurm_startup_checks(const SlurmOptions& o, const std::string& data_dir) {
   }
 }
 
+std::optional<SacctRecord> parse_sacct(const std::string& out, const std::string& slurm_id) {
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cols;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, '|');) cols.push_back(trim(c));
+    if (cols.size() < 3 || cols[0] != slurm_id) continue;
+    SacctRecord r;
+    r.state = cols[1].substr(0, cols[1].find(' '));
+    r.exit_code = cols[2];
+    if (cols.size() > 3 && cols[3] != "None assigned") r.node = cols[3];
+    if (cols.size() > 4 && cols[4] != "None") r.reason = cols[4];
+    if (r.state.empty()) return std::nullopt;
+    return r;
+  }
+  return std::nullopt;
+}
+
+bool sacct_accounting_absent(const std::string& message) {
+  // Slurm 22.05 without an accounting storage plugin; later versions word it the same.
+  return message.find("accounting storage is disabled") != std::string::npos;
+}
+
 SlurmExecutor::SlurmExecutor(SlurmOptions options) : opt_(std::move(options)) {
   poll_interval_ = opt_.poll_min;
 }
@@ -184,6 +207,16 @@ std::vector<std::string> SlurmExecutor::reattach(Scheduler& s,
     auto t = std::make_shared<Tracked>();
     t->slurm_id = r.slurm_job_id;
     t->reattached = true;
+    // The retries so far count on: the bound and the exclusions hold across the restart.
+    try {
+      if (auto retries = s.store().slurm_retries(r.id)) {
+        t->submissions = std::max(1, retries->submissions);
+        t->history = std::move(retries->history);
+        t->node_failures = std::move(retries->node_failures);
+      }
+    } catch (const std::exception& e) {
+      log_warn("slurm_retries_unreadable", {{"job", r.id}, {"error", e.what()}});
+    }
     try {
       const EngineJob job = spec_to_engine(r.spec, s.options().limits);
       const CostEstimate cost = estimate_cost(job);
@@ -227,6 +260,14 @@ void SlurmExecutor::stop() {
   cv_.notify_all();
   if (submit_thread_.joinable()) submit_thread_.join();
   if (files_thread_.joinable()) files_thread_.join();
+}
+
+void SlurmExecutor::save_retries(const std::string& id, const Tracked& t) {
+  SlurmRetries r;
+  r.submissions = t.submissions;
+  r.history = t.history;
+  r.node_failures = t.node_failures;
+  s_->store().set_slurm_retries(id, r);
 }
 
 bool SlurmExecutor::forget(const std::string& id) {
@@ -436,6 +477,7 @@ void SlurmExecutor::submitted(const std::vector<Ready>& jobs, Submit outcome,
     r.tracked->slurm_id = slurm_ids[i];
     try {
       s_->store().set_slurm_job_id(r.id, slurm_ids[i], now_iso());
+      save_retries(r.id, *r.tracked);
     } catch (const std::exception& e) {
       // Found again by its name after a restart; the poll records it.
       log_error("slurm_record_id",
@@ -633,12 +675,18 @@ void SlurmExecutor::poll() {
     Row row;
     if (auto it = by_id.find(t->slurm_id); it != by_id.end()) {
       row = it->second;
+    } else if (auto acct = sacct_record(t->slurm_id)) {
+      // No longer listed (purged after MinJobAge, or Slurm's state was lost): accounting has
+      // its final state.
+      row = Row{acct->state, acct->node, acct->reason};
+      t->exit_code = acct->exit_code;
     } else {
-      // No longer listed (purged after MinJobAge, or Slurm's state was lost): ask for it alone.
+      // No accounting: ask the controller for it alone.
       const CommandResult one = run_command({"scontrol", "show", "job", t->slurm_id});
       if (one.ok()) {
         row = Row{scontrol_field(one.out, "JobState"), scontrol_field(one.out, "NodeList"),
                   scontrol_field(one.out, "Reason")};
+        t->exit_code = scontrol_field(one.out, "ExitCode");
       } else if (one.started && one.message().find("Invalid job id") != std::string::npos) {
         row = Row{"GONE", "", "Slurm no longer knows the batch job"};
       } else {
@@ -675,9 +723,31 @@ void SlurmExecutor::poll() {
   next_poll_ = Clock::now() + poll_interval_;
 }
 
+std::optional<SacctRecord> SlurmExecutor::sacct_record(const std::string& slurm_id) {
+  if (accounting_absent_) return std::nullopt;
+  const CommandResult r = run_command(
+      {"sacct", "-n", "-P", "-X", "-j", slurm_id, "-o", "JobID,State,ExitCode,NodeList,Reason"});
+  if (!r.ok()) {
+    const std::string why = trim(r.message());
+    if (!r.started || sacct_accounting_absent(why)) {
+      accounting_absent_ = true;
+      log_info("slurm_accounting",
+               {{"available", "false"},
+                {"reason", why},
+                {"note", "ended batch jobs are looked up with scontrol show job only"}});
+    } else {
+      log_warn("slurm_sacct", {{"slurm_job_id", slurm_id}, {"error", why}});
+    }
+    return std::nullopt;
+  }
+  return parse_sacct(r.out, slurm_id);
+}
+
 void SlurmExecutor::batch_job_ended(const std::string& id, Tracked& t) {
   const JobFiles f = files(id);
-  const std::string where = t.node.empty() ? "" : " on " + t.node;
+  const std::string where =
+      (t.node.empty() ? "" : " on " + t.node) +
+      (t.exit_code.empty() || t.exit_code == "0:0" ? "" : ", exit code " + t.exit_code);
   const std::string job = "its batch job " + t.slurm_id;
   if (t.state == "TIMEOUT" || t.state == "DEADLINE") {
     if (!forget(id)) return;
@@ -739,11 +809,13 @@ void SlurmExecutor::batch_job_ended(const std::string& id, Tracked& t) {
   t.slurm_id = slurm_id;
   t.state = "PENDING";
   t.node.clear();
+  t.exit_code.clear();
   t.run = -1;
   t.tailer.reset();
   t.reattached = false;
   t.ended_at = {};
   s_->store().set_slurm_job_id(id, slurm_id, now_iso());
+  save_retries(id, t);
   s_->restart_run(id, "submitted again to Slurm as batch job " + slurm_id + " after " + previous);
 }
 

@@ -13,8 +13,10 @@
 //
 // Watching: the run directories are read every half second (progress and frames for watch, the
 // result or error files, taken once); Slurm's view comes from one squeue call for all the
-// server's batch jobs (scontrol show job for one it no longer lists), spaced from slurm-poll-min
-// doubling to slurm-poll-max while nothing changes: never a poll per job.
+// server's batch jobs, spaced from slurm-poll-min doubling to slurm-poll-max while nothing
+// changes: never a poll per job. One it no longer lists is looked up alone: in sacct (its final
+// State and ExitCode) where the cluster keeps accounting, else with scontrol show job (within
+// MinJobAge), else it is taken as gone.
 //
 // Failures: a batch job that Slurm requeues (NODE_FAIL, preemption, scontrol requeue) keeps its
 // id; its run starts a new events file and the job's progress and frames start again, the job
@@ -24,7 +26,8 @@
 // limit, or was cancelled outside mesoshock, fails with the reason. `mesoshock cancel` runs
 // scancel. Across a server restart the batch jobs keep running and are found again by the id in
 // the jobs table (or by name, when the server stopped between sbatch and recording the id), so
-// none is submitted twice.
+// none is submitted twice; its retries so far and the nodes it failed on are in the store too
+// (Store::slurm_retries), so the bound and the exclusions hold across the restart.
 #include <chrono>
 #include <condition_variable>
 #include <map>
@@ -79,6 +82,22 @@ inline constexpr double kSlurmBaseBytes = 256.0 * 1024 * 1024;
 
 SlurmLimits slurm_limits(const EngineJob& job, const CostEstimate& cost, const SlurmOptions& o);
 
+// A batch job as Slurm's accounting (sacct) last recorded it.
+struct SacctRecord {
+  std::string state;      // the first word of State: "CANCELLED by 0" is CANCELLED
+  std::string exit_code;  // "exit:signal", e.g. "0:9"
+  std::string node;
+  std::string reason;
+};
+
+// The record of `slurm_id` in the output of
+//   sacct -n -P -X -j ID -o JobID,State,ExitCode,NodeList,Reason
+// nullopt when it has no line for that id (accounting has not seen it yet).
+std::optional<SacctRecord> parse_sacct(const std::string& out, const std::string& slurm_id);
+// Whether sacct's failure says there is no accounting on this cluster at all (no slurmdbd):
+// it is then not asked again.
+bool sacct_accounting_absent(const std::string& message);
+
 // Whether an sbatch or squeue failure is the controller not answering (try again later)
 // rather than a refusal of the job.
 bool slurm_unreachable_message(const std::string& message);
@@ -104,6 +123,7 @@ class SlurmExecutor final : public Executor {
     std::string slurm_id;           // empty: to be looked up by name (the server stopped midway)
     std::string state = "PENDING";  // as Slurm last said
     std::string node;               // where it last ran
+    std::string exit_code;          // as scontrol or sacct gave it at the end ("0:9")
     SlurmLimits limits;
     double cell_updates = 0;
     int run = -1;  // events file being read
@@ -142,6 +162,12 @@ class SlurmExecutor final : public Executor {
   bool read_files(const std::string& id, Tracked& t);
   void poll();
   void batch_job_ended(const std::string& id, Tracked& t);
+  // A batch job squeue no longer lists, from accounting; nullopt where there is none (told
+  // once in the log) or it has no record yet.
+  std::optional<SacctRecord> sacct_record(const std::string& slurm_id);
+  // Records its submissions, earlier batch jobs and failures per node in the store, which a
+  // restarted server reads back (reattach).
+  void save_retries(const std::string& id, const Tracked& t);
   // Removes the job from the tracked ones; false when it was not there (cancelled meanwhile).
   bool forget(const std::string& id);
   JobFiles files(const std::string& id) const;
@@ -157,6 +183,7 @@ class SlurmExecutor final : public Executor {
   bool unreachable_ = false;              // squeue failed at the last poll
   std::chrono::milliseconds backoff_{0};  // before the next submission, after Slurm was away
   int max_array_size_ = 1001;             // the cluster's MaxArraySize (Slurm's default)
+  bool accounting_absent_ = false;        // sacct said the cluster keeps no accounting
   std::thread submit_thread_, files_thread_;
 };
 

@@ -607,6 +607,30 @@ std::string regime_label(v1::Regime r) {
   }
 }
 
+std::string short_regime(v1::Regime r) {
+  switch (r) {
+    case v1::REGIME_QUASISTATIC:
+      return "QS";
+    case v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY:
+      return "QDL";
+    case v1::REGIME_DYNAMIC:
+      return "D";
+    default:
+      return "?";
+  }
+}
+
+std::string fidelity_key(v1::Fidelity f) {
+  switch (f) {
+    case v1::FIDELITY_FAST:
+      return "fast";
+    case v1::FIDELITY_FINE:
+      return "fine";
+    default:
+      return "standard";
+  }
+}
+
 namespace {
 
 void stats_to_proto(const RunStats& s, v1::RunStats* out) {

@@ -116,6 +116,10 @@ v1::JobSpec spec_from_json_file(const std::string& path);
 v1::Regime regime_to_proto(Regime r);
 // The label of a protobuf regime as regime_name spells it ("dynamic"); "" for UNSPECIFIED.
 std::string regime_label(v1::Regime r);
+// A regime's short name in tables and maps: QS, QDL, D; "?" for UNSPECIFIED.
+std::string short_regime(v1::Regime r);
+// A fidelity's name in tables, JSON and SQL: fast, standard (also an unset one), fine.
+std::string fidelity_key(v1::Fidelity f);
 v1::JobResult result_to_proto(const PowderRunResult& r);
 v1::JobResult result_to_proto(const SceneRunResult& r);
 v1::JobResult result_to_proto(const SlabRunResult& r);

@@ -217,6 +217,20 @@ CREATE VIEW campaign_conditions AS
   GROUP BY campaign, material, porosity, d_min_um, d_max_um, velocity_km_s, fidelity,
            particles_across, particles_along;
 )sql",
+      // v6 -> v7: what the Slurm executor knows of a job's retries, so that a restarted server
+      // keeps bounding them and keeps away from the nodes it failed on: the batch jobs submitted
+      // for its current run, the earlier ones as the failure message names them (a JSON array
+      // of "<slurm id> <state> on <node>"), and the runs per node that ended without a result.
+      R"sql(
+ALTER TABLE jobs ADD COLUMN slurm_submissions INTEGER;
+ALTER TABLE jobs ADD COLUMN slurm_history TEXT;
+CREATE TABLE slurm_node_failures (
+  job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  node TEXT NOT NULL,
+  failures INTEGER NOT NULL,
+  PRIMARY KEY (job_id, node)
+);
+)sql",
   };
   return m;
 }
@@ -360,6 +374,7 @@ class Stmt {
   }
   double real(int c) const { return sqlite3_column_double(st_, c); }
   std::int64_t integer(int c) const { return sqlite3_column_int64(st_, c); }
+  bool is_null(int c) const { return sqlite3_column_type(st_, c) == SQLITE_NULL; }
 
  private:
   void check(int rc) {
@@ -373,17 +388,6 @@ const char* kind_name(const v1::JobSpec& s) {
   if (s.has_scene()) return "scene";
   if (s.slab()) return "slab";
   return "powder";
-}
-
-const char* fidelity_name(v1::Fidelity f) {
-  switch (f) {
-    case v1::FIDELITY_FAST:
-      return "fast";
-    case v1::FIDELITY_FINE:
-      return "fine";
-    default:
-      return "standard";
-  }
 }
 
 std::string material_label(const v1::MaterialRef& m) {
@@ -585,7 +589,7 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
     // SQLite integers are signed 64-bit: seeds above 2^63 read back negative here (the exact
     // seed is always in spec_json).
     ins.bind(15, static_cast<std::int64_t>(spec.seed() == 0 ? 1 : spec.seed()));
-    ins.bind(16, fidelity_name(spec.fidelity()));
+    ins.bind(16, fidelity_key(spec.fidelity()));
   } else {
     for (int i = 8; i <= 16; ++i) ins.bind_null(i);
     if (spec.slab()) ins.bind(11, spec.velocity_km_s());
@@ -851,11 +855,13 @@ bool Store::requeue(const std::string& id, const std::string& message, const std
   std::lock_guard lock(mu_);
   Tx tx(*this);
   if (!transition(id, JobState::kRunning, JobState::kQueued, message, now)) return false;
+  // A run from the queue starts its retries afresh, as the executor's memory of it does.
   Stmt(db_,
        "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL, "
-       "slurm_job_id = NULL WHERE id = ?")
+       "slurm_job_id = NULL, slurm_submissions = NULL, slurm_history = NULL WHERE id = ?")
       .bind(1, id)
       .run();
+  Stmt(db_, "DELETE FROM slurm_node_failures WHERE job_id = ?").bind(1, id).run();
   Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
   tx.commit();
   return true;
@@ -871,6 +877,46 @@ void Store::set_slurm_job_id(const std::string& id, const std::string& slurm_job
       .run();
   add_event(id, JobState::kRunning, "submitted to Slurm as batch job " + slurm_job_id, now);
   tx.commit();
+}
+
+void Store::set_slurm_retries(const std::string& id, const SlurmRetries& r) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  Stmt(db_, "UPDATE jobs SET slurm_submissions = ?, slurm_history = ? WHERE id = ?")
+      .bind(1, static_cast<std::int64_t>(r.submissions))
+      .bind(2, nlohmann::json(r.history).dump())
+      .bind(3, id)
+      .run();
+  Stmt(db_, "DELETE FROM slurm_node_failures WHERE job_id = ?").bind(1, id).run();
+  for (const auto& [node, failures] : r.node_failures) {
+    Stmt(db_, "INSERT INTO slurm_node_failures (job_id, node, failures) VALUES (?, ?, ?)")
+        .bind(1, id)
+        .bind(2, node)
+        .bind(3, static_cast<std::int64_t>(failures))
+        .run();
+  }
+  tx.commit();
+}
+
+std::optional<SlurmRetries> Store::slurm_retries(const std::string& id) {
+  std::lock_guard lock(mu_);
+  SlurmRetries r;
+  {
+    Stmt s(db_, "SELECT slurm_submissions, slurm_history FROM jobs WHERE id = ?");
+    s.bind(1, id);
+    if (!s.step() || s.is_null(0)) return std::nullopt;
+    r.submissions = static_cast<int>(s.integer(0));
+    const std::string h = s.text(1);
+    const nlohmann::json j = nlohmann::json::parse(h.empty() ? "[]" : h, nullptr, false);
+    if (j.is_array()) {
+      for (const auto& e : j)
+        if (e.is_string()) r.history.push_back(e.get<std::string>());
+    }
+  }
+  Stmt s(db_, "SELECT node, failures FROM slurm_node_failures WHERE job_id = ? ORDER BY node");
+  s.bind(1, id);
+  while (s.step()) r.node_failures[s.text(0)] = static_cast<int>(s.integer(1));
+  return r;
 }
 
 void Store::restart_run(const std::string& id, const std::string& message, const std::string& now) {
@@ -905,10 +951,13 @@ std::vector<std::string> Store::requeue_interrupted(const std::string& now) {
   for (const auto& id : ids) {
     transition(id, JobState::kRunning, JobState::kQueued,
                "requeued: the server stopped during the run", now);
-    Stmt(db_, "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL WHERE id = ?")
+    Stmt(db_,
+         "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL, "
+         "slurm_submissions = NULL, slurm_history = NULL WHERE id = ?")
         .bind(1, id)
         .run();
     Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
+    Stmt(db_, "DELETE FROM slurm_node_failures WHERE job_id = ?").bind(1, id).run();
   }
   tx.commit();
   return ids;

@@ -52,6 +52,15 @@ struct JobRecord {
 };
 v1::Job job_to_proto(const JobRecord& r);
 
+// The retries of a job on Slurm: batch jobs submitted for its current run, the earlier ones
+// ("<slurm id> <state> on <node>"), and its runs per node that ended without a result (a node
+// with slurm node-failures-to-exclude of them is excluded from its next batch job).
+struct SlurmRetries {
+  int submissions = 0;
+  std::vector<std::string> history;
+  std::map<std::string, int> node_failures;
+};
+
 struct JobEvent {
   std::string at;
   JobState state;
@@ -98,7 +107,7 @@ class StoreFull : public StoreError {
 
 class Store {
  public:
-  static constexpr int kSchemaVersion = 6;
+  static constexpr int kSchemaVersion = 7;
 
   // Opens (creating if needed) and migrates the database at path. Throws StoreError.
   explicit Store(const std::string& path);
@@ -146,6 +155,10 @@ class Store {
   // The Slurm batch job of a running job, with an event naming it.
   void set_slurm_job_id(const std::string& id, const std::string& slurm_job_id,
                         const std::string& now);
+  // What the Slurm executor knows of a running job's retries (kept across a restart of the
+  // server); a requeue to the queue clears it. nullopt: none recorded.
+  void set_slurm_retries(const std::string& id, const SlurmRetries& r);
+  std::optional<SlurmRetries> slurm_retries(const std::string& id);
   // A running job whose run starts again from the beginning (Slurm requeued its batch job): its
   // progress and frames so far are dropped; it stays running and is counted once.
   void restart_run(const std::string& id, const std::string& message, const std::string& now);

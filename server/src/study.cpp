@@ -94,17 +94,6 @@ std::string regime_key(v1::Regime r) {
   return regime_label(r);  // one spelling with tables, JSON and SQL ("dynamic")
 }
 
-std::string fidelity_key(v1::Fidelity f) {
-  switch (effective_fidelity(f)) {
-    case v1::FIDELITY_FAST:
-      return "fast";
-    case v1::FIDELITY_FINE:
-      return "fine";
-    default:
-      return "standard";
-  }
-}
-
 v1::StudySpec normalise_study(const v1::StudySpec& in) {
   v1::StudySpec s = in;
   if (s.kind() == v1::STUDY_KIND_UNSPECIFIED || !v1::StudyKind_IsValid(s.kind()))

@@ -70,9 +70,8 @@ nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::St
 // The table of each kind.
 std::string study_result_table(const v1::StudySpec& spec, const v1::StudyResult& r);
 
-// The names in the JSON: Regime's protobuf names (REGIME_DYNAMIC, as a run's "regime"), and
-// fast, standard, fine.
+// The names in the JSON: Regime's protobuf names (REGIME_DYNAMIC, as a run's "regime"); the
+// fidelity's is fidelity_key (spec.hpp).
 std::string regime_key(v1::Regime r);
-std::string fidelity_key(v1::Fidelity f);
 
 }  // namespace mesoshock::service

@@ -60,19 +60,6 @@ std::string num(double v, int digits = 4) {
   return b;
 }
 
-std::string short_regime(v1::Regime r) {
-  switch (r) {
-    case v1::REGIME_QUASISTATIC:
-      return "QS";
-    case v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY:
-      return "QDL";
-    case v1::REGIME_DYNAMIC:
-      return "D";
-    default:
-      return "?";
-  }
-}
-
 void ensemble_table(std::ostream& out, const v1::EnsembleSummary& e) {
   out << "fidelity " << fidelity_key(e.fidelity()) << ", porosity " << num(e.porosity()) << ", "
       << num(e.velocity_km_s()) << " km/s: " << e.runs() << " runs, majority "

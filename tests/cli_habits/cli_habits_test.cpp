@@ -207,6 +207,78 @@ TEST_F(CliHabits, LocalRunsAreReadBackByTheirIds) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("none.db")));  // reading creates nothing
 }
 
+// One statement on a database file (the tests' stand-in for another process's run).
+std::string sql_one(const std::string& db_path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(db_path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
+  std::string out;
+  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0))
+    out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return out;
+}
+
+TEST_F(CliHabits, ALocalRunGoesThroughTheJobRunnerAndPlotsByItsId) {
+  // The smallest powder bed (2 x 1 particles, 4 cells per diameter: well under a second).
+  const std::string db = dir.file("local.db");
+  const std::string bed =
+      "run --material ni-alloy-1 --porosity 0.4 --d-min 0.74 --d-max 0.88 --velocity 0.75 "
+      "--particles-across 2 --particles-along 1 --cells-per-diameter 4 --db " +
+      db;
+  const CliRun first = run(bed + " --fields " + dir.file("bed.h5") + " -o json");
+  ASSERT_EQ(first.code, 0) << read_text(err());
+  const std::string id = nlohmann::json::parse(first.out).at("job_id");
+  // The scheduler's record of a run: started once, the pool's event trail, frames stored.
+  EXPECT_EQ(sql_one(db, "SELECT attempts FROM jobs WHERE id = '" + id + "'"), "1");
+  EXPECT_EQ(sql_one(db,
+                    "SELECT group_concat(state, ',') FROM (SELECT state FROM job_events "
+                    "WHERE job_id = '" +
+                        id + "' ORDER BY rowid)"),
+            "queued,running,succeeded");
+  EXPECT_NE(sql_one(db, "SELECT count(*) FROM profile_frames WHERE job_id = '" + id + "'"), "0");
+
+  // plot takes the l-... id: frames from the database, the particle map from its fields file,
+  // so the three figures and no note that the map is missing.
+  const CliRun plot = run("plot " + id + " --db " + db + " --out " + dir.file("fig") + " -o json");
+  ASSERT_EQ(plot.code, 0) << read_text(err());
+  const auto figs = nlohmann::json::parse(plot.out);
+  EXPECT_EQ(figs["id"], id);
+  EXPECT_FALSE(figs.contains("particles_not_drawn")) << plot.out;
+  ASSERT_GE(figs["figures"].size(), 3u);
+  for (const auto& f : figs["figures"])
+    EXPECT_GT(std::filesystem::file_size(f.get<std::string>()), 1000u) << f;
+
+  // Another process's run in flight (its row says running): a second local run on the same
+  // database leaves it alone; a server would requeue it, a local run must not.
+  sql_one(db, "UPDATE jobs SET state = 'running', finished_at = NULL WHERE id = '" + id + "'");
+  const CliRun second = run(bed + " -o json");
+  ASSERT_EQ(second.code, 0) << read_text(err());
+  const std::string id2 = nlohmann::json::parse(second.out).at("job_id");
+  EXPECT_NE(id2, id);  // a run of its own, not the stored result
+  EXPECT_EQ(sql_one(db, "SELECT state FROM jobs WHERE id = '" + id + "'"), "running");
+  // Without a fields file the figures are drawn without the map, and the note says why.
+  const auto bare = nlohmann::json::parse(
+      run("plot " + id2 + " --db " + db + " --out " + dir.file("bare") + " -o json").out);
+  EXPECT_NE(bare.value("particles_not_drawn", "").find("has no fields file"), std::string::npos);
+
+  // A fields file that cannot be written fails the run as it fails a server's job: exit 1, the
+  // row failed with the reason, no result kept.
+  const CliRun bad = run(bed + " --fields " + dir.file("missing/dir/f.h5"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(read_text(err()).find("its fields file could not be written"), std::string::npos);
+  EXPECT_EQ(sql_one(db,
+                    "SELECT count(*) FROM jobs WHERE state = 'failed' AND error LIKE "
+                    "'%fields file could not be written%' AND result_json IS NULL"),
+            "1");
+  // --no-record leaves the local database as it was.
+  const std::string before = sql_one(db, "SELECT count(*) FROM jobs");
+  ASSERT_EQ(run(bed + " --no-record -o json").code, 0);
+  EXPECT_EQ(sql_one(db, "SELECT count(*) FROM jobs"), before);
+}
+
 TEST_F(CliHabits, AMissingDMinIsNamedAsTheFlag) {
   const CliRun r = run("run --material ni-alloy-1 --porosity 0.4 --velocity 0.75 --no-record");
   EXPECT_EQ(r.code, 2);

@@ -14,6 +14,7 @@
 #include <set>
 #include <thread>
 
+#include "job_server_fixture.hpp"
 #include "server_process.hpp"
 #include "temp_dir.hpp"
 #include "test_specs.hpp"
@@ -34,32 +35,8 @@ v1::JobSpec slab_spec(int cells = 200) {
   return s;
 }
 
-// One SQL scalar from the server's database file (read while the server may be running:
-// WAL lets a reader in beside the writer).
-std::string sql(const std::string& db, const std::string& query) {
-  sqlite3* h = nullptr;
-  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(h);
-    return "<open failed>";
-  }
-  sqlite3_busy_timeout(h, 5000);
-  sqlite3_stmt* st = nullptr;
-  std::string out = "<error>";
-  if (sqlite3_prepare_v2(h, query.c_str(), -1, &st, nullptr) == SQLITE_OK) {
-    out = "<none>";
-    if (sqlite3_step(st) == SQLITE_ROW) {
-      const auto* t = sqlite3_column_text(st, 0);
-      out = t ? reinterpret_cast<const char*>(t) : "<null>";
-    }
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(h);
-  return out;
-}
-
-class ServerTest : public ::testing::Test {
+class ServerTest : public JobServerTest {
  protected:
-  TempDir dir;
   std::string data() const { return dir.file("data"); }
   std::string db() const { return dir.file("data/mesoshock.db"); }
   std::string log() const { return dir.file("server.log"); }
@@ -68,47 +45,6 @@ class ServerTest : public ::testing::Test {
     std::vector<std::string> args = {"--data-dir", data(), "--stats-interval", "0"};
     args.insert(args.end(), extra.begin(), extra.end());
     return std::make_unique<ServerProcess>(args, log());
-  }
-
-  static v1::Job submit(v1::Mesoshock::Stub& stub, const v1::JobSpec& spec,
-                        grpc::Status* status = nullptr, const std::string& token = "") {
-    v1::SubmitJobRequest req;
-    *req.mutable_spec() = spec;
-    v1::Job job;
-    auto ctx = context(30, token);
-    const grpc::Status st = stub.SubmitJob(ctx.get(), req, &job);
-    if (status) {
-      *status = st;
-    } else {
-      EXPECT_TRUE(st.ok()) << st.error_message();
-    }
-    return job;
-  }
-
-  static v1::Job get(v1::Mesoshock::Stub& stub, const std::string& id) {
-    v1::GetJobRequest req;
-    req.set_id(id);
-    v1::Job job;
-    auto ctx = context();
-    const grpc::Status st = stub.GetJob(ctx.get(), req, &job);
-    EXPECT_TRUE(st.ok()) << st.error_message();
-    return job;
-  }
-
-  // Polls until the job reaches `state` (or any terminal state when state is unspecified).
-  static v1::Job wait_for(v1::Mesoshock::Stub& stub, const std::string& id, v1::JobState state,
-                          std::chrono::seconds timeout = 120s) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    v1::Job j;
-    while (std::chrono::steady_clock::now() < deadline) {
-      j = get(stub, id);
-      if (j.state() == state) return j;
-      if (state == v1::JOB_STATE_UNSPECIFIED && j.state() >= v1::JOB_STATE_SUCCEEDED) return j;
-      std::this_thread::sleep_for(50ms);
-    }
-    ADD_FAILURE() << "job " << id << " did not reach " << v1::JobState_Name(state) << " (is "
-                  << v1::JobState_Name(j.state()) << ")";
-    return j;
   }
 
   struct Watched {
@@ -193,6 +129,34 @@ TEST_F(ServerTest, SubmitWatchToTheEndAndReadTheResult) {
   EXPECT_EQ(sql(db(), "SELECT state || ' ' || material || ' ' || velocity_km_s FROM jobs"),
             "succeeded stainless-steel 1.0");
   EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM profile_frames"), "10");
+}
+
+// The documented precedence through the binary itself (flag > MESOSHOCK_<KEY> > config file >
+// default; docs/service.md): the file sets workers 3 and paused, the environment workers 2,
+// then a flag workers 1. The start-up log line names what the server runs with.
+TEST_F(ServerTest, FlagBeatsEnvironmentBeatsTheConfigFileInTheBinary) {
+  const std::string conf = dir.file("server.conf");
+  std::ofstream(conf) << "workers = 3\npaused = true\n";
+  auto started_with = [&](std::vector<std::string> extra) {
+    const std::string log_file = dir.file("precedence.log");
+    std::filesystem::remove(log_file);
+    std::vector<std::string> args = {"--data-dir", data(),     "--stats-interval",
+                                     "0",          "--config", conf};
+    args.insert(args.end(), extra.begin(), extra.end());
+    { ServerProcess server(args, log_file); }
+    const std::string log = read_text(log_file);
+    const auto at = log.find("event=queue_loaded");
+    return at == std::string::npos ? log : log.substr(at, log.find('\n', at) - at);
+  };
+  ::setenv("MESOSHOCK_WORKERS", "2", 1);
+  const std::string env_over_file = started_with({});
+  const std::string flag_over_env = started_with({"--workers", "1"});
+  ::unsetenv("MESOSHOCK_WORKERS");
+  EXPECT_NE(env_over_file.find("workers=2 "), std::string::npos) << env_over_file;
+  EXPECT_NE(env_over_file.find("paused=true"), std::string::npos) << env_over_file;  // file
+  EXPECT_NE(flag_over_env.find("workers=1 "), std::string::npos) << flag_over_env;
+  const std::string file_alone = started_with({});
+  EXPECT_NE(file_alone.find("workers=3 "), std::string::npos) << file_alone;
 }
 
 TEST_F(ServerTest, CancelARunningJob) {

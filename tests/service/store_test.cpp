@@ -75,11 +75,11 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // Six migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
-  // job and e_int_per_mass_kj_kg, v4 the Slurm job id, v5 the regime labels, v6 the studies),
-  // so a new file ends at user_version 6.
-  EXPECT_EQ(store.schema_version(), 6);
-  EXPECT_EQ(Store::kSchemaVersion, 6);
+  // Seven migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
+  // job and e_int_per_mass_kj_kg, v4 the Slurm job id, v5 the regime labels, v6 the studies,
+  // v7 the Slurm retries), so a new file ends at user_version 7.
+  EXPECT_EQ(store.schema_version(), 7);
+  EXPECT_EQ(Store::kSchemaVersion, 7);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
@@ -206,6 +206,34 @@ TEST_F(StoreTest, InterruptedJobsGoBackToQueuedWithoutTheirFrames) {
   ASSERT_EQ(ev.size(), 4u);
   EXPECT_EQ(ev[2].state, JobState::kQueued);
   EXPECT_NE(ev[2].message.find("server stopped"), std::string::npos);
+}
+
+TEST_F(StoreTest, SlurmRetriesOutliveTheStoreAndEndWithARequeue) {
+  SlurmRetries r;
+  r.submissions = 2;
+  r.history = {"101 NODE_FAIL on n1", "102 FAILED on n1"};
+  r.node_failures = {{"n1", 2}, {"n2", 1}};
+  {
+    Store store(db);
+    store.insert_job("j", powder_spec(0.5), "h", "t0");
+    EXPECT_FALSE(store.slurm_retries("j"));  // none recorded yet
+    ASSERT_TRUE(store.mark_running("j", "t1"));
+    store.set_slurm_job_id("j", "103", "t2");
+    store.set_slurm_retries("j", r);
+    // Closed here as if the server were killed while batch job 103 runs.
+  }
+  Store store(db);
+  const auto back = store.slurm_retries("j");
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->submissions, 2);
+  EXPECT_EQ(back->history, r.history);  // in order: the failure message names them so
+  EXPECT_EQ(back->node_failures, r.node_failures);
+  EXPECT_EQ(store.get("j")->slurm_job_id, "103");
+  // Back to the queue: its next run starts its retries afresh, as the executor's memory does.
+  ASSERT_TRUE(store.requeue("j", "queued again", "t3"));
+  EXPECT_FALSE(store.slurm_retries("j"));
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM slurm_node_failures"), "0");
 }
 
 TEST_F(StoreTest, CachedJobCopiesTheResultAndFrames) {

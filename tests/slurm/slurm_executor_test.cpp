@@ -3,6 +3,8 @@
 // restarted mid-campaign, slurmd stopped mid-job, and a partition Slurm does not know. One
 // process (one cluster) for all of them: the cluster takes seconds to start and its ports are
 // fixed.
+#include "slurm_executor.hpp"
+
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -12,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "job_server_fixture.hpp"
 #include "server_process.hpp"
 #include "slurm_cluster.hpp"
 #include "temp_dir.hpp"
@@ -54,52 +57,35 @@ v1::JobSpec long_powder(std::uint64_t seed = 1) {
   return s;
 }
 
-std::string sql(const std::string& db, const std::string& query) {
-  sqlite3* h = nullptr;
-  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(h);
-    return "<open failed>";
-  }
-  sqlite3_busy_timeout(h, 5000);
-  sqlite3_stmt* st = nullptr;
-  std::string out = "<error>";
-  if (sqlite3_prepare_v2(h, query.c_str(), -1, &st, nullptr) == SQLITE_OK) {
-    out = "<none>";
-    if (sqlite3_step(st) == SQLITE_ROW) {
-      const auto* t = sqlite3_column_text(st, 0);
-      out = t ? reinterpret_cast<const char*>(t) : "<null>";
-    }
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(h);
-  return out;
-}
-
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
   return s;
 }
 
-class SlurmExecutorTest : public ::testing::Test {
+class SlurmExecutorTest : public JobServerTest {
  protected:
   void SetUp() override {
     if (!g_cluster) GTEST_SKIP() << SlurmCluster::unavailable();
   }
 
-  TempDir dir;
   std::string data(const std::string& name = "slurm") const { return dir.file(name); }
   std::string db(const std::string& name = "slurm") const {
     return dir.file(name + "/mesoshock.db");
   }
 
   std::unique_ptr<ServerProcess> start_slurm_server(const std::string& partition = "debug",
-                                                    const std::string& name = "slurm") {
-    return std::make_unique<ServerProcess>(
-        std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(kSlurmServerPort),
-                                 "--data-dir", data(name), "--stats-interval", "0", "--executor",
-                                 "slurm", "--slurm-partition", partition, "--slurm-poll-min", "0.5",
-                                 "--slurm-poll-max", "2"},
-        dir.file(name + ".log"));
+                                                    const std::string& name = "slurm",
+                                                    const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args{
+        "--listen",          "127.0.0.1:" + std::to_string(kSlurmServerPort),
+        "--data-dir",        data(name),
+        "--stats-interval",  "0",
+        "--executor",        "slurm",
+        "--slurm-partition", partition,
+        "--slurm-poll-min",  "0.5",
+        "--slurm-poll-max",  "2"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return std::make_unique<ServerProcess>(args, dir.file(name + ".log"));
   }
   std::unique_ptr<ServerProcess> start_local_server() {
     return std::make_unique<ServerProcess>(
@@ -109,39 +95,6 @@ class SlurmExecutorTest : public ::testing::Test {
         dir.file("local.log"));
   }
 
-  static v1::Job submit(v1::Mesoshock::Stub& stub, const v1::JobSpec& spec) {
-    v1::SubmitJobRequest req;
-    *req.mutable_spec() = spec;
-    v1::Job job;
-    auto ctx = context();
-    const grpc::Status st = stub.SubmitJob(ctx.get(), req, &job);
-    EXPECT_TRUE(st.ok()) << st.error_message();
-    return job;
-  }
-  static v1::Job get(v1::Mesoshock::Stub& stub, const std::string& id) {
-    v1::GetJobRequest req;
-    req.set_id(id);
-    v1::Job job;
-    auto ctx = context();
-    const grpc::Status st = stub.GetJob(ctx.get(), req, &job);
-    EXPECT_TRUE(st.ok()) << st.error_message();
-    return job;
-  }
-  // Polls until the job is in a terminal state (or `until` says so).
-  template <class Pred>
-  static v1::Job wait_job(v1::Mesoshock::Stub& stub, const std::string& id, Pred until,
-                          std::chrono::seconds timeout = 120s) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    v1::Job j;
-    while (std::chrono::steady_clock::now() < deadline) {
-      j = get(stub, id);
-      if (until(j)) return j;
-      std::this_thread::sleep_for(100ms);
-    }
-    ADD_FAILURE() << "job " << id << " did not get there in time (is "
-                  << v1::JobState_Name(j.state()) << ")";
-    return j;
-  }
   static v1::Job wait_end(v1::Mesoshock::Stub& stub, const std::string& id,
                           std::chrono::seconds timeout = 120s) {
     return wait_job(
@@ -153,17 +106,6 @@ class SlurmExecutorTest : public ::testing::Test {
       return (j.state() == v1::JOB_STATE_RUNNING && j.progress().steps() > 0) ||
              j.state() >= v1::JOB_STATE_SUCCEEDED;
     });
-  }
-  static std::vector<v1::ProfileFrame> profiles(v1::Mesoshock::Stub& stub, const std::string& id) {
-    v1::GetProfilesRequest req;
-    req.set_id(id);
-    auto ctx = context();
-    auto reader = stub.GetProfiles(ctx.get(), req);
-    std::vector<v1::ProfileFrame> out;
-    v1::ProfileFrame f;
-    while (reader->Read(&f)) out.push_back(f);
-    EXPECT_TRUE(reader->Finish().ok());
-    return out;
   }
   // The result without what depends on where and how fast it ran.
   static v1::JobResult physics(v1::JobResult r) {
@@ -347,6 +289,62 @@ TEST_F(SlurmExecutorTest, AServerKilledMidCampaignLosesNothingAndSubmitsNothingT
   EXPECT_EQ(added.size(), static_cast<size_t>(kJobs));
   EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM jobs WHERE state = 'succeeded'"),
             std::to_string(kJobs));
+}
+
+// A batch job whose worker is killed ends FAILED without a result, and the job is submitted
+// again; with at most one retry, the second such end fails it. The server is SIGKILLed
+// between the two: the restarted one must still count the first batch job (and its node), or
+// it would submit a third.
+TEST_F(SlurmExecutorTest, ARestartedServerKeepsTheRetriesAndTheNodesFailedOn) {
+  const std::vector<std::string> one_retry{"--slurm-max-retries", "1"};
+  std::string id, first;
+  {
+    auto server = start_slurm_server("debug", "slurm", one_retry);
+    auto stub = server->stub();
+    id = submit(*stub, long_powder(7)).id();
+    first = wait_running(*stub, id).slurm_job_id();
+    ASSERT_FALSE(first.empty());
+    // A poll of squeue (every 2 s at most) has seen it RUNNING on its node by then.
+    std::this_thread::sleep_for(3s);
+    // SIGKILL to the batch step, which is the worker (job.sh execs it): no result, no error.
+    ASSERT_EQ(shell("scancel --batch --signal=KILL " + first).code, 0);
+    const v1::Job again = wait_job(*stub, id, [&](const v1::Job& j) {
+      return (!j.slurm_job_id().empty() && j.slurm_job_id() != first) ||
+             j.state() >= v1::JOB_STATE_SUCCEEDED;
+    });
+    ASSERT_EQ(again.state(), v1::JOB_STATE_RUNNING) << again.error();
+    server->signal(SIGKILL);
+    EXPECT_EQ(server->wait(), 128 + SIGKILL);
+  }
+  // What the restarted server reads back: two batch jobs, the first failed on the one node.
+  EXPECT_EQ(sql(db(), "SELECT slurm_submissions FROM jobs WHERE id = '" + id + "'"), "2");
+  EXPECT_EQ(sql(db(), "SELECT node || ':' || failures FROM slurm_node_failures WHERE job_id = '" +
+                          id + "'"),
+            "localhost:1");
+  auto server = start_slurm_server("debug", "slurm", one_retry);
+  auto stub = server->stub();
+  const v1::Job running = wait_running(*stub, id);
+  ASSERT_EQ(running.state(), v1::JOB_STATE_RUNNING) << running.error();
+  const std::string second = running.slurm_job_id();
+  ASSERT_NE(second, first);
+  std::this_thread::sleep_for(3s);
+  ASSERT_EQ(shell("scancel --batch --signal=KILL " + second).code, 0);
+  const v1::Job done = wait_end(*stub, id);
+  ASSERT_EQ(done.state(), v1::JOB_STATE_FAILED);
+  // Both batch jobs named, in order, and no third submitted.
+  EXPECT_NE(done.error().find("no result after 2 batch jobs (" + first), std::string::npos)
+      << done.error();
+  EXPECT_NE(done.error().find(second), std::string::npos) << done.error();
+  EXPECT_EQ(batch_jobs_by_name()["ms-" + id], 2);
+}
+
+// The test cluster keeps no accounting (no slurmdbd, as many small clusters): sacct refuses in
+// the words the server reads as "no accounting here", so it falls back to scontrol show job
+// and does not ask sacct again.
+TEST_F(SlurmExecutorTest, WithoutAccountingSacctSaysSoInTheWordsTheServerReads) {
+  const ShellResult r = shell("sacct -n -P -X -o JobID");
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_TRUE(service::sacct_accounting_absent(r.out)) << r.out;
 }
 
 // slurmd stopped while a job runs and started again: the job ends (succeeded, or failed with

@@ -108,5 +108,35 @@ TEST(SlurmFilesTest, UnreachableControllerIsToldFromARefusal) {
       "combination specified"));
 }
 
+// sacct -n -P -X -j ID -o JobID,State,ExitCode,NodeList,Reason as Slurm 22.05 prints it: the
+// line of the id asked for (an array's task by its own id), the first word of the state, the
+// exit code as exit:signal; placeholders are no node and no reason.
+TEST(SlurmFilesTest, SacctGivesTheFinalStateExitCodeAndNode) {
+  const std::string out =
+      "4100|OUT_OF_MEMORY|0:125|node7|None\n"
+      "4101_3|CANCELLED by 0|0:15|node2|None\n"
+      "4102|NODE_FAIL|1:0|node[1-2]|NodeDown\n"
+      "4103|PENDING|0:0|None assigned|Priority\n";
+  const auto oom = parse_sacct(out, "4100");
+  ASSERT_TRUE(oom);
+  EXPECT_EQ(oom->state, "OUT_OF_MEMORY");
+  EXPECT_EQ(oom->exit_code, "0:125");
+  EXPECT_EQ(oom->node, "node7");
+  EXPECT_EQ(oom->reason, "");
+  const auto task = parse_sacct(out, "4101_3");
+  ASSERT_TRUE(task);
+  EXPECT_EQ(task->state, "CANCELLED");
+  const auto fail = parse_sacct(out, "4102");
+  ASSERT_TRUE(fail);
+  EXPECT_EQ(fail->state, "NODE_FAIL");
+  EXPECT_EQ(fail->reason, "NodeDown");
+  EXPECT_EQ(parse_sacct(out, "4103")->node, "");
+  EXPECT_FALSE(parse_sacct(out, "41"));  // a prefix of an id is not that id
+  EXPECT_FALSE(parse_sacct("", "4100"));
+  // The words of a cluster without slurmdbd (checked against the real one in slurm_executor_test).
+  EXPECT_TRUE(sacct_accounting_absent("sacct: error: Slurm accounting storage is disabled"));
+  EXPECT_FALSE(sacct_accounting_absent("sacct: error: Problem talking to the database"));
+}
+
 }  // namespace
 }  // namespace mesoshock::service

@@ -154,10 +154,6 @@ CellLabels cell_labels(const Jobs& cell) {
   return c;
 }
 
-std::string regime_short(Regime r) {
-  return r == Regime::kQuasistatic ? "QS" : r == Regime::kDynamic ? "D" : "QDL";
-}
-
 v1::Fidelity parse_fidelity(const std::string& f) {
   if (f == "fast") return v1::FIDELITY_FAST;
   if (f == "standard") return v1::FIDELITY_STANDARD;
@@ -262,16 +258,7 @@ std::string regime_abbrev(const v1::Job& job) {
   if (job.state() == v1::JOB_STATE_FAILED || job.state() == v1::JOB_STATE_CANCELLED)
     return "FAILED";
   if (job.state() != v1::JOB_STATE_SUCCEEDED) return "...";
-  switch (job.result().regime()) {
-    case v1::REGIME_QUASISTATIC:
-      return "QS";
-    case v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY:
-      return "QDL";
-    case v1::REGIME_DYNAMIC:
-      return "D";
-    default:
-      return "?";
-  }
+  return service::short_regime(job.result().regime());
 }
 
 bool finished(v1::JobState s) {
@@ -319,7 +306,7 @@ void print_tables(std::ostream& out, const Campaign& c, const std::vector<Materi
               if (j->job.state() == v1::JOB_STATE_SUCCEEDED)
                 pst.push_back(j->job.result().p_st_gpa());
             if (cl.runs > 0)
-              cell = regime_short(cl.labels.majority) + " " +
+              cell = service::short_regime(service::regime_to_proto(cl.labels.majority)) + " " +
                      std::to_string(
                          static_cast<int>(std::lround(cl.labels.majority_share * cl.runs))) +
                      "/" + std::to_string(cl.runs) + " " + format_number(study::median(pst), 3);

@@ -1,5 +1,5 @@
-// mesoshock plot: figures of a remote job.
-//   mesoshock plot ID [--server ADDR] [--out PREFIX] [-o table|json]
+// mesoshock plot: figures of a job, a server's or a local run's.
+//   mesoshock plot ID [--server ADDR | --db PATH] [--out PREFIX] [-o table|json]
 //   mesoshock plot --chart FILE.json --out FILE.png [--width PX] [--height PX]
 // Writes the figures of mesoshock/figures.hpp (PREFIX_compaction.png: the particle map beside
 // the energy profiles, as Fig. 5; PREFIX_density_pressure.png, Fig. 4; PREFIX_spin.png,
@@ -9,6 +9,7 @@
 // fields, still gets its profiles drawn, with a note. With --chart, a chart described in JSON
 // (mesoshock/figures.hpp, chart_from_json; {"panels": [...]} for several side by side) is drawn
 // locally: scripts draw their figures with the same library and font as the CLI.
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -19,7 +20,9 @@
 
 #include "commands.hpp"
 #include "figure_context.hpp"
+#include "local_jobs.hpp"
 #include "mesoshock/figures.hpp"
+#include "mesoshock/output.hpp"
 #include "mesoshock/run.hpp"
 #include "particle_map.hpp"
 #include "remote/command_support.hpp"
@@ -37,6 +40,7 @@ struct PlotOptions {
   int width = 1000, height = 700;
   std::string prefix;
   std::string output = "table";
+  std::string db;  // local runs (l-...)
   ConnectionFlags conn;
 };
 
@@ -114,40 +118,77 @@ int chart_command(const PlotOptions& o) {
   return kExitOk;
 }
 
-int plot_command(const PlotOptions& o) {
+// What the figures are drawn from: the job, its profile frames and, when there is one, its
+// particle map (else why not).
+struct PlotSource {
+  v1::Job job;
+  std::vector<v1::ProfileFrame> frames;
+  std::optional<FieldSnapshot> fields;
+  std::string why;
+};
+
+PlotSource remote_source(const PlotOptions& o) {
+  PlotSource src;
   auto conn = connect(o.conn);
-  const v1::Job job = get_job(*conn, o.id);
+  src.job = get_job(*conn, o.id);
   v1::GetProfilesRequest preq;
   preq.set_id(o.id);
   auto ctx = conn->context(120);
   auto reader = conn->stub().GetProfiles(ctx.get(), preq);
-  std::vector<v1::ProfileFrame> frames;
   v1::ProfileFrame f;
-  while (reader->Read(&f)) frames.push_back(f);
+  while (reader->Read(&f)) src.frames.push_back(f);
   conn->check(reader->Finish(), "profiles " + o.id);
-  if (frames.empty()) {
-    throw RemoteError(kExitJobFailed, "job " + o.id + " (" + state_text(job.state()) +
+  if (!src.frames.empty()) {
+    if (const auto map = fetch_particle_map(*conn, src.job, &src.why))
+      src.fields = service::particle_map_from_proto(*map);
+  }
+  return src;
+}
+
+// A local run (l-...): the job and its frames from the local database, the particle map from
+// its fields file (mesoshock run --fields), read here as the server reads its own.
+PlotSource local_source(const PlotOptions& o) {
+  PlotSource src;
+  src.job = local_job(o.id, o.db);
+  src.frames = local_frames(o.id, o.db);
+  const std::string& h5 = src.job.result().hdf5_path();
+  std::error_code ec;
+  if (src.job.state() != v1::JOB_STATE_SUCCEEDED || h5.empty()) {
+    src.why =
+        "local run " + o.id + " has no fields file (mesoshock run --fields FILE.h5 writes one)";
+  } else if (!std::filesystem::is_regular_file(h5, ec)) {
+    src.why = "local run " + o.id + ": its fields file " + h5 + " is no longer there";
+  } else {
+    try {
+      src.fields = service::particle_map_from_proto(
+          service::particle_map_to_proto(o.id, read_hdf5_last_fields(h5, {"material"})));
+    } catch (const std::runtime_error& e) {
+      src.why = "local run " + o.id + ": " + h5 + ": " + e.what();
+    }
+  }
+  return src;
+}
+
+int plot_command(const PlotOptions& o) {
+  const PlotSource src = is_local_job_id(o.id) ? local_source(o) : remote_source(o);
+  if (src.frames.empty()) {
+    throw RemoteError(kExitJobFailed, "job " + o.id + " (" + state_text(src.job.state()) +
                                           ") has no profile frames yet");
   }
-  const FigureContext fig = service::figure_context(job.spec());
+  const FigureContext fig = service::figure_context(src.job.spec());
   std::vector<ProfileFrame> engine_frames;
-  for (const auto& pf : frames) engine_frames.push_back(frame_from_proto(pf, fig.rho_solid));
+  for (const auto& pf : src.frames) engine_frames.push_back(frame_from_proto(pf, fig.rho_solid));
   const std::string prefix = o.prefix.empty() ? "./" + o.id : o.prefix;
 
-  std::string why;
-  std::optional<FieldSnapshot> fields;
-  if (const auto map = fetch_particle_map(*conn, job, &why))
-    fields = service::particle_map_from_proto(*map);
-  else
-    std::cerr << "mesoshock: particle map not drawn: " << why << "\n";
+  if (!src.fields) std::cerr << "mesoshock: particle map not drawn: " << src.why << "\n";
   const std::vector<std::string> paths =
-      write_run_figures(prefix, fields ? &*fields : nullptr, engine_frames, fig);
+      write_run_figures(prefix, src.fields ? &*src.fields : nullptr, engine_frames, fig);
 
   if (o.output == "json") {
     nlohmann::ordered_json j;
     j["id"] = o.id;
     j["figures"] = paths;
-    if (!fields) j["particles_not_drawn"] = why;
+    if (!src.fields) j["particles_not_drawn"] = src.why;
     std::cout << j.dump() << "\n";
   } else {
     for (const std::string& p : paths) std::cout << p << "\n";
@@ -161,9 +202,10 @@ void add_plot_command(CLI::App& app, CliContext& ctx) {
   auto o = std::make_shared<PlotOptions>();
   auto* sub = app.add_subcommand(
       "plot",
-      "write a remote job's figures: PREFIX_compaction.png (particle map and energy profiles, "
+      "write a job's figures (a server's job, or a local run's l-... id): PREFIX_compaction.png "
+      "(particle map and energy profiles, "
       "Fig. 5), PREFIX_density_pressure.png (Fig. 4), PREFIX_spin.png (Fig. 15)");
-  auto* id = sub->add_option("id", o->id, "job id");
+  auto* id = sub->add_option("id", o->id, "job id (l-...: a local run of mesoshock run)");
   auto* chart = sub->add_option("--chart", o->chart,
                                 "draw the chart described in this JSON file (no job) to --out")
                     ->check(CLI::ExistingFile);
@@ -176,6 +218,9 @@ void add_plot_command(CLI::App& app, CliContext& ctx) {
   sub->add_option("-o,--output", o->output,
                   "output format: table (default; the paths, one a line) or json")
       ->check(CLI::IsMember({"table", "json"}));
+  sub->add_option("--db", o->db,
+                  "local database of l-... ids (default $MESOSHOCK_LOCAL_DB or "
+                  "~/.local/share/mesoshock/local.db)");
   add_connection_flags(sub, o->conn);
   sub->callback([o, &ctx] {
     run_guarded(ctx, [&] {

@@ -1,22 +1,28 @@
-// mesoshock run: one scene, locally and in-process, recorded in a local SQLite database with
-// the server's schema (so local and remote results are queried the same way).
+// mesoshock run: one scene, locally and in-process, through the server's scheduler and job
+// runner on a local SQLite database with the server's schema (so local and remote results are
+// recorded and queried the same way).
 //   mesoshock run [FILE.json] [--scene FILE.json] [scene flags] [-o|--output table|json]
 //                 [--profiles FILE.csv] [--fields FILE.h5] [--png PREFIX] [--db PATH]
 //                 [--no-record] [--label K=V]...
 // FILE.json / --scene is a JobSpec in the protobuf JSON mapping (a powder spec, a general
 // scene under "scene", or a slab); flags override the file.
+#include <stdlib.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
+#include <optional>
 #include <string>
 
 #include "commands.hpp"
 #include "figure_context.hpp"
 #include "hdf5_provenance.hpp"
+#include "job_runner.hpp"
 #include "local_jobs.hpp"
 #include "log.hpp"
 #include "mesoshock/figures.hpp"
@@ -24,8 +30,8 @@
 #include "mesoshock/output.hpp"
 #include "mesoshock/results_revision.hpp"
 #include "mesoshock/run.hpp"
-#include "mesoshock/units.hpp"
 #include "output_flag.hpp"
+#include "queue.hpp"
 #include "remote/connection.hpp"
 #include "remote/format.hpp"
 #include "remote/scene_flags.hpp"
@@ -36,7 +42,6 @@ namespace mesoshock::cli {
 namespace {
 
 namespace fs = std::filesystem;
-namespace u = mesoshock::units;
 
 struct RunOptions {
   remote::SceneFlags scene;
@@ -50,13 +55,14 @@ struct RunOptions {
   std::vector<std::string> labels;
 };
 
-// Progress on stderr when it is a terminal; frames are kept by the engine.
-class TerminalProgress : public RunObserver {
+// Progress on stderr when it is a terminal.
+class TerminalProgress {
  public:
   explicit TerminalProgress(bool enabled) : enabled_(enabled) {}
-  void on_progress(const Progress& p) override {
-    if (!enabled_) return;
-    std::fprintf(stderr, "\r%s", remote::progress_bar(service::progress_to_proto(p)).c_str());
+  void show(const v1::Progress& p) {
+    if (!enabled_ || p.steps() == 0 || p.steps() == shown_steps_) return;
+    shown_steps_ = p.steps();
+    std::fprintf(stderr, "\r%s", remote::progress_bar(p).c_str());
     std::fflush(stderr);
   }
   void finish() {
@@ -65,38 +71,54 @@ class TerminalProgress : public RunObserver {
 
  private:
   bool enabled_;
+  std::int64_t shown_steps_ = 0;
 };
 
-void print_powder_table(const PowderRunResult& r) {
-  auto row = [](const char* k, double v, const char* unit) {
-    std::printf("%-22s %12s %s\n", k, remote::format_number(v).c_str(), unit);
+// The powder table from the engine's JSON of the result (result_to_json: user units).
+void print_powder_table(const nlohmann::json& r) {
+  auto row = [](const char* k, const nlohmann::json& v, const char* unit) {
+    std::printf("%-22s %12s %s\n", k, remote::format_number(v.get<double>()).c_str(), unit);
   };
-  std::printf("%-22s %12s\n", "regime", regime_name(r.regime).c_str());
-  row("rho_final", u::kg_m3_to_g_cc(r.rho_final), "g/cm^3");
-  row("p_st", u::pa_to_gpa(r.p_st), "GPa (eq 38)");
-  row("p_cal", u::pa_to_gpa(r.p_cal), "GPa");
-  row("e_int", u::j_kg_to_kj_kg(r.e_int), "kJ/kg of solid at rho_s (the tables' measure)");
-  row("e_int per mass", u::j_kg_to_kj_kg(r.e_int_per_mass), "kJ/kg");
-  row("e_mkin (peak)", u::j_kg_to_kj_kg(r.e_mkin), "kJ/kg");
-  row("e_d (Carroll-Holt)", u::j_kg_to_kj_kg(r.e_d), "kJ/kg");
-  row("shock_width/d", r.shock_width_over_d, "");
-  row("achieved_porosity", r.achieved_porosity, "");
-  row("cells/diameter", r.cells_per_diameter, "(mesh as built: e_mkin depends on it)");
-  row("front speed", u::m_s_to_km_s(r.us), "km/s");
-  row("wall", r.stats.wall_s, "s");
-  row("cell updates/s", r.stats.cell_updates_per_s, "");
-  row("mass_error", r.stats.mass_error, "");
-  row("energy_error", r.stats.energy_error, "");
+  const nlohmann::json& stats = r.at("stats");
+  std::printf("%-22s %12s\n", "regime", r.at("regime").get<std::string>().c_str());
+  row("rho_final", r.at("rho_final_g_cc"), "g/cm^3");
+  row("p_st", r.at("p_st_gpa"), "GPa (eq 38)");
+  row("p_cal", r.at("p_cal_gpa"), "GPa");
+  row("e_int", r.at("e_int_kj_kg"), "kJ/kg of solid at rho_s (the tables' measure)");
+  row("e_int per mass", r.at("e_int_per_mass_kj_kg"), "kJ/kg");
+  row("e_mkin (peak)", r.at("e_mkin_kj_kg"), "kJ/kg");
+  row("e_d (Carroll-Holt)", r.at("e_d_kj_kg"), "kJ/kg");
+  row("shock_width/d", r.at("shock_width_over_d"), "");
+  row("achieved_porosity", r.at("achieved_porosity"), "");
+  row("cells/diameter", r.at("cells_per_diameter"), "(mesh as built: e_mkin depends on it)");
+  row("front speed", r.at("us_km_s"), "km/s");
+  row("wall", stats.at("wall_s"), "s");
+  row("cell updates/s", stats.at("cell_updates_per_s"), "");
+  row("mass_error", stats.at("mass_error"), "");
+  row("energy_error", stats.at("energy_error"), "");
   std::printf("%-22s %12d\n", "results_revision", kResultsRevision);
 }
 
+// The profiles CSV and the figures of the run (the fields file is the job runner's).
 void write_outputs(const RunOptions& o, const v1::JobSpec& spec, const service::EngineJob& job,
-                   const std::vector<ProfileFrame>& frames, const FieldSnapshot& fields,
-                   double rho_solid, double mean_diameter,
-                   const std::vector<FieldSnapshot>& earlier = {}) {
+                   const service::EngineRunOutput& run) {
+  double rho_solid = 1.0;
+  double mean_diameter = 0;
+  switch (job.kind) {
+    case service::EngineJob::Kind::kPowder:
+      rho_solid = run.rho_solid;
+      mean_diameter = run.mean_diameter;
+      break;
+    case service::EngineJob::Kind::kScene:
+      rho_solid = service::frame_density(job);
+      break;
+    case service::EngineJob::Kind::kSlab:
+      rho_solid = job.slab.material.rho0;
+      break;
+  }
   if (!o.profiles_csv.empty()) {
     std::vector<v1::ProfileFrame> pf;
-    for (const auto& f : frames) pf.push_back(service::frame_to_proto(f, rho_solid));
+    for (const auto& f : run.frames) pf.push_back(service::frame_to_proto(f, rho_solid));
     const std::string tmp = o.profiles_csv + ".tmp";
     {
       std::ofstream out(tmp);
@@ -105,17 +127,31 @@ void write_outputs(const RunOptions& o, const v1::JobSpec& spec, const service::
     }
     fs::rename(tmp, o.profiles_csv);
   }
-  if (!o.fields_h5.empty()) {
-    std::vector<FieldSnapshot> series = earlier;  // the time series asked for, then the end
-    series.push_back(fields);
-    write_hdf5(o.fields_h5, series, frames, service::hdf5_provenance(spec, job));
-  }
-  if (!o.png_prefix.empty()) {
+  if (!o.png_prefix.empty() && !run.snapshots.empty()) {
     FigureContext fig = service::figure_context(spec, mean_diameter);
     if (rho_solid > 0) fig.rho_solid = rho_solid;
-    write_run_figures(o.png_prefix, &fields, frames, fig);
+    write_run_figures(o.png_prefix, &run.snapshots.back(), run.frames, fig);
   }
 }
+
+// A directory of its own for a run that is not recorded (--no-record): its database lives
+// there for the run only.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string templ = (fs::temp_directory_path() / "mesoshock-run-XXXXXX").string();
+    if (!::mkdtemp(templ.data())) throw std::runtime_error("cannot create a temporary directory");
+    path_ = templ;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
 
 int run_command(RunOptions& o) {
   const std::string file = !o.scene_file.empty() ? o.scene_file : o.positional_spec;
@@ -135,91 +171,86 @@ int run_command(RunOptions& o) {
     std::cerr << "mesoshock: " << e.what() << "\n";
     return remote::kExitBadInput;
   }
+  // A local run is a run: its printed wall time, the engine's own keys of its JSON and its
+  // files are those of this run, so an identical stored result does not answer it.
+  spec.set_fresh(true);
 
-  std::unique_ptr<service::Store> store;
-  std::string id;
-  if (!o.no_record) {
-    const std::string db = o.db.empty() ? default_local_db() : o.db;
+  // The run goes through the server's scheduler and job runner, on the local database (or, not
+  // recorded, on one of its own for the run's time): the same record of the run, the same
+  // failures (an engine error, a fields file that cannot be written, a full disk).
+  std::unique_ptr<ScratchDir> scratch;
+  std::string db;
+  if (o.no_record) {
+    scratch = std::make_unique<ScratchDir>();
+    db = (scratch->path() / "run.db").string();
+  } else {
+    db = o.db.empty() ? default_local_db() : o.db;
     fs::create_directories(fs::path(db).parent_path().empty() ? fs::path(".")
                                                               : fs::path(db).parent_path());
-    store = std::make_unique<service::Store>(db);
-    id = new_local_job_id();
-    store->insert_job(id, spec, service::spec_hash(spec), service::now_iso());
-    store->mark_running(id, service::now_iso());
   }
+  service::set_log_enabled(false);  // the scheduler's log is the server's; the CLI prints its own
+  service::Store store(db);
+  service::SchedulerOptions so;
+  so.workers = 1;
+  so.data_dir = fs::path(db).parent_path().empty() ? "." : fs::path(db).parent_path().string();
+  so.adopt_stored_jobs = false;
+  so.id_prefix = "l-";
+  so.write_hdf5 = !o.fields_h5.empty();
+  // Absolute, so that the record finds the file from any directory.
+  const std::string h5 = o.fields_h5.empty() ? "" : fs::absolute(o.fields_h5).string();
+  so.fields_path = [h5](const std::string&) { return h5; };
+  std::mutex output_mu;
+  std::optional<service::EngineRunOutput> output;
+  so.on_run_output = [&](const std::string&, service::EngineRunOutput&& run) {
+    std::lock_guard lock(output_mu);
+    output = std::move(run);
+  };
+  service::Scheduler scheduler(store, so);
+  scheduler.start();
+  const std::string id = scheduler.submit(spec).id;
 
   TerminalProgress progress(isatty(STDERR_FILENO) && o.output != "json");
-  nlohmann::json out;
-  v1::JobResult proto;
-  std::vector<ProfileFrame> frames;
-  try {
-    switch (job.kind) {
-      case service::EngineJob::Kind::kPowder: {
-        PowderRunResult r = run_powder(job.powder, &progress, nullptr);
-        progress.finish();
-        out = result_to_json(r);
-        proto = service::result_to_proto(r);
-        write_outputs(o, spec, job, r.frames, r.final_fields, r.rho_solid, r.mean_diameter,
-                      r.snapshots);
-        if (o.output != "json") print_powder_table(r);
-        frames = std::move(r.frames);
-        break;
-      }
-      case service::EngineJob::Kind::kScene: {
-        SceneRunResult r = run_scene(job.scene, &progress, nullptr);
-        progress.finish();
-        out = scene_result_to_json(r);
-        proto = service::result_to_proto(r);
-        write_outputs(o, spec, job, r.frames, r.final_fields,
-                      job.rho_solid > 0 ? job.rho_solid : 1.0, 0);
-        frames = std::move(r.frames);
-        break;
-      }
-      case service::EngineJob::Kind::kSlab: {
-        SlabRunOptions slab_options;
-        slab_options.transits = job.slab.transits;
-        SlabRunResult r = run_slab(job.slab.material, job.slab.velocity, job.slab.cells,
-                                   slab_options, &progress, nullptr);
-        progress.finish();
-        // us_km_s is the main shock: the plastic wave of a material with strength (the
-        // elastic wave only when the drive stays below the elastic limit).
-        out = {{"p_cal_gpa", u::pa_to_gpa(r.p_cal)},
-               {"us_km_s", u::m_s_to_km_s(r.us)},
-               {"us_elastic_km_s", u::m_s_to_km_s(r.us_elastic)},
-               {"us_plastic_km_s", u::m_s_to_km_s(r.us_plastic)},
-               {"hel_gpa", u::pa_to_gpa(r.hel)},
-               {"plateau_noise", r.plateau_noise},
-               {"stats", stats_to_json(r.run.stats)},
-               {"field_summary", field_summary_to_json(r.run.field_summary)}};
-        proto = service::result_to_proto(r);
-        write_outputs(o, spec, job, r.run.frames, r.run.final_fields, job.slab.material.rho0, 0);
-        frames = std::move(r.run.frames);
-        break;
-      }
+  std::optional<service::JobRecord> rec;
+  std::uint64_t seen = 0;
+  auto last_check = std::chrono::steady_clock::time_point{};
+  for (;;) {
+    seen = scheduler.wait_change(id, seen, std::chrono::milliseconds(200));
+    if (auto p = scheduler.live_progress(id)) progress.show(*p);
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_check < std::chrono::milliseconds(200)) continue;
+    last_check = now;
+    rec = store.get(id);
+    if (!rec || service::is_terminal(rec->state)) break;
+    if (auto why = scheduler.out_of_space()) {
+      progress.finish();
+      scheduler.shutdown(service::ShutdownMode::kRequeue);
+      std::cerr << "mesoshock: run failed: " << *why << "\n";
+      return remote::kExitJobFailed;
     }
+  }
+  scheduler.shutdown(service::ShutdownMode::kFinish);
+  progress.finish();
+  if (!rec || rec->state != service::JobState::kSucceeded || !output) {
+    std::cerr << "mesoshock: run failed: " << (rec ? rec->error : "the run was not recorded")
+              << "\n";
+    return remote::kExitJobFailed;
+  }
+  try {
+    write_outputs(o, spec, job, *output);
   } catch (const std::exception& e) {
-    progress.finish();
-    if (store) store->finish_failed(id, e.what(), service::now_iso());
     std::cerr << "mesoshock: run failed: " << e.what() << "\n";
     return remote::kExitJobFailed;
   }
+  nlohmann::json out = std::move(output->engine_json);
+  if (o.output != "json" && job.kind == service::EngineJob::Kind::kPowder) print_powder_table(out);
   out["results_revision"] = kResultsRevision;
   // Scenes and slabs have no table of their own: their result is printed as indented JSON.
   if (o.output != "json" && job.kind != service::EngineJob::Kind::kPowder)
     std::cout << out.dump(2) << "\n";
-  if (store) {
-    int seq = 0;
-    for (const auto& f : frames)
-      store->add_frame(id, seq++,
-                       service::frame_to_proto(f, job.rho_solid > 0 ? job.rho_solid : 1.0));
-    // Absolute, so that the record finds the file from any directory.
-    const std::string h5 = o.fields_h5.empty() ? "" : fs::absolute(o.fields_h5).string();
-    store->finish_succeeded(id, proto, h5, service::now_iso());
-    out["job_id"] = id;
-  }
+  if (!o.no_record) out["job_id"] = id;
   if (o.output == "json")
     std::cout << out.dump() << "\n";
-  else if (store)
+  else if (!o.no_record)
     std::printf("%-22s %12s\n", "job (local db)", id.c_str());
   return remote::kExitOk;
 }
