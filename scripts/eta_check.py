@@ -69,7 +69,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--mesoshock", default="build/client/mesoshock")
     ap.add_argument("--fidelity", default="standard")
-    ap.add_argument("--particles-along", type=int, default=5)
+    ap.add_argument("--particles-along", type=int, default=10,
+                    help="longer beds than the paper's 5 along, so that the 0.5 s reads resolve the ETA")
     args = ap.parse_args()
     print("bed | at | ETA s | left s | error")
     for bed in BEDS:

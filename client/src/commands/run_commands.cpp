@@ -207,7 +207,16 @@ int run_command(RunOptions& o) {
   };
   service::Scheduler scheduler(store, so);
   scheduler.start();
-  const std::string id = scheduler.submit(spec).id;
+  std::string id;
+  try {
+    id = scheduler.submit(spec).id;
+  } catch (const service::OutOfSpace& e) {
+    std::cerr << "mesoshock: " << e.what() << "\n";
+    return remote::kExitResourceExhausted;
+  } catch (const std::exception& e) {
+    std::cerr << "mesoshock: " << e.what() << "\n";
+    return remote::kExitBadInput;
+  }
 
   TerminalProgress progress(isatty(STDERR_FILENO) && o.output != "json");
   std::optional<service::JobRecord> rec;
@@ -225,7 +234,7 @@ int run_command(RunOptions& o) {
       progress.finish();
       scheduler.shutdown(service::ShutdownMode::kRequeue);
       std::cerr << "mesoshock: run failed: " << *why << "\n";
-      return remote::kExitJobFailed;
+      return remote::kExitResourceExhausted;
     }
   }
   scheduler.shutdown(service::ShutdownMode::kFinish);
