@@ -1,5 +1,4 @@
-// The time-left estimate of the progress reports (engine/src/run/eta_estimate.hpp): the
-// recent rate, a line fitted to the latter half of the progress so far.
+// The time-left estimate of the progress reports (engine/src/run/eta_estimate.hpp).
 #include "run/eta_estimate.hpp"
 
 #include <gtest/gtest.h>
@@ -8,55 +7,42 @@ namespace {
 
 using mesoshock::run::EtaEstimate;
 
-// Fractions k / 20 (exact in binary at the quarters, so the window's edge is exact too).
-double f_of(int k) {
-  return k / 20.0;
-}
-
-TEST(EtaEstimate, ConstantCostIsTheRate) {
+TEST(EtaEstimate, ConstantCostIsTheAverageRate) {
   // W = 10 f: at f = 0.4 (4 s gone) 6 s are left; exact data, so round-off only.
   EtaEstimate e;
-  for (int k = 1; k <= 8; ++k) e.add(f_of(k), 10 * f_of(k));
+  for (double f = 0.05; f <= 0.4 + 1e-9; f += 0.05) e.add(f, 10 * f);
   EXPECT_NEAR(e.remaining_s(), 6.0, 1e-9);
 }
 
-TEST(EtaEstimate, AStartUpOffsetIsNotTakenForARate) {
-  // 1 s before the front moves, then 10 s per unit of progress: W = 1 + 10 f. At f = 0.5 the
-  // time left is 5 s; the average rate (W / f = 12 s per unit) would say 6 s, +20%.
+TEST(EtaEstimate, GrowingCostIsExtrapolatedNotAveraged) {
+  // A cost per unit of progress that doubles over the run (rows joining as the front moves):
+  // W = 4 f + 2 f^2, 6 s in all. At half-way (f = 0.5, W = 2.5 s) 3.5 s are left; the average
+  // rate would say 2.5 s (-17% on the end). Exact data: round-off only.
   EtaEstimate e;
-  for (int k = 1; k <= 10; ++k) e.add(f_of(k), 1 + 10 * f_of(k));
-  EXPECT_NEAR(e.remaining_s(), 5.0, 1e-9);
+  for (double f = 0.05; f <= 0.5 + 1e-9; f += 0.05) e.add(f, 4 * f + 2 * f * f);
+  EXPECT_NEAR(e.remaining_s(), 3.5, 1e-9);
 }
 
-TEST(EtaEstimate, AGrowingCostIsUnderestimatedByItsGrowthStillToCome) {
-  // A cost per unit of progress that doubles over the run: W = 4 f + 2 f^2, 6 s in all; at
-  // f = 0.5, 3.5 s are left. The line through the reports f = 0.25 ... 0.5 has the slope of W
-  // at their mean, 0.375: 5.5 s per unit, so 2.75 s (-21%). Exact data: round-off only.
+TEST(EtaEstimate, FallingCostFallsBackToTheAverageRate) {
+  // W = 8 f - 4 f^2 (cheaper as it goes): a negative curvature is not extrapolated (it would
+  // promise an end before now); the straight fit W = a f through the points is used.
   EtaEstimate e;
-  for (int k = 1; k <= 10; ++k) e.add(f_of(k), 4 * f_of(k) + 2 * f_of(k) * f_of(k));
-  EXPECT_NEAR(e.remaining_s(), 2.75, 1e-9);
-}
-
-TEST(EtaEstimate, AFallingCostIsOverestimatedAndNeverNegative) {
-  // W = 8 f - 4 f^2 (cheaper as it goes): the reports f = 0.3, 0.4, 0.5 give the slope at 0.4,
-  // 4.8 s per unit, so 2.4 s where 1 s is left; the estimate stays positive.
-  EtaEstimate e;
-  for (int k = 1; k <= 5; ++k) {
-    const double f = k / 10.0;
-    e.add(f, 8 * f - 4 * f * f);
+  double s2 = 0, t1 = 0;
+  for (double f = 0.1; f <= 0.5 + 1e-9; f += 0.1) {
+    const double w = 8 * f - 4 * f * f;
+    e.add(f, w);
+    s2 += f * f;
+    t1 += w * f;
   }
-  EXPECT_NEAR(e.remaining_s(), 2.4, 1e-9);
+  EXPECT_NEAR(e.remaining_s(), t1 / s2 - (8 * 0.5 - 4 * 0.25), 1e-9);
 }
 
-TEST(EtaEstimate, StartUpReportsAreLeftOutAndFewReportsUseTheAverageRate) {
-  // Below 3% the reports are start-up (a slow first step here) and left out.
+TEST(EtaEstimate, StartUpReportsAreLeftOut) {
+  // Below 3% the reports are start-up (a slow first step here) and left out: the rest is W = 10 f.
   EtaEstimate e;
   e.add(0.01, 5.0);
   EXPECT_EQ(e.remaining_s(), 0.0);
-  // One report: the average rate, 10 s per unit.
-  e.add(0.1, 1.0);
-  EXPECT_NEAR(e.remaining_s(), 9.0, 1e-9);
-  for (int k = 2; k <= 5; ++k) e.add(k / 10.0, k * 1.0);
+  for (double f = 0.1; f <= 0.5 + 1e-9; f += 0.1) e.add(f, 10 * f);
   EXPECT_NEAR(e.remaining_s(), 5.0, 1e-9);
 }
 

@@ -6,10 +6,8 @@
 namespace mesoshock::run {
 namespace {
 // Reports below this fraction carry the start-up (the first steps, the piston's ramp) more
-// than the run's rate: left out.
+// than the run's rate: left out of the fit.
 constexpr double kMinFraction = 0.03;
-// Reports a line needs; with fewer in the recent half, the earlier ones are taken too.
-constexpr std::size_t kMinSamples = 3;
 }  // namespace
 
 void EtaEstimate::add(double fraction, double wall_s) {
@@ -19,31 +17,26 @@ void EtaEstimate::add(double fraction, double wall_s) {
 double EtaEstimate::remaining_s() const {
   if (samples_.empty()) return 0;
   const Sample& now = samples_.back();
-  // The reports from half the current fraction on (samples_ is in order of time, and the
-  // fraction never falls).
-  auto first = samples_.end();
-  std::size_t n = 0;
-  while (first != samples_.begin() && (n < kMinSamples || (first - 1)->f >= 0.5 * now.f)) {
-    --first;
-    ++n;
+  // Normal equations of W = a f + b f^2.
+  double s2 = 0, s3 = 0, s4 = 0, t1 = 0, t2 = 0;
+  for (const Sample& s : samples_) {
+    const double f2 = s.f * s.f;
+    s2 += f2;
+    s3 += f2 * s.f;
+    s4 += f2 * f2;
+    t1 += s.wall * s.f;
+    t2 += s.wall * f2;
   }
-  double sf = 0, sw = 0, sff = 0, sfw = 0;
-  for (auto it = first; it != samples_.end(); ++it) {
-    sf += it->f;
-    sw += it->wall;
-    sff += it->f * it->f;
-    sfw += it->f * it->wall;
+  const double det = s2 * s4 - s3 * s3;
+  double a = t1 / s2, b = 0;  // the average rate: W = a f
+  if (samples_.size() >= 3 && det > 1e-12 * s2 * s4) {
+    const double bq = (s2 * t2 - s3 * t1) / det;
+    if (bq > 0) {  // a falling cost per unit of progress is not extrapolated: W = a f then
+      b = bq;
+      a = (t1 * s4 - t2 * s3) / det;
+    }
   }
-  const double m = static_cast<double>(n);
-  const double var = sff - sf * sf / m;
-  // The slope of W = w0 + a f; the average rate W / f when the reports cannot give one (a
-  // single fraction, or a wall time that did not grow).
-  double a = now.wall / now.f;
-  if (n >= 2 && var > 1e-12 * sff) {
-    const double slope = (sfw - sf * sw / m) / var;
-    if (slope > 0) a = slope;
-  }
-  return std::max(0.0, a * (1.0 - now.f));
+  return std::max(0.0, a + b - now.wall);
 }
 
 }  // namespace mesoshock::run
