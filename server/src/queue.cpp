@@ -136,9 +136,17 @@ void Scheduler::start() {
     in_flight.erase(id);
     log_info("job_state", {{"job", id}, {"state", "queued"}, {"reason", "server restarted"}});
   }
+  // The jobs that joined a re-attached run run with it, as their rows say.
+  std::vector<JobRecord> riding;
+  for (const auto& leader : in_flight) {
+    for (const auto& f : store_.followers(leader)) {
+      if (auto r = store_.get(f); r && r->state == JobState::kRunning) riding.push_back(*r);
+    }
+  }
   {
     const auto queued = store_.queued_in_order();
     std::lock_guard lock(mu_);
+    for (const auto& r : riding) enqueue_locked(r);
     for (const auto& r : queued) {
       if (r.joined_to.empty()) {
         enqueue_locked(r);
@@ -343,6 +351,10 @@ JobRecord Scheduler::with_live_progress(JobRecord r) {
       r.state = JobState::kQueued;  // what its row will say once the disk has room
       r.progress = v1::Progress();
     }
+  } else if (r.state == JobState::kRunning && !r.joined_to.empty()) {
+    // Joined: it runs with its leader, whose progress it shows.
+    if (auto it = running_.find(r.joined_to); it != running_.end())
+      r.progress = it->second->progress;
   } else if (r.state == JobState::kQueued && !r.joined_to.empty()) {
     if (auto l = leader_of_.find(r.id); l != leader_of_.end()) {
       if (auto it = running_.find(l->second); it != running_.end()) {

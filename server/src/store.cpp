@@ -632,6 +632,20 @@ JobRecord Store::insert_job(const std::string& id, const v1::JobSpec& spec,
   Tx tx(*this);
   JobRecord r =
       insert_locked(id, spec, spec_hash, JobState::kQueued, now, estimated_cell_updates, joined_to);
+  if (!joined_to.empty()) {
+    // Joining a job that already runs: it runs with it from now on.
+    bool leader_running = false;
+    {
+      Stmt s(db_, "SELECT state = 'running' FROM jobs WHERE id = ?");
+      s.bind(1, joined_to);
+      leader_running = s.step() && s.integer(0) != 0;
+    }
+    if (leader_running && transition(id, JobState::kQueued, JobState::kRunning,
+                                     "running with " + joined_to + ", which it joined", now)) {
+      Stmt(db_, "UPDATE jobs SET started_at = ? WHERE id = ?").bind(1, now).bind(2, id).run();
+      r = *get_locked(id);
+    }
+  }
   tx.commit();
   return r;
 }
@@ -677,7 +691,9 @@ void Store::copy_result_locked(const std::string& target, const std::string& sou
 }
 
 std::vector<std::string> Store::followers_locked(const std::string& leader) {
-  Stmt s(db_, "SELECT id FROM jobs WHERE joined_to = ? AND state = 'queued' ORDER BY seq");
+  // Queued while their leader is, running while it runs.
+  Stmt s(db_,
+         "SELECT id FROM jobs WHERE joined_to = ? AND state IN ('queued', 'running') ORDER BY seq");
   s.bind(1, leader);
   std::vector<std::string> out;
   while (s.step()) out.push_back(s.text(0));
@@ -692,16 +708,22 @@ std::vector<std::string> Store::followers(const std::string& leader) {
 std::string Store::promote_followers_locked(const std::string& leader, const std::string& now) {
   const auto ids = followers_locked(leader);
   if (ids.empty()) return "";
+  // The first runs itself and the others join it: all queued (the leader may have been
+  // running, and they with it).
+  auto back_to_queued = [&](const std::string& id, const std::string& message) {
+    if (!transition(id, JobState::kRunning, JobState::kQueued, message, now))
+      add_event(id, JobState::kQueued, message, now);
+    Stmt(db_, "UPDATE jobs SET started_at = NULL WHERE id = ?").bind(1, id).run();
+  };
   Stmt(db_, "UPDATE jobs SET joined_to = NULL WHERE id = ?").bind(1, ids.front()).run();
-  add_event(ids.front(), JobState::kQueued,
-            "the job it joined, " + leader + ", was cancelled; runs itself", now);
+  back_to_queued(ids.front(), "the job it joined, " + leader + ", was cancelled; runs itself");
   for (size_t i = 1; i < ids.size(); ++i) {
     Stmt(db_, "UPDATE jobs SET joined_to = ? WHERE id = ?")
         .bind(1, ids.front())
         .bind(2, ids[i])
         .run();
-    add_event(ids[i], JobState::kQueued,
-              "the job it joined, " + leader + ", was cancelled; joined " + ids.front(), now);
+    back_to_queued(ids[i],
+                   "the job it joined, " + leader + ", was cancelled; joined " + ids.front());
   }
   return ids.front();
 }
@@ -730,6 +752,13 @@ bool Store::mark_running(const std::string& id, const std::string& now) {
       .bind(1, now)
       .bind(2, id)
       .run();
+  // The jobs that joined it run with it (their rows say so; they take its end).
+  for (const auto& f : followers_locked(id)) {
+    if (transition(f, JobState::kQueued, JobState::kRunning,
+                   "running: " + id + ", the identical job it joined, started", now)) {
+      Stmt(db_, "UPDATE jobs SET started_at = ? WHERE id = ?").bind(1, now).bind(2, f).run();
+    }
+  }
   tx.commit();
   return true;
 }
@@ -813,7 +842,8 @@ bool Store::finish_failed(const std::string& id, const std::string& error, const
       .run();
   for (const auto& f : followers_locked(id)) {
     const std::string e = "the identical job it joined, " + id + ", failed: " + error;
-    transition(f, JobState::kQueued, JobState::kFailed, e, now);
+    if (!transition(f, JobState::kRunning, JobState::kFailed, e, now))
+      transition(f, JobState::kQueued, JobState::kFailed, e, now);
     Stmt(db_, "UPDATE jobs SET finished_at = ?, error = ? WHERE id = ?")
         .bind(1, now)
         .bind(2, e)
@@ -843,7 +873,18 @@ bool Store::cancel_queued(const std::string& id, const std::string& message, con
                           std::string* promoted) {
   std::lock_guard lock(mu_);
   Tx tx(*this);
-  if (!transition(id, JobState::kQueued, JobState::kCancelled, message, now)) return false;
+  // A joined job runs with its leader, and its row says running meanwhile: it is cancelled
+  // from there (its leader runs on).
+  bool joined = false;
+  {
+    Stmt j(db_, "SELECT joined_to IS NOT NULL FROM jobs WHERE id = ?");
+    j.bind(1, id);
+    joined = j.step() && j.integer(0) != 0;
+  }
+  if (!transition(id, JobState::kQueued, JobState::kCancelled, message, now) &&
+      !(joined && transition(id, JobState::kRunning, JobState::kCancelled, message, now))) {
+    return false;
+  }
   Stmt(db_, "UPDATE jobs SET finished_at = ? WHERE id = ?").bind(1, now).bind(2, id).run();
   const std::string p = promote_followers_locked(id, now);
   tx.commit();
@@ -863,6 +904,13 @@ bool Store::requeue(const std::string& id, const std::string& message, const std
       .run();
   Stmt(db_, "DELETE FROM slurm_node_failures WHERE job_id = ?").bind(1, id).run();
   Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
+  // The jobs that joined it wait with it.
+  for (const auto& f : followers_locked(id)) {
+    if (transition(f, JobState::kRunning, JobState::kQueued,
+                   "queued again with " + id + ", the identical job it joined", now)) {
+      Stmt(db_, "UPDATE jobs SET started_at = NULL WHERE id = ?").bind(1, f).run();
+    }
+  }
   tx.commit();
   return true;
 }
@@ -932,9 +980,9 @@ void Store::restart_run(const std::string& id, const std::string& message, const
 
 std::vector<JobRecord> Store::running() {
   std::lock_guard lock(mu_);
-  Stmt s(db_,
-         (std::string("SELECT ") + kJobColumns + " FROM jobs WHERE state = 'running' ORDER BY seq")
-             .c_str());
+  Stmt s(db_, (std::string("SELECT ") + kJobColumns +
+               " FROM jobs WHERE state = 'running' AND joined_to IS NULL ORDER BY seq")
+                  .c_str());
   std::vector<JobRecord> out;
   while (s.step()) out.push_back(read_job(s));
   return out;

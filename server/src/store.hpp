@@ -162,7 +162,8 @@ class Store {
   // A running job whose run starts again from the beginning (Slurm requeued its batch job): its
   // progress and frames so far are dropped; it stays running and is counted once.
   void restart_run(const std::string& id, const std::string& message, const std::string& now);
-  // Jobs in state running, in submission order.
+  // Jobs in state running that run themselves (not the jobs that joined them), in submission
+  // order.
   std::vector<JobRecord> running();
   // Every job left running by a server that was killed goes back to queued. Returns their ids.
   std::vector<std::string> requeue_interrupted(const std::string& now);

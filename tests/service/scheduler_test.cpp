@@ -64,9 +64,12 @@ class SchedulerTest : public ::testing::Test {
     }
   }
   // Times the job was started (its 'running' events).
+  // Runs of its own: its "started" events (a joined job's row goes to running with its
+  // leader's start, under another message, and runs nothing).
   int runs(const std::string& id) {
     int n = 0;
-    for (const auto& e : store.events(id)) n += e.state == JobState::kRunning;
+    for (const auto& e : store.events(id))
+      n += e.state == JobState::kRunning && e.message == "started";
     return n;
   }
 };

@@ -530,7 +530,9 @@ TEST_F(ServerTest, IdenticalSpecInFlightJoinsTheRunningJobAndStreamsItsFrames) {
   const v1::Job second = submit(*stub, again);
   EXPECT_NE(second.id(), first.id());
   EXPECT_EQ(second.joined_to(), first.id());
-  EXPECT_EQ(second.state(), v1::JOB_STATE_QUEUED);
+  // Running from its submission, in its row too (the first already runs).
+  EXPECT_EQ(second.state(), v1::JOB_STATE_RUNNING);
+  EXPECT_EQ(sql(db(), "SELECT state FROM jobs WHERE id = '" + second.id() + "'"), "running");
   EXPECT_GT(second.estimated_cell_updates(), 0);
   EXPECT_EQ(second.estimated_cell_updates(), first.estimated_cell_updates());
   EXPECT_EQ(get(*stub, second.id()).state(), v1::JOB_STATE_RUNNING);  // while the first runs
@@ -546,7 +548,11 @@ TEST_F(ServerTest, IdenticalSpecInFlightJoinsTheRunningJobAndStreamsItsFrames) {
   EXPECT_EQ(last.cached_from(), first.id());
   EXPECT_EQ(last.result().hdf5_path(), done.result().hdf5_path());
   EXPECT_EQ(last.spec().labels().at("campaign"), "again");
-  EXPECT_EQ(sql(db(), "SELECT COUNT(*) FROM job_events WHERE state = 'running'"), "1");
+  // One run: one "started"; the joined job's running event names the job it runs with.
+  EXPECT_EQ(sql(db(),
+                "SELECT COUNT(*) FROM job_events WHERE state = 'running' AND message = "
+                "'started'"),
+            "1");
   EXPECT_EQ(sql(db(), "SELECT joined_to FROM jobs WHERE id = '" + second.id() + "'"), first.id());
 }
 

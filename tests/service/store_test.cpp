@@ -486,6 +486,24 @@ TEST_F(StoreTest, JoinedJobsTakeTheLeadersResultOrFailure) {
   EXPECT_EQ(store.followers("lead"), (std::vector<std::string>{"f1", "f2"}));
   EXPECT_EQ(store.get("f1")->joined_to, "lead");
   ASSERT_TRUE(store.mark_running("lead", "t1"));
+  // The jobs that joined it run with it, in their rows; only the leader is a run to re-attach.
+  EXPECT_EQ(store.get("f1")->state, JobState::kRunning);
+  EXPECT_EQ(store.get("f2")->started_at, "t1");
+  ASSERT_EQ(store.running().size(), 1u);
+  EXPECT_EQ(store.running()[0].id, "lead");
+  // Requeued, they wait with it; started again, they run with it again.
+  ASSERT_TRUE(store.requeue("lead", "shutdown", "t1"));
+  EXPECT_EQ(store.get("f1")->state, JobState::kQueued);
+  EXPECT_EQ(store.get("f2")->started_at, "");
+  ASSERT_TRUE(store.mark_running("lead", "t1"));
+  EXPECT_EQ(store.get("f2")->state, JobState::kRunning);
+  // One joining now, while it runs, runs with it from its submission.
+  store.insert_job("f4", powder_spec(0.5), "same", "t1", 2e9, "lead");
+  EXPECT_EQ(store.get("f4")->state, JobState::kRunning);
+  // A joined job cancelled alone, from running: its leader runs on.
+  ASSERT_TRUE(store.cancel_queued("f4", "cancelled by request", "t1"));
+  EXPECT_EQ(store.get("f4")->state, JobState::kCancelled);
+  EXPECT_EQ(store.get("lead")->state, JobState::kRunning);
   v1::ProfileFrame f;
   f.set_time_us(0.5);
   store.add_frame("lead", 0, f);
