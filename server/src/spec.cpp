@@ -504,9 +504,13 @@ EngineJob spec_to_engine(const v1::JobSpec& spec, const SpecLimits& limits) {
   if (spec.snapshots() != 0 && (spec.has_scene() || spec.slab()))
     fail("snapshots",
          "is used only with powder beds (got " + std::to_string(spec.snapshots()) + ")");
-  if (spec.has_scene()) return scene_job(spec, limits);
-  if (spec.slab()) return slab_job(spec, limits);
-  return powder_job(spec, limits);
+  EngineJob job = spec.has_scene() ? scene_job(spec, limits)
+                  : spec.slab()    ? slab_job(spec, limits)
+                                   : powder_job(spec, limits);
+  // The rows no wave has reached are skipped unless asked otherwise; results are the same.
+  if (spec.advance_every_cell())
+    job.powder.skip_quiet = job.scene.skip_quiet = job.slab.skip_quiet = false;
+  return job;
 }
 
 MaterialParams material_from_ref(const v1::MaterialRef& ref, const std::string& field) {
@@ -608,6 +612,30 @@ std::string regime_label(v1::Regime r) {
       return regime_name(Regime::kDynamic);
     default:
       return "";
+  }
+}
+
+std::string short_regime(v1::Regime r) {
+  switch (r) {
+    case v1::REGIME_QUASISTATIC:
+      return "QS";
+    case v1::REGIME_QUASISTATIC_DYNAMIC_LOCALLY:
+      return "QDL";
+    case v1::REGIME_DYNAMIC:
+      return "D";
+    default:
+      return "?";
+  }
+}
+
+std::string fidelity_key(v1::Fidelity f) {
+  switch (f) {
+    case v1::FIDELITY_FAST:
+      return "fast";
+    case v1::FIDELITY_FINE:
+      return "fine";
+    default:
+      return "standard";
   }
 }
 

@@ -218,6 +218,20 @@ CREATE VIEW campaign_conditions AS
   GROUP BY campaign, material, porosity, d_min_um, d_max_um, velocity_km_s, fidelity,
            particles_across, particles_along;
 )sql",
+      // v6 -> v7: what the Slurm executor knows of a job's retries, so that a restarted server
+      // keeps bounding them and keeps away from the nodes it failed on: the batch jobs submitted
+      // for its current run, the earlier ones as the failure message names them (a JSON array
+      // of "<slurm id> <state> on <node>"), and the runs per node that ended without a result.
+      R"sql(
+ALTER TABLE jobs ADD COLUMN slurm_submissions INTEGER;
+ALTER TABLE jobs ADD COLUMN slurm_history TEXT;
+CREATE TABLE slurm_node_failures (
+  job_id TEXT NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  node TEXT NOT NULL,
+  failures INTEGER NOT NULL,
+  PRIMARY KEY (job_id, node)
+);
+)sql",
   };
   return m;
 }
@@ -361,6 +375,7 @@ class Stmt {
   }
   double real(int c) const { return sqlite3_column_double(st_, c); }
   std::int64_t integer(int c) const { return sqlite3_column_int64(st_, c); }
+  bool is_null(int c) const { return sqlite3_column_type(st_, c) == SQLITE_NULL; }
 
  private:
   void check(int rc) {
@@ -374,17 +389,6 @@ const char* kind_name(const v1::JobSpec& s) {
   if (s.has_scene()) return "scene";
   if (s.slab()) return "slab";
   return "powder";
-}
-
-const char* fidelity_name(v1::Fidelity f) {
-  switch (f) {
-    case v1::FIDELITY_FAST:
-      return "fast";
-    case v1::FIDELITY_FINE:
-      return "fine";
-    default:
-      return "standard";
-  }
 }
 
 std::string material_label(const v1::MaterialRef& m) {
@@ -588,7 +592,7 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
     // SQLite integers are signed 64-bit: seeds above 2^63 read back negative here (the exact
     // seed is always in spec_json).
     ins.bind(15, static_cast<std::int64_t>(spec.seed() == 0 ? 1 : spec.seed()));
-    ins.bind(16, fidelity_name(spec.fidelity()));
+    ins.bind(16, fidelity_key(spec.fidelity()));
   } else {
     for (int i = 8; i <= 16; ++i) ins.bind_null(i);
     if (spec.slab()) ins.bind(11, spec.velocity_km_s());
@@ -631,6 +635,20 @@ JobRecord Store::insert_job(const std::string& id, const v1::JobSpec& spec,
   Tx tx(*this);
   JobRecord r =
       insert_locked(id, spec, spec_hash, JobState::kQueued, now, estimated_cell_updates, joined_to);
+  if (!joined_to.empty()) {
+    // Joining a job that already runs: it runs with it from now on.
+    bool leader_running = false;
+    {
+      Stmt s(db_, "SELECT state = 'running' FROM jobs WHERE id = ?");
+      s.bind(1, joined_to);
+      leader_running = s.step() && s.integer(0) != 0;
+    }
+    if (leader_running && transition(id, JobState::kQueued, JobState::kRunning,
+                                     "running with " + joined_to + ", which it joined", now)) {
+      Stmt(db_, "UPDATE jobs SET started_at = ? WHERE id = ?").bind(1, now).bind(2, id).run();
+      r = *get_locked(id);
+    }
+  }
   tx.commit();
   return r;
 }
@@ -676,7 +694,9 @@ void Store::copy_result_locked(const std::string& target, const std::string& sou
 }
 
 std::vector<std::string> Store::followers_locked(const std::string& leader) {
-  Stmt s(db_, "SELECT id FROM jobs WHERE joined_to = ? AND state = 'queued' ORDER BY seq");
+  // Queued while their leader is, running while it runs.
+  Stmt s(db_,
+         "SELECT id FROM jobs WHERE joined_to = ? AND state IN ('queued', 'running') ORDER BY seq");
   s.bind(1, leader);
   std::vector<std::string> out;
   while (s.step()) out.push_back(s.text(0));
@@ -691,16 +711,22 @@ std::vector<std::string> Store::followers(const std::string& leader) {
 std::string Store::promote_followers_locked(const std::string& leader, const std::string& now) {
   const auto ids = followers_locked(leader);
   if (ids.empty()) return "";
+  // The first runs itself and the others join it: all queued (the leader may have been
+  // running, and they with it).
+  auto back_to_queued = [&](const std::string& id, const std::string& message) {
+    if (!transition(id, JobState::kRunning, JobState::kQueued, message, now))
+      add_event(id, JobState::kQueued, message, now);
+    Stmt(db_, "UPDATE jobs SET started_at = NULL WHERE id = ?").bind(1, id).run();
+  };
   Stmt(db_, "UPDATE jobs SET joined_to = NULL WHERE id = ?").bind(1, ids.front()).run();
-  add_event(ids.front(), JobState::kQueued,
-            "the job it joined, " + leader + ", was cancelled; runs itself", now);
+  back_to_queued(ids.front(), "the job it joined, " + leader + ", was cancelled; runs itself");
   for (size_t i = 1; i < ids.size(); ++i) {
     Stmt(db_, "UPDATE jobs SET joined_to = ? WHERE id = ?")
         .bind(1, ids.front())
         .bind(2, ids[i])
         .run();
-    add_event(ids[i], JobState::kQueued,
-              "the job it joined, " + leader + ", was cancelled; joined " + ids.front(), now);
+    back_to_queued(ids[i],
+                   "the job it joined, " + leader + ", was cancelled; joined " + ids.front());
   }
   return ids.front();
 }
@@ -729,6 +755,13 @@ bool Store::mark_running(const std::string& id, const std::string& now) {
       .bind(1, now)
       .bind(2, id)
       .run();
+  // The jobs that joined it run with it (their rows say so; they take its end).
+  for (const auto& f : followers_locked(id)) {
+    if (transition(f, JobState::kQueued, JobState::kRunning,
+                   "running: " + id + ", the identical job it joined, started", now)) {
+      Stmt(db_, "UPDATE jobs SET started_at = ? WHERE id = ?").bind(1, now).bind(2, f).run();
+    }
+  }
   tx.commit();
   return true;
 }
@@ -812,7 +845,8 @@ bool Store::finish_failed(const std::string& id, const std::string& error, const
       .run();
   for (const auto& f : followers_locked(id)) {
     const std::string e = "the identical job it joined, " + id + ", failed: " + error;
-    transition(f, JobState::kQueued, JobState::kFailed, e, now);
+    if (!transition(f, JobState::kRunning, JobState::kFailed, e, now))
+      transition(f, JobState::kQueued, JobState::kFailed, e, now);
     Stmt(db_, "UPDATE jobs SET finished_at = ?, error = ? WHERE id = ?")
         .bind(1, now)
         .bind(2, e)
@@ -842,7 +876,18 @@ bool Store::cancel_queued(const std::string& id, const std::string& message, con
                           std::string* promoted) {
   std::lock_guard lock(mu_);
   Tx tx(*this);
-  if (!transition(id, JobState::kQueued, JobState::kCancelled, message, now)) return false;
+  // A joined job runs with its leader, and its row says running meanwhile: it is cancelled
+  // from there (its leader runs on).
+  bool joined = false;
+  {
+    Stmt j(db_, "SELECT joined_to IS NOT NULL FROM jobs WHERE id = ?");
+    j.bind(1, id);
+    joined = j.step() && j.integer(0) != 0;
+  }
+  if (!transition(id, JobState::kQueued, JobState::kCancelled, message, now) &&
+      !(joined && transition(id, JobState::kRunning, JobState::kCancelled, message, now))) {
+    return false;
+  }
   Stmt(db_, "UPDATE jobs SET finished_at = ? WHERE id = ?").bind(1, now).bind(2, id).run();
   const std::string p = promote_followers_locked(id, now);
   tx.commit();
@@ -854,12 +899,21 @@ bool Store::requeue(const std::string& id, const std::string& message, const std
   std::lock_guard lock(mu_);
   Tx tx(*this);
   if (!transition(id, JobState::kRunning, JobState::kQueued, message, now)) return false;
+  // A run from the queue starts its retries afresh, as the executor's memory of it does.
   Stmt(db_,
        "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL, "
-       "slurm_job_id = NULL WHERE id = ?")
+       "slurm_job_id = NULL, slurm_submissions = NULL, slurm_history = NULL WHERE id = ?")
       .bind(1, id)
       .run();
+  Stmt(db_, "DELETE FROM slurm_node_failures WHERE job_id = ?").bind(1, id).run();
   Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
+  // The jobs that joined it wait with it.
+  for (const auto& f : followers_locked(id)) {
+    if (transition(f, JobState::kRunning, JobState::kQueued,
+                   "queued again with " + id + ", the identical job it joined", now)) {
+      Stmt(db_, "UPDATE jobs SET started_at = NULL WHERE id = ?").bind(1, f).run();
+    }
+  }
   tx.commit();
   return true;
 }
@@ -876,6 +930,46 @@ void Store::set_slurm_job_id(const std::string& id, const std::string& slurm_job
   tx.commit();
 }
 
+void Store::set_slurm_retries(const std::string& id, const SlurmRetries& r) {
+  std::lock_guard lock(mu_);
+  Tx tx(*this);
+  Stmt(db_, "UPDATE jobs SET slurm_submissions = ?, slurm_history = ? WHERE id = ?")
+      .bind(1, static_cast<std::int64_t>(r.submissions))
+      .bind(2, nlohmann::json(r.history).dump())
+      .bind(3, id)
+      .run();
+  Stmt(db_, "DELETE FROM slurm_node_failures WHERE job_id = ?").bind(1, id).run();
+  for (const auto& [node, failures] : r.node_failures) {
+    Stmt(db_, "INSERT INTO slurm_node_failures (job_id, node, failures) VALUES (?, ?, ?)")
+        .bind(1, id)
+        .bind(2, node)
+        .bind(3, static_cast<std::int64_t>(failures))
+        .run();
+  }
+  tx.commit();
+}
+
+std::optional<SlurmRetries> Store::slurm_retries(const std::string& id) {
+  std::lock_guard lock(mu_);
+  SlurmRetries r;
+  {
+    Stmt s(db_, "SELECT slurm_submissions, slurm_history FROM jobs WHERE id = ?");
+    s.bind(1, id);
+    if (!s.step() || s.is_null(0)) return std::nullopt;
+    r.submissions = static_cast<int>(s.integer(0));
+    const std::string h = s.text(1);
+    const nlohmann::json j = nlohmann::json::parse(h.empty() ? "[]" : h, nullptr, false);
+    if (j.is_array()) {
+      for (const auto& e : j)
+        if (e.is_string()) r.history.push_back(e.get<std::string>());
+    }
+  }
+  Stmt s(db_, "SELECT node, failures FROM slurm_node_failures WHERE job_id = ? ORDER BY node");
+  s.bind(1, id);
+  while (s.step()) r.node_failures[s.text(0)] = static_cast<int>(s.integer(1));
+  return r;
+}
+
 void Store::restart_run(const std::string& id, const std::string& message, const std::string& now) {
   std::lock_guard lock(mu_);
   Tx tx(*this);
@@ -889,9 +983,9 @@ void Store::restart_run(const std::string& id, const std::string& message, const
 
 std::vector<JobRecord> Store::running() {
   std::lock_guard lock(mu_);
-  Stmt s(db_,
-         (std::string("SELECT ") + kJobColumns + " FROM jobs WHERE state = 'running' ORDER BY seq")
-             .c_str());
+  Stmt s(db_, (std::string("SELECT ") + kJobColumns +
+               " FROM jobs WHERE state = 'running' AND joined_to IS NULL ORDER BY seq")
+                  .c_str());
   std::vector<JobRecord> out;
   while (s.step()) out.push_back(read_job(s));
   return out;
@@ -908,10 +1002,13 @@ std::vector<std::string> Store::requeue_interrupted(const std::string& now) {
   for (const auto& id : ids) {
     transition(id, JobState::kRunning, JobState::kQueued,
                "requeued: the server stopped during the run", now);
-    Stmt(db_, "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL WHERE id = ?")
+    Stmt(db_,
+         "UPDATE jobs SET started_at = NULL, progress = 0, progress_json = NULL, "
+         "slurm_submissions = NULL, slurm_history = NULL WHERE id = ?")
         .bind(1, id)
         .run();
     Stmt(db_, "DELETE FROM profile_frames WHERE job_id = ?").bind(1, id).run();
+    Stmt(db_, "DELETE FROM slurm_node_failures WHERE job_id = ?").bind(1, id).run();
   }
   tx.commit();
   return ids;
