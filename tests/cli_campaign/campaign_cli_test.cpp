@@ -105,8 +105,10 @@ TEST_F(CampaignCli, GridOfTwoJobsSucceedsWithRegimesAndPrediction) {
 
 TEST_F(CampaignCli, LocalCampaignRunsInProcessAsTheServerWould) {
   // --local: the same grid in this process, no server. Each job is the engine's run of its
-  // spec, so its E_mkin equals `mesoshock run` of that spec to the bit, and the majority over
-  // 2 packings is reported per cell as with a server.
+  // spec, so its E_mkin equals `mesoshock run` of that spec to the bit, and each cell reports
+  // its majority over the packings as with a server. In this 3 x 2 bed packing 1 is dynamic
+  // (E_mkin/E_ds about 2.6) and packing 2 locally dynamic (about 0.5): a tie, which goes to the
+  // label of the median ratio (about 1.5, dynamic), with a share of one half.
   const Output o =
       run("campaign --materials ni-alloy-1 --porosities 0.4 --velocities 1.1 --sizes 0.74-0.88 "
           "--fidelity fast --particles-across 3 --particles-along 2 --seeds 2 --name local-test "
@@ -117,12 +119,12 @@ TEST_F(CampaignCli, LocalCampaignRunsInProcessAsTheServerWould) {
   double e_mkin_seed1 = 0;
   for (const auto& job : j.at("jobs")) {
     EXPECT_EQ(job.at("state"), "succeeded");
-    EXPECT_EQ(job.at("regime"), "dynamic");
+    EXPECT_EQ(job.at("regime"), job.at("seed") == 1 ? "dynamic" : "transitional");
     if (job.at("seed") == 1) e_mkin_seed1 = job.at("e_mkin_kj_kg").get<double>();
   }
   ASSERT_EQ(j.at("cells").size(), 1u);
   EXPECT_EQ(j.at("cells")[0].at("majority"), "dynamic");
-  EXPECT_DOUBLE_EQ(j.at("cells")[0].at("majority_share").get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j.at("cells")[0].at("majority_share").get<double>(), 0.5);
   const Output r =
       run("run --material ni-alloy-1 --porosity 0.4 --velocity 1.1 --d-min 0.74 --d-max 0.88 "
           "--fidelity fast --particles-across 3 --particles-along 2 --output json --no-record");

@@ -61,7 +61,8 @@ const std::vector<Limit>& all();
 std::string range_text(const Limit& l);
 // "initial porosity of the bed, [0, 0.7] (default 0.4)"; the default is left out without one.
 std::string help_text(const Limit& l);
-bool within(const Limit& l, double v);  // min <= v <= max, and v finite
+// min <= v <= max (to a relative 1e-12, for values converted between units), and v finite.
+bool within(const Limit& l, double v);
 // Throws std::invalid_argument "FIELD must be in [min, max] UNIT (got V)" unless within().
 // `field` overrides the entry's name (e.g. "sizes[1].d_min_um").
 void require(const Limit& l, double v, const std::string& field = "");

@@ -38,7 +38,11 @@ std::string help_text(const Limit& l) {
 }
 
 bool within(const Limit& l, double v) {
-  return std::isfinite(v) && v >= l.min && v <= l.max;
+  // A relative slack of 1e-12 at each bound, so that a value converted between units on its
+  // way here (1e-3 m is 1000.0000000000001 µm) is not refused at the bound it was given at.
+  const double slack = 1e-12;
+  return std::isfinite(v) && v >= l.min - slack * std::abs(l.min) &&
+         v <= l.max + slack * std::abs(l.max);
 }
 
 void require(const Limit& l, double v, const std::string& field) {
