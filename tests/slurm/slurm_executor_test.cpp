@@ -301,13 +301,22 @@ TEST_F(SlurmExecutorTest, ARestartedServerKeepsTheRetriesAndTheNodesFailedOn) {
   {
     auto server = start_slurm_server("debug", "slurm", one_retry);
     auto stub = server->stub();
-    id = submit(*stub, long_powder(7)).id();
+    // Both of its batch jobs are killed a few seconds in, so it may be as long as it likes:
+    // 32 x 24 particles at standard run for 30 s or more, never ending before the kill even on
+    // an idle machine (16 x 8 took 4 s there).
+    v1::JobSpec spec = long_powder(7);
+    spec.set_particles_across(32);
+    spec.set_particles_along(24);
+    id = submit(*stub, spec).id();
     first = wait_running(*stub, id).slurm_job_id();
     ASSERT_FALSE(first.empty());
     // A poll of squeue (every 2 s at most) has seen it RUNNING on its node by then.
     std::this_thread::sleep_for(3s);
     // SIGKILL to the batch step, which is the worker (job.sh execs it): no result, no error.
-    ASSERT_EQ(shell("scancel --batch --signal=KILL " + first).code, 0);
+    {
+      const ShellResult k = shell("scancel --batch --signal=KILL " + first);
+      ASSERT_EQ(k.code, 0) << k.out;
+    }
     const v1::Job again = wait_job(*stub, id, [&](const v1::Job& j) {
       return (!j.slurm_job_id().empty() && j.slurm_job_id() != first) ||
              j.state() >= v1::JOB_STATE_SUCCEEDED;
@@ -328,7 +337,10 @@ TEST_F(SlurmExecutorTest, ARestartedServerKeepsTheRetriesAndTheNodesFailedOn) {
   const std::string second = running.slurm_job_id();
   ASSERT_NE(second, first);
   std::this_thread::sleep_for(3s);
-  ASSERT_EQ(shell("scancel --batch --signal=KILL " + second).code, 0);
+  {
+    const ShellResult k = shell("scancel --batch --signal=KILL " + second);
+    ASSERT_EQ(k.code, 0) << k.out;
+  }
   const v1::Job done = wait_end(*stub, id);
   ASSERT_EQ(done.state(), v1::JOB_STATE_FAILED);
   // Both batch jobs named, in order, and no third submitted.
