@@ -90,7 +90,7 @@ void print_powder_table(const nlohmann::json& r, const v1::JobResult& proto) {
   row("e_mkin (peak)", r.at("e_mkin_kj_kg"), "kJ/kg");
   row("e_d (Carroll-Holt)", r.at("e_d_kj_kg"), "kJ/kg");
   std::fflush(stdout);
-  remote::print_regime_certainty(std::cout, proto);
+  remote::print_regime_certainty(std::cout, proto, 12);
   std::cout.flush();
   row("shock_width/d", r.at("shock_width_over_d"), "");
   row("achieved_porosity", r.at("achieved_porosity"), "");

@@ -157,7 +157,7 @@ void print_job_list(std::ostream& out, const std::vector<v1::Job>& jobs) {
   }
 }
 
-void print_regime_certainty(std::ostream& out, const v1::JobResult& r) {
+void print_regime_certainty(std::ostream& out, const v1::JobResult& r, int value_width) {
   if (r.regime_certainty().empty()) return;  // not a powder run, or stored before it was kept
   auto key = [&](const char* k) { out << std::left << std::setw(22) << k << " "; };
   if (!std::isfinite(r.regime_margin())) {
@@ -166,12 +166,13 @@ void print_regime_certainty(std::ostream& out, const v1::JobResult& r) {
     return;
   }
   key("e_mkin/e_ds");
-  out << format_number(r.e_mkin_over_e_ds(), 3) << " (the classifier's ratio)\n";
+  out << std::right << std::setw(value_width) << format_number(r.e_mkin_over_e_ds(), 3)
+      << " (the classifier's ratio)\n";
   key("regime_margin");
   char margin[32];
   std::snprintf(margin, sizeof margin, "%+.3f", r.regime_margin());
-  out << margin << " ln(ratio / " << format_number(r.regime_threshold(), 2)
-      << "): " << r.regime_certainty() << "\n";
+  out << std::right << std::setw(value_width) << margin << " ln(ratio / "
+      << format_number(r.regime_threshold(), 2) << "): " << r.regime_certainty() << "\n";
   // One run is one packing in one bed: the label that reproduces the paper's (22 of 22) is the
   // majority of 4 packings in the validation's beds; one run in the default bed gives 19 of 22
   // (docs/studies.md, "One run's certainty").

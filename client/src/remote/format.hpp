@@ -21,7 +21,8 @@ void print_job_list(std::ostream& out, const std::vector<v1::Job>& jobs);
 void print_result_table(std::ostream& out, const v1::JobResult& r);
 // A powder run's classifier ratio, its margin from the nearest threshold and the plain word;
 // near the threshold, that the majority over packings is the answer that reproduces the paper.
-void print_regime_certainty(std::ostream& out, const v1::JobResult& r);
+// Numbers right-aligned in value_width columns after the 22-column key, as the table around it.
+void print_regime_certainty(std::ostream& out, const v1::JobResult& r, int value_width = 14);
 
 // The densification front of a frame: in a powder bed the top of the compacted layer (the
 // porosity below half the bed's); in a solid the highest point where the density has risen past
