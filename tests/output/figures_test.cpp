@@ -5,7 +5,6 @@
 #include "mesoshock/figures.hpp"
 
 #include <gtest/gtest.h>
-#include <png.h>
 
 #include <cmath>
 #include <cstdint>
@@ -14,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/png_read.hpp"
 #include "mesoshock/material.hpp"
 #include "mesoshock/run.hpp"
 #include "output/canvas.hpp"
@@ -26,34 +26,8 @@ using mesoshock::FieldSnapshot;
 using mesoshock::FigureContext;
 using mesoshock::ProfileFrame;
 
-struct Rgb {
-  int width = 0, height = 0;
-  std::vector<std::uint8_t> px;
-  std::uint32_t at(int x, int y) const {
-    const std::uint8_t* p = &px[(static_cast<size_t>(y) * width + x) * 3];
-    return (std::uint32_t{p[0]} << 16) | (std::uint32_t{p[1]} << 8) | p[2];
-  }
-  int count(std::uint32_t c) const {
-    int n = 0;
-    for (int y = 0; y < height; ++y)
-      for (int x = 0; x < width; ++x) n += at(x, y) == c;
-    return n;
-  }
-};
-
-// libpng's simplified reader: any valid PNG decodes to 8-bit RGB.
-Rgb read_png(const std::string& path) {
-  png_image img{};
-  img.version = PNG_IMAGE_VERSION;
-  EXPECT_NE(png_image_begin_read_from_file(&img, path.c_str()), 0) << path;
-  img.format = PNG_FORMAT_RGB;
-  Rgb out;
-  out.width = static_cast<int>(img.width);
-  out.height = static_cast<int>(img.height);
-  out.px.resize(PNG_IMAGE_SIZE(img));
-  EXPECT_NE(png_image_finish_read(&img, nullptr, out.px.data(), 0, nullptr), 0) << path;
-  return out;
-}
+using mesoshock::test::read_png;
+using mesoshock::test::Rgb;
 
 fs::path out_dir() {
   const fs::path d = fs::path(MESOSHOCK_BINARY_DIR) / "test_output" / "figures";

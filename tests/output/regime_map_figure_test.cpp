@@ -2,7 +2,6 @@
 // and each grid point's pixel checked against its majority label's colour where the chart's own
 // axes put it (the chart is drawn a second time on a scratch canvas to get those axes).
 #include <gtest/gtest.h>
-#include <png.h>
 
 #include <cmath>
 #include <cstdint>
@@ -10,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/png_read.hpp"
 #include "mesoshock/figures.hpp"
 #include "mesoshock/regime_map.hpp"
 #include "output/canvas.hpp"
@@ -20,27 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 using mesoshock::Regime;
 
-struct Rgb {
-  int width = 0, height = 0;
-  std::vector<std::uint8_t> px;
-  std::uint32_t at(int x, int y) const {
-    const std::uint8_t* p = &px[(static_cast<size_t>(y) * width + x) * 3];
-    return (std::uint32_t{p[0]} << 16) | (std::uint32_t{p[1]} << 8) | p[2];
-  }
-};
-
-Rgb read_png(const std::string& path) {
-  png_image img{};
-  img.version = PNG_IMAGE_VERSION;
-  EXPECT_NE(png_image_begin_read_from_file(&img, path.c_str()), 0) << path;
-  img.format = PNG_FORMAT_RGB;
-  Rgb out;
-  out.width = static_cast<int>(img.width);
-  out.height = static_cast<int>(img.height);
-  out.px.resize(PNG_IMAGE_SIZE(img));
-  EXPECT_NE(png_image_finish_read(&img, nullptr, out.px.data(), 0, nullptr), 0) << path;
-  return out;
-}
+using mesoshock::test::read_png;
+using mesoshock::test::Rgb;
 
 // Two porosities by three velocities of ni-alloy-1 as `mesoshock map` measured them at fast
 // (docs/studies.md), Nesterenko's velocities at each porosity and one transition.
