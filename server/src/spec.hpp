@@ -74,7 +74,7 @@ struct SlabJob {
   double velocity = 0;  // m/s
   int cells = 0;
   double transits = limits::kSlabTransits.default_value;  // SlabRunOptions::transits
-  bool skip_quiet = true;                                  // SlabRunOptions::skip_quiet
+  bool skip_quiet = true;                                 // SlabRunOptions::skip_quiet
 };
 
 // What a validated spec asks the engine to run.

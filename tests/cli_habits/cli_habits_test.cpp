@@ -286,34 +286,11 @@ TEST_F(CliHabits, AMissingDMinIsNamedAsTheFlag) {
       << read_text(err());
 }
 
-// grpc.health.v1.Health/Check for one service name: the status (1 SERVING), or -1 when the
-// call fails (NOT_FOUND for a name the server does not know).
-int health_of(const std::shared_ptr<grpc::Channel>& ch, const std::string& service) {
-  grpc::GenericStub stub(ch);
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
-  std::string request = "\x0a";  // HealthCheckRequest.service, field 1, length-delimited
-  request += static_cast<char>(service.size());
-  request += service;
-  grpc::Slice slice(request);
-  grpc::ByteBuffer req(&slice, 1), resp;
-  std::promise<grpc::Status> done;
-  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &req, &resp,
-                 [&](grpc::Status s) { done.set_value(std::move(s)); });
-  const grpc::Status st = done.get_future().get();
-  if (!st.ok()) return -1;
-  std::vector<grpc::Slice> slices;
-  (void)resp.Dump(&slices);
-  std::string bytes;
-  for (const auto& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
-  return bytes.size() >= 2 && bytes[0] == 0x08 ? static_cast<unsigned char>(bytes[1]) : 0;
-}
-
 TEST_F(CliHabits, HealthAnswersForTheApiByName) {
   ServerProcess server({"--data-dir", dir.file("data"), "--workers", "1"}, dir.file("server.log"));
-  EXPECT_EQ(health_of(server.channel(), "mesoshock.v1.Mesoshock"), 1);  // SERVING
-  EXPECT_EQ(health_of(server.channel(), ""), 1);
-  EXPECT_EQ(health_of(server.channel(), "no.such.Service"), -1);  // NOT_FOUND
+  EXPECT_EQ(health_status(server.channel(), "mesoshock.v1.Mesoshock"), 1);  // SERVING
+  EXPECT_EQ(health_status(server.channel(), ""), 1);
+  EXPECT_EQ(health_status(server.channel(), "no.such.Service"), -1);  // NOT_FOUND
 }
 
 TEST_F(CliHabits, CompletionAndManPageNameEveryCommand) {

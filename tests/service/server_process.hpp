@@ -126,13 +126,21 @@ class ServerProcess {
 };
 
 // grpc.health.v1.Health/Check by hand (no health proto in the Debian packages): the request
-// is an empty message, the response field 1 is the status enum, SERVING = 1.
-inline int health_status(const std::shared_ptr<grpc::Channel>& ch) {
+// holds the service name as field 1 (empty: the server as a whole), the response field 1 is
+// the status enum, SERVING = 1; -1 when the call fails (NOT_FOUND for an unknown name).
+inline int health_status(const std::shared_ptr<grpc::Channel>& ch,
+                         const std::string& service = "") {
   grpc::GenericStub stub(ch);
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
-  grpc::Slice empty;
-  grpc::ByteBuffer req(&empty, 1), resp;
+  std::string request;
+  if (!service.empty()) {
+    request = "\x0a";  // field 1, length-delimited
+    request += static_cast<char>(service.size());
+    request += service;
+  }
+  grpc::Slice slice(request);
+  grpc::ByteBuffer req(&slice, 1), resp;
   std::promise<grpc::Status> done;
   stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &req, &resp,
                  [&](grpc::Status s) { done.set_value(std::move(s)); });
