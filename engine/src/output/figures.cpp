@@ -196,75 +196,67 @@ void write_plastic_strain_map(const std::string& path, const FieldSnapshot& fiel
                    "equivalent plastic strain (void black; scale to the 99th percentile)", 14);
 }
 
-void write_density_pressure_figure(const std::string& path, const ProfileFrame& f,
-                                   const FigureContext& ctx) {
-  check_context("write_density_pressure_figure", path, ctx);
+namespace {
+
+// A profile chart of one frame: distance in mean diameters along x, the field scaled by `scale`
+// along y from zero, the densification marked.
+Chart profile_chart(const ProfileFrame& f, const FigureContext& ctx, const char* title,
+                    const char* y_label, const std::vector<double>& values, double scale,
+                    std::uint32_t colour) {
+  Chart ch;
+  ch.title = title;
+  ch.x_label = "distance y / d (mean particle diameters)";
+  ch.y_label = y_label;
+  ch.y_from_zero = true;
+  ch.curves = {curve(f, values, scale, ctx.mean_diameter, "", colour)};
+  return ch;
+}
+
+// The two-panel figures (Figs 4 and 15): the run's header, one chart above the other.
+void write_two_panel_figure(const char* writer, const std::string& path, const ProfileFrame& f,
+                            const FigureContext& ctx, Chart top, Chart bottom) {
+  check_context(writer, path, ctx);
   try {
-    const double fs = 17, d = ctx.mean_diameter;
+    const double fs = 17;
     const int W = 1200, H = 1000;
     Canvas c(W, H);
     c.text(fs, 0.6 * fs, header(ctx, f.time_s), 1.1 * fs, output::HAlign::kLeft,
            output::VAlign::kTop, output::kInk, true);
-    Chart rho;
-    rho.title = "(a) density";
-    rho.x_label = "distance y / d (mean particle diameters)";
-    rho.y_label = "ρ (g/cm³)";
-    rho.y_from_zero = true;
-    rho.curves = {curve(f, f.density_kg_m3, 1e-3, d, "", 0x1f77b4)};
-    if (!rho.curves[0].x.empty())
-      rho.curves.push_back({"solid density ρs",
-                            0x808080,
-                            {rho.curves[0].x.front(), rho.curves[0].x.back()},
-                            {ctx.rho_solid * 1e-3, ctx.rho_solid * 1e-3},
-                            true,
-                            1.5,
-                            0});
-    mark_densification(rho, f, ctx);
-    Chart p;
-    p.title = "(b) pressure";
-    p.x_label = rho.x_label;
-    p.y_label = "P (GPa)";
-    p.y_from_zero = true;
-    p.curves = {curve(f, f.pressure_pa, 1e-9, d, "", 0xd62728)};
-    mark_densification(p, f, ctx);
+    mark_densification(top, f, ctx);
+    mark_densification(bottom, f, ctx);
     const double mid = 2.2 * fs + (H - 2.2 * fs) / 2;
-    output::draw_chart(c, {fs, 2.2 * fs, W - 2 * fs, mid}, rho, fs);
-    output::draw_chart(c, {fs, mid + 0.5 * fs, W - 2 * fs, H - fs}, p, fs);
+    output::draw_chart(c, {fs, 2.2 * fs, W - 2 * fs, mid}, top, fs);
+    output::draw_chart(c, {fs, mid + 0.5 * fs, W - 2 * fs, H - fs}, bottom, fs);
     c.write_png(path);
   } catch (const std::runtime_error& e) {
-    fail("write_density_pressure_figure", path, e);
+    fail(writer, path, e);
   }
 }
 
+}  // namespace
+
+void write_density_pressure_figure(const std::string& path, const ProfileFrame& f,
+                                   const FigureContext& ctx) {
+  Chart rho = profile_chart(f, ctx, "(a) density", "ρ (g/cm³)", f.density_kg_m3, 1e-3, 0x1f77b4);
+  if (!rho.curves[0].x.empty())
+    rho.curves.push_back({"solid density ρs",
+                          0x808080,
+                          {rho.curves[0].x.front(), rho.curves[0].x.back()},
+                          {ctx.rho_solid * 1e-3, ctx.rho_solid * 1e-3},
+                          true,
+                          1.5,
+                          0});
+  write_two_panel_figure(
+      "write_density_pressure_figure", path, f, ctx, std::move(rho),
+      profile_chart(f, ctx, "(b) pressure", "P (GPa)", f.pressure_pa, 1e-9, 0xd62728));
+}
+
 void write_spin_figure(const std::string& path, const ProfileFrame& f, const FigureContext& ctx) {
-  check_context("write_spin_figure", path, ctx);
-  try {
-    const double fs = 17, d = ctx.mean_diameter;
-    const int W = 1200, H = 1000;
-    Canvas c(W, H);
-    c.text(fs, 0.6 * fs, header(ctx, f.time_s), 1.1 * fs, output::HAlign::kLeft,
-           output::VAlign::kTop, output::kInk, true);
-    Chart spin;
-    spin.title = "(a) spin, mean |ω| over the row (eq. 37)";
-    spin.x_label = "distance y / d (mean particle diameters)";
-    spin.y_label = "|ω| (1/µs)";
-    spin.y_from_zero = true;
-    spin.curves = {curve(f, f.spin_1_s, 1e-6, d, "", 0x9467bd)};
-    mark_densification(spin, f, ctx);
-    Chart mkin;
-    mkin.title = "(b) microkinetic energy";
-    mkin.x_label = spin.x_label;
-    mkin.y_label = "Emkin (kJ/kg)";
-    mkin.y_from_zero = true;
-    mkin.curves = {curve(f, f.e_mkin, 1.0 / ctx.rho_solid / 1000.0, d, "", kMkin)};
-    mark_densification(mkin, f, ctx);
-    const double mid = 2.2 * fs + (H - 2.2 * fs) / 2;
-    output::draw_chart(c, {fs, 2.2 * fs, W - 2 * fs, mid}, spin, fs);
-    output::draw_chart(c, {fs, mid + 0.5 * fs, W - 2 * fs, H - fs}, mkin, fs);
-    c.write_png(path);
-  } catch (const std::runtime_error& e) {
-    fail("write_spin_figure", path, e);
-  }
+  write_two_panel_figure("write_spin_figure", path, f, ctx,
+                         profile_chart(f, ctx, "(a) spin, mean |ω| over the row (eq. 37)",
+                                       "|ω| (1/µs)", f.spin_1_s, 1e-6, 0x9467bd),
+                         profile_chart(f, ctx, "(b) microkinetic energy", "Emkin (kJ/kg)", f.e_mkin,
+                                       1.0 / ctx.rho_solid / 1000.0, kMkin));
 }
 
 std::vector<std::string> write_run_figures(const std::string& prefix, const FieldSnapshot* fields,
