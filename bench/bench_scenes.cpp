@@ -42,7 +42,6 @@ GeneralSceneConfig gas_scene(int n, int threads, std::int64_t steps, GasFlow flo
   c.max_steps = steps;
   c.frames = 0;
   c.threads = threads;
-  c.cfl = 0.5;
   c.skip_quiet = false;
   return c;
 }

@@ -12,6 +12,7 @@
 //                                                  powder scene: time step and the cell limiting it
 //   mesoshock_bench --powder-json MATERIAL PHI DMIN DMAX U [CPD] [ALONG] [SEED] [FIDELITY]
 //                                                  one run_powder, result JSON on stdout
+//   mesoshock_bench --timestep-study               accuracy against steps of the time-step controls
 // Anything else goes to Google Benchmark (--benchmark_filter=..., --benchmark_repetitions=...).
 #include <benchmark/benchmark.h>
 
@@ -26,6 +27,7 @@
 #include <string>
 
 #include "bench_scenes.hpp"
+#include "timestep_study.hpp"
 
 namespace {
 
@@ -293,6 +295,7 @@ int main(int argc, char** argv) {
     if (mode == "--determinism") return determinism();
     if (mode == "--dt-trace") return dt_trace(argc, argv);
     if (mode == "--powder-json") return powder_json(argc, argv);
+    if (mode == "--timestep-study") return mesoshock::bench::timestep_study();
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -32,7 +32,7 @@ Solver gas_with_cell(int i, int j, float density, float energy) {
   gas.energy[j * kNx + i] = energy;
   const std::vector<float> rest(kNx * kNy, 0.0f);
   return Solver(g, {gas}, rest, rest, Boundary::kSymmetry, Boundary::kSymmetry, Boundary::kSymmetry,
-                Boundary::kSymmetry, 0.0, 0.0, 0.5);
+                Boundary::kSymmetry, 0.0, 0.0, TimestepControl::summed(0.5));
 }
 
 std::string failure_of(const Solver& s) {

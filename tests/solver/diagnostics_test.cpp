@@ -46,7 +46,7 @@ Solver half_void_rows(bool excluded_layer = false) {
   }
   const std::vector<float> vx(kNx * kNy, 0.0f);
   return Solver(g, slots, vx, vy, Boundary::kSymmetry, Boundary::kSymmetry, Boundary::kSymmetry,
-                Boundary::kSymmetry, 0.0, 0.0, 0.5);
+                Boundary::kSymmetry, 0.0, 0.0, TimestepControl::summed(0.5));
 }
 
 TEST(Profiles, MacrokineticEnergyUsesThePlainMeanAcrossTheRow) {

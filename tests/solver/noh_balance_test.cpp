@@ -33,7 +33,7 @@ TEST(NohBalance, CylindricalInflowThroughTwoOpenSidesBalancesToRoundOff) {
       vy[j * kN + i] = static_cast<float>(-y / r);
     }
   Solver s(g, {gas}, vx, vy, Boundary::kSymmetry, Boundary::kTransmitting, Boundary::kSymmetry,
-           Boundary::kTransmitting, 0.0, 0.0, 0.5);
+           Boundary::kTransmitting, 0.0, 0.0, TimestepControl::summed(0.5));
   while (s.time() < 0.6) s.step(0.6 - s.time());  // the shock reaches r = 0.2 m
   double mass_error = 0, energy_error = 0;
   balance_errors(s, mass_error, energy_error);

@@ -55,7 +55,7 @@ Solver two_gases_in_slots(std::size_t a, std::size_t b) {
       v[k] = f > 0.5f ? 0.15f : 0.0f;
     }
   return Solver(g, std::move(slots), u, v, Boundary::kSymmetry, Boundary::kSymmetry,
-                Boundary::kSymmetry, Boundary::kSymmetry, 0.0, 0.0, 0.5);
+                Boundary::kSymmetry, Boundary::kSymmetry, 0.0, 0.0, TimestepControl::summed(0.5));
 }
 
 struct Placement {

@@ -32,7 +32,6 @@ GeneralSceneConfig sod_scene(int cells, bool along_y) {
   c.left = c.right = c.bottom = c.top = Boundary::kSymmetry;
   c.end_time = 0.2;
   c.subsamples = 1;
-  c.cfl = 0.5;
   return c;
 }
 

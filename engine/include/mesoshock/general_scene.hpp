@@ -10,6 +10,7 @@
 #include "mesoshock/material.hpp"
 #include "mesoshock/output.hpp"
 #include "mesoshock/run.hpp"
+#include "mesoshock/timestep_control.hpp"
 
 namespace mesoshock {
 
@@ -42,9 +43,15 @@ struct GeneralSceneConfig {
   int frames = 0;              // profile frames over the run
   int subsamples = 8;          // volume-fraction sampling of shapes per cell edge
   int threads = 1;
-  double cfl = 0.5;
+  // Unset: chosen by the scene's kind (scene_timestep).
+  std::optional<TimestepControl> timestep;
   bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
 };
+
+// The scene's time-step control: its own if set, else by its kind: separate limits
+// (kSeparateSoundSafety, kSeparateFlowSafety) when no material has strength, the summed limit
+// (kSummedSafety) otherwise (mesoshock/timestep_control.hpp says why).
+TimestepControl scene_timestep(const GeneralSceneConfig& c);
 
 // Throws std::invalid_argument naming the field and its allowed range.
 void validate_scene(const GeneralSceneConfig& c);

@@ -32,8 +32,12 @@
 //      porosity 0.7 at 5 km/s, rho_f 4.54 -> 5.94 g/cc, P_cal 84 -> 106 GPa). New result:
 //      the classifier's ratio e_mkin_over_e_ds. The regime is spelled quasistatic,
 //      transitional or dynamic in every output (the values are those of revision 4).
+//   6  the time step: general scenes without strength (gases, fluids) take separate sound
+//      (0.7) and flow (0.5) limits instead of 0.5 of the summed one (timestep_control.hpp), so
+//      their results move (clover_bm_short's kinetic energy 1.1906 -> 1.1918 J/m in 106 steps
+//      instead of 188); powder beds, slabs and scenes with strength are unchanged to the bit.
 namespace mesoshock {
 
-inline constexpr int kResultsRevision = 5;
+inline constexpr int kResultsRevision = 6;
 
 }  // namespace mesoshock

@@ -14,6 +14,7 @@
 #include "mesoshock/scene.hpp"
 #include "mesoshock/spec_limits.hpp"
 #include "mesoshock/theory.hpp"
+#include "mesoshock/timestep_control.hpp"
 
 namespace mesoshock {
 
@@ -79,6 +80,9 @@ struct PowderRunConfig {
   int snapshots = 0;
   int threads = static_cast<int>(limits::kThreads.default_value);
   bool skip_quiet = true;  // skip rows no wave has reached (results unchanged, less work)
+  // The bed's time-step control; not a spec field: studies of the step set it
+  // (bench/timestep_study.cpp).
+  TimestepControl timestep = TimestepControl::summed(kSummedSafety);
 };
 
 struct RunStats {

@@ -133,7 +133,7 @@ PowderSetup build_powder_setup(const PowderRunConfig& c) {
   const std::vector<float> zero(n, 0.f);
   ps.solver = std::make_unique<solver::Solver>(
       g, std::move(slots), zero, zero, Boundary::kSymmetry, Boundary::kSymmetry, Boundary::kPiston,
-      Boundary::kTransmitting, c.piston_velocity, ps.ramp_time, 0.5);
+      Boundary::kTransmitting, c.piston_velocity, ps.ramp_time, c.timestep);
   ps.solver->set_threads(std::max(1, c.threads));
   ps.solver->set_skip_quiet_rows(c.skip_quiet);
   return ps;

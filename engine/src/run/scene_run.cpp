@@ -56,11 +56,24 @@ void validate_scene(const GeneralSceneConfig& c) {
   if (!(c.end_time > 0 && std::isfinite(c.end_time)) && c.max_steps <= 0)
     bad("scene.end_time_us", "> 0 (or max_steps > 0)", c.end_time);
   if (c.frames < 0 || c.frames > 1000) bad("scene.frames", "in [0, 1000]", c.frames);
-  if (!(c.cfl > 0 && c.cfl <= 0.9)) bad("scene.cfl", "in (0, 0.9]", c.cfl);
+  if (c.timestep) {
+    if (!(c.timestep->sound > 0 && c.timestep->sound <= 0.9))
+      bad("scene.timestep.sound", "in (0, 0.9]", c.timestep->sound);
+    if (!(c.timestep->flow > 0 && c.timestep->flow <= 0.9))
+      bad("scene.timestep.flow", "in (0, 0.9]", c.timestep->flow);
+  }
   if (c.bottom == Boundary::kPiston && !std::isfinite(c.piston_velocity))
     bad("scene.piston_velocity_km_s", "finite", c.piston_velocity);
   if (c.left == Boundary::kPiston || c.right == Boundary::kPiston || c.top == Boundary::kPiston)
     throw std::invalid_argument("scene: a piston boundary is supported on the bottom side only");
+}
+
+TimestepControl scene_timestep(const GeneralSceneConfig& c) {
+  if (c.timestep) return *c.timestep;
+  const bool strength = std::any_of(c.materials.begin(), c.materials.end(),
+                                    [](const MaterialParams& m) { return m.has_strength(); });
+  return strength ? TimestepControl::summed(kSummedSafety)
+                  : TimestepControl::separate(kSeparateSoundSafety, kSeparateFlowSafety);
 }
 
 namespace run {
@@ -117,7 +130,7 @@ solver::Solver build_scene_solver(const GeneralSceneConfig& c) {
       }
     }
   return solver::Solver(g, std::move(slots), vx, vy, c.left, c.right, c.bottom, c.top,
-                        c.piston_velocity, c.ramp_time, c.cfl);
+                        c.piston_velocity, c.ramp_time, scene_timestep(c));
 }
 
 }  // namespace run

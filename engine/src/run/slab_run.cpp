@@ -158,6 +158,9 @@ SlabRunResult run_slab(const MaterialParams& m, double velocity, int cells,
   c.frames = 10;
   c.subsamples = 1;
   c.skip_quiet = options.skip_quiet;
+  // A slab keeps the summed limit whatever its material: its wave speeds and HEL are checked
+  // against references to 1% (tests/solver/slab_*), measured at this step.
+  c.timestep = TimestepControl::summed(kSummedSafety);
   SlabRunResult r;
   r.run = run_scene(c, observer, cancel);
   if (r.run.cancelled || r.run.frames.size() < 2) return r;

@@ -8,6 +8,7 @@
 
 #include "hot_loops.hpp"
 #include "mesoshock/boundary.hpp"
+#include "mesoshock/timestep_control.hpp"
 #include "solver/fields.hpp"
 #include "solver/row_balance.hpp"
 #include "solver/velocity_gradient.hpp"
@@ -39,7 +40,7 @@ class Solver {
   };
   Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<float>& vx,
          const std::vector<float>& vy, Boundary left, Boundary right, Boundary bottom, Boundary top,
-         double piston_velocity, double ramp_time, double cfl);
+         double piston_velocity, double ramp_time, TimestepControl timestep);
 
   // Advances one step; returns the step size taken.
   double step(double dt_max);
@@ -101,6 +102,10 @@ class Solver {
   MESOSHOCK_HOT_LOOPS void update_eos_slots();
   void compute_viscosity();
   double compute_timestep();
+  // The largest per-cell bound of the time-step control over the active cells (timestep.cpp;
+  // not const: the row balance times its threads).
+  template <bool kSeparate>
+  double fastest_signal();
   void lagrange_step(double dt);
   // The Lagrange step's body for a fixed slot count (kSlots > 0) or any (kSlots == 0), as
   // sweep_slots: its kernels in order (pdv.cpp, accelerate.cpp).
@@ -162,7 +167,8 @@ class Solver {
   CellFields cells_;
   NodeFields nodes_;
   Boundary left_, right_, bottom_, top_;
-  double piston_velocity_, ramp_time_, cfl_;
+  double piston_velocity_, ramp_time_;
+  TimestepControl timestep_;
   double time_ = 0;
   // The step the controller allowed last (stability limit and growth cap), before the
   // caller's limit cut it: the growth cap and the closing-pore estimate start from it.

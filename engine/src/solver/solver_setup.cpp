@@ -9,7 +9,7 @@ namespace mesoshock::solver {
 
 Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<float>& vx,
                const std::vector<float>& vy, Boundary left, Boundary right, Boundary bottom,
-               Boundary top, double piston_velocity, double ramp_time, double cfl)
+               Boundary top, double piston_velocity, double ramp_time, TimestepControl timestep)
     : grid_(grid),
       left_(left),
       right_(right),
@@ -17,7 +17,7 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
       top_(top),
       piston_velocity_(piston_velocity),
       ramp_time_(ramp_time),
-      cfl_(cfl) {
+      timestep_(timestep) {
   const std::size_t nc = grid_.cell_count(), nn = grid_.node_count();
   const double vcell = grid_.cell_volume();
   for (auto& init : slots) {

@@ -8,13 +8,22 @@
 
 namespace mesoshock::solver {
 
-MESOSHOCK_HOT_LOOPS double Solver::compute_timestep() {
+// The step's inverse-time bound of one cell: its signal speed and its own speed, combined as the
+// time-step control says (mesoshock/timestep_control.hpp). Summed: c + |u| (the safety factor is
+// applied once at the end, so that this form's step is exactly what it was before the separate
+// form existed); separate: the larger of c / sound and |u| / flow.
+template <bool kSeparate>
+inline double cell_speed(double c, double u, double inv_sound, double inv_flow) {
+  if constexpr (kSeparate) return std::max(c * inv_sound, u * inv_flow);
+  return c + u;
+}
+
+template <bool kSeparate>
+MESOSHOCK_HOT_LOOPS double Solver::fastest_signal() {
   const auto& g = grid_;
   const auto& cf = cells_;
   const double vcell = g.cell_volume();
-  const double h = std::min(g.dx, g.dy);
-  // The largest signal speed, then one division: h / max(s) is exactly min(h / s), since a
-  // correctly rounded division is monotonic in its divisor.
+  const double inv_sound = 1.0 / timestep_.sound, inv_flow = 1.0 / timestep_.flow;
   double fastest = 0;
   const int j_end = std::min(g.ny, active_rows_);
   // Row by row through plain pointers, an empty cell as a zero speed: the loop vectorises.
@@ -41,13 +50,23 @@ MESOSHOCK_HOT_LOOPS double Solver::compute_timestep() {
         // The cell's velocity: the mean of its four nodes (cell_velocity).
         const double uc = 0.25 * (u_lo[i] + u_lo[i + 1] + u_hi[i] + u_hi[i + 1]);
         const double vc = 0.25 * (v_lo[i] + v_lo[i + 1] + v_hi[i] + v_hi[i + 1]);
-        const double speed = std::sqrt(c2) + std::sqrt(uc * uc + vc * vc);
+        const double speed =
+            cell_speed<kSeparate>(std::sqrt(c2), std::sqrt(uc * uc + vc * vc), inv_sound, inv_flow);
         row_fastest = std::max(row_fastest, mass[i] > 0 ? speed : 0.0);
       }
       fastest = std::max(fastest, row_fastest);
     }
   }
+  return fastest;
+}
+
+double Solver::compute_timestep() {
+  // The largest signal speed, then one division: h / max(s) is exactly min(h / s), since a
+  // correctly rounded division is monotonic in its divisor.
+  const double h = std::min(grid_.dx, grid_.dy);
+  const bool separate = timestep_.limit == TimestepControl::Limit::kSeparate;
+  const double fastest = separate ? fastest_signal<true>() : fastest_signal<false>();
   const double dt = fastest > 0 ? h / fastest : std::numeric_limits<double>::max();
-  return cfl_ * dt;
+  return separate ? dt : timestep_.sound * dt;
 }
 }  // namespace mesoshock::solver
