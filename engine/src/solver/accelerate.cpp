@@ -20,42 +20,25 @@ void Solver::fill_force_halo() {
   const auto& nf = nodes_;
   const double vcell = g.cell_volume();
   const int j_end = std::min(g.ny, active_rows_);
-  // The predictor's rows: one beyond the active region too.
+  // Ghost rows and columns take the half-step pressure and the viscosity of the cells they
+  // image, on the predictor's rows (one beyond the active region too).
   const int j_pred = std::min(g.ny, j_end + 1);
-  // Ghost rows and columns take the half-step pressure of the cells they copy; a transmitting
-  // top is closed by the impedance pressure of the outgoing wave (non-reflecting for normal
-  // incidence): p = p0 + rho c v.
-  for (int j = 0; j < j_pred; ++j)
-    for (int k = 1; k <= Grid::kGhost; ++k) {
-      cf.p_force[g.c(-k, j)] = cf.p_force[g.c(left_ == Boundary::kSymmetry ? k - 1 : 0, j)];
-      cf.p_force[g.c(g.nx - 1 + k, j)] =
-          cf.p_force[g.c(right_ == Boundary::kSymmetry ? g.nx - k : g.nx - 1, j)];
-      cf.q[g.c(-k, j)] = cf.q[g.c(left_ == Boundary::kSymmetry ? k - 1 : 0, j)];
-      cf.q[g.c(g.nx - 1 + k, j)] =
-          cf.q[g.c(right_ == Boundary::kSymmetry ? g.nx - k : g.nx - 1, j)];
-    }
+  halo_.exchange({{&cf.p_force, Centring::kCell}, {&cf.q, Centring::kCell}},
+                 {j_pred, j_end == g.ny});
+  // A transmitting top is closed instead by the impedance pressure of the outgoing wave
+  // (non-reflecting for normal incidence): p = p0 + rho c v, with neither viscosity nor
+  // deviator.
+  if (j_end < g.ny || top_ == Boundary::kSymmetry) return;
   for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
+    const int ii = std::clamp(i, 0, g.nx - 1);
+    const std::size_t top = g.c(ii, g.ny - 1);
     for (int k = 1; k <= Grid::kGhost; ++k) {
-      const int src = bottom_ == Boundary::kSymmetry ? k - 1 : 0;
-      cf.p_force[g.c(i, -k)] = cf.p_force[g.c(i, src)];
-      cf.q[g.c(i, -k)] = cf.q[g.c(i, src)];
-    }
-    if (j_end == g.ny) {
-      const std::size_t top = g.c(std::clamp(i, 0, g.nx - 1), g.ny - 1);
-      for (int k = 1; k <= Grid::kGhost; ++k) {
-        const std::size_t gc = g.c(i, g.ny - 1 + k);
-        if (top_ == Boundary::kSymmetry) {
-          cf.p_force[gc] = cf.p_force[g.c(i, g.ny - k)];
-          cf.q[gc] = cf.q[g.c(i, g.ny - k)];
-        } else {
-          const int ii = std::clamp(i, 0, g.nx - 1);
-          const double vn = 0.5 * (nf.v[g.n(ii, g.ny)] + nf.v[g.n(ii + 1, g.ny)]);
-          const double rho = cf.mass[top] / vcell;
-          cf.p_force[gc] = top_p0_ + rho * cf.cs[top] * (vn - top_v0_);
-          cf.q[gc] = 0;
-          cf.sxx[gc] = cf.syy[gc] = cf.sxy[gc] = 0;
-        }
-      }
+      const std::size_t gc = g.c(i, g.ny - 1 + k);
+      const double vn = 0.5 * (nf.v[g.n(ii, g.ny)] + nf.v[g.n(ii + 1, g.ny)]);
+      const double rho = cf.mass[top] / vcell;
+      cf.p_force[gc] = top_p0_ + rho * cf.cs[top] * (vn - top_v0_);
+      cf.q[gc] = 0;
+      cf.sxx[gc] = cf.syy[gc] = cf.sxy[gc] = 0;
     }
   }
 }
@@ -64,6 +47,7 @@ MESOSHOCK_HOT_LOOPS void Solver::accelerate(double dt) {
   const auto& g = grid_;
   auto& cf = cells_;
   auto& nf = nodes_;
+  const auto step = nf.lagrange();
   const double vcell = g.cell_volume();
   const int j_end = std::min(g.ny, active_rows_);
 
@@ -94,8 +78,8 @@ MESOSHOCK_HOT_LOOPS void Solver::accelerate(double dt) {
     const double* sxy = cf.sxy.data();
     const double* m_lo = &cf.mass[lo];
     const double* m_hi = &cf.mass[hi];
-    const double* u0 = &nf.u0[g.n(0, j)];
-    const double* v0 = &nf.v0[g.n(0, j)];
+    const double* u0 = &step.u0[g.n(0, j)];
+    const double* v0 = &step.v0[g.n(0, j)];
     double* u = &nf.u[g.n(0, j)];
     double* v = &nf.v[g.n(0, j)];
 #pragma omp simd
@@ -152,8 +136,8 @@ MESOSHOCK_HOT_LOOPS void Solver::accelerate(double dt) {
       for (int j = share.begin; j < share.end; ++j)
         for (int i = 0; i <= g.nx; ++i) {
           const std::size_t n = g.n(i, j);
-          nf.uc[n] = 0.5 * (nf.u0[n] + nf.u[n]);
-          nf.vc[n] = 0.5 * (nf.v0[n] + nf.v[n]);
+          step.uc[n] = 0.5 * (step.u0[n] + nf.u[n]);
+          step.vc[n] = 0.5 * (step.v0[n] + nf.v[n]);
         }
     }
   }
@@ -179,10 +163,10 @@ MESOSHOCK_HOT_LOOPS void Solver::accelerate(double dt) {
         fy_in += -(sxy * ax + syy * ay);
       }
       const std::size_t n = g.n(i, j);
-      const double ub = 0.5 * (nf.u0[n] + nf.u[n]), vb = 0.5 * (nf.v0[n] + nf.v[n]);
-      const double dke =
-          0.5 * m_in *
-          (nf.u[n] * nf.u[n] + nf.v[n] * nf.v[n] - nf.u0[n] * nf.u0[n] - nf.v0[n] * nf.v0[n]);
+      const double ub = 0.5 * (step.u0[n] + nf.u[n]), vb = 0.5 * (step.v0[n] + nf.v[n]);
+      const double dke = 0.5 * m_in *
+                         (nf.u[n] * nf.u[n] + nf.v[n] * nf.v[n] - step.u0[n] * step.u0[n] -
+                          step.v0[n] * step.v0[n]);
       injected += dke - dt * (fx_in * ub + fy_in * vb);
     }
   }

@@ -81,14 +81,44 @@ struct CellFields {
   static constexpr std::size_t kMaskedSlots = 16;
 };
 
+// The node arrays of the Lagrange step, by name (NodeFields::lagrange).
+template <class Array>
+struct LagrangeNodeArrays {
+  Array& u0;  // velocity at the start of the step, m/s
+  Array& v0;
+  Array& uc;  // time-centred velocity of the step, (u0 + u) / 2
+  Array& vc;
+};
+
+// The node arrays of a momentum remap sweep, by name (NodeFields::momentum_remap).
+template <class Array>
+struct MomentumRemapNodeArrays {
+  Array& mass4;      // the summed post-sweep mass of each node's four cells (four dual masses)
+  Array& dual_flux;  // dual-mesh mass flux from each node to the next along the sweep
+  Array& face_u;     // the limited face values of u and v that the dual fluxes carry
+  Array& face_v;
+};
+
 struct NodeFields {
   std::vector<double> u, v;  // velocity at the end of the step, m/s
-  // The next four live from the start of the Lagrange step to the strength update. The
-  // momentum remap then reuses them as its scratch (remap_momentum_along): u0 holds four times
-  // each node's dual mass, v0 the dual mass fluxes, uc and vc the face values of u and v. So
-  // between steps they hold no velocities: a diagnostic must not read them.
-  std::vector<double> u0, v0;  // velocity at the start of the step
-  std::vector<double> uc, vc;  // time-centred velocity of the step, (u0 + u) / 2
+  // Four node arrays that two phases of the step share, each phase naming them for what they
+  // hold while it runs: from the start of the Lagrange step to the strength update the
+  // start-of-step and time-centred velocities (lagrange()), then the momentum remap's summed
+  // masses, dual fluxes and face velocities (momentum_remap()). Between steps they hold the
+  // momentum remap's values, no velocities: a diagnostic must not read them.
+  std::vector<double> shared[4];
+  LagrangeNodeArrays<std::vector<double>> lagrange() {
+    return {shared[0], shared[1], shared[2], shared[3]};
+  }
+  LagrangeNodeArrays<const std::vector<double>> lagrange() const {
+    return {shared[0], shared[1], shared[2], shared[3]};
+  }
+  MomentumRemapNodeArrays<std::vector<double>> momentum_remap() {
+    return {shared[0], shared[1], shared[2], shared[3]};
+  }
+  MomentumRemapNodeArrays<const std::vector<double>> momentum_remap() const {
+    return {shared[0], shared[1], shared[2], shared[3]};
+  }
   // Kinetic energy the momentum remap lost at each node, per unit of the summed mass of its
   // four cells (J/kg): the specific heating it gives each of them.
   std::vector<double> ke_loss_specific;

@@ -17,8 +17,9 @@ MESOSHOCK_HOT_LOOPS void Solver::face_volume_fluxes(double dt) {
   // Volume swept by each face during the step, with the time-centred nodal velocities.
   const auto& g = grid_;
   auto& cf = cells_;
-  const auto& u0 = nodes_.u0;
-  const auto& v0 = nodes_.v0;
+  const auto step = nodes_.lagrange();
+  const auto& u0 = step.u0;
+  const auto& v0 = step.v0;
   const auto& u1 = nodes_.u;
   const auto& v1 = nodes_.v;
   const int j_end = std::min(g.ny, active_rows_);
@@ -113,6 +114,7 @@ void Solver::predict_half_step(double dt) {
   const auto& g = grid_;
   auto& cf = cells_;
   auto& nf = nodes_;
+  const auto step = nf.lagrange();
   const double vcell = g.cell_volume();
   const int j_end = std::min(g.ny, active_rows_);
   const std::size_t nslot = kSlots > 0 ? kSlots : slots_.size();
@@ -127,8 +129,8 @@ void Solver::predict_half_step(double dt) {
     const RowBalance::Share share(row_balance_, -Grid::kGhost, jn_end + 1);
     for (int j = share.begin; j < share.end; ++j) {
       const std::size_t n0 = g.n(-Grid::kGhost, j), n1 = g.n(g.nx + Grid::kGhost, j) + 1;
-      std::copy(nf.u.begin() + n0, nf.u.begin() + n1, nf.u0.begin() + n0);
-      std::copy(nf.v.begin() + n0, nf.v.begin() + n1, nf.v0.begin() + n0);
+      std::copy(nf.u.begin() + n0, nf.u.begin() + n1, step.u0.begin() + n0);
+      std::copy(nf.v.begin() + n0, nf.v.begin() + n1, step.v0.begin() + n0);
     }
   }
   face_volume_fluxes(0.5 * dt);

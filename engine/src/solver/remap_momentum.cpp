@@ -36,20 +36,7 @@ void Solver::remap_momentum_along() {
     for (int j = share.begin; j < share.end; ++j)
       for (int i = 0; i < g.nx; ++i) cf.mass_post[g.c(i, j)] = cf.mass[g.c(i, j)];
   }
-  const int j_top = std::min(g.ny, j_end + 1);
-  for (int j = 0; j < j_top; ++j)
-    for (int k = 1; k <= Grid::kGhost; ++k) {
-      cf.mass_post[g.c(-k, j)] = cf.mass_post[g.c(left_ == Boundary::kSymmetry ? k - 1 : 0, j)];
-      cf.mass_post[g.c(g.nx - 1 + k, j)] =
-          cf.mass_post[g.c(right_ == Boundary::kSymmetry ? g.nx - k : g.nx - 1, j)];
-    }
-  for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i)
-    for (int k = 1; k <= Grid::kGhost; ++k) {
-      cf.mass_post[g.c(i, -k)] = cf.mass_post[g.c(i, bottom_ == Boundary::kSymmetry ? k - 1 : 0)];
-      if (j_end == g.ny)
-        cf.mass_post[g.c(i, g.ny - 1 + k)] =
-            cf.mass_post[g.c(i, top_ == Boundary::kSymmetry ? g.ny - k : g.ny - 1)];
-    }
+  halo_.exchange({{&cf.mass_post, Centring::kCell}}, {std::min(g.ny, j_end + 1), j_end == g.ny});
   // Mass flux through a face. Outside the mesh the ghost cells' fluxes follow the ghost
   // cells' states, so the dual fluxes of edge nodes match the mass changes of the cells around
   // them: mirrored (and reversed) at a symmetry plane; beside an open side (transmitting or
@@ -106,11 +93,11 @@ void Solver::remap_momentum_along() {
   };
   // Sum of the post-sweep masses of the four cells around each node (four times its dual
   // mass), once per sweep: the limiter, the update and the heat deposit all read it.
-  // The momentum remap's scratch reuses node arrays whose contents are dead until the next
-  // Lagrange step rewrites them (NodeFields): the start-of-step velocities hold the summed
-  // masses and the dual mass fluxes, the time-centred velocities the face velocities.
-  auto& mass4 = nf.u0;
-  auto& dual_flux = nf.v0;
+  // The momentum remap's scratch: node arrays whose Lagrange-step contents are dead until the
+  // next Lagrange step rewrites them (NodeFields::shared).
+  const auto scratch = nf.momentum_remap();
+  auto& mass4 = scratch.mass4;
+  auto& dual_flux = scratch.dual_flux;
 #pragma omp parallel num_threads(threads_)
   {
     const RowBalance::Share share(row_balance_, -1, j_end + 1 + 1);
@@ -175,8 +162,8 @@ void Solver::remap_momentum_along() {
   // found once for u and v. Each component's arithmetic is exactly that of a separate pass.
   // The face velocities are kept (ua_u, ua_v); the momentum and kinetic-energy fluxes are
   // f * ua and f * ua^2 / 2, formed where they are used.
-  auto& ua_u = nf.uc;
-  auto& ua_v = nf.vc;
+  auto& ua_u = scratch.face_u;
+  auto& ua_v = scratch.face_v;
   const auto& u = nf.u;
   const auto& v = nf.v;
   // Van Leer's monotone face value of one component (upwind, donor, downwind values).

@@ -9,6 +9,7 @@
 #include "hot_loops.hpp"
 #include "mesoshock/boundary.hpp"
 #include "solver/fields.hpp"
+#include "solver/halo.hpp"
 #include "solver/row_balance.hpp"
 #include "solver/velocity_gradient.hpp"
 
@@ -109,7 +110,7 @@ class Solver {
   // 1. Predictor: half-step states and the pressure p_force that accelerates the nodes.
   template <std::size_t kSlots>
   MESOSHOCK_HOT_LOOPS void predict_half_step(double dt);
-  // The ghost cells' p_force and q, for the edge nodes' forces.
+  // The ghost cells' p_force and q, for the edge nodes' forces; a transmitting top's impedance.
   void fill_force_halo();
   // 2. Nodal forces and velocities, the boundaries' work.
   void accelerate(double dt);
@@ -130,7 +131,9 @@ class Solver {
   // The momentum remap's kinetic-energy loss as heat in the cells around each node; in the
   // same pass the sweep's cell masses (mass_post) become the cells' masses.
   void deposit_kinetic_energy_loss();
+  // The ghost layers of the slots' state (halo_), on the rows advanced.
   void apply_cell_boundaries();
+  // The ghost nodes of a velocity field (halo_), and the piston's nodes held at its velocity.
   void apply_node_boundaries(std::vector<double>& u, std::vector<double>& v) const;
   void update_active_rows();
   void update_active_rows_initial();
@@ -148,7 +151,8 @@ class Solver {
   VelocityGradient centred_gradient(int i, int j) const {
     const auto& g = grid_;
     const std::size_t lo = g.n(0, j), hi = g.n(0, j + 1);
-    return velocity_gradient(&nodes_.uc[lo], &nodes_.uc[hi], &nodes_.vc[lo], &nodes_.vc[hi],
+    const auto step = nodes_.lagrange();
+    return velocity_gradient(&step.uc[lo], &step.uc[hi], &step.vc[lo], &step.vc[hi],
                              static_cast<std::size_t>(i), 2 * g.dx, 2 * g.dy);
   }
   void face_volume_fluxes(double dt);
@@ -162,6 +166,7 @@ class Solver {
   CellFields cells_;
   NodeFields nodes_;
   Boundary left_, right_, bottom_, top_;
+  Halo halo_;  // fills every ghost layer, from the four boundaries
   double piston_velocity_, ramp_time_, cfl_;
   double time_ = 0;
   // The step the controller allowed last (stability limit and growth cap), before the

@@ -15,6 +15,7 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
       right_(right),
       bottom_(bottom),
       top_(top),
+      halo_(grid, left, right, bottom, top),
       piston_velocity_(piston_velocity),
       ramp_time_(ramp_time),
       cfl_(cfl) {
@@ -60,9 +61,8 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
   if (slots_.size() > static_cast<std::size_t>(CellFields::kAloneFlag))
     throw std::invalid_argument("solver: at most 64 material slots");
   auto& nf = nodes_;
-  for (auto* f :
-       {&nf.u, &nf.v, &nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.ke_loss_specific, &nf.u_new, &nf.v_new})
-    f->assign(nn, 0.0);
+  for (auto* f : {&nf.u, &nf.v, &nf.ke_loss_specific, &nf.u_new, &nf.v_new}) f->assign(nn, 0.0);
+  for (auto& f : nf.shared) f.assign(nn, 0.0);
   // Initial nodal velocity: mean of the adjacent interior cells' velocities.
   for (int j = 0; j <= grid_.ny; ++j) {
     for (int i = 0; i <= grid_.nx; ++i) {
@@ -216,118 +216,26 @@ void Solver::update_eos_slots() {
 // Ghost cells: mirror images at symmetry planes (shear flips sign so the wall carries no shear
 // traction, eq 15), zero-gradient copies at transmitting and driven (inflow) boundaries.
 void Solver::apply_cell_boundaries() {
-  const auto& g = grid_;
-  // Copies n consecutive cells from src to dst in every slot's fields: one ghost cell of a
-  // column (n = 1) or a whole ghost row, ghost columns included (n = the row stride).
-  auto copy_run = [&](std::size_t dst, std::size_t src, std::size_t n, bool flip_xy) {
-    auto copy = [&](std::vector<double>& f) {
-      std::copy(f.begin() + src, f.begin() + src + n, f.begin() + dst);
-    };
-    for (auto& s : slots_) {
-      copy(s.vol);
-      copy(s.rho);
-      copy(s.e);
-      copy(s.p);
-      if (s.has_strength()) {
-        copy(s.sxx);
-        copy(s.syy);
-        copy(s.szz);
-        copy(s.eps);
-        if (flip_xy) {
-          for (std::size_t k = 0; k < n; ++k) s.sxy[dst + k] = -s.sxy[src + k];
-        } else {
-          copy(s.sxy);
-        }
-      }
-    }
-  };
-  const int j_top = std::min(active_rows_, g.ny);
-  for (int j = 0; j < j_top; ++j) {
-    for (int k = 1; k <= Grid::kGhost; ++k) {
-      const bool ls = left_ == Boundary::kSymmetry, rs = right_ == Boundary::kSymmetry;
-      copy_run(g.c(-k, j), g.c(ls ? k - 1 : 0, j), 1, ls);
-      copy_run(g.c(g.nx - 1 + k, j), g.c(rs ? g.nx - k : g.nx - 1, j), 1, rs);
+  std::vector<HaloField> fields;
+  for (auto& s : slots_) {
+    for (auto* f : {&s.vol, &s.rho, &s.e, &s.p}) fields.push_back({f, Centring::kCell});
+    if (s.has_strength()) {
+      for (auto* f : {&s.sxx, &s.syy, &s.szz, &s.eps}) fields.push_back({f, Centring::kCell});
+      fields.push_back({&s.sxy, Centring::kCell, Parity::kOdd, Parity::kOdd});
     }
   }
-  // Ghost rows after the ghost columns, so their corners copy the source rows' ghost cells.
-  const std::size_t row = static_cast<std::size_t>(g.cell_stride());
-  for (int k = 1; k <= Grid::kGhost; ++k) {
-    const bool bs = bottom_ == Boundary::kSymmetry;
-    copy_run(g.c(-Grid::kGhost, -k), g.c(-Grid::kGhost, bs ? k - 1 : 0), row, bs);
-    if (j_top == g.ny) {
-      const bool ts = top_ == Boundary::kSymmetry;
-      copy_run(g.c(-Grid::kGhost, g.ny - 1 + k), g.c(-Grid::kGhost, ts ? g.ny - k : g.ny - 1), row,
-               ts);
-    }
-  }
+  const int rows = std::min(active_rows_, grid_.ny);
+  halo_.exchange(fields, {rows, rows == grid_.ny});
 }
 
+// Ghost nodes: the normal component is odd at a symmetry plane (zero on it, eq 15), the
+// tangential one even; a piston holds its nodes at its velocity.
 void Solver::apply_node_boundaries(std::vector<double>& u, std::vector<double>& v) const {
-  const auto& g = grid_;
-  const int j_top = std::min(active_rows_, g.ny);
-  const double vp = piston_velocity_now();
-  for (int j = -Grid::kGhost; j <= j_top + Grid::kGhost && j <= g.ny + Grid::kGhost; ++j) {
-    if (left_ == Boundary::kSymmetry) {
-      u[g.n(0, j)] = 0;
-      for (int k = 1; k <= Grid::kGhost; ++k) {
-        u[g.n(-k, j)] = -u[g.n(k, j)];
-        v[g.n(-k, j)] = v[g.n(k, j)];
-      }
-    } else {
-      for (int k = 1; k <= Grid::kGhost; ++k) {
-        u[g.n(-k, j)] = u[g.n(0, j)];
-        v[g.n(-k, j)] = v[g.n(0, j)];
-      }
-    }
-    if (right_ == Boundary::kSymmetry) {
-      u[g.n(g.nx, j)] = 0;
-      for (int k = 1; k <= Grid::kGhost; ++k) {
-        u[g.n(g.nx + k, j)] = -u[g.n(g.nx - k, j)];
-        v[g.n(g.nx + k, j)] = v[g.n(g.nx - k, j)];
-      }
-    } else {
-      for (int k = 1; k <= Grid::kGhost; ++k) {
-        u[g.n(g.nx + k, j)] = u[g.n(g.nx, j)];
-        v[g.n(g.nx + k, j)] = v[g.n(g.nx, j)];
-      }
-    }
-  }
-  for (int i = -Grid::kGhost; i <= g.nx + Grid::kGhost; ++i) {
-    switch (bottom_) {
-      case Boundary::kSymmetry:
-        v[g.n(i, 0)] = 0;
-        for (int k = 1; k <= Grid::kGhost; ++k) {
-          u[g.n(i, -k)] = u[g.n(i, k)];
-          v[g.n(i, -k)] = -v[g.n(i, k)];
-        }
-        break;
-      case Boundary::kPiston:
-        for (int k = 0; k <= Grid::kGhost; ++k) {
-          u[g.n(i, -k)] = 0;
-          v[g.n(i, -k)] = vp;
-        }
-        break;
-      case Boundary::kTransmitting:
-        for (int k = 1; k <= Grid::kGhost; ++k) {
-          u[g.n(i, -k)] = u[g.n(i, 0)];
-          v[g.n(i, -k)] = v[g.n(i, 0)];
-        }
-        break;
-    }
-    if (j_top < g.ny) continue;
-    if (top_ == Boundary::kSymmetry) {
-      v[g.n(i, g.ny)] = 0;
-      for (int k = 1; k <= Grid::kGhost; ++k) {
-        u[g.n(i, g.ny + k)] = u[g.n(i, g.ny - k)];
-        v[g.n(i, g.ny + k)] = -v[g.n(i, g.ny - k)];
-      }
-    } else {
-      for (int k = 1; k <= Grid::kGhost; ++k) {
-        u[g.n(i, g.ny + k)] = u[g.n(i, g.ny)];
-        v[g.n(i, g.ny + k)] = v[g.n(i, g.ny)];
-      }
-    }
-  }
+  const int rows = std::min(active_rows_, grid_.ny);
+  halo_.exchange({{&u, Centring::kNode, Parity::kOdd, Parity::kEven},
+                  {&v, Centring::kNode, Parity::kEven, Parity::kOdd}},
+                 {rows, rows == grid_.ny});
+  halo_.hold_piston(u, v, piston_velocity_now());
 }
 
 void Solver::release_scratch() {
@@ -343,8 +251,8 @@ void Solver::release_scratch() {
   std::vector<signed char>().swap(cf.pure_slot);
   std::vector<std::uint16_t>().swap(cf.flux_slots);
   auto& nf = nodes_;
-  for (auto* f : {&nf.u0, &nf.v0, &nf.uc, &nf.vc, &nf.ke_loss_specific, &nf.u_new, &nf.v_new})
-    drop(*f);
+  for (auto* f : {&nf.ke_loss_specific, &nf.u_new, &nf.v_new}) drop(*f);
+  for (auto& f : nf.shared) drop(f);
   scratch_released_ = true;
 }
 

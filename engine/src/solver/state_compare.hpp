@@ -58,12 +58,13 @@ void for_each_mesh_array(const Solver& s, F&& f) {
   const auto& n = s.nodes();
   f("node.u", n.u);
   f("node.v", n.v);
-  // After a step these four hold the momentum remap's scratch (NodeFields): summed masses,
-  // dual mass fluxes and face velocities.
-  f("node.u0_mass4", n.u0);
-  f("node.v0_dual_flux", n.v0);
-  f("node.uc_face_u", n.uc);
-  f("node.vc_face_v", n.vc);
+  // After a step the shared node arrays hold the momentum remap's scratch (NodeFields): summed
+  // masses, dual mass fluxes and face velocities.
+  const auto remap = n.momentum_remap();
+  f("node.mass4", remap.mass4);
+  f("node.dual_flux", remap.dual_flux);
+  f("node.face_u", remap.face_u);
+  f("node.face_v", remap.face_v);
   f("node.ke_loss_specific", n.ke_loss_specific);
   f("node.u_new", n.u_new);
   f("node.v_new", n.v_new);
