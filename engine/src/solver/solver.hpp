@@ -10,6 +10,8 @@
 #include "mesoshock/boundary.hpp"
 #include "solver/fields.hpp"
 #include "solver/halo.hpp"
+#include "solver/momentum_kernels.hpp"
+#include "solver/remap_arrays.hpp"
 #include "solver/row_balance.hpp"
 #include "solver/velocity_gradient.hpp"
 
@@ -125,9 +127,18 @@ class Solver {
   // arithmetic either way.
   template <std::size_t kSlots, bool kAlongX>
   MESOSHOCK_HOT_LOOPS void sweep_slots();
+  // The sweep's view of the cell arrays (remap_arrays.hpp), with the slots' views `slots`.
+  SweepArrays sweep_arrays(bool along_x, const SlotArrays* slots);
+  // The mass and internal energy the sweep's fluxes carry through the mesh edges.
+  void count_edge_fluxes(const SweepArrays& sw, bool along_x);
   void remap_momentum(bool along_x);
+  // The momentum sweep's body per direction: its kernels in order (momentum_kernels.hpp).
   template <bool kAlongX>
   MESOSHOCK_HOT_LOOPS void remap_momentum_along();
+  // The momentum sweep's view of the node arrays.
+  MomentumArrays momentum_arrays(bool along_x);
+  // The kinetic energy the momentum sweep carries through the mesh edges, into the balance.
+  void count_edge_kinetic_energy(const MomentumArrays& ma, bool along_x);
   // The momentum remap's kinetic-energy loss as heat in the cells around each node; in the
   // same pass the sweep's cell masses (mass_post) become the cells' masses.
   void deposit_kinetic_energy_loss();

@@ -1,0 +1,33 @@
+// The sweep's first kernel: for every cell a face stencil can reach, the slot that fills it
+// (to within kPureFraction) and whether it is alone there (no other material, no void). The
+// faces then read a byte where they would divide volumes, up to four times per face.
+#include "hot_loops.hpp"
+#include "solver/remap_cell.hpp"
+#include "solver/remap_kernels.hpp"
+
+namespace mesoshock::solver {
+
+template <std::size_t kSlots>
+MESOSHOCK_HOT_LOOPS void mark_pure_cells(const SweepArrays& sw, int j, int i_lo, int i_hi) {
+  constexpr signed char kAlone = CellFields::kAloneFlag;
+  const std::size_t nslot = kSlots > 0 ? kSlots : sw.nslot;
+  for (int i = i_lo; i < i_hi; ++i) {
+    const std::size_t c = sw.grid.c(i, j);
+    signed char full = -1;
+    std::size_t present = 0;
+    for (std::size_t m = 0; m < nslot; ++m) {
+      const double vol = sw.slots[m].vol[c];
+      if (!(vol > 0)) continue;
+      ++present;
+      if (full < 0 && volume_fraction(vol, sw.vol_lag[c]) >= kPureFraction)
+        full = static_cast<signed char>(m);
+    }
+    if (full >= 0 && present == 1 && sw.void_vol[c] == 0) full |= kAlone;
+    sw.pure_slot[c] = full;
+  }
+}
+
+template void mark_pure_cells<0>(const SweepArrays&, int, int, int);
+template void mark_pure_cells<1>(const SweepArrays&, int, int, int);
+
+}  // namespace mesoshock::solver
