@@ -9,3 +9,7 @@ target_include_directories(solver_verification_test PRIVATE ${PROJECT_SOURCE_DIR
 mesoshock_add_test(solver_fast_path_test SOURCES fast_path_test.cpp
   LIBS mesoshock_engine LABELS solver)
 target_include_directories(solver_fast_path_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+
+# The halo exchange: every boundary condition's ghost images, the piston's held nodes.
+mesoshock_add_test(solver_halo_test SOURCES halo_test.cpp LIBS mesoshock_engine LABELS solver)
+target_include_directories(solver_halo_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
