@@ -122,9 +122,9 @@ class Solver {
   void update_strength(double dt);
   void remap(bool x_first);
   void sweep(bool along_x);
-  // The sweep's body, compiled for a fixed slot count (kSlots > 0: the slot loops are unrolled
-  // and the mask tests fold away) or for any (kSlots == 0), and for one direction; the same
-  // arithmetic either way.
+  // The sweep's body: its kernels in order (remap_kernels.hpp), compiled for a fixed slot
+  // count (kSlots > 0: the slot loops are unrolled and the mask tests fold away) or for any
+  // (kSlots == 0), and for one direction; the same arithmetic either way.
   template <std::size_t kSlots, bool kAlongX>
   MESOSHOCK_HOT_LOOPS void sweep_slots();
   // The sweep's view of the cell arrays (remap_arrays.hpp), with the slots' views `slots`.
