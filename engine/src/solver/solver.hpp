@@ -10,6 +10,9 @@
 #include "mesoshock/boundary.hpp"
 #include "mesoshock/timestep_control.hpp"
 #include "solver/fields.hpp"
+#include "solver/halo.hpp"
+#include "solver/momentum_kernels.hpp"
+#include "solver/remap_arrays.hpp"
 #include "solver/row_balance.hpp"
 #include "solver/velocity_gradient.hpp"
 
@@ -114,7 +117,7 @@ class Solver {
   // 1. Predictor: half-step states and the pressure p_force that accelerates the nodes.
   template <std::size_t kSlots>
   MESOSHOCK_HOT_LOOPS void predict_half_step(double dt);
-  // The ghost cells' p_force and q, for the edge nodes' forces.
+  // The ghost cells' p_force and q, for the edge nodes' forces; a transmitting top's impedance.
   void fill_force_halo();
   // 2. Nodal forces and velocities, the boundaries' work.
   void accelerate(double dt);
@@ -124,18 +127,29 @@ class Solver {
   void update_strength(double dt);
   void remap(bool x_first);
   void sweep(bool along_x);
-  // The sweep's body, compiled for a fixed slot count (kSlots > 0: the slot loops are unrolled
-  // and the mask tests fold away) or for any (kSlots == 0), and for one direction; the same
-  // arithmetic either way.
+  // The sweep's body: its kernels in order (remap_kernels.hpp), compiled for a fixed slot
+  // count (kSlots > 0: the slot loops are unrolled and the mask tests fold away) or for any
+  // (kSlots == 0), and for one direction; the same arithmetic either way.
   template <std::size_t kSlots, bool kAlongX>
   MESOSHOCK_HOT_LOOPS void sweep_slots();
+  // The sweep's view of the cell arrays (remap_arrays.hpp), with the slots' views `slots`.
+  SweepArrays sweep_arrays(bool along_x, const SlotArrays* slots);
+  // The mass and internal energy the sweep's fluxes carry through the mesh edges.
+  void count_edge_fluxes(const SweepArrays& sw, bool along_x);
   void remap_momentum(bool along_x);
+  // The momentum sweep's body per direction: its kernels in order (momentum_kernels.hpp).
   template <bool kAlongX>
   MESOSHOCK_HOT_LOOPS void remap_momentum_along();
+  // The momentum sweep's view of the node arrays.
+  MomentumArrays momentum_arrays(bool along_x);
+  // The kinetic energy the momentum sweep carries through the mesh edges, into the balance.
+  void count_edge_kinetic_energy(const MomentumArrays& ma, bool along_x);
   // The momentum remap's kinetic-energy loss as heat in the cells around each node; in the
   // same pass the sweep's cell masses (mass_post) become the cells' masses.
   void deposit_kinetic_energy_loss();
+  // The ghost layers of the slots' state (halo_), on the rows advanced.
   void apply_cell_boundaries();
+  // The ghost nodes of a velocity field (halo_), and the piston's nodes held at its velocity.
   void apply_node_boundaries(std::vector<double>& u, std::vector<double>& v) const;
   void update_active_rows();
   void update_active_rows_initial();
@@ -153,7 +167,8 @@ class Solver {
   VelocityGradient centred_gradient(int i, int j) const {
     const auto& g = grid_;
     const std::size_t lo = g.n(0, j), hi = g.n(0, j + 1);
-    return velocity_gradient(&nodes_.uc[lo], &nodes_.uc[hi], &nodes_.vc[lo], &nodes_.vc[hi],
+    const auto step = nodes_.lagrange();
+    return velocity_gradient(&step.uc[lo], &step.uc[hi], &step.vc[lo], &step.vc[hi],
                              static_cast<std::size_t>(i), 2 * g.dx, 2 * g.dy);
   }
   void face_volume_fluxes(double dt);
@@ -167,6 +182,7 @@ class Solver {
   CellFields cells_;
   NodeFields nodes_;
   Boundary left_, right_, bottom_, top_;
+  Halo halo_;  // fills every ghost layer, from the four boundaries
   double piston_velocity_, ramp_time_;
   TimestepControl timestep_;
   double time_ = 0;
