@@ -14,3 +14,10 @@ if(TARGET mesoshock)
 endif()
 mesoshock_add_test(materials_porous_hugoniot_test SOURCES porous_hugoniot_test.cpp
                    LIBS mesoshock_engine LABELS unit)
+
+# The EOS / strength-model contract: the model reads the material's own EOS (melt energy,
+# temperature), one isentrope per slot, a gas with strength rejected.
+mesoshock_add_test(materials_strength_eos_contract_test SOURCES strength_eos_contract_test.cpp
+                   LIBS mesoshock_engine LABELS unit)
+target_include_directories(materials_strength_eos_contract_test
+                           PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)

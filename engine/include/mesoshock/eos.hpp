@@ -16,6 +16,27 @@
 
 namespace mesoshock {
 
+// What the Steinberg-Guinan strength model (eqs 19-22) reads of a material's thermal state at
+// (rho, e): the melt energy E_m of eq (22) per unit initial volume (Pa), the temperature of eq
+// (25) (K), and eta^(-1/3) with eta = rho / rho0, the compression factor of eqs (19)-(20), which
+// an EOS that tabulates its isentrope in eta reads from the same table.
+struct MeltState {
+  double melt_energy_volumetric = 0, temperature = 0, eta_inv_cbrt = 1;
+};
+// The same for n states, one array per quantity (the batch form, as pressure_soundspeed).
+struct MeltStateArrays {
+  double *melt_energy_volumetric, *temperature, *eta_inv_cbrt;
+  MeltStateArrays from(std::size_t i) const {
+    return {melt_energy_volumetric + i, temperature + i, eta_inv_cbrt + i};
+  }
+};
+
+// The contract a material's EOS fulfils. Every EOS gives pressure, sound speed and
+// temperature. An EOS that can carry strength also has a melt curve: has_melt() is true and
+// melt_state / melt_states give the MeltState above. A new EOS either implements all three
+// (and may then be combined with strength) or leaves the defaults, which say it has no melt
+// curve and throw if asked for one (validate_material rejects a strength model on such a
+// material, naming y0_gpa, before any EOS is built).
 class Eos {
  public:
   virtual ~Eos() = default;
@@ -26,6 +47,15 @@ class Eos {
   double sound_speed(double rho, double e) const;
   // Temperature (K) from eq (25) for Mie-Grueneisen; ideal gas returns e / cv with cv = 1.
   virtual double temperature(double rho, double e) const = 0;
+  // Whether melt_state and melt_states are defined (the EOS has a melt curve, eq 22).
+  virtual bool has_melt() const { return false; }
+  // The melt state at (rho, e); the default throws std::logic_error (no melt curve).
+  virtual MeltState melt_state(double rho, double e) const;
+  // melt_state for rho[i], e[i], i < n, into out's arrays, to the bit; the default calls
+  // melt_state per state (so it throws without a melt curve). The strength model calls it
+  // once per row of cells, so an EOS overrides it with a loop that vectorises.
+  virtual void melt_states(std::size_t n, const double* rho, const double* e,
+                           const MeltStateArrays& out) const;
 };
 
 // Mie-Grueneisen of eqs (27)-(29): compression uses eq (28) with the squared denominator of
@@ -49,10 +79,17 @@ class MieGruneisenEos final : public Eos {
   // melt_energy_volumetric(rho / rho0) and temperature(rho, e) to 1e-12 (the tabulated
   // theta). eta^(-1/3), which the strength model's eqs (19)-(20) need too, is returned with
   // them (tabulated like theta, within 2e-13 of 1/cbrt(eta)).
-  struct MeltAndTemperature {
-    double melt_energy_volumetric = 0, temperature = 0, eta_inv_cbrt = 1;
-  };
-  MeltAndTemperature melt_and_temperature(double rho, double e) const;
+  MeltState melt_and_temperature(double rho, double e) const;
+  // The Eos contract's melt state: melt_and_temperature, and its batch form over arrays (a loop
+  // that vectorises over the states inside the tables, melt_and_temperature for the others).
+  bool has_melt() const override { return true; }
+  MeltState melt_state(double rho, double e) const override { return melt_and_temperature(rho, e); }
+  void melt_states(std::size_t n, const double* rho, const double* e,
+                   const MeltStateArrays& out) const override;
+  // How many times this process has built isentrope tables (once per construction from
+  // parameters, 6 x 2501 doubles = 120 kB): lets a test check that a material slot with
+  // strength builds one set, its EOS's, which the strength model reads.
+  static std::size_t isentrope_tables_built();
   // The isentrope tables as values and pointers, for loops that vectorise: a copy that no
   // store of the loop can alias.
   struct IsentropeTables {
@@ -63,7 +100,7 @@ class MieGruneisenEos final : public Eos {
   IsentropeTables isentrope_tables() const;
   // melt_and_temperature of a state whose eta = rho / rho0 lies inside the tables
   // (eta_min < eta < eta_max), with the same arithmetic.
-  static MeltAndTemperature melt_and_temperature_in(const IsentropeTables& t, double rho, double e);
+  static MeltState melt_and_temperature_in(const IsentropeTables& t, double rho, double e);
   // The isentrope's temperature factor theta = T_s / T_ref = exp(a(1-1/eta)) eta^(gamma0-a)
   // as the EOS evaluates it (tabulated within [0.5, 3], the formula outside).
   double isentrope_temperature_factor(double eta) const { return isentrope_at(eta).theta; }
@@ -96,8 +133,8 @@ class MieGruneisenEos final : public Eos {
   // of a state from its isentrope point: the pieces melt_and_temperature and
   // melt_and_temperature_in share.
   static IsentropePoint isentrope_in(const IsentropeTables& t, double eta);
-  static MeltAndTemperature melt_and_temperature_of(const IsentropeTables& t,
-                                                    const IsentropePoint& s, double E);
+  static MeltState melt_and_temperature_of(const IsentropeTables& t, const IsentropePoint& s,
+                                           double E);
   // Beyond mu_cap_ (where the eq-28 denominator has fallen to 1/4) the reference curve is
   // continued linearly from its value and slope there, so P stays finite near mu = 1/(S1-1).
   double mu_cap_ = 0, ref_cap_ = 0, dref_cap_ = 0;
@@ -144,9 +181,8 @@ inline MieGruneisenEos::IsentropePoint MieGruneisenEos::isentrope_at(double eta)
 
 // The expressions of cold_energy_volumetric, melt_energy_volumetric and temperature, with the
 // isentrope energy and temperature factor shared.
-__attribute__((always_inline)) inline MieGruneisenEos::MeltAndTemperature
-MieGruneisenEos::melt_and_temperature_of(const IsentropeTables& t, const IsentropePoint& s,
-                                         double E) {
+__attribute__((always_inline)) inline MeltState MieGruneisenEos::melt_and_temperature_of(
+    const IsentropeTables& t, const IsentropePoint& s, double E) {
   const double es = s.energy, theta = s.theta;
   const double cold = es - t.t_ref * t.cp_volumetric * theta;
   // Eq (23): T_m0 exp[2a(1 - 1/eta)] eta^(2(gamma0 - a - 1/3)) = T_m0 theta^2 / eta^(2/3), which
@@ -156,18 +192,19 @@ MieGruneisenEos::melt_and_temperature_of(const IsentropeTables& t, const Isentro
   return {cold + t.cp_volumetric * t_melt, (E - es) * t.inv_cp_volumetric + t.t_ref * theta, r};
 }
 
-__attribute__((always_inline)) inline MieGruneisenEos::MeltAndTemperature
-MieGruneisenEos::melt_and_temperature_in(const IsentropeTables& t, double rho, double e) {
+__attribute__((always_inline)) inline MeltState MieGruneisenEos::melt_and_temperature_in(
+    const IsentropeTables& t, double rho, double e) {
   const double eta = rho / t.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
   return melt_and_temperature_of(t, isentrope_in(t, eta), t.rho0 * e);
 }
 
-inline MieGruneisenEos::MeltAndTemperature MieGruneisenEos::melt_and_temperature(double rho,
-                                                                                 double e) const {
+inline MeltState MieGruneisenEos::melt_and_temperature(double rho, double e) const {
   const double eta = rho / m_.rho0;  // a division: eta = 1 exactly at rho0 (T = T_ref)
   return melt_and_temperature_of(isentrope_tables(), isentrope_at(eta), m_.rho0 * e);
 }
 
+// The ideal gas has no melt curve (has_melt() is false): it cannot carry strength, and
+// validate_material rejects y0_gpa > 0 on it.
 class IdealGasEos final : public Eos {
  public:
   explicit IdealGasEos(double gamma) : gamma_(gamma) {}

@@ -3,6 +3,7 @@
 #include "mesoshock/eos.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -23,6 +24,22 @@ double Eos::sound_speed(double rho, double e) const {
   double p = 0, cs = 0;
   pressure_soundspeed(1, &rho, &e, &p, &cs);
   return cs;
+}
+
+MeltState Eos::melt_state(double, double) const {
+  throw std::logic_error(
+      "this equation of state has no melt curve (eq 22): the Steinberg-Guinan strength model "
+      "cannot read a melt energy from it");
+}
+
+void Eos::melt_states(std::size_t n, const double* rho, const double* e,
+                      const MeltStateArrays& out) const {
+  for (std::size_t i = 0; i < n; ++i) {
+    const MeltState s = melt_state(rho[i], e[i]);
+    out.melt_energy_volumetric[i] = s.melt_energy_volumetric;
+    out.temperature[i] = s.temperature;
+    out.eta_inv_cbrt[i] = s.eta_inv_cbrt;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -170,12 +187,21 @@ double isentrope_theta(const MaterialParams& m, double eta) {
 
 }  // namespace
 
+namespace {
+std::atomic<std::size_t> isentrope_tables_count{0};
+}  // namespace
+
+std::size_t MieGruneisenEos::isentrope_tables_built() {
+  return isentrope_tables_count.load();
+}
+
 MieGruneisenEos::MieGruneisenEos(const MaterialParams& m) : m_(m) {
   if (m.eos != EosKind::kMieGruneisen) {
     throw std::invalid_argument("MieGruneisenEos: material '" + m.name +
                                 "' is not a Mie-Grueneisen material");
   }
   validate_material(m);
+  ++isentrope_tables_count;
   MgCoeffs c = coeffs_of(m_, std::numeric_limits<double>::infinity(), 0, 0);
   mu_cap_ = find_mu_cap(c);
   if (std::isfinite(mu_cap_)) reference_compression(c, mu_cap_, ref_cap_, dref_cap_);
@@ -284,6 +310,47 @@ void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, cons
     mg_pressure_soundspeed<false>(c, n, rho, e, p, cs);
 }
 
+namespace {
+
+// melt_and_temperature_in for the states i < n inside the tables, into out; the others get
+// values of no meaning. Returns how many were outside.
+MESOSHOCK_HOT_LOOPS std::size_t mg_melt_states_in_tables(const MieGruneisenEos::IsentropeTables& t,
+                                                         std::size_t n, const double* rho,
+                                                         const double* e,
+                                                         const MeltStateArrays& out) {
+  double *melt = out.melt_energy_volumetric, *temperature = out.temperature,
+         *inv_cbrt = out.eta_inv_cbrt;
+  std::size_t outside = 0;
+#pragma omp simd reduction(+ : outside)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double eta = rho[i] / t.rho0;
+    const bool inside = eta > t.eta_min && eta < t.eta_max;  // false for rho <= 0, NaN
+    // Outside the tables the look-up reads eta = 1 (any node would do): it is replaced below.
+    const MeltState s = MieGruneisenEos::melt_and_temperature_in(t, inside ? rho[i] : t.rho0, e[i]);
+    melt[i] = s.melt_energy_volumetric;
+    temperature[i] = s.temperature;
+    inv_cbrt[i] = s.eta_inv_cbrt;
+    outside += inside ? 0 : 1;
+  }
+  return outside;
+}
+
+}  // namespace
+
+void MieGruneisenEos::melt_states(std::size_t n, const double* rho, const double* e,
+                                  const MeltStateArrays& out) const {
+  const IsentropeTables t = isentrope_tables();
+  if (mg_melt_states_in_tables(t, n, rho, e, out) == 0) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double eta = rho[i] / t.rho0;
+    if (eta > t.eta_min && eta < t.eta_max) continue;
+    const MeltState s = melt_and_temperature(rho[i], e[i]);
+    out.melt_energy_volumetric[i] = s.melt_energy_volumetric;
+    out.temperature[i] = s.temperature;
+    out.eta_inv_cbrt[i] = s.eta_inv_cbrt;
+  }
+}
+
 double MieGruneisenEos::cold_energy_volumetric(double eta) const {
   const IsentropePoint s = isentrope_at(eta);
   return s.energy - m_.t_ref * m_.cp_volumetric * s.theta;
@@ -316,6 +383,7 @@ std::unique_ptr<Eos> make_eos(const MaterialParams& m) {
       if (!(m.ideal_gamma > 1.0)) {
         throw std::invalid_argument("ideal gas '" + m.name + "': gamma must be > 1");
       }
+      validate_material(m);  // the rest, among it no strength (y0_gpa = 0: no melt curve)
       return std::make_unique<IdealGasEos>(m.ideal_gamma);
   }
   throw std::invalid_argument("make_eos: unknown EOS kind for material '" + m.name + "'");

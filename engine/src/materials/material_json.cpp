@@ -98,6 +98,15 @@ double read_number(const nlohmann::json& j, const std::string& key) {
   return v.get<double>();
 }
 
+// Strength on an EOS without a melt curve (Eos::has_melt): the Steinberg-Guinan model of eqs
+// (19)-(20) softens G and Y towards the melt energy of eq (22) and zeroes them above it, which
+// an ideal gas does not define.
+std::string gas_strength_error(const std::string& name) {
+  return "material.y0_gpa must be 0 for eos ideal-gas (material '" + name +
+         "'): the Steinberg-Guinan strength model needs the melt energy of eq (22), and the ideal "
+         "gas has no melt curve; use eos mie-gruneisen for a material with strength";
+}
+
 }  // namespace
 
 void validate_material(const MaterialParams& m) {
@@ -112,6 +121,7 @@ void validate_material(const MaterialParams& m) {
       fail("gamma", "> 1", m.ideal_gamma);
     }
     if (m.ideal_gamma > 100.0) fail("gamma", "at most 100", m.ideal_gamma);
+    if (m.y0 != 0) throw std::invalid_argument(gas_strength_error(m.name));
     return;
   }
   for (const auto& f : fields()) {
@@ -194,6 +204,12 @@ MaterialParams material_from_json(const nlohmann::json& j) {
     for (const auto& f : fields()) allowed.insert(f.key);
   }
   for (const auto& item : j.items()) {
+    // Strength asked of a gas gets the reason, not just "unknown key".
+    if (ideal && item.key() == "y0_gpa" && !(item.value().is_number() && item.value() == 0)) {
+      const auto name = j.find("name");
+      throw std::invalid_argument(gas_strength_error(
+          name != j.end() && name->is_string() ? name->get<std::string>() : std::string()));
+    }
     if (!allowed.count(item.key())) {
       throw std::invalid_argument("material: unknown key '" + item.key() +
                                   "' (allowed: " + allowed_keys(ideal) + ")");

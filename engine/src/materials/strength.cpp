@@ -11,20 +11,8 @@
 
 namespace mesoshock {
 
-namespace {
-// The strength model reads temperature and melt energy from a Mie-Grueneisen EOS. A material
-// without one (the ideal gas of the verification scenes) has no strength at all; its model
-// holds the fluid IN-718 EOS only so that the member is always a valid object, and evaluate()
-// returns zeros without touching it.
-MaterialParams eos_params_for_strength(const MaterialParams& m) {
-  if (m.eos == EosKind::kMieGruneisen) return m;
-  return *find_material("ni-alloy-1-fluid");
-}
-
-}  // namespace
-
-SteinbergGuinan::SteinbergGuinan(const MaterialParams& m)
-    : m_(m), eos_(eos_params_for_strength(m)) {
+SteinbergGuinan::SteinbergGuinan(const MaterialParams& m) : m_(m) {
+  validate_material(m_);
   if (!m_.has_strength()) return;
   hardening_unstrained_ =
       std::min(m_.y0 * std::pow(1.0 + m_.beta * (m_.eps_i + 0.0), m_.n), m_.y_max);
@@ -78,22 +66,28 @@ void SteinbergGuinan::build_hardening_table() {
   inv_hardening_step_ = 1.0 / h;
 }
 
-MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::size_t hi,
-                                                         const double* wanted, const double* rho,
-                                                         const double* e, const double* p,
-                                                         const double* eps_p, double* shear,
-                                                         double* yield) const {
+MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(const Eos& eos, std::size_t lo,
+                                                         std::size_t hi, const double* wanted,
+                                                         const double* rho, const double* e,
+                                                         const double* p, const double* eps_p,
+                                                         double* shear, double* yield,
+                                                         const MeltStateArrays& melt) const {
   if (!m_.has_strength() || hardening_value_.empty()) {
     for (std::size_t i = lo; i < hi; ++i) {
       if (wanted[i] == 0) continue;
-      const StrengthState st = evaluate(rho[i], e[i], p[i], eps_p[i]);
+      const StrengthState st = evaluate(eos, rho[i], e[i], p[i], eps_p[i]);
       shear[i] = st.shear_modulus;
       yield[i] = st.yield;
     }
     return;
   }
+  if (lo >= hi) return;
+  // E_m of eq (22), T of eq (25) and eta^(-1/3) of the range's states, from the material's EOS
+  // in one call: the same values as its melt_state, which evaluate() reads.
+  eos.melt_states(hi - lo, rho + lo, e + lo, melt.from(lo));
   // Values and pointers in locals, which the stores below cannot alias.
-  const MieGruneisenEos::IsentropeTables tables = eos_.isentrope_tables();
+  const double *melt_energy = melt.melt_energy_volumetric, *temperature = melt.temperature,
+               *inv_cbrt = melt.eta_inv_cbrt;
   const double rho0 = m_.rho0, f = m_.f, b = m_.b, t_ref = m_.t_ref, g0 = m_.g0, a_g = m_.a_g,
                a_y = m_.a_y, y_max = m_.y_max, unstrained = hardening_unstrained_,
                saturated = eps_saturated_, step = hardening_step_, inv_step = inv_hardening_step_;
@@ -101,29 +95,26 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::si
   std::size_t scalar = 0;  // states the loop could not take
 #pragma omp simd reduction(+ : scalar)
   for (std::size_t i = lo; i < hi; ++i) {
-    const double r = rho[i], eps = eps_p[i];
-    const double eta = r / rho0;
-    const bool inside = eta > tables.eta_min && eta < tables.eta_max;  // false for r <= 0, NaN
-    // Outside the tables the look-up reads eta = 1 (any node would do): it is not used.
-    const MieGruneisenEos::MeltAndTemperature state =
-        MieGruneisenEos::melt_and_temperature_in(tables, inside ? r : rho0, e[i]);
+    const double eps = eps_p[i];
     const double E = rho0 * e[i];
-    const double e_melt = state.melt_energy_volumetric;
+    const double e_melt = melt_energy[i];
+    // Melt softening exponent of eqs (19)-(20), -f E / (E_m - E), with E clamped at 0 as in
+    // evaluate().
     const double x = -f * std::max(E, 0.0) / (e_melt - E);
     const double soft = detail::exp_softening_polynomial(x);
-    // hardening(): unstrained, capped, or the table (read at strain 0 where not used).
+    // hardening(), eq (21): unstrained, capped, or the table (read at strain 0 where not used).
     const bool tabulated = eps > 0.0 && eps < saturated;
     const double from_table =
         hardening_from_table(h_value, h_slope, step, inv_step, y_max, tabulated ? eps : 0.0);
     const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
-    const double p_scaled = p[i] * state.eta_inv_cbrt;
-    const double thermal = b * (state.temperature - t_ref);
+    const double p_scaled = p[i] * inv_cbrt[i];  // P / eta^(1/3) of eqs (19)-(20)
+    const double thermal = b * (temperature[i] - t_ref);
     const StrengthState st = moduli(g0, a_g, a_y, hard, p_scaled, thermal, soft);
     shear[i] = st.shear_modulus;
     yield[i] = st.yield;
-    // evaluate() takes void (r <= 0) and out-of-table states, molten ones (zero G and Y), the
+    // evaluate() takes void (rho <= 0 or NaN), molten states (zero G and Y, eq 22), the
     // softening's exp near the melt, and a NaN strain (the formula).
-    const bool simple = inside && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
+    const bool simple = rho[i] > 0.0 && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
                         (eps <= 0.0 || eps >= saturated || tabulated);
     const bool to_scalar = !simple && wanted[i] != 0;
     scalar += to_scalar ? 1 : 0;
@@ -132,7 +123,7 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::si
   if (scalar == 0) return;
   for (std::size_t i = lo; i < hi; ++i) {
     if (shear[i] != -1.0 || wanted[i] == 0) continue;
-    const StrengthState st = evaluate(rho[i], e[i], p[i], eps_p[i]);
+    const StrengthState st = evaluate(eos, rho[i], e[i], p[i], eps_p[i]);
     shear[i] = st.shear_modulus;
     yield[i] = st.yield;
   }

@@ -4,9 +4,10 @@
 // Row by row, in three passes over row buffers. The strain rate and spin of each cell, shared
 // by its materials, and the update of the deviators are loops on plain pointers with selects
 // (they vectorise); the strength model is evaluated over the span of a row's cells that need
-// it (SteinbergGuinan::evaluate_range, which vectorises its common states). The arithmetic per
-// cell is that of the cell-by-cell form (evaluate and radial_return in mesoshock/strength.hpp),
-// operation for operation, so the bits are the same.
+// it (SteinbergGuinan::evaluate_range, which vectorises its common states), with the melt
+// energy (eq 22) and temperature (eq 25) of the slot's own EOS. The arithmetic per cell is that
+// of the cell-by-cell form (evaluate and radial_return in mesoshock/strength.hpp), operation
+// for operation, so the bits are the same.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -29,7 +30,7 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
   const double two_dx = 2 * g.dx, two_dy = 2 * g.dy;
 #pragma omp parallel num_threads(threads_)
   {
-    std::vector<double> rows(9 * nx);
+    std::vector<double> rows(12 * nx);
     double* dxx = rows.data();
     double* dyy = dxx + nx;
     double* dzz = dyy + nx;
@@ -39,6 +40,8 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
     double* mode = still + nx;
     double* shear = mode + nx;
     double* yield = shear + nx;
+    // The EOS's melt states of the row (eqs 22, 25), which the strength model reads.
+    const MeltStateArrays melt{yield + nx, yield + 2 * nx, yield + 3 * nx};
     const RowBalance::Share share(row_balance_, 0, j_end);
     for (int j = share.begin; j < share.end; ++j) {
       // 1. Strain rate and spin of the end-of-step velocity, with the nodal forces' discrete
@@ -97,12 +100,12 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
           mode[i] = kElastoplastic;  // for now: wanted
         }
         if (fast_paths_) {
-          s.strength->evaluate_range(lo, hi, mode, rho, e, p_half, eps, shear, yield);
+          s.strength->evaluate_range(*s.eos, lo, hi, mode, rho, e, p_half, eps, shear, yield, melt);
         } else {
           // The general form of the range's vector loop, cell by cell (set_fast_paths).
           for (std::size_t i = lo; i < hi; ++i) {
             if (mode[i] == kUntouched) continue;
-            const StrengthState st = s.strength->evaluate(rho[i], e[i], p_half[i], eps[i]);
+            const StrengthState st = s.strength->evaluate(*s.eos, rho[i], e[i], p_half[i], eps[i]);
             shear[i] = st.shear_modulus;
             yield[i] = st.yield;
           }
