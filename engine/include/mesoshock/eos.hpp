@@ -51,9 +51,10 @@ class Eos {
   virtual bool has_melt() const { return false; }
   // The melt state at (rho, e); the default throws std::logic_error (no melt curve).
   virtual MeltState melt_state(double rho, double e) const;
-  // melt_state for rho[i], e[i], i < n, into out's arrays, to the bit; the default calls
-  // melt_state per state (so it throws without a melt curve). The strength model calls it
-  // once per row of cells, so an EOS overrides it with a loop that vectorises.
+  // melt_state for rho[i], e[i], i < n, into out's arrays, to the bit, where rho[i] > 0; void
+  // (rho <= 0 or NaN, which has no melt state the strength model reads) may get any values.
+  // The default calls melt_state per state (so it throws without a melt curve). The strength
+  // model calls it once per row of cells, so an EOS overrides it with a loop that vectorises.
   virtual void melt_states(std::size_t n, const double* rho, const double* e,
                            const MeltStateArrays& out) const;
 };

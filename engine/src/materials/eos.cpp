@@ -312,8 +312,9 @@ void MieGruneisenEos::pressure_soundspeed(std::size_t n, const double* rho, cons
 
 namespace {
 
-// melt_and_temperature_in for the states i < n inside the tables, into out; the others get
-// values of no meaning. Returns how many were outside.
+// melt_and_temperature_in (E_m of eq 22 with T_m of eq 23, T of eq 25) for the states i < n
+// inside the tables, into out; the others get values of no meaning. Returns how many states
+// with rho > 0 were outside (void is left: its melt state is not read).
 MESOSHOCK_HOT_LOOPS std::size_t mg_melt_states_in_tables(const MieGruneisenEos::IsentropeTables& t,
                                                          std::size_t n, const double* rho,
                                                          const double* e,
@@ -330,7 +331,7 @@ MESOSHOCK_HOT_LOOPS std::size_t mg_melt_states_in_tables(const MieGruneisenEos::
     melt[i] = s.melt_energy_volumetric;
     temperature[i] = s.temperature;
     inv_cbrt[i] = s.eta_inv_cbrt;
-    outside += inside ? 0 : 1;
+    outside += inside || !(rho[i] > 0.0) ? 0 : 1;
   }
   return outside;
 }
@@ -343,7 +344,7 @@ void MieGruneisenEos::melt_states(std::size_t n, const double* rho, const double
   if (mg_melt_states_in_tables(t, n, rho, e, out) == 0) return;
   for (std::size_t i = 0; i < n; ++i) {
     const double eta = rho[i] / t.rho0;
-    if (eta > t.eta_min && eta < t.eta_max) continue;
+    if ((eta > t.eta_min && eta < t.eta_max) || !(rho[i] > 0.0)) continue;
     const MeltState s = melt_and_temperature(rho[i], e[i]);
     out.melt_energy_volumetric[i] = s.melt_energy_volumetric;
     out.temperature[i] = s.temperature;
