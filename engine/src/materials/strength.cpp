@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <typeinfo>
 
 #include "hot_loops.hpp"
 
@@ -82,43 +83,79 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(const Eos& eos, std::si
     return;
   }
   if (lo >= hi) return;
-  // E_m of eq (22), T of eq (25) and eta^(-1/3) of the range's states, from the material's EOS
-  // in one call: the same values as its melt_state, which evaluate() reads.
-  eos.melt_states(hi - lo, rho + lo, e + lo, melt.from(lo));
   // Values and pointers in locals, which the stores below cannot alias.
-  const double *melt_energy = melt.melt_energy_volumetric, *temperature = melt.temperature,
-               *inv_cbrt = melt.eta_inv_cbrt;
   const double rho0 = m_.rho0, f = m_.f, b = m_.b, t_ref = m_.t_ref, g0 = m_.g0, a_g = m_.a_g,
                a_y = m_.a_y, y_max = m_.y_max, unstrained = hardening_unstrained_,
                saturated = eps_saturated_, step = hardening_step_, inv_step = inv_hardening_step_;
   const double *h_value = hardening_value_.data(), *h_slope = hardening_slope_.data();
   std::size_t scalar = 0;  // states the loop could not take
+  // The two loops below differ only in where the melt state comes from: the library's EOS is
+  // read inside the loop (its tables' look-up fused with the model, 1 % of the paper scene's
+  // instructions fewer than its melt_states and a loop over the arrays), any other EOS through
+  // one melt_states call. Their arithmetic is evaluate()'s, tested bit for bit for both.
+  if (typeid(eos) == typeid(MieGruneisenEos)) {
+    const MieGruneisenEos::IsentropeTables tables =
+        static_cast<const MieGruneisenEos&>(eos).isentrope_tables();
 #pragma omp simd reduction(+ : scalar)
-  for (std::size_t i = lo; i < hi; ++i) {
-    const double eps = eps_p[i];
-    const double E = rho0 * e[i];
-    const double e_melt = melt_energy[i];
-    // Melt softening exponent of eqs (19)-(20), -f E / (E_m - E), with E clamped at 0 as in
-    // evaluate().
-    const double x = -f * std::max(E, 0.0) / (e_melt - E);
-    const double soft = detail::exp_softening_polynomial(x);
-    // hardening(), eq (21): unstrained, capped, or the table (read at strain 0 where not used).
-    const bool tabulated = eps > 0.0 && eps < saturated;
-    const double from_table =
-        hardening_from_table(h_value, h_slope, step, inv_step, y_max, tabulated ? eps : 0.0);
-    const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
-    const double p_scaled = p[i] * inv_cbrt[i];  // P / eta^(1/3) of eqs (19)-(20)
-    const double thermal = b * (temperature[i] - t_ref);
-    const StrengthState st = moduli(g0, a_g, a_y, hard, p_scaled, thermal, soft);
-    shear[i] = st.shear_modulus;
-    yield[i] = st.yield;
-    // evaluate() takes void (rho <= 0 or NaN), molten states (zero G and Y, eq 22), the
-    // softening's exp near the melt, and a NaN strain (the formula).
-    const bool simple = rho[i] > 0.0 && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
-                        (eps <= 0.0 || eps >= saturated || tabulated);
-    const bool to_scalar = !simple && wanted[i] != 0;
-    scalar += to_scalar ? 1 : 0;
-    shear[i] = to_scalar ? -1.0 : shear[i];  // marks the state for the pass below
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double r = rho[i], eps = eps_p[i];
+      const double eta = r / rho0;
+      const bool inside = eta > tables.eta_min && eta < tables.eta_max;  // false for r <= 0, NaN
+      // Outside the tables the look-up reads eta = 1 (any node would do): it is not used.
+      const MeltState state =
+          MieGruneisenEos::melt_and_temperature_in(tables, inside ? r : rho0, e[i]);
+      const double E = rho0 * e[i];
+      const double e_melt = state.melt_energy_volumetric;  // eq (22)
+      // Melt softening exponent of eqs (19)-(20), E clamped at 0 as in evaluate().
+      const double x = -f * std::max(E, 0.0) / (e_melt - E);
+      const double soft = detail::exp_softening_polynomial(x);
+      // hardening(), eq (21): unstrained, capped, or the table (read at strain 0 where not used).
+      const bool tabulated = eps > 0.0 && eps < saturated;
+      const double from_table =
+          hardening_from_table(h_value, h_slope, step, inv_step, y_max, tabulated ? eps : 0.0);
+      const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
+      const double p_scaled = p[i] * state.eta_inv_cbrt;       // P / eta^(1/3) of eqs (19)-(20)
+      const double thermal = b * (state.temperature - t_ref);  // T of eq (25)
+      const StrengthState st = moduli(g0, a_g, a_y, hard, p_scaled, thermal, soft);
+      shear[i] = st.shear_modulus;
+      yield[i] = st.yield;
+      // evaluate() takes void (r <= 0) and out-of-table states, molten ones (zero G and Y), the
+      // softening's exp near the melt, and a NaN strain (the formula).
+      const bool simple = inside && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
+                          (eps <= 0.0 || eps >= saturated || tabulated);
+      const bool to_scalar = !simple && wanted[i] != 0;
+      scalar += to_scalar ? 1 : 0;
+      shear[i] = to_scalar ? -1.0 : shear[i];  // marks the state for the pass below
+    }
+  } else {
+    // E_m of eq (22), T of eq (25) and eta^(-1/3) of the range's states, from the material's
+    // EOS in one call: the same values as its melt_state, which evaluate() reads.
+    eos.melt_states(hi - lo, rho + lo, e + lo, melt.from(lo));
+    const double *melt_energy = melt.melt_energy_volumetric, *temperature = melt.temperature,
+                 *inv_cbrt = melt.eta_inv_cbrt;
+#pragma omp simd reduction(+ : scalar)
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double eps = eps_p[i];
+      const double E = rho0 * e[i];
+      const double e_melt = melt_energy[i];
+      const double x = -f * std::max(E, 0.0) / (e_melt - E);
+      const double soft = detail::exp_softening_polynomial(x);
+      const bool tabulated = eps > 0.0 && eps < saturated;
+      const double from_table =
+          hardening_from_table(h_value, h_slope, step, inv_step, y_max, tabulated ? eps : 0.0);
+      const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
+      const double p_scaled = p[i] * inv_cbrt[i];
+      const double thermal = b * (temperature[i] - t_ref);
+      const StrengthState st = moduli(g0, a_g, a_y, hard, p_scaled, thermal, soft);
+      shear[i] = st.shear_modulus;
+      yield[i] = st.yield;
+      // As above, with void (rho <= 0 or NaN) in place of the states outside the tables.
+      const bool simple = rho[i] > 0.0 && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
+                          (eps <= 0.0 || eps >= saturated || tabulated);
+      const bool to_scalar = !simple && wanted[i] != 0;
+      scalar += to_scalar ? 1 : 0;
+      shear[i] = to_scalar ? -1.0 : shear[i];
+    }
   }
   if (scalar == 0) return;
   for (std::size_t i = lo; i < hi; ++i) {
