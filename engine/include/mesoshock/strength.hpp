@@ -37,11 +37,12 @@ class SteinbergGuinan {
   // energy (eq 22). Work hardening capped at Y_max (21).
   StrengthState evaluate(const Eos& eos, double rho, double e, double p, double eps_p) const;
   // evaluate() for the cells i in [lo, hi) of row arrays with wanted[i] != 0, into shear[i]
-  // and yield[i], to the bit; the other cells get values of no meaning. The melt states of the
-  // range come from one Eos::melt_states call into melt (row buffers of at least hi cells); a
-  // loop that vectorises then takes the states below the melt energy with the softening's
-  // polynomial and a tabulated or capped hardening; evaluate() takes the rest (void, molten,
-  // near the melt). Absent cells may hold any values.
+  // and yield[i], to the bit; the other cells get values of no meaning. A loop that vectorises
+  // takes the states below the melt energy with the softening's polynomial and a tabulated or
+  // capped hardening; evaluate() takes the rest (void, molten, near the melt). It reads the
+  // melt states of a Mie-Grueneisen EOS from its tables, in the loop; those of any other EOS
+  // from one Eos::melt_states call into melt (row buffers of at least hi cells, not used for
+  // Mie-Grueneisen). Absent cells may hold any values.
   void evaluate_range(const Eos& eos, std::size_t lo, std::size_t hi, const double* wanted,
                       const double* rho, const double* e, const double* p, const double* eps_p,
                       double* shear, double* yield, const MeltStateArrays& melt) const;
