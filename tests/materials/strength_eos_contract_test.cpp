@@ -41,7 +41,7 @@ std::vector<std::pair<double, double>> states(const MaterialParams& m) {
 // bit: the expressions below are evaluate()'s, operation for operation (the softening factor
 // by the same polynomial where |x| < 2^-7, std::exp elsewhere), with the melt state read from
 // the EOS's own melt_state. Bit equality is the claim: the model has no other source of E_m
-// and T (before, it held its own copy of the EOS).
+// and T than the EOS it is given.
 TEST(StrengthEosContract, ModelReadsTheEosMeltStateToTheBit) {
   for (const char* name : {"ni-alloy-1", "stainless-steel", "ni-alloy-1-heavy"}) {
     const auto m = get(name);
