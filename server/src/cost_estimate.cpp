@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "job_kind.hpp"
 #include "mesoshock/theory.hpp"
 
 namespace mesoshock::service {
@@ -121,9 +122,10 @@ CostEstimate estimate_cost(const EngineJob& job) {
 
 void check_cost(const CostEstimate& cost, double max_cell_updates, const v1::JobSpec& spec) {
   if (max_cell_updates <= 0 || cost.cell_updates <= max_cell_updates) return;
-  const std::string field = spec.has_scene() ? "scene.end_time_us"
-                            : spec.slab()    ? "cells"
-                                             : "end_time_us";
+  const JobKind kind = job_kind(spec);
+  const std::string field = kind == JobKind::kScene  ? "scene.end_time_us"
+                            : kind == JobKind::kSlab ? "cells"
+                                                     : "end_time_us";
   throw SpecError(SpecError::Kind::kTooLarge, field,
                   "the job's estimated cost of " + format_number(cost.cell_updates) +
                       " cell updates (" + format_number(cost.cells) + " cells x " +

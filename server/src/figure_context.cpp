@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "job_kind.hpp"
 #include "mesoshock/material.hpp"
 
 namespace mesoshock::service {
@@ -17,10 +18,13 @@ std::string fmt(const char* f, double v) {
 
 }  // namespace
 
-FigureContext figure_context(const v1::JobSpec& spec, double mean_diameter_m) {
+FigureContext figure_context(const v1::JobSpec& given, double mean_diameter_m) {
   FigureContext ctx;
-  const bool scene = spec.has_scene();
-  const v1::MaterialRef ref = spec.has_material()                 ? spec.material()
+  const v1::JobSpec spec = upgraded_spec(given);
+  const JobKind kind = job_kind(spec);
+  const v1::PowderJob& powder = spec.powder();
+  const v1::MaterialRef ref = kind == JobKind::kPowder            ? powder.material()
+                              : kind == JobKind::kSlab            ? spec.solid_slab().material()
                               : spec.scene().materials_size() > 0 ? spec.scene().materials(0)
                                                                   : v1::MaterialRef{};
   std::string name = ref.name();
@@ -33,7 +37,7 @@ FigureContext figure_context(const v1::JobSpec& spec, double mean_diameter_m) {
   if (!(ctx.rho_solid > 0)) ctx.rho_solid = 1000.0;
 
   double sum = 0, wsum = 0, dmin = 0, dmax = 0;
-  for (const auto& s : spec.sizes()) {
+  for (const auto& s : powder.sizes()) {
     const double w = s.weight() > 0 ? s.weight() : 1.0;
     sum += w * 0.5 * (s.d_min_um() + s.d_max_um());
     wsum += w;
@@ -43,20 +47,23 @@ FigureContext figure_context(const v1::JobSpec& spec, double mean_diameter_m) {
   ctx.mean_diameter = mean_diameter_m > 0     ? mean_diameter_m
                       : (wsum > 0 && sum > 0) ? sum / wsum * 1e-6
                                               : 1e-6;
-  if (scene) {
-    ctx.piston_material = 0;
-    ctx.conditions = "general scene" + (name.empty() ? std::string() : ", " + name);
-    return ctx;
+  switch (kind) {
+    case JobKind::kScene:
+      ctx.piston_material = 0;
+      ctx.conditions = "general scene" + (name.empty() ? std::string() : ", " + name);
+      return ctx;
+    case JobKind::kSlab:
+      ctx.piston_material = 0;
+      ctx.conditions =
+          name + " slab, u = " + fmt("%.3g", spec.solid_slab().velocity_km_s()) + " km/s";
+      return ctx;
+    case JobKind::kPowder:
+      break;
   }
-  if (spec.slab()) {
-    ctx.piston_material = 0;
-    ctx.conditions = name + " slab, u = " + fmt("%.3g", spec.velocity_km_s()) + " km/s";
-    return ctx;
-  }
-  ctx.porosity0 = spec.porosity();
+  ctx.porosity0 = powder.porosity();
   ctx.piston_material = 1;
-  ctx.conditions = name + ", φ0 = " + fmt("%.2f", spec.porosity()) +
-                   ", u = " + fmt("%.3g", spec.velocity_km_s()) + " km/s";
+  ctx.conditions = name + ", φ0 = " + fmt("%.2f", powder.porosity()) +
+                   ", u = " + fmt("%.3g", powder.velocity_km_s()) + " km/s";
   if (dmax > 0) ctx.conditions += ", d = " + fmt("%.3g", dmin) + "–" + fmt("%.3g", dmax) + " µm";
   return ctx;
 }

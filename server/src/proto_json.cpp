@@ -5,8 +5,10 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
 
+#include "job_kind.hpp"
 #include "spec.hpp"
 
 namespace mesoshock::service {
@@ -227,7 +229,14 @@ std::string message_to_json(const google::protobuf::Message& m, bool pretty, boo
   opts.preserve_proto_field_names = true;
   opts.always_print_primitive_fields = with_defaults;
   std::string printed;
-  const auto st = google::protobuf::util::MessageToJsonString(m, &printed, opts);
+  // Specs in JSON are in the flat form (job_kind.hpp): the keys every reader knows.
+  std::unique_ptr<google::protobuf::Message> flat;
+  if (can_hold_spec(m.GetDescriptor())) {
+    flat.reset(m.New());
+    flat->CopyFrom(m);
+    flatten_specs_in(flat.get());
+  }
+  const auto st = google::protobuf::util::MessageToJsonString(flat ? *flat : m, &printed, opts);
   if (!st.ok()) throw std::runtime_error("cannot print " + m.GetTypeName() + ": " + st.ToString());
   Json j = Json::parse(printed);
   Conversion c{true, empty_lists, false};
@@ -255,6 +264,7 @@ void message_from_json(const std::string& json, google::protobuf::Message* m,
                     what + " is not valid JSON for " + m->GetDescriptor()->name() + ": " +
                         cut_library_message(std::string(st.message())));
   }
+  upgrade_specs_in(m);
 }
 
 }  // namespace mesoshock::service

@@ -26,11 +26,13 @@ bool is_valid_utf8(const std::string& s);
 // ("dynamic", as regime_label spells it for tables and SQL too; null when unspecified).
 // with_defaults prints fields at their default value too (zeros, empty strings); empty_lists
 // prints every absent repeated field as [] and map as {} (a list of nothing is still a list).
-// pretty indents by two spaces.
+// pretty indents by two spaces. A JobSpec, at any depth, is printed in the flat form
+// (job_kind.hpp).
 std::string message_to_json(const google::protobuf::Message& m, bool pretty = false,
                             bool with_defaults = false, bool empty_lists = false);
 // Throws SpecError (field `what`) on bad JSON or unknown keys, naming the problem. Accepts what
 // message_to_json prints (regime labels and numeric 64-bit integers) as well as the plain mapping.
+// A JobSpec, at any depth and in either form, is read upgraded (job_kind.hpp).
 void message_from_json(const std::string& json, google::protobuf::Message* m,
                        const std::string& what = "spec");
 

@@ -188,8 +188,10 @@ std::string Scheduler::new_job_id() {
   }
 }
 
-JobRecord Scheduler::submit(const v1::JobSpec& spec) {
+JobRecord Scheduler::submit(const v1::JobSpec& given) {
   if (!accepting_) throw ShuttingDown("the server is shutting down; submit again after restart");
+  // In either form (an older client sends the flat one); kept and stored as the oneof.
+  const v1::JobSpec spec = upgraded_spec(given);
   const EngineJob job = spec_to_engine(spec, opt_.limits);  // throws SpecError naming the field
   const CostEstimate cost = estimate_cost(job);
   check_cost(cost, opt_.max_cell_updates, spec);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 
+#include "job_kind.hpp"
 #include "log.hpp"
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/output.hpp"
@@ -81,6 +82,18 @@ size_t list_page_budget(long long max_message_bytes) {
 }
 
 namespace {
+
+// A job or a study as it goes out: its specs in the flat form (job_kind.hpp), which a client
+// built before the oneof reads too.
+v1::Job wire_job(const JobRecord& r) {
+  v1::Job j = job_to_proto(r);
+  flatten_specs_in(&j);
+  return j;
+}
+v1::Study wire_study(v1::Study s) {
+  flatten_specs_in(&s);
+  return s;
+}
 
 Status spec_status(const SpecError& e) {
   return Status(e.kind() == SpecError::Kind::kTooLarge ? StatusCode::RESOURCE_EXHAUSTED
@@ -161,7 +174,7 @@ Status MesoshockService::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJob
     if (!req->has_spec()) {
       return Status(StatusCode::INVALID_ARGUMENT, "spec is required (SubmitJobRequest.spec)");
     }
-    *out = job_to_proto(scheduler_.submit(req->spec()));
+    *out = wire_job(scheduler_.submit(req->spec()));
     return Status::OK;
   });
 }
@@ -172,7 +185,7 @@ Status MesoshockService::GetJob(grpc::ServerContext* ctx, const v1::GetJobReques
   return guarded("GetJob", [&]() -> Status {
     JobRecord r;
     if (auto st = find(req->id(), &r); !st.ok()) return st;
-    *out = job_to_proto(r);
+    *out = wire_job(r);
     return Status::OK;
   });
 }
@@ -219,7 +232,7 @@ Status MesoshockService::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRe
     // kilobytes at most).
     for (; taken < rows.size() && static_cast<int>(taken) < page; ++taken) {
       const std::int64_t seq = rows[taken].seq;
-      v1::Job job = job_to_proto(scheduler_.with_live_progress(std::move(rows[taken])));
+      v1::Job job = wire_job(scheduler_.with_live_progress(std::move(rows[taken])));
       const size_t cost = job.ByteSizeLong() + kListEntryOverheadBytes;
       if (taken > 0 && bytes + cost > budget) break;
       bytes += cost;
@@ -238,7 +251,7 @@ Status MesoshockService::CancelJob(grpc::ServerContext* ctx, const v1::CancelJob
     if (req->id().empty()) return Status(StatusCode::INVALID_ARGUMENT, "id is required");
     auto r = scheduler_.cancel(req->id());
     if (!r) return Status(StatusCode::NOT_FOUND, "job " + quote_input(req->id()) + " not found");
-    *out = job_to_proto(scheduler_.with_live_progress(std::move(*r)));
+    *out = wire_job(scheduler_.with_live_progress(std::move(*r)));
     return Status::OK;
   });
 }
@@ -264,7 +277,7 @@ Status MesoshockService::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRe
     };
     auto send_job = [&]() -> bool {
       v1::WatchEvent ev;
-      *ev.mutable_job() = job_to_proto(r);
+      *ev.mutable_job() = wire_job(r);
       return writer->Write(ev);
     };
     // First what is stored so far, then the job as it stands.
@@ -475,7 +488,7 @@ Status MesoshockService::SubmitStudy(grpc::ServerContext* ctx, const v1::SubmitS
     }
     const StudyRecord r = studies_->submit(req->spec());
     auto s = studies_->get(r.id);
-    *out = s ? *s : study_to_proto(r);
+    *out = wire_study(s ? *s : study_to_proto(r));
     return Status::OK;
   });
 }
@@ -487,7 +500,7 @@ Status MesoshockService::GetStudy(grpc::ServerContext* ctx, const v1::GetStudyRe
     if (!studies_) return Status(StatusCode::UNAVAILABLE, "studies are not served yet");
     auto s = studies_->get(req->id());
     if (!s) return Status(StatusCode::NOT_FOUND, "no study " + req->id());
-    *out = *s;
+    *out = wire_study(*s);
     return Status::OK;
   });
 }
@@ -501,7 +514,7 @@ Status MesoshockService::ListStudies(grpc::ServerContext* ctx, const v1::ListStu
                                                       std::to_string(req->page_size()) + ")");
     }
     for (const auto& r : store_.list_studies(req->page_size() == 0 ? 50 : req->page_size()))
-      *out->add_studies() = study_to_proto(r);
+      *out->add_studies() = wire_study(study_to_proto(r));
     return Status::OK;
   });
 }
@@ -515,7 +528,7 @@ Status MesoshockService::WatchStudy(grpc::ServerContext* ctx, const v1::WatchStu
     while (true) {
       auto s = studies_->get(req->id());
       if (!s) return Status(StatusCode::NOT_FOUND, "no study " + req->id());
-      if (!writer->Write(*s)) return Status::OK;  // the client went away
+      if (!writer->Write(wire_study(*s))) return Status::OK;  // the client went away
       if (s->state() != v1::STUDY_STATE_RUNNING) return Status::OK;
       do {
         if (ctx->IsCancelled()) return Status(StatusCode::CANCELLED, "watch cancelled");
@@ -536,7 +549,7 @@ Status MesoshockService::CancelStudy(grpc::ServerContext* ctx, const v1::CancelS
     if (!studies_) return Status(StatusCode::UNAVAILABLE, "studies are not served yet");
     auto s = studies_->cancel(req->id());
     if (!s) return Status(StatusCode::NOT_FOUND, "no study " + req->id());
-    *out = *s;
+    *out = wire_study(*s);
     return Status::OK;
   });
 }

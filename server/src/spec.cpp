@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "job_kind.hpp"
 #include "mesoshock/results_revision.hpp"
 #include "mesoshock/units.hpp"
 #include "sha256.hpp"
@@ -126,7 +127,7 @@ void check_common(const v1::JobSpec& spec) {
                       hint);
 }
 
-EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
+EngineJob powder_job(const v1::PowderJob& spec, int threads, const SpecLimits& limits) {
   EngineJob job;
   job.kind = EngineJob::Kind::kPowder;
   PowderRunConfig& c = job.powder;
@@ -205,12 +206,7 @@ EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   c.frames = spec.frames();
   check_int_range(spec.snapshots(), 0, 100, "snapshots");
   c.snapshots = spec.snapshots();
-  c.threads = spec.threads() == 0 ? 1 : spec.threads();
-  if (spec.cells() != 0)
-    fail("cells", "is used only with slab: true (got " + std::to_string(spec.cells()) + ")");
-  if (spec.slab_transits() != 0)
-    fail("slab_transits",
-         "is used only with slab: true (got " + format_number(spec.slab_transits()) + ")");
+  c.threads = threads == 0 ? 1 : threads;
 
   job.estimated_cells =
       estimate_powder_cells(c.particles_across, c.particles_along, cpd, spec.fidelity());
@@ -230,7 +226,7 @@ EngineJob powder_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   return job;
 }
 
-EngineJob slab_job(const v1::JobSpec& spec, const SpecLimits& limits) {
+EngineJob slab_job(const v1::SolidSlabJob& spec, const SpecLimits& limits) {
   EngineJob job;
   job.kind = EngineJob::Kind::kSlab;
   job.slab.material = material_from_ref(spec.material(), "material");
@@ -328,10 +324,9 @@ void check_not_all_void(const v1::GeneralScene& s) {
            std::string(s.regions_size() == 0 ? "there are no regions" : "so is every region"));
 }
 
-EngineJob scene_job(const v1::JobSpec& spec, const SpecLimits& limits) {
+EngineJob scene_job(const v1::GeneralScene& s, int threads, const SpecLimits& limits) {
   EngineJob job;
   job.kind = EngineJob::Kind::kScene;
-  const v1::GeneralScene& s = spec.scene();
   GeneralSceneConfig& c = job.scene;
   check_range(s.width_um(), 1e-3, 1e6, "scene.width_um");
   check_range(s.height_um(), 1e-3, 1e6, "scene.height_um");
@@ -415,7 +410,7 @@ EngineJob scene_job(const v1::JobSpec& spec, const SpecLimits& limits) {
   c.max_steps = s.max_steps();
   check_int_range(s.frames(), 0, env::kFramesMax, "scene.frames");
   c.frames = s.frames();
-  c.threads = spec.threads() == 0 ? 1 : spec.threads();
+  c.threads = threads == 0 ? 1 : threads;
 
   // Energies of the profiles are per kg of the first material's dense state; an ideal gas has
   // no reference density, then the background density stands in.
@@ -498,15 +493,22 @@ double estimate_powder_cells(int particles_across, int particles_along, double c
   return (particles_across * cpd) * (particles_along * cpd * 1.5);
 }
 
-EngineJob spec_to_engine(const v1::JobSpec& spec, const SpecLimits& limits) {
+EngineJob spec_to_engine(const v1::JobSpec& given, const SpecLimits& limits) {
+  const v1::JobSpec spec = upgraded_spec(given);
   check_common(spec);
-  if (spec.has_scene() && spec.slab()) fail("slab", "and scene are exclusive: set one of them");
-  if (spec.snapshots() != 0 && (spec.has_scene() || spec.slab()))
-    fail("snapshots",
-         "is used only with powder beds (got " + std::to_string(spec.snapshots()) + ")");
-  EngineJob job = spec.has_scene() ? scene_job(spec, limits)
-                  : spec.slab()    ? slab_job(spec, limits)
-                                   : powder_job(spec, limits);
+  check_kind_fields(spec);
+  EngineJob job;
+  switch (job_kind(spec)) {
+    case JobKind::kPowder:
+      job = powder_job(spec.powder(), spec.threads(), limits);
+      break;
+    case JobKind::kScene:
+      job = scene_job(spec.scene(), spec.threads(), limits);
+      break;
+    case JobKind::kSlab:
+      job = slab_job(spec.solid_slab(), limits);
+      break;
+  }
   // The rows no wave has reached are skipped unless asked otherwise; results are the same.
   if (spec.advance_every_cell())
     job.powder.skip_quiet = job.scene.skip_quiet = job.slab.skip_quiet = false;
@@ -535,7 +537,7 @@ MaterialParams material_from_ref(const v1::MaterialRef& ref, const std::string& 
 }
 
 v1::JobSpec canonical_spec(const v1::JobSpec& spec) {
-  v1::JobSpec c = spec;
+  v1::JobSpec c = upgraded_spec(spec);
   // Fields this build does not know cannot change what it runs; a spec that carries some (from
   // a newer client, or damaged bytes) hashes as the same spec without them.
   c.DiscardUnknownFields();
@@ -543,39 +545,47 @@ v1::JobSpec canonical_spec(const v1::JobSpec& spec) {
   c.clear_priority();
   c.clear_fresh();
   c.clear_threads();  // an execution resource like priority: does not change the result
-  if (c.has_scene()) {
-    v1::JobSpec only;
-    *only.mutable_scene() = c.scene();
-    return only;
-  }
-  if (c.slab()) {
-    v1::JobSpec only;
-    *only.mutable_material() = c.material();
-    only.set_slab(true);
-    only.set_velocity_km_s(c.velocity_km_s() + 0.0);
-    only.set_cells(c.cells());
-    only.set_slab_transits(c.slab_transits() + 0.0);
-    return only;
+  // The canonical spec is in the flat form, the form every spec was hashed in before the kind
+  // was a oneof: an unchanged job keeps its hash, and its stored result still answers it.
+  switch (job_kind(c)) {
+    case JobKind::kScene: {
+      v1::JobSpec only;
+      *only.mutable_scene() = c.scene();
+      return only;
+    }
+    case JobKind::kSlab: {
+      const v1::SolidSlabJob& m = c.solid_slab();
+      v1::JobSpec only;
+      v1::SolidSlabJob& o = *only.mutable_solid_slab();
+      *o.mutable_material() = m.material();
+      o.set_velocity_km_s(m.velocity_km_s() + 0.0);
+      o.set_cells(m.cells());
+      o.set_slab_transits(m.slab_transits() + 0.0);
+      return flat_spec(only);
+    }
+    case JobKind::kPowder:
+      break;
   }
   // Documented defaults made explicit, so that 0 and the default hash alike; + 0.0 turns -0.0
   // into 0.0, which serialise differently.
-  if (c.seed() == 0) c.set_seed(1);
-  if (c.particles_across() == 0) c.set_particles_across(10);
-  if (c.particles_along() == 0) c.set_particles_along(5);
-  if (c.fidelity() == v1::FIDELITY_UNSPECIFIED) c.set_fidelity(v1::FIDELITY_STANDARD);
+  v1::PowderJob& p = *c.mutable_powder();
+  if (p.seed() == 0) p.set_seed(1);
+  if (p.particles_across() == 0) p.set_particles_across(10);
+  if (p.particles_along() == 0) p.set_particles_along(5);
+  if (p.fidelity() == v1::FIDELITY_UNSPECIFIED) p.set_fidelity(v1::FIDELITY_STANDARD);
   // The default the other way round: explicit walls hash as the unset field, so the specs
   // stored before the field existed keep their hashes.
-  if (c.bed_sides() == v1::BED_SIDES_WALLS) c.set_bed_sides(v1::BED_SIDES_UNSPECIFIED);
-  for (auto& s : *c.mutable_sizes()) {
+  if (p.bed_sides() == v1::BED_SIDES_WALLS) p.set_bed_sides(v1::BED_SIDES_UNSPECIFIED);
+  for (auto& s : *p.mutable_sizes()) {
     if (s.weight() == 0) s.set_weight(1.0);
     s.set_d_min_um(s.d_min_um() + 0.0);
     s.set_d_max_um(s.d_max_um() + 0.0);
   }
-  c.set_porosity(c.porosity() + 0.0);
-  c.set_velocity_km_s(c.velocity_km_s() + 0.0);
-  c.set_cells_per_diameter(c.cells_per_diameter() + 0.0);
-  c.set_end_time_us(c.end_time_us() + 0.0);
-  return c;
+  p.set_porosity(p.porosity() + 0.0);
+  p.set_velocity_km_s(p.velocity_km_s() + 0.0);
+  p.set_cells_per_diameter(p.cells_per_diameter() + 0.0);
+  p.set_end_time_us(p.end_time_us() + 0.0);
+  return flat_spec(c);
 }
 
 std::string spec_hash(const v1::JobSpec& spec) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "job_kind.hpp"
 #include "mesoshock/general_scene.hpp"
 #include "mesoshock/run.hpp"
 #include "mesoshock/spec_limits.hpp"
@@ -68,7 +69,7 @@ void check_range(double v, double lo, double hi, const std::string& field);
 // Shortest readable form of a number for messages: 0.9, 4e+06, nan, inf.
 std::string format_number(double v);
 
-// A solid slab driven from below (JobSpec.slab).
+// A solid slab driven from below (JobSpec.solid_slab).
 struct SlabJob {
   MaterialParams material;
   double velocity = 0;  // m/s
@@ -89,7 +90,8 @@ struct EngineJob {
   double estimated_cells = 0;
 };
 
-// Checks every field of the spec and converts it; throws SpecError naming the first bad field.
+// Checks every field of the spec (either form, job_kind.hpp) and converts it; throws SpecError
+// naming the first bad field.
 // The engine's own validate_powder_config / validate_scene run last, on the converted config.
 EngineJob spec_to_engine(const v1::JobSpec& spec, const SpecLimits& limits = {});
 // spec_to_engine for its checks only.
@@ -111,10 +113,12 @@ MaterialParams material_from_ref(const v1::MaterialRef& ref, const std::string& 
 v1::MaterialParams material_to_proto(const MaterialParams& m);
 
 // Canonical hash of what determines a result: the spec with labels, priority and fresh cleared
-// and documented defaults made explicit (seed 0 -> 1, ...), serialised deterministically, SHA-256
-// as 64 hex digits. Identical hashes mean identical runs.
+// and documented defaults made explicit (seed 0 -> 1, ...), in the flat form (job_kind.hpp),
+// serialised deterministically, SHA-256 as 64 hex digits. Identical hashes mean identical runs;
+// a spec hashes as it did before the kind was a oneof, in either of its forms.
 std::string spec_hash(const v1::JobSpec& spec);
-// The spec with defaults made explicit and non-result fields cleared (what spec_hash hashes).
+// The spec with defaults made explicit and non-result fields cleared, in the flat form (what
+// spec_hash hashes).
 v1::JobSpec canonical_spec(const v1::JobSpec& spec);
 
 std::string spec_to_json(const v1::JobSpec& spec, bool pretty = true);

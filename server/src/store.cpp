@@ -9,6 +9,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "job_kind.hpp"
 #include "mesoshock/spec_limits.hpp"
 #include "proto_json.hpp"
 #include "spec.hpp"
@@ -385,12 +386,6 @@ class Stmt {
   sqlite3_stmt* st_ = nullptr;
 };
 
-const char* kind_name(const v1::JobSpec& s) {
-  if (s.has_scene()) return "scene";
-  if (s.slab()) return "slab";
-  return "powder";
-}
-
 std::string material_label(const v1::MaterialRef& m) {
   if (m.has_params()) return m.params().name().empty() ? "custom" : m.params().name();
   return m.name();
@@ -406,6 +401,8 @@ JobRecord read_job(const Stmt& s) {
   r.id = s.text(0);
   r.seq = s.integer(1);
   message_from_json(s.text(2), &r.spec, "stored spec_json");
+  // A slab or scene stored with a powder field beside it ran, and was hashed, without it.
+  clear_stray_fields(&r.spec);
   r.spec_hash = s.text(3);
   r.state = state_from_name(s.text(4)).value_or(JobState::kQueued);
   r.created_at = s.text(5);
@@ -546,22 +543,24 @@ void Store::add_event(const std::string& id, JobState s, const std::string& mess
       .run();
 }
 
-JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
+JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& given,
                                const std::string& spec_hash, JobState state, const std::string& now,
                                double estimated_cell_updates, const std::string& joined_to) {
+  const v1::JobSpec spec = upgraded_spec(given);
+  const JobKind kind = job_kind(spec);
+  const v1::PowderJob& powder = spec.powder();
   std::int64_t seq = 1;
   {
     Stmt s(db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM jobs");
     if (s.step()) seq = s.integer(0);
   }
   double dmin = 0, dmax = 0;
-  for (int i = 0; i < spec.sizes_size(); ++i) {
-    dmin = i == 0 ? spec.sizes(i).d_min_um() : std::min(dmin, spec.sizes(i).d_min_um());
-    dmax = std::max(dmax, spec.sizes(i).d_max_um());
+  for (int i = 0; i < powder.sizes_size(); ++i) {
+    dmin = i == 0 ? powder.sizes(i).d_min_um() : std::min(dmin, powder.sizes(i).d_min_um());
+    dmax = std::max(dmax, powder.sizes(i).d_max_um());
   }
   nlohmann::json labels = nlohmann::json::object();
   for (const auto& [k, v] : spec.labels()) labels[k] = v;
-  const bool powder = !spec.has_scene() && !spec.slab();
 
   Stmt ins(db_,
            "INSERT INTO jobs (id, seq, created_at, state, priority, kind, material, porosity, "
@@ -570,32 +569,38 @@ JobRecord Store::insert_locked(const std::string& id, const v1::JobSpec& spec,
            "estimated_cell_updates, joined_to) "
            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   ins.bind(1, id).bind(2, seq).bind(3, now).bind(4, state_name(state));
-  ins.bind(5, spec.priority()).bind(6, kind_name(spec));
-  if (spec.has_scene()) {
-    ins.bind_null(7);
-  } else {
-    ins.bind(7, material_label(spec.material()));
+  ins.bind(5, spec.priority()).bind(6, job_kind_name(kind));
+  switch (kind) {
+    case JobKind::kScene:
+      ins.bind_null(7);
+      break;
+    case JobKind::kSlab:
+      ins.bind(7, material_label(spec.solid_slab().material()));
+      break;
+    case JobKind::kPowder:
+      ins.bind(7, material_label(powder.material()));
+      break;
   }
-  if (powder) {
-    ins.bind(8, spec.porosity());
-    if (spec.sizes_size() > 0) {
+  if (kind == JobKind::kPowder) {
+    ins.bind(8, powder.porosity());
+    if (powder.sizes_size() > 0) {
       ins.bind(9, dmin).bind(10, dmax);
     } else {
       ins.bind_null(9).bind_null(10);
     }
-    ins.bind(11, spec.velocity_km_s());
+    ins.bind(11, powder.velocity_km_s());
     ins.bind(12, mesoshock::limits::int_default(mesoshock::limits::kParticlesAcross,
-                                                spec.particles_across()));
+                                                powder.particles_across()));
     ins.bind(13, mesoshock::limits::int_default(mesoshock::limits::kParticlesAlong,
-                                                spec.particles_along()));
-    ins.bind(14, spec.cells_per_diameter());
+                                                powder.particles_along()));
+    ins.bind(14, powder.cells_per_diameter());
     // SQLite integers are signed 64-bit: seeds above 2^63 read back negative here (the exact
     // seed is always in spec_json).
-    ins.bind(15, static_cast<std::int64_t>(spec.seed() == 0 ? 1 : spec.seed()));
-    ins.bind(16, fidelity_key(spec.fidelity()));
+    ins.bind(15, static_cast<std::int64_t>(powder.seed() == 0 ? 1 : powder.seed()));
+    ins.bind(16, fidelity_key(powder.fidelity()));
   } else {
     for (int i = 8; i <= 16; ++i) ins.bind_null(i);
-    if (spec.slab()) ins.bind(11, spec.velocity_km_s());
+    if (kind == JobKind::kSlab) ins.bind(11, spec.solid_slab().velocity_km_s());
   }
   ins.bind(17, labels.dump()).bind(18, message_to_json(spec)).bind(19, spec_hash);
   if (estimated_cell_updates > 0) {
@@ -1203,7 +1208,8 @@ StudyRecord Store::insert_study(const std::string& id, const v1::StudySpec& spec
     Stmt q(db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM studies");
     if (q.step()) seq = q.integer(0);
   }
-  const v1::JobSpec& b = spec.base();
+  const v1::JobSpec base = upgraded_spec(spec.base());
+  const v1::PowderJob& b = base.powder();  // a study's condition is a powder bed
   Stmt ins(db_,
            "INSERT INTO studies (id, seq, created_at, state, kind, name, condition_hash, material, "
            "porosity, d_min_um, d_max_um, velocity_km_s, fidelity, seeds, spec_json) "

@@ -61,8 +61,8 @@ void require_succeeded(const std::vector<v1::Job>& jobs) {
   for (const auto& j : jobs)
     if (j.state() != v1::JOB_STATE_SUCCEEDED)
       throw std::runtime_error("run " + j.id() + " (velocity " +
-                               format_number(j.spec().velocity_km_s()) + " km/s, seed " +
-                               std::to_string(j.spec().seed()) + ") " +
+                               format_number(j.spec().powder().velocity_km_s()) + " km/s, seed " +
+                               std::to_string(j.spec().powder().seed()) + ") " +
                                (j.state() == v1::JOB_STATE_CANCELLED ? "was cancelled" : "failed") +
                                (j.error().empty() ? "" : ": " + j.error()));
 }
@@ -99,13 +99,14 @@ v1::StudySpec normalise_study(const v1::StudySpec& in) {
   if (s.kind() == v1::STUDY_KIND_UNSPECIFIED || !v1::StudyKind_IsValid(s.kind()))
     fail("kind", "must be STUDY_KIND_ENSEMBLE, STUDY_KIND_TRANSITION or STUDY_KIND_MAP (got " +
                      std::to_string(s.kind()) + ")");
-  if (s.base().has_scene() || s.base().slab())
+  *s.mutable_base() = upgraded_spec(s.base());
+  if (job_kind(s.base()) != JobKind::kPowder)
     fail("base", "must be a powder bed (no scene, no slab)");
   if (s.seeds() == 0) s.set_seeds(kStudyDefaultSeeds);
   if (s.seeds() < 1 || s.seeds() > kStudySeedsMax)
     fail("seeds", "must be in [1, " + std::to_string(kStudySeedsMax) + "] (got " +
                       std::to_string(s.seeds()) + ")");
-  if (s.fidelities().empty()) s.add_fidelities(effective_fidelity(s.base().fidelity()));
+  if (s.fidelities().empty()) s.add_fidelities(effective_fidelity(s.base().powder().fidelity()));
   for (int f : s.fidelities())
     if (!v1::Fidelity_IsValid(f) || f == v1::FIDELITY_UNSPECIFIED)
       fail("fidelities", "must be FIDELITY_FAST, FIDELITY_STANDARD or FIDELITY_FINE");
@@ -121,10 +122,11 @@ v1::StudySpec normalise_study(const v1::StudySpec& in) {
     std::sort(s.mutable_velocities_km_s()->begin(), s.mutable_velocities_km_s()->end());
     if (s.fidelities_size() > 1) fail("fidelities", "a map runs at one fidelity");
   } else {
-    check_range(s.base().porosity(), 0.01, env::kPorosityMax, "porosity");
+    check_range(s.base().powder().porosity(), 0.01, env::kPorosityMax, "porosity");
   }
   if (s.kind() == v1::STUDY_KIND_ENSEMBLE)
-    check_range(s.base().velocity_km_s(), env::kVelocityMin, env::kVelocityMax, "velocity_km_s");
+    check_range(s.base().powder().velocity_km_s(), env::kVelocityMin, env::kVelocityMax,
+                "velocity_km_s");
   if (s.kind() == v1::STUDY_KIND_TRANSITION) {
     if (s.rel_width() == 0) s.set_rel_width(0.05);
     if (s.max_runs() == 0) s.set_max_runs(48);
@@ -138,14 +140,15 @@ v1::StudySpec normalise_study(const v1::StudySpec& in) {
       check_range(s.high_km_s(), env::kVelocityMin, env::kVelocityMax, "high_km_s");
       if (!(s.high_km_s() > s.low_km_s())) fail("high_km_s", "must be above low_km_s");
     }
-    const MaterialParams m = material_from_ref(s.base().material(), "material");
+    const MaterialParams m = material_from_ref(s.base().powder().material(), "material");
     if (!m.has_strength())
       fail("material", "must have strength (Y0 > 0): without it every run is dynamic");
   }
   // Every run's spec is checked before anything runs.
-  const double phi = s.kind() == v1::STUDY_KIND_MAP ? s.porosities(0) : s.base().porosity();
+  const double phi =
+      s.kind() == v1::STUDY_KIND_MAP ? s.porosities(0) : s.base().powder().porosity();
   const double v = s.kind() == v1::STUDY_KIND_MAP        ? s.velocities_km_s(0)
-                   : s.kind() == v1::STUDY_KIND_ENSEMBLE ? s.base().velocity_km_s()
+                   : s.kind() == v1::STUDY_KIND_ENSEMBLE ? s.base().powder().velocity_km_s()
                                                          : env::kVelocityMin * 10;
   for (v1::Fidelity f : fidelities_of(s)) validate_spec(study_child_spec(s, phi, v, 1, f));
   return s;
@@ -153,17 +156,18 @@ v1::StudySpec normalise_study(const v1::StudySpec& in) {
 
 v1::JobSpec study_child_spec(const v1::StudySpec& spec, double porosity, double velocity_km_s,
                              std::uint64_t seed, v1::Fidelity fidelity) {
-  v1::JobSpec c = spec.base();
-  c.set_porosity(porosity);
-  c.set_velocity_km_s(study::round_velocity_km_s(velocity_km_s));
-  c.set_seed(seed);
-  c.set_fidelity(fidelity);
+  v1::JobSpec c = upgraded_spec(spec.base());
+  v1::PowderJob& p = *c.mutable_powder();
+  p.set_porosity(porosity);
+  p.set_velocity_km_s(study::round_velocity_km_s(velocity_km_s));
+  p.set_seed(seed);
+  p.set_fidelity(fidelity);
   if (!spec.name().empty()) (*c.mutable_labels())["study_name"] = spec.name();
   return c;
 }
 
 v1::NesterenkoCriterion nesterenko_criterion(const v1::StudySpec& spec, double porosity) {
-  const MaterialParams m = material_from_ref(spec.base().material(), "material");
+  const MaterialParams m = material_from_ref(spec.base().powder().material(), "material");
   const Prediction p = predict(m, porosity, std::nan(""));
   v1::NesterenkoCriterion n;
   n.set_p_c1_gpa(units::pa_to_gpa(p.p_c1));
@@ -178,9 +182,9 @@ v1::EnsembleSummary summarise_ensemble(const std::vector<v1::Job>& jobs) {
   if (jobs.empty()) throw std::runtime_error("an ensemble of no runs");
   v1::EnsembleSummary e;
   e.set_runs(static_cast<int>(jobs.size()));
-  e.set_fidelity(effective_fidelity(jobs[0].spec().fidelity()));
-  e.set_porosity(jobs[0].spec().porosity());
-  e.set_velocity_km_s(jobs[0].spec().velocity_km_s());
+  e.set_fidelity(effective_fidelity(jobs[0].spec().powder().fidelity()));
+  e.set_porosity(jobs[0].spec().powder().porosity());
+  e.set_velocity_km_s(jobs[0].spec().powder().velocity_km_s());
   std::vector<Regime> labels;
   std::vector<double> ratios;
   for (const auto& j : jobs) {
@@ -219,7 +223,7 @@ v1::StudyResult run_study(const v1::StudySpec& in, StudyExecutor& exec,
   const v1::StudySpec s = normalise_study(in);
   v1::StudyResult result;
   *result.mutable_nesterenko() = nesterenko_criterion(
-      s, s.kind() == v1::STUDY_KIND_MAP ? s.porosities(0) : s.base().porosity());
+      s, s.kind() == v1::STUDY_KIND_MAP ? s.porosities(0) : s.base().powder().porosity());
   auto check_cancel = [&] {
     if (exec.cancelled()) throw StudyCancelled("the study was cancelled");
   };
@@ -232,7 +236,8 @@ v1::StudyResult run_study(const v1::StudySpec& in, StudyExecutor& exec,
       check_cancel();
       std::vector<v1::JobSpec> specs;
       for (int seed = 1; seed <= s.seeds(); ++seed)
-        specs.push_back(study_child_spec(s, s.base().porosity(), s.base().velocity_km_s(),
+        specs.push_back(study_child_spec(s, s.base().powder().porosity(),
+                                         s.base().powder().velocity_km_s(),
                                          static_cast<std::uint64_t>(seed), f));
       const auto jobs = exec.run(specs);
       *result.add_ensembles() = summarise_ensemble(jobs);
@@ -293,13 +298,14 @@ v1::StudyResult run_study(const v1::StudySpec& in, StudyExecutor& exec,
       if (plan.finished) break;
       std::vector<v1::JobSpec> specs;
       for (const auto& q : plan.next)
-        specs.push_back(study_child_spec(s, s.base().porosity(), q.velocity_km_s, q.seed, f));
+        specs.push_back(
+            study_child_spec(s, s.base().powder().porosity(), q.velocity_km_s, q.seed, f));
       const auto jobs = exec.run(specs);
       require_succeeded(jobs);
       for (const auto& j : jobs) {
         study::StudyRun r;
-        r.velocity_km_s = j.spec().velocity_km_s();
-        r.seed = j.spec().seed();
+        r.velocity_km_s = j.spec().powder().velocity_km_s();
+        r.seed = j.spec().powder().seed();
         r.ratio = j.result().e_mkin_over_e_ds();
         r.p_st_gpa = j.result().p_st_gpa();
         r.regime = engine_regime(j.result().regime());
@@ -351,15 +357,17 @@ std::vector<RegimeMapTransition> map_transitions(const RegimeMapData& d) {
 
 RegimeMapData regime_map_data(const v1::StudySpec& spec, const v1::StudyResult& r) {
   RegimeMapData d;
-  const auto& m = spec.base().material();
+  // A study from a server comes with its base in the flat form.
+  const v1::JobSpec upgraded = upgraded_spec(spec.base());
+  const v1::PowderJob& base = upgraded.powder();
+  const auto& m = base.material();
   d.material = m.has_params() ? m.params().name() : m.name();
-  if (!spec.base().sizes().empty()) {
-    d.d_min_um = spec.base().sizes(0).d_min_um();
-    d.d_max_um = spec.base().sizes(0).d_max_um();
+  if (!base.sizes().empty()) {
+    d.d_min_um = base.sizes(0).d_min_um();
+    d.d_max_um = base.sizes(0).d_max_um();
   }
-  d.fidelity =
-      fidelity_key(spec.fidelities().empty() ? spec.base().fidelity()
-                                             : static_cast<v1::Fidelity>(spec.fidelities(0)));
+  d.fidelity = fidelity_key(
+      spec.fidelities().empty() ? base.fidelity() : static_cast<v1::Fidelity>(spec.fidelities(0)));
   d.porosities.assign(spec.porosities().begin(), spec.porosities().end());
   d.velocities_km_s.assign(spec.velocities_km_s().begin(), spec.velocities_km_s().end());
   for (const auto& e : r.ensembles()) {

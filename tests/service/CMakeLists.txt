@@ -13,6 +13,10 @@ mesoshock_add_test(service_scheduler_test SOURCES scheduler_test.cpp LIBS mesosh
                    LABELS service TIMEOUT 300)
 mesoshock_add_test(service_hostile_input_test SOURCES hostile_input_test.cpp
                    LIBS mesoshock_service LABELS service)
+# The kind of a JobSpec: the oneof and the flat form of the specs stored before it (their
+# values, hashes and JSON unchanged).
+mesoshock_add_test(service_job_kind_test SOURCES job_kind_test.cpp LIBS mesoshock_service
+                   LABELS service)
 # Mutated specs through the JSON reader, the protobuf parser and the validation; under a second,
 # so in the default set; `ctest -L fuzz` runs it alone (docs/service.md: under the sanitizers).
 # One label: the helper hands LABELS to gtest_discover_tests, which does not keep a list.

@@ -182,7 +182,8 @@ TEST(HostileInput, TheJsonReaderIsStrict) {
       R"({"material": {"name": "ni-alloy-1"}, "porosity": 0.4, "sizes": [{"d_min_um": 0.74,
           "d_max_um": 0.88}], "velocity_km_s": 0.75, "particles_across": 2, "seed": "42"})";
   ASSERT_EQ(json_error_of(good), "");
-  EXPECT_EQ(spec_from_json(good).seed(), 42u);  // 64-bit integers may come quoted, as printed
+  EXPECT_EQ(spec_from_json(good).powder().seed(),
+            42u);  // 64-bit integers may come quoted, as printed
   EXPECT_NE(json_error_of(R"({'porosity': 0.4})").find("spec is not valid JSON: "),
             std::string::npos);
   EXPECT_EQ(json_error_of(R"({"particles_across": "0x10"})"),

@@ -22,12 +22,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Table 2 of the seed: Ni-alloy 1, porosity 0.4, d = 0.74-0.88 um, piston 0.75 km/s.
 v1::JobSpec table2_spec() {
   v1::JobSpec s;
-  s.mutable_material()->set_name("ni-alloy-1");
-  s.set_porosity(0.4);
-  auto* d = s.add_sizes();
+  v1::PowderJob& p = *s.mutable_powder();
+  p.mutable_material()->set_name("ni-alloy-1");
+  p.set_porosity(0.4);
+  auto* d = p.add_sizes();
   d->set_d_min_um(0.74);
   d->set_d_max_um(0.88);
-  s.set_velocity_km_s(0.75);
+  p.set_velocity_km_s(0.75);
   return s;
 }
 
@@ -46,9 +47,9 @@ std::string error_of(const v1::JobSpec& s, SpecError::Kind* kind = nullptr,
 
 TEST(SpecTest, PowderSpecConvertsToSi) {
   auto s = table2_spec();
-  s.set_end_time_us(0.5);
-  s.set_frames(20);
-  s.set_cells_per_diameter(16);
+  s.mutable_powder()->set_end_time_us(0.5);
+  s.mutable_powder()->set_frames(20);
+  s.mutable_powder()->set_cells_per_diameter(16);
   const EngineJob j = spec_to_engine(s);
   ASSERT_EQ(j.kind, EngineJob::Kind::kPowder);
   const PowderRunConfig& c = j.powder;
@@ -75,11 +76,11 @@ TEST(SpecTest, PowderSpecConvertsToSi) {
 
 TEST(SpecTest, FidelityPresetsMapToTheEngineEnum) {
   auto s = table2_spec();
-  s.set_fidelity(v1::FIDELITY_FAST);
+  s.mutable_powder()->set_fidelity(v1::FIDELITY_FAST);
   EXPECT_EQ(spec_to_engine(s).powder.fidelity, Fidelity::kFast);
-  s.set_fidelity(v1::FIDELITY_FINE);
+  s.mutable_powder()->set_fidelity(v1::FIDELITY_FINE);
   EXPECT_EQ(spec_to_engine(s).powder.fidelity, Fidelity::kFine);
-  s.set_fidelity(v1::FIDELITY_STANDARD);
+  s.mutable_powder()->set_fidelity(v1::FIDELITY_STANDARD);
   EXPECT_EQ(spec_to_engine(s).powder.fidelity, Fidelity::kStandard);
   EXPECT_DOUBLE_EQ(spec_to_engine(s).powder.cells_per_diameter, 0);  // the engine applies it
 }
@@ -88,12 +89,12 @@ TEST(SpecTest, BedSidesMapToTheEngineEnumAndWallsHashAsUnset) {
   auto s = table2_spec();
   EXPECT_EQ(spec_to_engine(s).powder.bed_sides, BedSides::kWalls);  // unset: walls
   const std::string unset = spec_hash(s);
-  s.set_bed_sides(v1::BED_SIDES_WALLS);
+  s.mutable_powder()->set_bed_sides(v1::BED_SIDES_WALLS);
   EXPECT_EQ(spec_to_engine(s).powder.bed_sides, BedSides::kWalls);
   // Explicit walls is the same run as the unset field, and hashes as the specs stored before
   // the field existed.
   EXPECT_EQ(spec_hash(s), unset);
-  s.set_bed_sides(v1::BED_SIDES_CUT);
+  s.mutable_powder()->set_bed_sides(v1::BED_SIDES_CUT);
   EXPECT_EQ(spec_to_engine(s).powder.bed_sides, BedSides::kCut);
   EXPECT_NE(spec_hash(s), unset);  // another bed
 }
@@ -107,50 +108,59 @@ struct BadCase {
 
 TEST(SpecTest, EveryBadFieldIsNamedWithItsRange) {
   const std::vector<BadCase> cases = {
-      {"porosity high", [](v1::JobSpec& s) { s.set_porosity(0.9); }, "porosity",
+      {"porosity high", [](v1::JobSpec& s) { s.mutable_powder()->set_porosity(0.9); }, "porosity",
        "porosity must be in [0, 0.7] (got 0.9)"},
-      {"porosity negative", [](v1::JobSpec& s) { s.set_porosity(-0.1); }, "porosity",
-       "porosity must be in [0, 0.7] (got -0.1)"},
-      {"porosity nan", [](v1::JobSpec& s) { s.set_porosity(kNaN); }, "porosity",
+      {"porosity negative", [](v1::JobSpec& s) { s.mutable_powder()->set_porosity(-0.1); },
+       "porosity", "porosity must be in [0, 0.7] (got -0.1)"},
+      {"porosity nan", [](v1::JobSpec& s) { s.mutable_powder()->set_porosity(kNaN); }, "porosity",
        "porosity must be a finite number in [0, 0.7] (got nan)"},
-      {"velocity low", [](v1::JobSpec& s) { s.set_velocity_km_s(0.01); }, "velocity_km_s",
-       "velocity_km_s must be in [0.02, 5] (got 0.01)"},
-      {"velocity missing", [](v1::JobSpec& s) { s.clear_velocity_km_s(); }, "velocity_km_s",
-       "velocity_km_s must be in [0.02, 5] (got 0)"},
-      {"velocity inf", [](v1::JobSpec& s) { s.set_velocity_km_s(kInf); }, "velocity_km_s",
-       "velocity_km_s must be a finite number in [0.02, 5] (got inf)"},
-      {"d_min small", [](v1::JobSpec& s) { s.mutable_sizes(0)->set_d_min_um(0.05); },
+      {"velocity low", [](v1::JobSpec& s) { s.mutable_powder()->set_velocity_km_s(0.01); },
+       "velocity_km_s", "velocity_km_s must be in [0.02, 5] (got 0.01)"},
+      {"velocity missing", [](v1::JobSpec& s) { s.mutable_powder()->clear_velocity_km_s(); },
+       "velocity_km_s", "velocity_km_s must be in [0.02, 5] (got 0)"},
+      {"velocity inf", [](v1::JobSpec& s) { s.mutable_powder()->set_velocity_km_s(kInf); },
+       "velocity_km_s", "velocity_km_s must be a finite number in [0.02, 5] (got inf)"},
+      {"d_min small",
+       [](v1::JobSpec& s) { s.mutable_powder()->mutable_sizes(0)->set_d_min_um(0.05); },
        "sizes[0].d_min_um", "sizes[0].d_min_um must be in [0.1, 1000] (got 0.05)"},
-      {"d_max below d_min", [](v1::JobSpec& s) { s.mutable_sizes(0)->set_d_max_um(0.5); },
+      {"d_max below d_min",
+       [](v1::JobSpec& s) { s.mutable_powder()->mutable_sizes(0)->set_d_max_um(0.5); },
        "sizes[0].d_max_um", "sizes[0].d_max_um must be in [d_min_um = 0.74, 1000] (got 0.5)"},
-      {"d_max nan", [](v1::JobSpec& s) { s.mutable_sizes(0)->set_d_max_um(kNaN); },
+      {"d_max nan",
+       [](v1::JobSpec& s) { s.mutable_powder()->mutable_sizes(0)->set_d_max_um(kNaN); },
        "sizes[0].d_max_um", "sizes[0].d_max_um must be in [d_min_um = 0.74, 1000] (got nan)"},
-      {"weight negative", [](v1::JobSpec& s) { s.mutable_sizes(0)->set_weight(-1); },
+      {"weight negative",
+       [](v1::JobSpec& s) { s.mutable_powder()->mutable_sizes(0)->set_weight(-1); },
        "sizes[0].weight", "sizes[0].weight must be 0 (default 1) or in [1e-06, 1000000] (got -1)"},
-      {"no sizes", [](v1::JobSpec& s) { s.clear_sizes(); }, "sizes",
+      {"no sizes", [](v1::JobSpec& s) { s.mutable_powder()->clear_sizes(); }, "sizes",
        "sizes must hold at least one interval {d_min_um, d_max_um} with 0.1 <= d_min_um <= "
        "d_max_um <= 1000"},
-      {"across 1", [](v1::JobSpec& s) { s.set_particles_across(1); }, "particles_across",
-       "particles_across must be 0 (default 10) or in [2, 100] (got 1)"},
-      {"across 101", [](v1::JobSpec& s) { s.set_particles_across(101); }, "particles_across",
-       "particles_across must be 0 (default 10) or in [2, 100] (got 101)"},
-      {"along negative", [](v1::JobSpec& s) { s.set_particles_along(-3); }, "particles_along",
-       "particles_along must be 0 (default 5) or in [1, 100] (got -3)"},
-      {"cpd 2", [](v1::JobSpec& s) { s.set_cells_per_diameter(2); }, "cells_per_diameter",
+      {"across 1", [](v1::JobSpec& s) { s.mutable_powder()->set_particles_across(1); },
+       "particles_across", "particles_across must be 0 (default 10) or in [2, 100] (got 1)"},
+      {"across 101", [](v1::JobSpec& s) { s.mutable_powder()->set_particles_across(101); },
+       "particles_across", "particles_across must be 0 (default 10) or in [2, 100] (got 101)"},
+      {"along negative", [](v1::JobSpec& s) { s.mutable_powder()->set_particles_along(-3); },
+       "particles_along", "particles_along must be 0 (default 5) or in [1, 100] (got -3)"},
+      {"cpd 2", [](v1::JobSpec& s) { s.mutable_powder()->set_cells_per_diameter(2); },
+       "cells_per_diameter",
        "cells_per_diameter must be 0 (from the fidelity preset) or in [4, 64] (got 2)"},
-      {"cpd nan", [](v1::JobSpec& s) { s.set_cells_per_diameter(kNaN); }, "cells_per_diameter",
+      {"cpd nan", [](v1::JobSpec& s) { s.mutable_powder()->set_cells_per_diameter(kNaN); },
+       "cells_per_diameter",
        "cells_per_diameter must be 0 (from the fidelity preset) or in [4, 64] (got nan)"},
-      {"frames", [](v1::JobSpec& s) { s.set_frames(1001); }, "frames",
+      {"frames", [](v1::JobSpec& s) { s.mutable_powder()->set_frames(1001); }, "frames",
        "frames must be in [0, 1000] (got 1001)"},
-      {"end time negative", [](v1::JobSpec& s) { s.set_end_time_us(-1); }, "end_time_us",
-       "end_time_us must be in [0, 1000000] (got -1)"},
+      {"end time negative", [](v1::JobSpec& s) { s.mutable_powder()->set_end_time_us(-1); },
+       "end_time_us", "end_time_us must be in [0, 1000000] (got -1)"},
       {"threads", [](v1::JobSpec& s) { s.set_threads(65); }, "threads",
        "threads must be in [0, 64] (got 65)"},
       {"priority", [](v1::JobSpec& s) { s.set_priority(5000); }, "priority",
        "priority must be in [-1000, 1000] (got 5000)"},
-      {"fidelity", [](v1::JobSpec& s) { s.set_fidelity(static_cast<v1::Fidelity>(7)); }, "fidelity",
+      {"fidelity",
+       [](v1::JobSpec& s) { s.mutable_powder()->set_fidelity(static_cast<v1::Fidelity>(7)); },
+       "fidelity",
        "fidelity must be one of FIDELITY_FAST, FIDELITY_STANDARD, FIDELITY_FINE (got 7)"},
-      {"bed sides", [](v1::JobSpec& s) { s.set_bed_sides(static_cast<v1::BedSides>(3)); },
+      {"bed sides",
+       [](v1::JobSpec& s) { s.mutable_powder()->set_bed_sides(static_cast<v1::BedSides>(3)); },
        "bed_sides", "bed_sides must be one of BED_SIDES_WALLS, BED_SIDES_CUT (got 3)"},
       {"label key", [](v1::JobSpec& s) { (*s.mutable_labels())["bad key"] = "v"; }, "labels",
        "labels keys may use letters, digits and _ - . / only (got 'bad key')"},
@@ -172,7 +182,7 @@ TEST(SpecTest, EveryBadFieldIsNamedWithItsRange) {
 
 TEST(SpecTest, MaterialMustBeKnownOrValid) {
   auto s = table2_spec();
-  s.mutable_material()->set_name("unobtainium");
+  s.mutable_powder()->mutable_material()->set_name("unobtainium");
   std::string field;
   const std::string msg = error_of(s, nullptr, &field);
   EXPECT_EQ(field, "material.name");
@@ -180,7 +190,7 @@ TEST(SpecTest, MaterialMustBeKnownOrValid) {
   EXPECT_NE(msg.find("'unobtainium' is not a library material"), std::string::npos) << msg;
   for (const auto& n : material_names()) EXPECT_NE(msg.find(n), std::string::npos) << n;
 
-  s.clear_material();
+  s.mutable_powder()->clear_material();
   EXPECT_EQ(error_of(s, nullptr, &field).rfind("material must be set", 0), 0u);
   EXPECT_EQ(field, "material");
 }
@@ -189,8 +199,8 @@ TEST(SpecTest, MaterialParamsGoThroughTheEngineLoader) {
   // The library material written out in full reads back as the same parameters.
   const MaterialParams ni = *find_material("ni-alloy-1");
   auto s = table2_spec();
-  *s.mutable_material()->mutable_params() = material_to_proto(ni);
-  EXPECT_DOUBLE_EQ(s.material().params().rho0_g_cc(), 8.26);  // Table 1
+  *s.mutable_powder()->mutable_material()->mutable_params() = material_to_proto(ni);
+  EXPECT_DOUBLE_EQ(s.powder().material().params().rho0_g_cc(), 8.26);  // Table 1
   const PowderRunConfig c = spec_to_engine(s).powder;
   EXPECT_DOUBLE_EQ(c.material.rho0, ni.rho0);
   EXPECT_DOUBLE_EQ(c.material.y0, ni.y0);
@@ -198,13 +208,13 @@ TEST(SpecTest, MaterialParamsGoThroughTheEngineLoader) {
   EXPECT_DOUBLE_EQ(c.material.a_g, ni.a_g);
 
   // A NaN never reaches the loader; the field is named.
-  s.mutable_material()->mutable_params()->set_y0_gpa(kNaN);
+  s.mutable_powder()->mutable_material()->mutable_params()->set_y0_gpa(kNaN);
   std::string field;
   EXPECT_EQ(error_of(s, nullptr, &field),
             "material.params.y0_gpa must be a finite number (got nan)");
   // A non-physical value is refused by the engine's own checks, under the params' name.
-  *s.mutable_material()->mutable_params() = material_to_proto(ni);
-  s.mutable_material()->mutable_params()->set_rho0_g_cc(-1);
+  *s.mutable_powder()->mutable_material()->mutable_params() = material_to_proto(ni);
+  s.mutable_powder()->mutable_material()->mutable_params()->set_rho0_g_cc(-1);
   const std::string msg = error_of(s, nullptr, &field);
   EXPECT_EQ(field, "material.params");
   EXPECT_NE(msg.find("rho0_g_cc"), std::string::npos) << msg;
@@ -212,18 +222,18 @@ TEST(SpecTest, MaterialParamsGoThroughTheEngineLoader) {
 
 TEST(SpecTest, OversizedJobsAreResourceExhausted) {
   auto s = table2_spec();
-  s.set_particles_across(100);
-  s.set_particles_along(100);
-  s.set_cells_per_diameter(64);
+  s.mutable_powder()->set_particles_across(100);
+  s.mutable_powder()->set_particles_along(100);
+  s.mutable_powder()->set_cells_per_diameter(64);
   SpecError::Kind kind{};
   // (100 * 64) * (100 * 64 * 1.5) = 61.44 million cells, over the 4 million default.
   const std::string msg = error_of(s, &kind);
   EXPECT_EQ(kind, SpecError::Kind::kTooLarge);
   EXPECT_NE(msg.find("61440000 cells exceeds the limit of 4000000"), std::string::npos) << msg;
   // The limit is configurable: 10 x 5 particles at 16 cells per diameter are 19200 cells.
-  s.set_particles_across(10);
-  s.set_particles_along(5);
-  s.set_cells_per_diameter(16);
+  s.mutable_powder()->set_particles_across(10);
+  s.mutable_powder()->set_particles_along(5);
+  s.mutable_powder()->set_cells_per_diameter(16);
   EXPECT_EQ(error_of(s), "");
   SpecLimits small;
   small.max_cells = 19199;
@@ -337,16 +347,16 @@ TEST(SpecTest, HashIgnoresLabelsPriorityFreshAndThreadsOnly) {
   same.set_threads(4);
   EXPECT_EQ(spec_hash(same), h);
   auto seed1 = base;
-  seed1.set_seed(1);  // 0 means 1: the same run
+  seed1.mutable_powder()->set_seed(1);  // 0 means 1: the same run
   EXPECT_EQ(spec_hash(seed1), h);
   auto seed2 = base;
-  seed2.set_seed(2);
+  seed2.mutable_powder()->set_seed(2);
   EXPECT_NE(spec_hash(seed2), h);  // another packing
   auto faster = base;
-  faster.set_velocity_km_s(0.76);
+  faster.mutable_powder()->set_velocity_km_s(0.76);
   EXPECT_NE(spec_hash(faster), h);
   auto neg_zero = base;
-  neg_zero.set_end_time_us(-0.0);
+  neg_zero.mutable_powder()->set_end_time_us(-0.0);
   EXPECT_EQ(spec_hash(neg_zero), h);  // -0 and 0 are the same end time
 }
 
@@ -370,7 +380,7 @@ TEST(SpecTest, JsonRoundTripAndStrictKeys) {
 
   test::TempDir dir;
   std::ofstream(dir.file("spec.json")) << json;
-  EXPECT_EQ(spec_from_json_file(dir.file("spec.json")).velocity_km_s(), 0.75);
+  EXPECT_EQ(spec_from_json_file(dir.file("spec.json")).powder().velocity_km_s(), 0.75);
   EXPECT_THROW(spec_from_json_file(dir.file("missing.json")), SpecError);
 }
 

@@ -97,7 +97,7 @@ TEST_F(StoreTest, InsertedJobReadsBackWithLabelsAndHumanColumns) {
   auto got = store.get("j-1");
   ASSERT_TRUE(got);
   EXPECT_EQ(got->state, JobState::kQueued);
-  EXPECT_EQ(got->spec.velocity_km_s(), 0.75);
+  EXPECT_EQ(got->spec.powder().velocity_km_s(), 0.75);
   EXPECT_EQ(got->spec.labels().at("campaign"), "table10");
   EXPECT_EQ(got->spec_hash, "hash-1");
   EXPECT_EQ(got->created_at, "2026-01-01T00:00:00.000Z");
@@ -417,7 +417,7 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV1) {
   auto old = store.get("j-old");
   ASSERT_TRUE(old);
   EXPECT_EQ(old->state, JobState::kSucceeded);
-  EXPECT_EQ(old->spec.velocity_km_s(), 0.75);
+  EXPECT_EQ(old->spec.powder().velocity_km_s(), 0.75);  // the flat form, upgraded
   EXPECT_EQ(old->result.regime(), v1::REGIME_DYNAMIC);
   EXPECT_EQ(old->result.p_st_gpa(), 6.9);
   JobFilter f;

@@ -11,7 +11,8 @@
 
 namespace mesoshock::test {
 
-// The smallest powder bed: 2 x 1 particles at 4 cells per diameter (well under a second).
+// The smallest powder bed: 2 x 1 particles at 4 cells per diameter (well under a second). In
+// the flat form, the form clients send (job_kind.hpp).
 inline v1::JobSpec tiny_powder(std::uint64_t seed = 1) {
   v1::JobSpec s;
   s.mutable_material()->set_name("ni-alloy-1");

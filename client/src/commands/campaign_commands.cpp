@@ -430,17 +430,18 @@ int campaign_command(const CampaignOptions& o) {
         for (std::size_t s = 0; s < c.sizes.size(); ++s)
           for (std::uint64_t seed : c.seeds) {
             v1::JobSpec spec;
-            *spec.mutable_material() = material_ref(c.materials[m]);
-            spec.set_porosity(c.porosities[p]);
-            spec.set_velocity_km_s(c.velocities[v]);
-            auto* size = spec.add_sizes();
+            v1::PowderJob& bed = *spec.mutable_powder();
+            *bed.mutable_material() = material_ref(c.materials[m]);
+            bed.set_porosity(c.porosities[p]);
+            bed.set_velocity_km_s(c.velocities[v]);
+            auto* size = bed.add_sizes();
             size->set_d_min_um(c.sizes[s].d_min);
             size->set_d_max_um(c.sizes[s].d_max);
-            spec.set_seed(seed);
-            spec.set_fidelity(parse_fidelity(c.fidelity));
-            if (c.particles_across > 0) spec.set_particles_across(c.particles_across);
-            if (c.particles_along > 0) spec.set_particles_along(c.particles_along);
-            if (c.bed_sides == "cut") spec.set_bed_sides(v1::BED_SIDES_CUT);
+            bed.set_seed(seed);
+            bed.set_fidelity(parse_fidelity(c.fidelity));
+            if (c.particles_across > 0) bed.set_particles_across(c.particles_across);
+            if (c.particles_along > 0) bed.set_particles_along(c.particles_along);
+            if (c.bed_sides == "cut") bed.set_bed_sides(v1::BED_SIDES_CUT);
             auto& labels = *spec.mutable_labels();
             labels["campaign"] = c.name;
             labels["material"] = c.materials[m];
@@ -476,7 +477,7 @@ int campaign_command(const CampaignOptions& o) {
   auto conn = connect(o.conn);
   for (std::size_t k = 0; k < specs.size(); ++k) {
     v1::SubmitJobRequest req;
-    *req.mutable_spec() = specs[k];
+    *req.mutable_spec() = service::flat_spec(specs[k]);  // the form every server reads
     auto ctx = conn->context();
     conn->check(conn->stub().SubmitJob(ctx.get(), req, &jobs[k].job), "submit");
     jobs[k].id = jobs[k].job.id();

@@ -38,8 +38,9 @@ std::vector<v1::Job> LocalExecutor::run(const std::vector<v1::JobSpec>& specs) {
       }
       if (verbose_) {
         std::lock_guard<std::mutex> lock(mu);
-        std::cerr << "mesoshock: run " << ++done_ << ": " << format_number(specs[i].velocity_km_s())
-                  << " km/s, seed " << specs[i].seed() << ": "
+        std::cerr << "mesoshock: run " << ++done_ << ": "
+                  << format_number(specs[i].powder().velocity_km_s()) << " km/s, seed "
+                  << specs[i].powder().seed() << ": "
                   << (j.state() == v1::JOB_STATE_SUCCEEDED
                           ? service::regime_label(j.result().regime()) + ", E_mkin/E_ds " +
                                 format_number(j.result().e_mkin_over_e_ds(), 3)

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "job_kind.hpp"
 #include "local_jobs.hpp"
 #include "output_flag.hpp"
 #include "proto_json.hpp"
@@ -193,6 +194,7 @@ void add_submit(CLI::App& app, CliContext& ctx) {
       if (st->priority) spec.set_priority(*st->priority);
       if (st->fresh) spec.set_fresh(true);
       service::check_utf8_strings(spec, "spec");  // else the server cannot even parse it
+      spec = service::flat_spec(spec);            // the form every server reads
       auto conn = connect(st->common);
       v1::Job job;
       auto c = conn->context();

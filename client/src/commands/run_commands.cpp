@@ -169,7 +169,12 @@ int run_command(RunOptions& o) {
         throw std::invalid_argument("--label must be KEY=VALUE (got " + kv + ")");
       (*spec.mutable_labels())[kv.substr(0, eq)] = kv.substr(eq + 1);
     }
-    if (o.snapshots != 0) spec.set_snapshots(o.snapshots);
+    if (o.snapshots != 0) {
+      // A flag is a flat field (remote::build_job_spec): written so, then upgraded.
+      spec = service::flat_spec(spec);
+      spec.set_snapshots(o.snapshots);
+      spec = service::upgraded_spec(spec);
+    }
     // Every cell advanced every step: the same results, the work of a code without the
     // skipping (the per-cell cost of the benchmarks, docs/performance.md).
     if (o.no_skip_quiet) spec.set_advance_every_cell(true);

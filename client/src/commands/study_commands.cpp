@@ -88,6 +88,7 @@ int run_remote(const StudyOptions& o, const v1::StudySpec& spec) {
   auto conn = connect(o.conn);
   v1::SubmitStudyRequest req;
   *req.mutable_spec() = spec;
+  service::flatten_specs_in(&req);  // the form every server reads
   v1::Study study;
   {
     auto ctx = conn->context();

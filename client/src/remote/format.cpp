@@ -16,6 +16,9 @@
 
 namespace mesoshock::cli::remote {
 
+using service::job_kind;
+using service::JobKind;
+
 std::string to_json(const google::protobuf::Message& m, bool pretty) {
   return service::message_to_json(m, pretty, /*with_defaults=*/false, /*empty_lists=*/true);
 }
@@ -70,12 +73,14 @@ std::string time_text(const v1::Job& j, const google::protobuf::Timestamp& t) {
   return google::protobuf::util::TimeUtil::ToString(t);
 }
 
+// The material of an upgraded spec; "(scene)" for a scene.
 std::string material_text(const v1::JobSpec& s) {
-  if (s.has_scene()) return "(scene)";
-  if (s.material().has_params()) {
-    return s.material().params().name().empty() ? "(custom)" : s.material().params().name();
-  }
-  return s.material().name();
+  const JobKind kind = job_kind(s);
+  if (kind == JobKind::kScene) return "(scene)";
+  const v1::MaterialRef& m =
+      kind == JobKind::kSlab ? s.solid_slab().material() : s.powder().material();
+  if (m.has_params()) return m.params().name().empty() ? "(custom)" : m.params().name();
+  return m.name();
 }
 
 std::string labels_text(const v1::JobSpec& s) {
@@ -94,30 +99,38 @@ void kv(std::ostream& out, const std::string& k, const std::string& v) {
 }  // namespace
 
 void print_job_table(std::ostream& out, const v1::Job& j) {
-  const auto& s = j.spec();
+  const v1::JobSpec s = service::upgraded_spec(j.spec());  // a server sends the flat form
   kv(out, "id", j.id());
   kv(out, "state", state_text(j.state()));
   if (!j.error().empty()) kv(out, "error", j.error());
-  if (s.has_scene()) {
-    kv(out, "kind", "scene");
-  } else if (s.slab()) {
-    kv(out, "kind", "slab");
-    kv(out, "material", material_text(s));
-    kv(out, "velocity", format_number(s.velocity_km_s()) + " km/s");
-    kv(out, "cells", std::to_string(s.cells()));
-  } else {
-    kv(out, "material", material_text(s));
-    kv(out, "porosity", format_number(s.porosity()));
-    std::string sizes;
-    for (const auto& iv : s.sizes()) {
-      sizes += (sizes.empty() ? "" : ", ") + format_number(iv.d_min_um()) + "-" +
-               format_number(iv.d_max_um());
+  switch (job_kind(s)) {
+    case JobKind::kScene:
+      kv(out, "kind", "scene");
+      break;
+    case JobKind::kSlab: {
+      const v1::SolidSlabJob& slab = s.solid_slab();
+      kv(out, "kind", "slab");
+      kv(out, "material", material_text(s));
+      kv(out, "velocity", format_number(slab.velocity_km_s()) + " km/s");
+      kv(out, "cells", std::to_string(slab.cells()));
+      break;
     }
-    kv(out, "diameters", sizes + " um");
-    kv(out, "velocity", format_number(s.velocity_km_s()) + " km/s");
-    kv(out, "particles",
-       std::to_string(s.particles_across() ? s.particles_across() : 10) + " across x " +
-           std::to_string(s.particles_along() ? s.particles_along() : 5) + " along");
+    case JobKind::kPowder: {
+      const v1::PowderJob& p = s.powder();
+      kv(out, "material", material_text(s));
+      kv(out, "porosity", format_number(p.porosity()));
+      std::string sizes;
+      for (const auto& iv : p.sizes()) {
+        sizes += (sizes.empty() ? "" : ", ") + format_number(iv.d_min_um()) + "-" +
+                 format_number(iv.d_max_um());
+      }
+      kv(out, "diameters", sizes + " um");
+      kv(out, "velocity", format_number(p.velocity_km_s()) + " km/s");
+      kv(out, "particles",
+         std::to_string(p.particles_across() ? p.particles_across() : 10) + " across x " +
+             std::to_string(p.particles_along() ? p.particles_along() : 5) + " along");
+      break;
+    }
   }
   kv(out, "labels", labels_text(s));
   kv(out, "priority", std::to_string(s.priority()));
@@ -148,10 +161,13 @@ void print_job_list(std::ostream& out, const std::vector<v1::Job>& jobs) {
   };
   row("ID", "STATE", "MATERIAL", "POROSITY", "VEL_KM_S", "REGIME", "CREATED", "LABELS");
   for (const auto& j : jobs) {
-    const auto& s = j.spec();
+    const v1::JobSpec s = service::upgraded_spec(j.spec());  // a server sends the flat form
+    const JobKind kind = job_kind(s);
     row(j.id(), state_text(j.state()), material_text(s),
-        s.has_scene() || s.slab() ? "-" : format_number(s.porosity()),
-        s.has_scene() ? "-" : format_number(s.velocity_km_s()),
+        kind == JobKind::kPowder ? format_number(s.powder().porosity()) : "-",
+        kind == JobKind::kPowder ? format_number(s.powder().velocity_km_s())
+        : kind == JobKind::kSlab ? format_number(s.solid_slab().velocity_km_s())
+                                 : "-",
         j.has_result() ? regime_text(j.result().regime()) : "-", time_text(j, j.created()),
         labels_text(s));
   }

@@ -50,10 +50,12 @@ void add_scene_flags(CLI::App* app, SceneFlags& f, bool with_spec_option) {
 
 v1::JobSpec build_job_spec(const SceneFlags& f, const std::string& spec_file) {
   const std::string file = !spec_file.empty() ? spec_file : f.spec_file;
+  // The flags are the flat form's fields (job_kind.hpp): they are written over the file's spec in
+  // that form, and the spec is upgraded once they are all in, its kind decided there.
   v1::JobSpec s;
   if (!file.empty()) {
     try {
-      s = service::spec_from_json_file(file);
+      s = service::flat_spec(service::spec_from_json_file(file));
     } catch (const std::exception& e) {
       throw std::invalid_argument(e.what());
     }
@@ -96,10 +98,13 @@ v1::JobSpec build_job_spec(const SceneFlags& f, const std::string& spec_file) {
   if (f.slab) s.set_slab(true);
   if (f.cells) s.set_cells(*f.cells);
   if (f.transits) s.set_slab_transits(*f.transits);
-  if (s.slab() && s.cells() == 0) s.set_cells(kDefaultSlabCells);
+  s = service::upgraded_spec(s);
+  const service::JobKind kind = service::job_kind(s);
+  if (kind == service::JobKind::kSlab && s.solid_slab().cells() == 0)
+    s.mutable_solid_slab()->set_cells(kDefaultSlabCells);
   // A powder bed needs its particle sizes; say so as the flag the user leaves out, before the
   // spec's own check would name its field (sizes).
-  if (!s.slab() && !s.has_scene() && s.sizes_size() == 0) {
+  if (kind == service::JobKind::kPowder && s.powder().sizes_size() == 0) {
     throw std::invalid_argument(
         "--d-min is required for a powder bed: the smallest particle diameter, um (--d-max "
         "defaults to it), or sizes in the spec file; --slab runs a solid slab instead");

@@ -42,9 +42,10 @@ struct SceneFlags {
 void add_scene_flags(CLI::App* app, SceneFlags& flags, bool with_spec_option = true);
 
 // The spec: the file's content if any (flags.spec_file or `spec_file`), overridden by the flags
-// given. --d-max defaults to --d-min. A --material that names an existing file is read as a
-// full material (the keys of `mesoshock materials --output json`). Throws std::invalid_argument
-// naming the flag or file; the field checks themselves happen in the service's validation.
+// given, upgraded (job_kind.hpp). --d-max defaults to --d-min. A --material that names an existing
+// file is read as a full material (the keys of `mesoshock materials --output json`). Throws
+// std::invalid_argument naming the flag or file; the field checks themselves happen in the
+// service's validation.
 v1::JobSpec build_job_spec(const SceneFlags& flags, const std::string& spec_file = "");
 
 }  // namespace mesoshock::cli::remote
