@@ -55,7 +55,9 @@ v1::JobSpec build_job_spec(const SceneFlags& f, const std::string& spec_file) {
   v1::JobSpec s;
   if (!file.empty()) {
     try {
-      s = service::flat_spec(service::spec_from_json_file(file));
+      const v1::JobSpec given = service::spec_from_json_file(file);
+      service::check_kind_fields(given);  // before flattening merges a second kind into one
+      s = service::flat_spec(given);
     } catch (const std::exception& e) {
       throw std::invalid_argument(e.what());
     }
