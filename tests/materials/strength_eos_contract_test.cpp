@@ -234,7 +234,8 @@ TEST(StrengthEosContract, OneIsentropePerSlot) {
   const std::vector<float> u(16, 0.0f), v(16, 0.0f);
   const std::size_t before = MieGruneisenEos::isentrope_tables_built();
   const solver::Solver solver(g, std::move(slots), u, v, Boundary::kSymmetry, Boundary::kSymmetry,
-                              Boundary::kSymmetry, Boundary::kSymmetry, 0.0, 0.0, 0.5);
+                              Boundary::kSymmetry, Boundary::kSymmetry, 0.0, 0.0,
+                              TimestepControl::summed(0.5));
   EXPECT_EQ(MieGruneisenEos::isentrope_tables_built() - before, 2u);
   ASSERT_TRUE(solver.slots()[0].has_strength());
   EXPECT_FALSE(solver.slots()[1].has_strength());

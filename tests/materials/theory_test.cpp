@@ -31,8 +31,11 @@ TEST(Theory, RegimeNames) {
   // No label holds another, so that a substring filter (SQL LIKE '%dynamic%') finds one regime.
   const std::string labels[] = {"quasistatic", "transitional", "dynamic"};
   for (const auto& a : labels)
-    for (const auto& b : labels)
-      if (a != b) EXPECT_EQ(a.find(b), std::string::npos) << a << " holds " << b;
+    for (const auto& b : labels) {
+      if (a != b) {
+        EXPECT_EQ(a.find(b), std::string::npos) << a << " holds " << b;
+      }
+    }
 }
 
 TEST(Theory, SolidHugoniotNiAlloy1At1KmS) {
