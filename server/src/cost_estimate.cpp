@@ -5,32 +5,44 @@
 #include <cmath>
 
 #include "job_kind.hpp"
+#include "mesoshock/general_scene.hpp"
 #include "mesoshock/theory.hpp"
 
 namespace mesoshock::service {
 namespace {
 
-// The engine's CFL number for powder beds and slabs (run/powder_setup.cpp, the scene default).
-constexpr double kCfl = 0.5;
+// The fastest signal in a material moving at up behind a shock it carries, as the two speeds
+// the engine's time-step control bounds (mesoshock/timestep_control.hpp): sound, the
+// longitudinal speed sqrt(c_b^2 + 4G/3rho), and flow, the cell's own speed. The bulk speed behind
+// a shock of the linear Us-up law rises as c0 + 2 s1 up (the slope of the Hugoniot, dP/drho, to
+// first order in up). An ideal gas: c^2 = gamma (gamma - 1) e, and the flow a pressure jump sets
+// off moves at up to about c itself (a Riemann problem's rarefaction).
+struct SignalSpeeds {
+  double sound = 0, flow = 0;  // m/s
+};
 
-// The fastest signal in a material moving at up behind a shock it carries: the Eulerian speed
-// c + |u| of the timestep condition, with c the longitudinal speed sqrt(c_b^2 + 4G/3rho). The
-// bulk speed behind a shock of the linear Us-up law rises as c0 + 2 s1 up (the slope of the
-// Hugoniot, dP/drho, to first order in up). An ideal gas: c^2 = gamma (gamma - 1) e, and the
-// flow a pressure jump sets off moves at up to about c itself (a Riemann problem's rarefaction).
-double signal_speed(const MaterialParams& m, double up, double energy) {
+SignalSpeeds signal_speeds(const MaterialParams& m, double up, double energy) {
   if (m.eos == EosKind::kIdealGas) {
     const double g = m.ideal_gamma;
-    return 2.0 * std::sqrt(std::max(0.0, g * (g - 1.0) * energy)) + up;
+    const double c = std::sqrt(std::max(0.0, g * (g - 1.0) * energy));
+    return {c, c + up};
   }
   const double cb = m.c0 + 2.0 * m.s1 * up;
   const double shear = m.rho0 > 0 ? 4.0 * m.g0 / (3.0 * m.rho0) : 0.0;
-  return std::sqrt(cb * cb + shear) + up;
+  return {std::sqrt(cb * cb + shear), up};
 }
 
-double steps_to(double end_time, double h, double speed) {
-  if (!(speed > 0) || !(h > 0)) return 1;
-  return std::ceil(end_time / (kCfl * h / speed));
+SignalSpeeds fastest_of(const SignalSpeeds& a, const SignalSpeeds& b) {
+  return {std::max(a.sound, b.sound), std::max(a.flow, b.flow)};
+}
+
+// Steps to end_time at the step the engine's control takes for these speeds.
+double steps_to(double end_time, double h, const SignalSpeeds& s, const TimestepControl& tc) {
+  const double dt = tc.limit == TimestepControl::Limit::kSummed
+                        ? tc.sound * h / (s.sound + s.flow)
+                        : h / std::max(s.sound / tc.sound, s.flow / tc.flow);
+  if (!(dt > 0) || !std::isfinite(dt)) return 1;
+  return std::ceil(end_time / dt);
 }
 
 // Mean diameter of the size mixture (intervals weighted by their weights), m.
@@ -60,7 +72,7 @@ CostEstimate powder_cost(const EngineJob& job) {
                                               : solid_hugoniot(c.material, up);
   const double bed_height = c.particles_along * d / std::sqrt(1.0 - c.porosity);
   e.end_time_s = c.end_time > 0 ? c.end_time : 0.85 * bed_height / ph.us;
-  e.steps = steps_to(e.end_time_s, h, signal_speed(c.material, up, 0.0));
+  e.steps = steps_to(e.end_time_s, h, signal_speeds(c.material, up, 0.0), c.timestep);
   e.cell_updates = e.cells * e.steps;
   return e;
 }
@@ -79,7 +91,9 @@ CostEstimate slab_cost(const EngineJob& job) {
     c_fast = std::max(c_fast, std::sqrt((k + 4.0 * s.material.g0 / 3.0) / s.material.rho0));
   }
   e.end_time_s = s.transits * kLength / c_fast;
-  e.steps = steps_to(e.end_time_s, kLength / s.cells, signal_speed(s.material, s.velocity, 0.0));
+  // run_slab's control (engine/src/run/slab_run.cpp).
+  e.steps = steps_to(e.end_time_s, kLength / s.cells, signal_speeds(s.material, s.velocity, 0.0),
+                     TimestepControl::summed(kSummedSafety));
   e.cell_updates = e.cells * e.steps;
   return e;
 }
@@ -91,16 +105,16 @@ CostEstimate scene_cost(const EngineJob& job) {
   e.end_time_s = c.end_time;
   const double h = std::min(c.width / c.nx, c.height / c.ny);
   // The fastest of every region's state, each moving at its own speed plus the piston's.
-  double fastest = 0;
+  SignalSpeeds fastest;
   auto consider = [&](const RegionState& r) {
     if (r.material < 0 || r.material >= static_cast<int>(c.materials.size())) return;
     const double u = std::hypot(r.vx, r.vy) + c.piston_velocity;
-    fastest =
-        std::max(fastest, signal_speed(c.materials[static_cast<size_t>(r.material)], u, r.energy));
+    fastest = fastest_of(fastest,
+                         signal_speeds(c.materials[static_cast<size_t>(r.material)], u, r.energy));
   };
   consider(c.background);
   for (const auto& s : c.shapes) consider(s.state);
-  e.steps = steps_to(e.end_time_s, h, fastest);
+  e.steps = steps_to(e.end_time_s, h, fastest, scene_timestep(c));
   if (c.max_steps > 0) e.steps = std::min(e.steps, static_cast<double>(c.max_steps));
   e.cell_updates = e.cells * e.steps;
   return e;
