@@ -11,6 +11,22 @@ template <std::size_t kSlots>
 MESOSHOCK_HOT_LOOPS void mark_pure_cells(const SweepArrays& sw, int j, int i_lo, int i_hi) {
   constexpr signed char kAlone = CellFields::kAloneFlag;
   const std::size_t nslot = kSlots > 0 ? kSlots : sw.nslot;
+  if constexpr (kSlots == 1) {
+    // One slot: the loop below, its branches as selects, so that it vectorises (the cell is
+    // full if its one slot fills it, and then alone unless it holds void).
+    const std::size_t c0 = sw.grid.c(0, j);
+    const double* __restrict vol = sw.slots[0].vol + c0;
+    const double* __restrict vol_lag = sw.vol_lag + c0;
+    const double* __restrict void_vol = sw.void_vol + c0;
+    signed char* __restrict pure = sw.pure_slot + c0;
+#pragma omp simd
+    for (int i = i_lo; i < i_hi; ++i) {
+      const bool full = vol[i] > 0 && volume_fraction(vol[i], vol_lag[i]) >= kPureFraction;
+      const signed char alone = void_vol[i] == 0 ? kAlone : 0;
+      pure[i] = full ? alone : static_cast<signed char>(-1);
+    }
+    return;
+  }
   for (int i = i_lo; i < i_hi; ++i) {
     const std::size_t c = sw.grid.c(i, j);
     signed char full = -1;

@@ -103,6 +103,7 @@ class Solver {
   void update_eos();
   template <std::size_t kSlots>
   MESOSHOCK_HOT_LOOPS void update_eos_slots();
+  MESOSHOCK_HOT_LOOPS void mix_one_fluid_row(int j, const double* cs_row);
   void compute_viscosity();
   double compute_timestep();
   // The largest per-cell bound of the time-step control over the active cells (timestep.cpp;

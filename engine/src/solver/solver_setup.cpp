@@ -169,6 +169,10 @@ void Solver::update_eos_slots() {
           for (std::size_t q = 0; q < n; ++q) s.p[idx[q]] = p[q], s_cs[idx[q] - c0] = cs[q];
         }
       }
+      if (kSlots == 1 && !strength) {
+        mix_one_fluid_row(j, cs_row.data());
+        continue;
+      }
       for (int i = -Grid::kGhost; i < g.nx + Grid::kGhost; ++i) {
         const std::size_t c = g.c(i, j);
         const std::size_t k = c - c0;
@@ -210,6 +214,45 @@ void Solver::update_eos_slots() {
         }
       }
     }
+  }
+}
+
+// The mixture state of row j where one slot without strength is the only material: the
+// general loop of update_eos_slots with its one-slot sums written as selects, so that it
+// vectorises; the open-pore test, which reads the nodes, runs after it on the cells with
+// void. (The stress deviators and shear speeds stay zero, as in the general loop.)
+void Solver::mix_one_fluid_row(int j, const double* cs_row) {
+  const auto& g = grid_;
+  const double vcell = g.cell_volume();
+  const double inv_vcell = 1.0 / vcell;
+  const auto& s = slots_[0];
+  auto& cf = cells_;
+  const std::size_t c0 = g.c(-Grid::kGhost, j);
+  const int n = g.cell_stride();
+  const double* __restrict vol = &s.vol[c0];
+  const double* __restrict rho = &s.rho[c0];
+  const double* __restrict p = &s.p[c0];
+  double* __restrict mass = &cf.mass[c0];
+  double* __restrict pressure = &cf.pressure[c0];
+  double* __restrict void_vol = &cf.void_vol[c0];
+  double* __restrict cs = &cf.cs[c0];
+#pragma omp simd
+  for (int k = 0; k < n; ++k) {
+    const bool here = vol[k] > 0;
+    // 0 + x as the general loop's sums form it (it turns a -0 into +0).
+    const double vs = here ? 0.0 + vol[k] : 0.0;
+    mass[k] = here ? 0.0 + rho[k] * vol[k] : 0.0;
+    pressure[k] = (here ? 0.0 + p[k] * vol[k] : 0.0) * inv_vcell;
+    void_vol[k] = std::max(0.0, vcell - vs);
+    cs[k] = here ? std::max(0.0, cs_row[k]) : 0.0;
+  }
+  for (int k = 0; k < n; ++k) {
+    const std::size_t c = c0 + static_cast<std::size_t>(k);
+    const int i = k - Grid::kGhost;
+    const bool open = cf.void_vol[c] > kOpenPoreFraction * vcell &&
+                      cf.void_vol[c] - kOpenPoreFraction * vcell > closing_volume(i, j);
+    cf.open[c] = open;
+    if (open) cf.cs[c] = 0.0;
   }
 }
 
