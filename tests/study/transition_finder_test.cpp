@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <random>
 #include <stdexcept>
@@ -175,6 +176,51 @@ TEST(TransitionFinder, IntervalsCoverTheTruthWithPackingOffsets) {
   }
   EXPECT_EQ(total, 40);
   EXPECT_GE(covered, 32);
+}
+
+// One row of docs/studies.md's coverage table: 200 packing scatters (salts 1..200) of the
+// model ln 0.37 + 3x + c x^2, x = ln(u / 0.45), 4 seeds, budget 48.
+struct CoverageRow {
+  int covered = 0, total = 0, converged = 0, both_within_40 = 0;
+  double mean_runs = 0;
+};
+CoverageRow coverage_row(double packing_sigma, double sigma, double c, int studies = 200) {
+  CoverageRow row;
+  for (std::uint64_t salt = 1; salt <= static_cast<std::uint64_t>(studies); ++salt) {
+    Synthetic s{[c](double u) {
+      const double x = std::log(u / 0.45);
+      return std::log(0.37) + 3.0 * x + c * x * x;
+    }};
+    s.packing_sigma = packing_sigma;
+    s.sigma = sigma;
+    s.salt = salt;
+    const TransitionPlan p = run_study(options(), s);
+    const double truth[2] = {s.truth(0.37), s.truth(0.72)};
+    bool all = true;
+    for (std::size_t k = 0; k < p.boundaries.size() && k < 2; ++k, ++row.total) {
+      const TransitionBoundary& b = p.boundaries[k];
+      row.covered += b.low_km_s <= truth[k] && truth[k] <= b.high_km_s;
+      row.converged += b.converged;
+      all &= b.converged;
+    }
+    row.both_within_40 += all && p.runs <= 40;
+    row.mean_runs += static_cast<double>(p.runs) / studies;
+  }
+  return row;
+}
+
+// The table of docs/studies.md (slow: about a minute), run by
+//   build/tests/study/study_transition_finder_test --gtest_also_run_disabled_tests \
+//     --gtest_filter='*CoverageTable*'
+TEST(TransitionFinder, DISABLED_CoverageTable) {
+  const double rows[][3] = {{0.10, 0.03, 0}, {0.08, 0.03, 1.5}, {0.08, 0.03, -1.5},
+                            {0, 0.03, 0},    {0, 0.08, 0},      {0, 0.08, 1.5},
+                            {0, 0.08, -1.5}, {0, 0.15, 0},      {0, 0.30, 0}};
+  for (const auto& r : rows) {
+    const CoverageRow c = coverage_row(r[0], r[1], r[2]);
+    std::printf("| %.2f | %.2f | %+.1f | %d / %d | %d | %.1f | %d / 200 |\n", r[0], r[1], r[2],
+                c.covered, c.total, c.converged, c.mean_runs, c.both_within_40);
+  }
 }
 
 TEST(TransitionFinder, CurvedRatioStillFoundWithinItsInterval) {
