@@ -181,7 +181,7 @@ TEST(TransitionFinder, IntervalsCoverTheTruthWithPackingOffsets) {
 // One row of docs/studies.md's coverage table: 200 packing scatters (salts 1..200) of the
 // model ln 0.37 + 3x + c x^2, x = ln(u / 0.45), 4 seeds, budget 48.
 struct CoverageRow {
-  int covered = 0, total = 0, converged = 0, both_within_40 = 0;
+  int covered = 0, total = 0, converged = 0, converged_covered = 0, both_within_40 = 0;
   double mean_runs = 0;
 };
 CoverageRow coverage_row(double packing_sigma, double sigma, double c, int studies = 200) {
@@ -201,6 +201,7 @@ CoverageRow coverage_row(double packing_sigma, double sigma, double c, int studi
       const TransitionBoundary& b = p.boundaries[k];
       row.covered += b.low_km_s <= truth[k] && truth[k] <= b.high_km_s;
       row.converged += b.converged;
+      row.converged_covered += b.converged && b.low_km_s <= truth[k] && truth[k] <= b.high_km_s;
       all &= b.converged;
     }
     row.both_within_40 += all && p.runs <= 40;
@@ -209,8 +210,20 @@ CoverageRow coverage_row(double packing_sigma, double sigma, double c, int studi
   return row;
 }
 
-// The table of docs/studies.md (slow: about a minute), run by
-//   build/tests/study/study_transition_finder_test --gtest_also_run_disabled_tests \
+TEST(TransitionFinder, IntervalsCoverTheTruthUnderLargeRunToRunScatter) {
+  // sigma = 0.15 in the log ratio from run to run, no packing offsets: the scatter leaves the
+  // slope uncertain near the crossing, where a linearised (delta-method) interval held u* in
+  // 308 of 400 cases. Over 200 studies (400 intervals) a 90% interval holds it 360 times on
+  // average, with a binomial standard deviation of sqrt(400 0.9 0.1) = 6: within 3 of them,
+  // [342, 378]. The upper bound guards against intervals made wide to pass.
+  const CoverageRow c = coverage_row(0, 0.15, 0);
+  EXPECT_EQ(c.total, 400);
+  EXPECT_GE(c.covered, 342);
+  EXPECT_LE(c.covered, 378);
+}
+
+// The table of docs/studies.md (under a second), run by
+//   build/tests/study/study_transition_finder_test --gtest_also_run_disabled_tests
 //     --gtest_filter='*CoverageTable*'
 TEST(TransitionFinder, DISABLED_CoverageTable) {
   const double rows[][3] = {{0.10, 0.03, 0}, {0.08, 0.03, 1.5}, {0.08, 0.03, -1.5},
@@ -218,8 +231,9 @@ TEST(TransitionFinder, DISABLED_CoverageTable) {
                             {0, 0.08, -1.5}, {0, 0.15, 0},      {0, 0.30, 0}};
   for (const auto& r : rows) {
     const CoverageRow c = coverage_row(r[0], r[1], r[2]);
-    std::printf("| %.2f | %.2f | %+.1f | %d / %d | %d | %.1f | %d / 200 |\n", r[0], r[1], r[2],
-                c.covered, c.total, c.converged, c.mean_runs, c.both_within_40);
+    std::printf("| %.2f | %.2f | %+.1f | %d / %d | %d / %d | %.1f | %d / 200 |\n", r[0], r[1], r[2],
+                c.covered, c.total, c.converged_covered, c.converged, c.mean_runs,
+                c.both_within_40);
   }
 }
 

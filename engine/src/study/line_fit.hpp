@@ -75,6 +75,25 @@ struct OffsetLineFit {
     g(1) = -(x_star - x0) / b;
     return sigma2 * g.dot(m.ldlt().solve(g));
   }
+  // Fieller's interval of the crossing x* = x0 + (y_t - a) / b: the x where the line of the
+  // seeds' mean is within q standard errors of y_t, (y_t - a - b t)^2 <= q^2 var(a + b t),
+  // t = x - x0, var(a + b t) = sigma^2 v^T (X^T X)^-1 v, v = (1, t, 0...). Unlike the delta
+  // method it does not linearise x* in the slope, so it widens (and skews) as the slope
+  // becomes uncertain. With q^2 var(b) >= b^2 (the slope not distinguished from zero at this
+  // level) the set is unbounded: returns false.
+  bool crossing_interval(double y_t, double q, double* lo, double* hi) const {
+    const Eigen::MatrixXd inv = xtx.ldlt().solve(Eigen::MatrixXd::Identity(params, params));
+    const double vaa = sigma2 * inv(0, 0), vab = sigma2 * inv(0, 1), vbb = sigma2 * inv(1, 1);
+    const double d = y_t - a, q2 = q * q;
+    const double qa = b * b - q2 * vbb;  // t^2 (b^2 - q^2 vbb) - 2t (d b + q^2 vab)
+    if (!(qa > 0)) return false;         //   + (d^2 - q^2 vaa) <= 0
+    const double qb = d * b + q2 * vab, qc = d * d - q2 * vaa;
+    // Real roots: at t = d / b the left side is -q^2 var(a + b t) <= 0.
+    const double root = std::sqrt(std::max(qb * qb - qa * qc, 0.0));
+    *lo = x0 + (qb - root) / qa;
+    *hi = x0 + (qb + root) / qa;
+    return true;
+  }
   // The slope's standard error, sigma sqrt([(X^T X)^-1]_bb).
   double slope_se() const {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(params);

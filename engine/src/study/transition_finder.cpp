@@ -149,27 +149,34 @@ BoundaryWork find_boundary(const TransitionOptions& o, const std::vector<StudyRu
   bool curvature_unknown = false;
   double model_gap = 0, stat_half = 0;  // the parabola's gap and the line's own half-width
   if (!f.ok || !(f.b > 0)) {
-    // Too few runs for a line with scatter, or the scatter hides the slope: the bracket itself.
+    // Too few runs for a line with scatter, or the scatter hides the slope: the crossing is
+    // known only to lie among the velocities run (the bracket of the medians is no interval:
+    // with the runs close together it is narrow whatever the scatter).
     x_star = 0.5 * (std::log(a) + std::log(b));
-    bd.low_km_s = a;
-    bd.high_km_s = b;
-    bd.note = "the fit has no increasing slope yet: the interval is the bracket";
+    bd.low_km_s = g.runs.begin()->first;
+    bd.high_km_s = g.runs.rbegin()->first;
+    bd.note = "the fit has no increasing slope yet: the interval is the velocities run";
   } else {
     x_star = f.x0 + (y_t - f.a) / f.b;
-    stat_half = student_t_90(f.dof()) * std::sqrt(f.crossing_var(x_star, f.xtx));
-    double half = stat_half;
+    // Fieller's 90% interval of the crossing, with Student's t for the residual degrees of
+    // freedom; its larger side stands for the line's own half-width below.
+    double x_lo = std::log(g.runs.begin()->first), x_hi = std::log(g.runs.rbegin()->first);
+    if (f.crossing_interval(y_t, student_t_90(f.dof()), &x_lo, &x_hi)) {
+      stat_half = std::max(x_star - x_lo, x_hi - x_star);
+    } else {
+      bd.note = "the slope is not distinguished from zero yet: the interval is the velocities run";
+    }
     // The straight line is a model: where three or more velocities allow it, the gap between
     // its crossing and a parabola's is added to the interval (a curved ratio shows there).
     // With two velocities a curvature cannot be seen, so the study goes on until it can.
     const double xq = quadratic_crossing_with_offsets(x, y, seed, f.x0, y_t, x_star);
     if (std::isfinite(xq) && std::abs(xq - x_star) < std::log(win_hi / win_lo)) {
       model_gap = std::abs(xq - x_star);
-      half += model_gap;
     } else {
       curvature_unknown = true;
     }
-    bd.low_km_s = std::exp(x_star - half);
-    bd.high_km_s = std::exp(x_star + half);
+    bd.low_km_s = std::exp(x_lo - model_gap);
+    bd.high_km_s = std::exp(x_hi + model_gap);
   }
   bd.velocity_km_s = std::exp(x_star);
   const LineFit fp = fit_line(xp, yp);
@@ -274,8 +281,10 @@ TransitionPlan plan_transition(const TransitionOptions& o, const std::vector<Stu
                                   Regime::kQuasistaticDynamicLocally);
   BoundaryWork b2 = find_boundary(o, runs, g, o.thresholds.dynamic_from,
                                   Regime::kQuasistaticDynamicLocally, Regime::kDynamic);
-  const bool overlap =
-      b1.boundary.found && b2.boundary.found && b1.boundary.high_km_s >= b2.boundary.low_km_s;
+  // Two fitted intervals that overlap; one that is only the velocities run says nothing of
+  // the band between the crossings.
+  const bool overlap = b1.boundary.found && b2.boundary.found && b1.boundary.note.empty() &&
+                       b2.boundary.note.empty() && b1.boundary.high_km_s >= b2.boundary.low_km_s;
   if (overlap) {
     TransitionBoundary m;
     m.from = Regime::kQuasistatic;
