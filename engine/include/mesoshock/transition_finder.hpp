@@ -13,10 +13,10 @@
 // with Eigen): log r = a + b log u + c_seed. The same packings recur at every velocity and one
 // that is high at one velocity is high at all, so the offsets are parameters and the scatter
 // left is the run-to-run one. u* is where the line of the packings' mean (offsets summing to
-// zero) meets log t; the interval is the 90% interval of that crossing (the delta method on
-// the inverse regression, with Student's t for the residual degrees of freedom). It is the u*
-// of the study's packings (seeds 1..N): a single other packing crosses at u* shifted by its
-// own offset over the slope.
+// zero) meets log t; the interval is the 90% interval of that crossing (Fieller's, for the
+// inverse regression, with Student's t for the residual degrees of freedom; the velocities run
+// while the slope is not resolved). It is the u* of the study's packings (seeds 1..N): a
+// single other packing crosses at u* shifted by its own offset over the slope.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -22,8 +22,8 @@ constexpr double kWiden = 1.5;
 // thresholds were fitted to the paper's rows, whose boundaries lie near P_c1 and P_c2 (for
 // ni-alloy-1 at porosity 0.4, fast: u* 0.505 and 0.700 km/s against 0.508 and 0.719).
 constexpr double kStartWiden = 1.2;
-// The slope's 90% half-width, relative to the slope, up to which the delta method's interval
-// of u* is trusted (tests/study/transition_finder_test.cpp's coverage tests).
+// The slope's 90% half-width, relative to the slope, up to which a boundary may be called
+// converged (tests/study/transition_finder_test.cpp's coverage tests).
 constexpr double kSlopeRelHalfWidth = 0.25;
 // Candidate velocities tried inside a bracket for the next run.
 constexpr int kCandidates = 33;
@@ -181,9 +181,10 @@ BoundaryWork find_boundary(const TransitionOptions& o, const std::vector<StudyRu
   bd.velocity_km_s = std::exp(x_star);
   const LineFit fp = fit_line(xp, yp);
   if (fp.n > 0) bd.p_st_gpa = std::exp(fp.sxx > 0 ? fp.at(x_star) : fp.a);
-  // The delta method linearises x* = x0 + (y_t - a) / b in the slope: it holds while the
-  // slope is known to a fraction (its 90% half-width under a quarter of it); with scatter large
-  // against the slope the interval it gives is too narrow, so the study goes on.
+  // A study that stops the first time its interval looks narrow favours fits whose scatter
+  // happens to look small; only with the slope known to a fraction (its 90% half-width under a
+  // quarter of it) is a boundary called converged, so that a narrow interval of an uncertain
+  // slope is not reported as done.
   const bool slope_resolved =
       f.ok && f.b > 0 && student_t_90(f.dof()) * f.slope_se() <= kSlopeRelHalfWidth * f.b;
   bd.converged = bd.note.empty() && !curvature_unknown && slope_resolved &&
