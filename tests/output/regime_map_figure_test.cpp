@@ -3,6 +3,7 @@
 // axes put it (the chart is drawn a second time on a scratch canvas to get those axes).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -96,6 +97,52 @@ TEST(RegimeMapFigure, PointsSayTheirLabelAndShare) {
   EXPECT_FALSE(ch.y_log);
   ASSERT_EQ(ch.curves.size(), 2u);
   EXPECT_DOUBLE_EQ(ch.curves[0].y[1], 0.5083);  // u_c1 at porosity 0.4
+}
+
+// Dark pixels (text, the frame and the curves are dark; grid lines and the markers' colours
+// are not) in the rectangle [x0, x1] x [y0, y1] of the image.
+int dark_pixels(const Rgb& img, int x0, int x1, int y0, int y1) {
+  int n = 0;
+  for (int y = std::max(y0, 0); y <= std::min(y1, img.height - 1); ++y)
+    for (int x = std::max(x0, 0); x <= std::min(x1, img.width - 1); ++x) {
+      const std::uint32_t c = img.at(x, y);
+      n += ((c >> 16) & 0xff) < 0x80 && ((c >> 8) & 0xff) < 0x80 && (c & 0xff) < 0x80;
+    }
+  return n;
+}
+
+TEST(RegimeMapFigure, ALabelOnTopOfAnEarlierOneIsLeftOut) {
+  // A transition at 0.507 km/s beside the grid point at 0.5 (porosity 0.4, the right column,
+  // whose texts are written to the left of the markers): about 8 px apart on a 700 px image,
+  // their texts (16 px tall) would overlap. The grid point's text gives way; its marker stays.
+  mesoshock::RegimeMapData d = example_map();
+  d.transitions = {
+      {0.4, Regime::kQuasistatic, Regime::kQuasistaticDynamicLocally, 0.507, 0.5, 0.75, 3.7}};
+  // Nesterenko's velocities flat and away from 0.5 km/s, so no curve crosses the texts.
+  d.nesterenko = {{0.19, 4.0, 7.0, 0.35, 0.72}, {0.4, 4.0, 7.0, 0.35, 0.72}};
+  const fs::path dir = fs::path(MESOSHOCK_BINARY_DIR) / "test_output" / "figures";
+  fs::create_directories(dir);
+  const std::string fixed = (dir / "regime_map_labels.png").string();
+  const std::string raw = (dir / "regime_map_labels_overlapping.png").string();
+  mesoshock::write_regime_map_png(fixed, d, 1000, 700);
+  mesoshock::write_chart_png(raw, mesoshock::regime_map_chart(d), 1000, 700);
+
+  mesoshock::output::Canvas scratch(1000, 700);
+  const mesoshock::output::PlotFrame f = mesoshock::output::draw_chart(
+      scratch, {0, 0, 1000.0, 700.0}, mesoshock::regime_map_chart(d), 700 / 38.0);
+  // The grid point's text ends 0.6 font (11 px) left of its marker and is about 4 font sizes
+  // wide; the rows 3-6 px below its centre are below the transition's text (centred 8 px
+  // higher, its glyphs at most 6 px below its centre), so only the grid point's text inks
+  // them.
+  const int x = static_cast<int>(std::lround(f.px(0.4)));
+  const int y = static_cast<int>(std::lround(f.py(0.5)));
+  ASSERT_GT(y - static_cast<int>(std::lround(f.py(0.507))), 6);
+  const int x0 = x - 11 - 60, x1 = x - 12;
+  EXPECT_GT(dark_pixels(read_png(raw), x0, x1, y + 3, y + 6), 10);   // the text is there
+  EXPECT_EQ(dark_pixels(read_png(fixed), x0, x1, y + 3, y + 6), 0);  // and left out
+  // The marker still says the grid point's label.
+  EXPECT_EQ(read_png(fixed).at(x, y),
+            mesoshock::regime_style(Regime::kQuasistaticDynamicLocally).colour);
 }
 
 TEST(RegimeMapFigure, AMapWithoutCellsIsRefused) {

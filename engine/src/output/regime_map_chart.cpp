@@ -9,6 +9,8 @@
 #include <string>
 
 #include "mesoshock/figures.hpp"
+#include "output/canvas.hpp"
+#include "output/chart_internal.hpp"
 
 namespace mesoshock {
 
@@ -114,8 +116,57 @@ Chart regime_map_chart(const RegimeMapData& d) {
   return ch;
 }
 
+namespace {
+
+// The box of a point's text as draw_chart writes it (chart.cpp): 0.85 of the font beside the
+// marker, 0.6 of the font from it, to the right unless that runs past the plot, vertically
+// centred on the point; a little taller than the font, so that texts do not touch.
+output::Rect point_text_box(const output::Canvas& c, const output::PlotFrame& f,
+                            const ChartPoint& p, double font_px) {
+  const double size = 0.85 * font_px, gap = 0.6 * font_px;
+  const double x = f.px(p.x), y = f.py(p.y), w = c.text_width(p.text, size);
+  const bool left_side = x + gap + w > f.area.x1;
+  const double x0 = left_side ? x - gap - w : x + gap;
+  return {x0, y - 0.65 * size, x0 + w, y + 0.65 * size};
+}
+
+bool overlap(const output::Rect& a, const output::Rect& b) {
+  return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+}
+
+// Clears the text of each point whose box overlaps that of an earlier point's text (the
+// transitions come first, so a grid point's label gives way to a transition's u*; its marker
+// still shows its label). Dropping a text can move the legend and so the frame: the chart is
+// laid out again until no two texts overlap.
+void drop_overlapping_texts(Chart& ch, int width, int height) {
+  const double font_px = height / 38.0;  // as write_chart_png
+  for (std::size_t pass = 0; pass <= ch.points.size(); ++pass) {
+    output::Canvas scratch(width, height);
+    const output::PlotFrame f =
+        output::draw_chart(scratch, {0, 0, double(width), double(height)}, ch, font_px);
+    std::vector<output::Rect> kept;
+    bool dropped = false;
+    for (ChartPoint& p : ch.points) {
+      if (p.text.empty()) continue;
+      const output::Rect box = point_text_box(scratch, f, p, font_px);
+      if (std::any_of(kept.begin(), kept.end(),
+                      [&](const output::Rect& k) { return overlap(k, box); })) {
+        p.text.clear();
+        dropped = true;
+      } else {
+        kept.push_back(box);
+      }
+    }
+    if (!dropped) return;
+  }
+}
+
+}  // namespace
+
 void write_regime_map_png(const std::string& path, const RegimeMapData& d, int width, int height) {
-  write_chart_png(path, regime_map_chart(d), width, height);
+  Chart ch = regime_map_chart(d);
+  drop_overlapping_texts(ch, width, height);
+  write_chart_png(path, ch, width, height);
 }
 
 }  // namespace mesoshock
