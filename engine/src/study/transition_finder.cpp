@@ -175,8 +175,9 @@ BoundaryWork find_boundary(const TransitionOptions& o, const std::vector<StudyRu
     } else {
       curvature_unknown = true;
     }
-    bd.low_km_s = std::exp(x_lo - model_gap);
-    bd.high_km_s = std::exp(x_hi + model_gap);
+    const double widen = bd.note.empty() ? model_gap : 0;  // not past the velocities run
+    bd.low_km_s = std::exp(x_lo - widen);
+    bd.high_km_s = std::exp(x_hi + widen);
   }
   bd.velocity_km_s = std::exp(x_star);
   const LineFit fp = fit_line(xp, yp);
