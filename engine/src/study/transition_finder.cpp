@@ -22,8 +22,8 @@ constexpr double kWiden = 1.5;
 // thresholds were fitted to the paper's rows, whose boundaries lie near P_c1 and P_c2 (for
 // ni-alloy-1 at porosity 0.4, fast: u* 0.505 and 0.700 km/s against 0.508 and 0.719).
 constexpr double kStartWiden = 1.2;
-// The slope's 90% half-width, relative to the slope, up to which the delta method's interval
-// of u* is trusted (tests/study/transition_finder_test.cpp's coverage tests).
+// The slope's 90% half-width, relative to the slope, up to which a boundary may be called
+// converged (tests/study/transition_finder_test.cpp's coverage tests).
 constexpr double kSlopeRelHalfWidth = 0.25;
 // Candidate velocities tried inside a bracket for the next run.
 constexpr int kCandidates = 33;
@@ -149,34 +149,43 @@ BoundaryWork find_boundary(const TransitionOptions& o, const std::vector<StudyRu
   bool curvature_unknown = false;
   double model_gap = 0, stat_half = 0;  // the parabola's gap and the line's own half-width
   if (!f.ok || !(f.b > 0)) {
-    // Too few runs for a line with scatter, or the scatter hides the slope: the bracket itself.
+    // Too few runs for a line with scatter, or the scatter hides the slope: the crossing is
+    // known only to lie among the velocities run (the bracket of the medians is no interval:
+    // with the runs close together it is narrow whatever the scatter).
     x_star = 0.5 * (std::log(a) + std::log(b));
-    bd.low_km_s = a;
-    bd.high_km_s = b;
-    bd.note = "the fit has no increasing slope yet: the interval is the bracket";
+    bd.low_km_s = g.runs.begin()->first;
+    bd.high_km_s = g.runs.rbegin()->first;
+    bd.note = "the fit has no increasing slope yet: the interval is the velocities run";
   } else {
     x_star = f.x0 + (y_t - f.a) / f.b;
-    stat_half = student_t_90(f.dof()) * std::sqrt(f.crossing_var(x_star, f.xtx));
-    double half = stat_half;
+    // Fieller's 90% interval of the crossing, with Student's t for the residual degrees of
+    // freedom; its larger side stands for the line's own half-width below.
+    double x_lo = std::log(g.runs.begin()->first), x_hi = std::log(g.runs.rbegin()->first);
+    if (f.crossing_interval(y_t, student_t_90(f.dof()), &x_lo, &x_hi)) {
+      stat_half = std::max(x_star - x_lo, x_hi - x_star);
+    } else {
+      bd.note = "the slope is not distinguished from zero yet: the interval is the velocities run";
+    }
     // The straight line is a model: where three or more velocities allow it, the gap between
     // its crossing and a parabola's is added to the interval (a curved ratio shows there).
     // With two velocities a curvature cannot be seen, so the study goes on until it can.
     const double xq = quadratic_crossing_with_offsets(x, y, seed, f.x0, y_t, x_star);
     if (std::isfinite(xq) && std::abs(xq - x_star) < std::log(win_hi / win_lo)) {
       model_gap = std::abs(xq - x_star);
-      half += model_gap;
     } else {
       curvature_unknown = true;
     }
-    bd.low_km_s = std::exp(x_star - half);
-    bd.high_km_s = std::exp(x_star + half);
+    const double widen = bd.note.empty() ? model_gap : 0;  // not past the velocities run
+    bd.low_km_s = std::exp(x_lo - widen);
+    bd.high_km_s = std::exp(x_hi + widen);
   }
   bd.velocity_km_s = std::exp(x_star);
   const LineFit fp = fit_line(xp, yp);
   if (fp.n > 0) bd.p_st_gpa = std::exp(fp.sxx > 0 ? fp.at(x_star) : fp.a);
-  // The delta method linearises x* = x0 + (y_t - a) / b in the slope: it holds while the
-  // slope is known to a fraction (its 90% half-width under a quarter of it); with scatter large
-  // against the slope the interval it gives is too narrow, so the study goes on.
+  // A study that stops the first time its interval looks narrow favours fits whose scatter
+  // happens to look small; only with the slope known to a fraction (its 90% half-width under a
+  // quarter of it) is a boundary called converged, so that a narrow interval of an uncertain
+  // slope is not reported as done.
   const bool slope_resolved =
       f.ok && f.b > 0 && student_t_90(f.dof()) * f.slope_se() <= kSlopeRelHalfWidth * f.b;
   bd.converged = bd.note.empty() && !curvature_unknown && slope_resolved &&
@@ -274,8 +283,10 @@ TransitionPlan plan_transition(const TransitionOptions& o, const std::vector<Stu
                                   Regime::kQuasistaticDynamicLocally);
   BoundaryWork b2 = find_boundary(o, runs, g, o.thresholds.dynamic_from,
                                   Regime::kQuasistaticDynamicLocally, Regime::kDynamic);
-  const bool overlap =
-      b1.boundary.found && b2.boundary.found && b1.boundary.high_km_s >= b2.boundary.low_km_s;
+  // Two fitted intervals that overlap; one that is only the velocities run says nothing of
+  // the band between the crossings.
+  const bool overlap = b1.boundary.found && b2.boundary.found && b1.boundary.note.empty() &&
+                       b2.boundary.note.empty() && b1.boundary.high_km_s >= b2.boundary.low_km_s;
   if (overlap) {
     TransitionBoundary m;
     m.from = Regime::kQuasistatic;
