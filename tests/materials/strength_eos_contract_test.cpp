@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -160,14 +161,15 @@ TEST(StrengthEosContract, AnotherEosWithAMeltCurveCarriesStrength) {
 
   // The row form with the contract's default batch (melt_state per state) gives evaluate()'s
   // bits.
-  std::vector<double> r, en, pr, eps, wanted;
+  std::vector<double> r, en, pr, eps;
+  std::vector<std::uint8_t> wanted;
   for (int i = 1; i <= 30; ++i)
     for (const double strain : {0.0, 0.01, 0.5, 2.0}) {
       r.push_back(m.rho0 * (0.8 + 0.02 * i));
       en.push_back(-5e4 + 8e4 * i);  // beyond the melt energy from eta = 1.2 on
       pr.push_back(1e8 * (i - 5));
       eps.push_back(strain);
-      wanted.push_back(1.0);
+      wanted.push_back(1);
     }
   const std::size_t n = r.size();
   std::vector<double> shear(n), yield(n), rows(3 * n);
@@ -234,7 +236,8 @@ TEST(StrengthEosContract, OneIsentropePerSlot) {
   const std::vector<float> u(16, 0.0f), v(16, 0.0f);
   const std::size_t before = MieGruneisenEos::isentrope_tables_built();
   const solver::Solver solver(g, std::move(slots), u, v, Boundary::kSymmetry, Boundary::kSymmetry,
-                              Boundary::kSymmetry, Boundary::kSymmetry, 0.0, 0.0, 0.5);
+                              Boundary::kSymmetry, Boundary::kSymmetry, 0.0, 0.0,
+                              TimestepControl::summed(0.5));
   EXPECT_EQ(MieGruneisenEos::isentrope_tables_built() - before, 2u);
   ASSERT_TRUE(solver.slots()[0].has_strength());
   EXPECT_FALSE(solver.slots()[1].has_strength());

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -203,7 +204,8 @@ TEST(SteinbergGuinan, RangeMatchesEvaluateBitForBit) {
     const auto m = get(name);
     const SteinbergGuinan sg(m);
     const mesoshock::MieGruneisenEos eos(m);
-    std::vector<double> rho, e, p, eps, wanted;
+    std::vector<double> rho, e, p, eps;
+    std::vector<std::uint8_t> wanted;
     const double nan = std::nan("");
     for (int i = 0; i <= 70; ++i)
       for (int k = 0; k <= 30; ++k)
@@ -214,7 +216,7 @@ TEST(SteinbergGuinan, RangeMatchesEvaluateBitForBit) {
           e.push_back(spec);
           p.push_back(rho.back() > 0 ? eos.pressure(rho.back(), spec) : 0.0);
           eps.push_back(strain);
-          wanted.push_back((i + k) % 13 == 0 ? 0.0 : 1.0);
+          wanted.push_back((i + k) % 13 == 0 ? 0 : 1);
           if (wanted.back() == 0) rho.back() = nan;  // not wanted: any value
         }
     const std::size_t n = rho.size();

@@ -2,6 +2,7 @@
 // Steinberg-Guinan shear modulus and yield, eqs (19)-(22), and J2 radial return, eqs (16)-(18).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "mesoshock/eos.hpp"
@@ -43,7 +44,7 @@ class SteinbergGuinan {
   // melt states of a Mie-Grueneisen EOS from its tables, in the loop; those of any other EOS
   // from one Eos::melt_states call into melt (row buffers of at least hi cells, not used for
   // Mie-Grueneisen). Absent cells may hold any values.
-  void evaluate_range(const Eos& eos, std::size_t lo, std::size_t hi, const double* wanted,
+  void evaluate_range(const Eos& eos, std::size_t lo, std::size_t hi, const std::uint8_t* wanted,
                       const double* rho, const double* e, const double* p, const double* eps_p,
                       double* shear, double* yield, const MeltStateArrays& melt) const;
   const MaterialParams& params() const { return m_; }

@@ -68,7 +68,7 @@ void SteinbergGuinan::build_hardening_table() {
 }
 
 MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(const Eos& eos, std::size_t lo,
-                                                         std::size_t hi, const double* wanted,
+                                                         std::size_t hi, const std::uint8_t* wanted,
                                                          const double* rho, const double* e,
                                                          const double* p, const double* eps_p,
                                                          double* shear, double* yield,
@@ -88,7 +88,7 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(const Eos& eos, std::si
                a_y = m_.a_y, y_max = m_.y_max, unstrained = hardening_unstrained_,
                saturated = eps_saturated_, step = hardening_step_, inv_step = inv_hardening_step_;
   const double *h_value = hardening_value_.data(), *h_slope = hardening_slope_.data();
-  std::size_t scalar = 0;  // states the loop could not take
+  std::size_t scalar = 0;  // states the loop could not take, wanted or not
   // The two loops below differ only in where the melt state comes from: the library's EOS is
   // read inside the loop (its tables' look-up fused with the model, 1 % of the paper scene's
   // instructions fewer than its melt_states and a loop over the arrays), any other EOS through
@@ -123,9 +123,10 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(const Eos& eos, std::si
       // softening's exp near the melt, and a NaN strain (the formula).
       const bool simple = inside && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
                           (eps <= 0.0 || eps >= saturated || tabulated);
-      const bool to_scalar = !simple && wanted[i] != 0;
-      scalar += to_scalar ? 1 : 0;
-      shear[i] = to_scalar ? -1.0 : shear[i];  // marks the state for the pass below
+      // Every state it could not take, wanted or not: the byte mask read here would keep the
+      // loop from vectorising with AVX2 (GCC 12), and the pass below skips the unwanted ones.
+      scalar += simple ? 0 : 1;
+      shear[i] = simple ? shear[i] : -1.0;  // marks the state for the pass below
     }
   } else {
     // E_m of eq (22), T of eq (25) and eta^(-1/3) of the range's states, from the material's
@@ -152,9 +153,8 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(const Eos& eos, std::si
       // As above, with void (rho <= 0 or NaN) in place of the states outside the tables.
       const bool simple = rho[i] > 0.0 && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
                           (eps <= 0.0 || eps >= saturated || tabulated);
-      const bool to_scalar = !simple && wanted[i] != 0;
-      scalar += to_scalar ? 1 : 0;
-      shear[i] = to_scalar ? -1.0 : shear[i];
+      scalar += simple ? 0 : 1;
+      shear[i] = simple ? shear[i] : -1.0;
     }
   }
   if (scalar == 0) return;

@@ -10,16 +10,18 @@
 // for operation, so the bits are the same.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "solver/solver.hpp"
 
 namespace mesoshock::solver {
 namespace {
-// What pass 2 decided for a cell and material, as doubles so that pass 3's selects vectorise.
-constexpr double kUntouched = 0.0;  // absent, or at rest and unstressed: left alone
-constexpr double kElastoplastic = 1.0;
-constexpr double kMolten = 2.0;  // no deviator in a liquid (G and Y vanish, eqs 19-20)
+// The shear modulus row's value at the cells pass 3 leaves alone (absent, or at rest and
+// unstressed): no modulus is negative, so pass 3 tells them from the others by G alone. Its
+// loop then reads doubles only, which keeps it four doubles wide with AVX2 (a byte row read
+// there makes GCC pick a narrower vector or none).
+constexpr double kLeftAlone = -1.0;
 }  // namespace
 
 MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
@@ -30,16 +32,17 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
   const double two_dx = 2 * g.dx, two_dy = 2 * g.dy;
 #pragma omp parallel num_threads(threads_)
   {
-    std::vector<double> rows(12 * nx);
+    std::vector<double> rows(10 * nx);
     double* dxx = rows.data();
     double* dyy = dxx + nx;
     double* dzz = dyy + nx;
     double* dxy = dzz + nx;
     double* spin = dxy + nx;
-    double* still = spin + nx;  // 1 where the velocity gradient is exactly zero
-    double* mode = still + nx;
-    double* shear = mode + nx;
+    double* shear = spin + nx;
     double* yield = shear + nx;
+    std::vector<std::uint8_t> flags(2 * nx);
+    std::uint8_t* still = flags.data();  // 1 where the velocity gradient is exactly zero
+    std::uint8_t* wanted = still + nx;   // 1 where the strength model must be evaluated
     // The EOS's melt states of the row (eqs 22, 25), which the strength model reads.
     const MeltStateArrays melt{yield + nx, yield + 2 * nx, yield + 3 * nx};
     const RowBalance::Share share(row_balance_, 0, j_end);
@@ -70,7 +73,7 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
         dzz[i] = -tr;
         dxy[i] = 0.5 * (dudy + dvdx);
         spin[i] = 0.5 * (dvdx - dudy);  // eq (37)
-        still[i] = (dudx == 0) & (dvdy == 0) & (dudy == 0) & (dvdx == 0) ? 1.0 : 0.0;
+        still[i] = (dudx == 0) & (dvdy == 0) & (dudy == 0) & (dvdx == 0) ? 1 : 0;
       }
       for (auto& s : slots_) {
         if (!s.has_strength()) continue;
@@ -92,36 +95,38 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
         const double g_min = 1e-6 * s.params.g0;
         std::size_t lo = nx, hi = 0;  // the cells pass 3 must visit: [lo, hi)
         for (std::size_t i = 0; i < nx; ++i) {
-          mode[i] = kUntouched;
+          wanted[i] = 0;
           if (vol[i] <= 0) continue;
           if (still[i] != 0 && sxx[i] == 0 && syy[i] == 0 && szz[i] == 0 && sxy[i] == 0) continue;
           lo = std::min(lo, i);
           hi = i + 1;
-          mode[i] = kElastoplastic;  // for now: wanted
+          wanted[i] = 1;
         }
         if (fast_paths_) {
-          s.strength->evaluate_range(*s.eos, lo, hi, mode, rho, e, p_half, eps, shear, yield, melt);
+          s.strength->evaluate_range(*s.eos, lo, hi, wanted, rho, e, p_half, eps, shear, yield,
+                                     melt);
         } else {
           // The general form of the range's vector loop, cell by cell (set_fast_paths).
           for (std::size_t i = lo; i < hi; ++i) {
-            if (mode[i] == kUntouched) continue;
+            if (wanted[i] == 0) continue;
             const StrengthState st = s.strength->evaluate(*s.eos, rho[i], e[i], p_half[i], eps[i]);
             shear[i] = st.shear_modulus;
             yield[i] = st.yield;
           }
         }
-        // At the melt energy G and Y vanish: the plastic strain increment (vm - Y)/3G would
-        // diverge.
-        for (std::size_t i = lo; i < hi; ++i)
-          if (mode[i] != kUntouched) mode[i] = shear[i] > g_min ? kElastoplastic : kMolten;
-            // 3. Hypoelastic trial deviator with the Jaumann (objective) rate, eq (16), made
-            //    traceless against round-off, and the radial return (Krieg and Key) when its von
-            //    Mises stress, eq (18), exceeds Y: s = s_trial Y / sigma_vm, with the plastic
-            //    strain increment (sigma_vm - Y) / 3G of eq (17). Cells left alone are rewritten
-            //    with their own values; the loop spans the cells pass 2 touched.
+#pragma omp simd
+        for (std::size_t i = lo; i < hi; ++i) shear[i] = wanted[i] != 0 ? shear[i] : kLeftAlone;
+          // 3. Hypoelastic trial deviator with the Jaumann (objective) rate, eq (16), made
+          //    traceless against round-off, and the radial return (Krieg and Key) when its von
+          //    Mises stress, eq (18), exceeds Y: s = s_trial Y / sigma_vm, with the plastic
+          //    strain increment (sigma_vm - Y) / 3G of eq (17). Cells left alone are rewritten
+          //    with their own values; the loop spans the cells pass 2 touched.
 #pragma omp simd
         for (std::size_t i = lo; i < hi; ++i) {
-          const bool active = mode[i] == kElastoplastic, molten = mode[i] == kMolten;
+          // Elastoplastic where G is above g_min. At the melt energy G and Y vanish (eqs
+          // 19-20): no deviator in a liquid, and the plastic strain increment (vm - Y)/3G
+          // would diverge.
+          const bool active = shear[i] > g_min, molten = !active && shear[i] >= 0.0;
           const double G = active ? shear[i] : 1.0;  // 1.0: a harmless divisor elsewhere
           const double g2 = 2.0 * G, w = spin[i];
           const double s_xx = sxx[i], s_yy = syy[i], s_xy = sxy[i], s_zz = szz[i];
