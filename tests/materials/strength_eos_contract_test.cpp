@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -47,7 +48,7 @@ TEST(StrengthEosContract, ModelReadsTheEosMeltStateToTheBit) {
   for (const char* name : {"ni-alloy-1", "stainless-steel", "ni-alloy-1-heavy"}) {
     const auto m = get(name);
     const MieGruneisenEos eos(m);
-    const SteinbergGuinan sg(m);
+    const SteinbergGuinan sg(m, eos);
     int solid = 0;
     for (const auto& [rho, e] : states(m)) {
       if (!(rho > 0)) continue;
@@ -58,7 +59,7 @@ TEST(StrengthEosContract, ModelReadsTheEosMeltStateToTheBit) {
       ASSERT_TRUE(same_bits(s.melt_energy_volumetric, direct.melt_energy_volumetric)) << name;
       ASSERT_TRUE(same_bits(s.temperature, direct.temperature)) << name;
       ASSERT_TRUE(same_bits(s.eta_inv_cbrt, direct.eta_inv_cbrt)) << name;
-      const StrengthState got = sg.evaluate(eos, rho, e, p, eps);
+      const StrengthState got = sg.evaluate(rho, e, p, eps);
       const double E = m.rho0 * e;
       if (E >= s.melt_energy_volumetric) {  // molten, eq (22)
         EXPECT_EQ(got.shear_modulus, 0.0) << name << " rho " << rho << " e " << e;
@@ -140,7 +141,7 @@ TEST(StrengthEosContract, AnotherEosWithAMeltCurveCarriesStrength) {
   const auto m = get("ni-alloy-1");
   const LinearMeltEos eos(m);
   const MieGruneisenEos mg(m);
-  const SteinbergGuinan sg(m);
+  const SteinbergGuinan sg(m, eos), sg_mg(m, mg);
   // A warm compressed state: G from eqs (19)-(20) with this EOS's T and E_m, computed here from
   // their formulas; 1e-12 relative: a few roundings and exp against its polynomial (1e-16).
   const double rho = 1.1 * m.rho0, e = 1e5, p = 5e9;
@@ -148,16 +149,16 @@ TEST(StrengthEosContract, AnotherEosWithAMeltCurveCarriesStrength) {
   const double em = m.cp_volumetric * (m.t_m0 - m.t_ref) * 1.1 * 1.1;
   const double want =
       m.g0 * (1 + m.a_g * p / std::cbrt(1.1) - m.b * (t - m.t_ref)) * std::exp(-m.f * E / (em - E));
-  const StrengthState got = sg.evaluate(eos, rho, e, p, 0.0);
+  const StrengthState got = sg.evaluate(rho, e, p, 0.0);
   EXPECT_NEAR(got.shear_modulus, want, 1e-12 * want);
-  // The model used this EOS, not the material's Mie-Grueneisen one: the two temperatures
-  // differ by tens of kelvin here, so G differs by more than 1e-4 relative.
-  EXPECT_GT(std::abs(sg.evaluate(mg, rho, e, p, 0.0).shear_modulus - got.shear_modulus),
+  // The model used this EOS, not the material's Mie-Grueneisen one (which sg_mg holds): the two
+  // temperatures differ by tens of kelvin here, so G differs by more than 1e-4 relative.
+  EXPECT_GT(std::abs(sg_mg.evaluate(rho, e, p, 0.0).shear_modulus - got.shear_modulus),
             1e-4 * want);
   // Above this EOS's melt energy G and Y vanish (eq 22).
   const double e_molten = 1.01 * eos.melt_energy(1.0) / m.rho0;
-  EXPECT_EQ(sg.evaluate(eos, m.rho0, e_molten, 0.0, 0.0).shear_modulus, 0.0);
-  EXPECT_EQ(sg.evaluate(eos, m.rho0, e_molten, 0.0, 0.0).yield, 0.0);
+  EXPECT_EQ(sg.evaluate(m.rho0, e_molten, 0.0, 0.0).shear_modulus, 0.0);
+  EXPECT_EQ(sg.evaluate(m.rho0, e_molten, 0.0, 0.0).yield, 0.0);
 
   // The row form with the contract's default batch (melt_state per state) gives evaluate()'s
   // bits.
@@ -173,12 +174,11 @@ TEST(StrengthEosContract, AnotherEosWithAMeltCurveCarriesStrength) {
     }
   const std::size_t n = r.size();
   std::vector<double> shear(n), yield(n), rows(3 * n);
-  sg.evaluate_range(eos, 0, n, wanted.data(), r.data(), en.data(), pr.data(), eps.data(),
-                    shear.data(), yield.data(),
-                    {rows.data(), rows.data() + n, rows.data() + 2 * n});
+  sg.evaluate_range(0, n, wanted.data(), r.data(), en.data(), pr.data(), eps.data(), shear.data(),
+                    yield.data(), {rows.data(), rows.data() + n, rows.data() + 2 * n});
   int molten = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const StrengthState s = sg.evaluate(eos, r[i], en[i], pr[i], eps[i]);
+    const StrengthState s = sg.evaluate(r[i], en[i], pr[i], eps[i]);
     EXPECT_TRUE(same_bits(s.shear_modulus, shear[i])) << i;
     EXPECT_TRUE(same_bits(s.yield, yield[i])) << i;
     molten += s.shear_modulus == 0;
@@ -212,13 +212,13 @@ TEST(StrengthEosContract, IdealGasWithStrengthIsRejectedNamingTheField) {
   strong.y0 = 1e9;
   expect_field_error([&] { validate_material(strong); });
   expect_field_error([&] { make_eos(strong); });
-  expect_field_error([&] { SteinbergGuinan{strong}; });
+  expect_field_error([&] { SteinbergGuinan{strong, *eos}; });
   expect_field_error([&] {
     material_from_json(
         nlohmann::json{{"name", "argon"}, {"eos", "ideal-gas"}, {"gamma", 1.4}, {"y0_gpa", 0.5}});
   });
   // A gas without strength is accepted and the model gives it none.
-  EXPECT_EQ(SteinbergGuinan(gas).evaluate(*eos, 1.0, 2.5, 1.0, 0.0).yield, 0.0);
+  EXPECT_EQ(SteinbergGuinan(gas, *eos).evaluate(1.0, 2.5, 1.0, 0.0).yield, 0.0);
 }
 
 // A material slot with strength builds one set of isentrope tables (its EOS's, which the
@@ -241,7 +241,16 @@ TEST(StrengthEosContract, OneIsentropePerSlot) {
   EXPECT_EQ(MieGruneisenEos::isentrope_tables_built() - before, 2u);
   ASSERT_TRUE(solver.slots()[0].has_strength());
   EXPECT_FALSE(solver.slots()[1].has_strength());
+  // The model holds its slot's own EOS (by address): still that object once the slots have been
+  // moved into the solver's vector.
+  EXPECT_EQ(&solver.slots()[0].strength->eos(), solver.slots()[0].eos.get());
 }
+
+// The model keeps the address of its EOS, so a temporary EOS, which would dangle, is refused at
+// compile time; a named one is taken.
+static_assert(!std::is_constructible_v<SteinbergGuinan, const MaterialParams&, MieGruneisenEos&&>);
+static_assert(
+    std::is_constructible_v<SteinbergGuinan, const MaterialParams&, const MieGruneisenEos&>);
 
 }  // namespace
 }  // namespace mesoshock

@@ -29,9 +29,9 @@ constexpr double kRel = 1e-12;  // closed-form expressions, a few roundings
 TEST(SteinbergGuinan, ReferenceStateGivesG0Y0) {
   for (const char* name : {"ni-alloy-1", "stainless-steel"}) {
     const auto m = get(name);
-    const SteinbergGuinan sg(m);
     const mesoshock::MieGruneisenEos eos(m);
-    const auto s = sg.evaluate(eos, m.rho0, 0.0, 0.0, 0.0);
+    const SteinbergGuinan sg(m, eos);
+    const auto s = sg.evaluate(m.rho0, 0.0, 0.0, 0.0);
     // T = 300 K exactly, E = 0 so the softening factor is exp(0) = 1: exact.
     EXPECT_EQ(s.shear_modulus, m.g0) << name;
     EXPECT_EQ(s.yield, m.y0) << name;
@@ -40,17 +40,17 @@ TEST(SteinbergGuinan, ReferenceStateGivesG0Y0) {
 
 TEST(SteinbergGuinan, PressureHardening) {
   const auto m = get("ni-alloy-1");
-  const SteinbergGuinan sg(m);
   const mesoshock::MieGruneisenEos eos(m);
+  const SteinbergGuinan sg(m, eos);
   const double p = 10e9;
-  const auto s = sg.evaluate(eos, m.rho0, 0.0, p, 0.0);
+  const auto s = sg.evaluate(m.rho0, 0.0, p, 0.0);
   // Eq (19) at eta = 1: G0 (1 + A P); A = 1.63 / Mbar, P = 0.1 Mbar: G = 0.85 * 1.163 Mbar.
   EXPECT_NEAR(s.shear_modulus, 85e9 * 1.163, kRel * 85e9);
   EXPECT_NEAR(s.yield, 0.7136e9 * 1.1, kRel * 0.7136e9);  // A' = 1 / Mbar
   // At eta = 1.2 the pressure term is divided by eta^(1/3); thermal terms enter through T.
   const double rho = 1.2 * m.rho0, e = 3e4;
   const double t = eos.temperature(rho, e);
-  const auto s2 = sg.evaluate(eos, rho, e, p, 0.0);
+  const auto s2 = sg.evaluate(rho, e, p, 0.0);
   const double soft = std::exp(-m.f * m.rho0 * e / (eos.melt_energy_volumetric(1.2) - m.rho0 * e));
   const double g_want = m.g0 * (1 + m.a_g * p / std::cbrt(1.2) - m.b * (t - 300)) * soft;
   EXPECT_NEAR(s2.shear_modulus, g_want, kRel * g_want);
@@ -58,15 +58,15 @@ TEST(SteinbergGuinan, PressureHardening) {
 
 TEST(SteinbergGuinan, WorkHardeningAndCap) {
   const auto m = get("ni-alloy-1");
-  const SteinbergGuinan sg(m);
   const mesoshock::MieGruneisenEos eos(m);
+  const SteinbergGuinan sg(m, eos);
   // Eq (21): Y0 (1 + 2.75 * 0.1)^0.475 = 0.7136 GPa * 1.1223... below Y_max = 1.2 GPa.
   const double want = 0.7136e9 * std::pow(1.275, 0.475);
-  EXPECT_NEAR(sg.evaluate(eos, m.rho0, 0.0, 0.0, 0.1).yield, want, kRel * want);
+  EXPECT_NEAR(sg.evaluate(m.rho0, 0.0, 0.0, 0.1).yield, want, kRel * want);
   // Large strain: (1 + 27.5)^0.475 = 4.9 would give 3.5 GPa; capped at Y_max.
-  EXPECT_EQ(sg.evaluate(eos, m.rho0, 0.0, 0.0, 10.0).yield, m.y_max);
+  EXPECT_EQ(sg.evaluate(m.rho0, 0.0, 0.0, 10.0).yield, m.y_max);
   // The shear modulus does not harden.
-  EXPECT_EQ(sg.evaluate(eos, m.rho0, 0.0, 0.0, 10.0).shear_modulus, m.g0);
+  EXPECT_EQ(sg.evaluate(m.rho0, 0.0, 0.0, 10.0).shear_modulus, m.g0);
 }
 
 // Eq (21) is read from a Hermite table between zero strain and saturation: at the reference
@@ -77,11 +77,11 @@ TEST(SteinbergGuinan, WorkHardeningAndCap) {
 TEST(SteinbergGuinan, WorkHardeningTableMatchesEq21) {
   for (const char* name : {"ni-alloy-1", "stainless-steel"}) {
     const auto m = get(name);
-    const SteinbergGuinan sg(m);
     const mesoshock::MieGruneisenEos eos(m);
+    const SteinbergGuinan sg(m, eos);
     for (double eps = 1.37e-5; eps < 1.0; eps *= 1.0731) {
       const double want = std::min(m.y0 * std::pow(1.0 + m.beta * (m.eps_i + eps), m.n), m.y_max);
-      ASSERT_NEAR(sg.evaluate(eos, m.rho0, 0.0, 0.0, eps).yield, want, kRel * want)
+      ASSERT_NEAR(sg.evaluate(m.rho0, 0.0, 0.0, eps).yield, want, kRel * want)
           << name << " eps " << eps;
     }
   }
@@ -89,49 +89,50 @@ TEST(SteinbergGuinan, WorkHardeningTableMatchesEq21) {
 
 TEST(SteinbergGuinan, ThermalSofteningAndMelt) {
   const auto m = get("stainless-steel");
-  const SteinbergGuinan sg(m);
   const mesoshock::MieGruneisenEos eos(m);
+  const SteinbergGuinan sg(m, eos);
   // Heat by 500 K at rho0: G = G0 (1 - B 500) exp(-f E / (E_m - E)), E = c_p 500.
   const double e = m.cp_specific() * 500.0;
   const double E = m.rho0 * e, em = eos.melt_energy_volumetric(1.0);
   const double g_want = m.g0 * (1 - m.b * 500.0) * std::exp(-m.f * E / (em - E));
   // T is 800 K to ~1e-13 K (rounding of e), so 1e-12 relative holds.
-  EXPECT_NEAR(sg.evaluate(eos, m.rho0, e, 0.0, 0.0).shear_modulus, g_want, kRel * g_want);
+  EXPECT_NEAR(sg.evaluate(m.rho0, e, 0.0, 0.0).shear_modulus, g_want, kRel * g_want);
   // At and beyond the melt energy of eq (22) both vanish.
   const double e_melt = em / m.rho0;
-  EXPECT_EQ(sg.evaluate(eos, m.rho0, e_melt, 0.0, 0.0).yield, 0.0);
-  EXPECT_EQ(sg.evaluate(eos, m.rho0, e_melt * 1.01, 0.0, 0.0).shear_modulus, 0.0);
+  EXPECT_EQ(sg.evaluate(m.rho0, e_melt, 0.0, 0.0).yield, 0.0);
+  EXPECT_EQ(sg.evaluate(m.rho0, e_melt * 1.01, 0.0, 0.0).shear_modulus, 0.0);
   // Just below melt the softening factor exp(-f E/(E_m - E)) = exp(-1000) drives G to ~0.
-  EXPECT_LT(sg.evaluate(eos, m.rho0, e_melt * (1 - 1e-6), 0.0, 0.0).shear_modulus, 1e-300);
+  EXPECT_LT(sg.evaluate(m.rho0, e_melt * (1 - 1e-6), 0.0, 0.0).shear_modulus, 1e-300);
   // B (T - 300) > 1 would make G negative (T ~ 2500 K is below melt only under compression):
   // clamped at zero.
   const double e_hot = m.cp_specific() * 2500.0;
-  EXPECT_GE(sg.evaluate(eos, 1.5 * m.rho0, e_hot, 0.0, 0.0).shear_modulus, 0.0);
+  EXPECT_GE(sg.evaluate(1.5 * m.rho0, e_hot, 0.0, 0.0).shear_modulus, 0.0);
 }
 
 TEST(SteinbergGuinan, ColdTensionClampsSofteningFactorAtOne) {
   const auto m = get("ni-alloy-1");
-  const SteinbergGuinan sg(m);
   const mesoshock::MieGruneisenEos eos(m);
+  const SteinbergGuinan sg(m, eos);
   // E < 0: the factor is clamped to 1, only the thermal term remains.
   const double rho = 0.95 * m.rho0, e = -2e4;
   const double t = eos.temperature(rho, e);
   const double p = eos.pressure(rho, e);
   const double want = m.g0 * (1 + m.a_g * p / std::cbrt(0.95) - m.b * (t - 300));
-  EXPECT_NEAR(sg.evaluate(eos, rho, e, p, 0).shear_modulus, want, kRel * m.g0);
+  EXPECT_NEAR(sg.evaluate(rho, e, p, 0).shear_modulus, want, kRel * m.g0);
   // Strong tension: 1 + A P / eta^(1/3) < 0 is clamped to zero rather than negative.
-  EXPECT_EQ(sg.evaluate(eos, m.rho0, 0.0, -1e12, 0.0).shear_modulus, 0.0);
-  EXPECT_EQ(sg.evaluate(eos, m.rho0, 0.0, -1e12, 0.0).yield, 0.0);
+  EXPECT_EQ(sg.evaluate(m.rho0, 0.0, -1e12, 0.0).shear_modulus, 0.0);
+  EXPECT_EQ(sg.evaluate(m.rho0, 0.0, -1e12, 0.0).yield, 0.0);
 }
 
 TEST(SteinbergGuinan, FluidAndIdealGasHaveNoStrength) {
   const auto fluid = get("ni-alloy-1-fluid");
-  const auto s =
-      SteinbergGuinan(fluid).evaluate(mesoshock::MieGruneisenEos(fluid), fluid.rho0, 0.0, 1e9, 0.0);
+  const mesoshock::MieGruneisenEos fluid_eos(fluid);
+  const auto s = SteinbergGuinan(fluid, fluid_eos).evaluate(fluid.rho0, 0.0, 1e9, 0.0);
   EXPECT_EQ(s.shear_modulus, 0.0);
   EXPECT_EQ(s.yield, 0.0);
   const auto gas = mesoshock::ideal_gas(1.4);
-  const auto g = SteinbergGuinan(gas).evaluate(*mesoshock::make_eos(gas), 1.0, 2.5, 1.0, 0.0);
+  const auto gas_eos = mesoshock::make_eos(gas);
+  const auto g = SteinbergGuinan(gas, *gas_eos).evaluate(1.0, 2.5, 1.0, 0.0);
   EXPECT_EQ(g.yield, 0.0);
 }
 
@@ -202,8 +203,8 @@ TEST(SteinbergGuinan, RangeMatchesEvaluateBitForBit) {
   for (const char* name :
        {"ni-alloy-1", "stainless-steel", "ni-alloy-1-heavy", "ni-alloy-1-fluid"}) {
     const auto m = get(name);
-    const SteinbergGuinan sg(m);
     const mesoshock::MieGruneisenEos eos(m);
+    const SteinbergGuinan sg(m, eos);
     std::vector<double> rho, e, p, eps;
     std::vector<std::uint8_t> wanted;
     const double nan = std::nan("");
@@ -221,13 +222,13 @@ TEST(SteinbergGuinan, RangeMatchesEvaluateBitForBit) {
         }
     const std::size_t n = rho.size();
     std::vector<double> shear(n), yield(n), melt_rows(3 * n);
-    sg.evaluate_range(eos, 0, n, wanted.data(), rho.data(), e.data(), p.data(), eps.data(),
-                      shear.data(), yield.data(),
+    sg.evaluate_range(0, n, wanted.data(), rho.data(), e.data(), p.data(), eps.data(), shear.data(),
+                      yield.data(),
                       {melt_rows.data(), melt_rows.data() + n, melt_rows.data() + 2 * n});
     std::size_t differ = 0, molten = 0, outside = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (wanted[i] == 0) continue;
-      const auto s = sg.evaluate(eos, rho[i], e[i], p[i], eps[i]);
+      const auto s = sg.evaluate(rho[i], e[i], p[i], eps[i]);
       differ += std::memcmp(&s.shear_modulus, &shear[i], sizeof(double)) != 0;
       differ += std::memcmp(&s.yield, &yield[i], sizeof(double)) != 0;
       molten += s.shear_modulus == 0 && rho[i] > 0;

@@ -26,17 +26,18 @@ struct StrengthState {
 };
 
 // The model reads the melt energy and temperature of eqs (22) and (25) from the material's own
-// EOS, passed to each call (the EOS of the material slot, built once): it holds no EOS, so a
-// slot with strength integrates its isentrope once, and any EOS with a melt curve
-// (Eos::has_melt) can carry strength.
+// EOS, given at construction and held by address, neither owned nor copied: a slot with
+// strength integrates its isentrope once (its EOS's), and any EOS with a melt curve
+// (Eos::has_melt) can carry strength. The EOS must outlive the model; a temporary is refused.
 class SteinbergGuinan {
  public:
   // Validates m (validate_material): strength (y0 > 0) only on an EOS with a melt curve.
-  explicit SteinbergGuinan(const MaterialParams& m);
+  SteinbergGuinan(const MaterialParams& m, const Eos& eos);
+  SteinbergGuinan(const MaterialParams& m, const Eos&& eos) = delete;
   // G and Y at density rho, specific energy e (J/kg), pressure p and equivalent plastic strain
-  // eps_p, with the melt state of eos (the material's own); both zero at or above the melt
-  // energy (eq 22). Work hardening capped at Y_max (21).
-  StrengthState evaluate(const Eos& eos, double rho, double e, double p, double eps_p) const;
+  // eps_p, with the melt state of the model's EOS; both zero at or above the melt energy
+  // (eq 22). Work hardening capped at Y_max (21).
+  StrengthState evaluate(double rho, double e, double p, double eps_p) const;
   // evaluate() for the cells i in [lo, hi) of row arrays with wanted[i] != 0, into shear[i]
   // and yield[i], to the bit; the other cells get values of no meaning. A loop that vectorises
   // takes the states below the melt energy with the softening's polynomial and a tabulated or
@@ -44,10 +45,11 @@ class SteinbergGuinan {
   // melt states of a Mie-Grueneisen EOS from its tables, in the loop; those of any other EOS
   // from one Eos::melt_states call into melt (row buffers of at least hi cells, not used for
   // Mie-Grueneisen). Absent cells may hold any values.
-  void evaluate_range(const Eos& eos, std::size_t lo, std::size_t hi, const std::uint8_t* wanted,
-                      const double* rho, const double* e, const double* p, const double* eps_p,
-                      double* shear, double* yield, const MeltStateArrays& melt) const;
+  void evaluate_range(std::size_t lo, std::size_t hi, const std::uint8_t* wanted, const double* rho,
+                      const double* e, const double* p, const double* eps_p, double* shear,
+                      double* yield, const MeltStateArrays& melt) const;
   const MaterialParams& params() const { return m_; }
+  const Eos& eos() const { return *eos_; }
 
  private:
   // Work hardening of eq (21), y0 (1 + beta (eps_i + eps_p))^n capped at y_max.
@@ -62,6 +64,7 @@ class SteinbergGuinan {
   void build_hardening_table();
 
   MaterialParams m_;
+  const Eos* eos_;  // the material's own, not owned
   // eq (21) at eps_p = 0 (material that has not yielded yet), computed once by the same
   // expression, so the shortcut gives the same bits.
   double hardening_unstrained_ = 0;
@@ -125,11 +128,10 @@ __attribute__((always_inline)) inline StrengthState SteinbergGuinan::moduli(
   return s;
 }
 
-inline StrengthState SteinbergGuinan::evaluate(const Eos& eos, double rho, double e, double p,
-                                               double eps_p) const {
+inline StrengthState SteinbergGuinan::evaluate(double rho, double e, double p, double eps_p) const {
   if (!m_.has_strength() || !(rho > 0.0)) return {};  // fluid (Y0 = 0) or void
-  const double E = m_.rho0 * e;                    // per unit initial volume, as in eqs (19)-(22)
-  const MeltState state = eos.melt_state(rho, e);  // E_m of eq (22), T of eq (25)
+  const double E = m_.rho0 * e;                      // per unit initial volume, as in eqs (19)-(22)
+  const MeltState state = eos_->melt_state(rho, e);  // E_m of eq (22), T of eq (25)
   const double e_melt = state.melt_energy_volumetric;
   if (E >= e_melt) return {};  // molten, eq (22)
 

@@ -12,7 +12,7 @@
 
 namespace mesoshock {
 
-SteinbergGuinan::SteinbergGuinan(const MaterialParams& m) : m_(m) {
+SteinbergGuinan::SteinbergGuinan(const MaterialParams& m, const Eos& eos) : m_(m), eos_(&eos) {
   validate_material(m_);
   if (!m_.has_strength()) return;
   hardening_unstrained_ =
@@ -67,16 +67,17 @@ void SteinbergGuinan::build_hardening_table() {
   inv_hardening_step_ = 1.0 / h;
 }
 
-MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(const Eos& eos, std::size_t lo,
-                                                         std::size_t hi, const std::uint8_t* wanted,
+MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::size_t hi,
+                                                         const std::uint8_t* wanted,
                                                          const double* rho, const double* e,
                                                          const double* p, const double* eps_p,
                                                          double* shear, double* yield,
                                                          const MeltStateArrays& melt) const {
+  const Eos& eos = *eos_;
   if (!m_.has_strength() || hardening_value_.empty()) {
     for (std::size_t i = lo; i < hi; ++i) {
       if (wanted[i] == 0) continue;
-      const StrengthState st = evaluate(eos, rho[i], e[i], p[i], eps_p[i]);
+      const StrengthState st = evaluate(rho[i], e[i], p[i], eps_p[i]);
       shear[i] = st.shear_modulus;
       yield[i] = st.yield;
     }
@@ -160,7 +161,7 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(const Eos& eos, std::si
   if (scalar == 0) return;
   for (std::size_t i = lo; i < hi; ++i) {
     if (shear[i] != -1.0 || wanted[i] == 0) continue;
-    const StrengthState st = evaluate(eos, rho[i], e[i], p[i], eps_p[i]);
+    const StrengthState st = evaluate(rho[i], e[i], p[i], eps_p[i]);
     shear[i] = st.shear_modulus;
     yield[i] = st.yield;
   }

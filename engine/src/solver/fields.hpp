@@ -33,7 +33,9 @@ inline constexpr double kOpenPoreFraction = 1e-3;
 struct MaterialSlot {
   MaterialParams params;
   std::unique_ptr<Eos> eos;
-  std::optional<SteinbergGuinan> strength;  // absent for fluids: no strength update at all
+  // Absent for fluids: no strength update at all. It reads *eos (held by address): eos is set
+  // once, before it, and never replaced.
+  std::optional<SteinbergGuinan> strength;
   bool diagnostic = true;  // counted in powder diagnostics (false for the piston slot)
 
   // Per cell (with ghosts). vol is the material's volume in the cell (m^2 per unit depth). The

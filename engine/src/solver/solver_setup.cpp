@@ -25,7 +25,9 @@ Solver::Solver(const Grid& grid, std::vector<SlotInit> slots, const std::vector<
     MaterialSlot s;
     s.params = init.params;
     s.eos = make_eos(init.params);
-    if (init.params.has_strength()) s.strength.emplace(init.params);
+    // The model holds the address of the EOS object, which the unique_ptr keeps in place when
+    // the slot is moved into slots_.
+    if (init.params.has_strength()) s.strength.emplace(init.params, *s.eos);
     s.diagnostic = init.diagnostic;
     s.vol.assign(nc, 0.0);
     s.rho.assign(nc, 0.0);

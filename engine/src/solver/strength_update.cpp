@@ -103,13 +103,12 @@ MESOSHOCK_HOT_LOOPS void Solver::update_strength(double dt) {
           wanted[i] = 1;
         }
         if (fast_paths_) {
-          s.strength->evaluate_range(*s.eos, lo, hi, wanted, rho, e, p_half, eps, shear, yield,
-                                     melt);
+          s.strength->evaluate_range(lo, hi, wanted, rho, e, p_half, eps, shear, yield, melt);
         } else {
           // The general form of the range's vector loop, cell by cell (set_fast_paths).
           for (std::size_t i = lo; i < hi; ++i) {
             if (wanted[i] == 0) continue;
-            const StrengthState st = s.strength->evaluate(*s.eos, rho[i], e[i], p_half[i], eps[i]);
+            const StrengthState st = s.strength->evaluate(rho[i], e[i], p_half[i], eps[i]);
             shear[i] = st.shear_modulus;
             yield[i] = st.yield;
           }
