@@ -90,6 +90,34 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::si
                saturated = eps_saturated_, step = hardening_step_, inv_step = inv_hardening_step_;
   const double *h_value = hardening_value_.data(), *h_slope = hardening_slope_.data();
   std::size_t scalar = 0;  // states the loop could not take, wanted or not
+  // Cell i's shear modulus and yield from its melt state (E_m of eq 22, T of eq 25, eta^(-1/3) of
+  // eqs 19-20), evaluate()'s arithmetic; false, with the shear modulus marked -1 for the pass
+  // below, where evaluate() must take the state: not valid (the caller's test), molten (zero G
+  // and Y), the softening's exp near the melt, or a NaN strain. Every such state is marked,
+  // wanted or not: the byte mask read here would keep the loops from vectorising with AVX2
+  // (GCC 12), and the pass below skips the unwanted ones. Captured by value: locals that the
+  // stores cannot alias; always inlined: not inlined, the paper scene's steps took 6% longer.
+  const auto from_melt_state = [=](std::size_t i, bool valid, double e_melt, double temperature,
+                                   double eta_inv_cbrt) __attribute__((always_inline)) {
+    const double eps = eps_p[i];
+    const double E = rho0 * e[i];
+    // Melt softening exponent of eqs (19)-(20), E clamped at 0 as in evaluate().
+    const double x = -f * std::max(E, 0.0) / (e_melt - E);
+    const double soft = detail::exp_softening_polynomial(x);
+    // hardening(), eq (21): unstrained, capped, or the table (read at strain 0 where not used).
+    const bool tabulated = eps > 0.0 && eps < saturated;
+    const double from_table =
+        hardening_from_table(h_value, h_slope, step, inv_step, y_max, tabulated ? eps : 0.0);
+    const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
+    const double p_scaled = p[i] * eta_inv_cbrt;       // P / eta^(1/3) of eqs (19)-(20)
+    const double thermal = b * (temperature - t_ref);  // T of eq (25)
+    const StrengthState st = moduli(g0, a_g, a_y, hard, p_scaled, thermal, soft);
+    const bool simple = valid && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
+                        (eps <= 0.0 || eps >= saturated || tabulated);
+    shear[i] = simple ? st.shear_modulus : -1.0;
+    yield[i] = st.yield;
+    return simple;
+  };
   // The two loops below differ only in where the melt state comes from: the library's EOS is
   // read inside the loop (its tables' look-up fused with the model, 1 % of the paper scene's
   // instructions fewer than its melt_states and a loop over the arrays), any other EOS through
@@ -99,35 +127,17 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::si
         static_cast<const MieGruneisenEos&>(eos).isentrope_tables();
 #pragma omp simd reduction(+ : scalar)
     for (std::size_t i = lo; i < hi; ++i) {
-      const double r = rho[i], eps = eps_p[i];
+      const double r = rho[i];
       const double eta = r / rho0;
       const bool inside = eta > tables.eta_min && eta < tables.eta_max;  // false for r <= 0, NaN
       // Outside the tables the look-up reads eta = 1 (any node would do): it is not used.
       const MeltState state =
           MieGruneisenEos::melt_and_temperature_in(tables, inside ? r : rho0, e[i]);
-      const double E = rho0 * e[i];
-      const double e_melt = state.melt_energy_volumetric;  // eq (22)
-      // Melt softening exponent of eqs (19)-(20), E clamped at 0 as in evaluate().
-      const double x = -f * std::max(E, 0.0) / (e_melt - E);
-      const double soft = detail::exp_softening_polynomial(x);
-      // hardening(), eq (21): unstrained, capped, or the table (read at strain 0 where not used).
-      const bool tabulated = eps > 0.0 && eps < saturated;
-      const double from_table =
-          hardening_from_table(h_value, h_slope, step, inv_step, y_max, tabulated ? eps : 0.0);
-      const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
-      const double p_scaled = p[i] * state.eta_inv_cbrt;       // P / eta^(1/3) of eqs (19)-(20)
-      const double thermal = b * (state.temperature - t_ref);  // T of eq (25)
-      const StrengthState st = moduli(g0, a_g, a_y, hard, p_scaled, thermal, soft);
-      shear[i] = st.shear_modulus;
-      yield[i] = st.yield;
-      // evaluate() takes void (r <= 0) and out-of-table states, molten ones (zero G and Y), the
-      // softening's exp near the melt, and a NaN strain (the formula).
-      const bool simple = inside && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
-                          (eps <= 0.0 || eps >= saturated || tabulated);
-      // Every state it could not take, wanted or not: the byte mask read here would keep the
-      // loop from vectorising with AVX2 (GCC 12), and the pass below skips the unwanted ones.
-      scalar += simple ? 0 : 1;
-      shear[i] = simple ? shear[i] : -1.0;  // marks the state for the pass below
+      // Void (r <= 0) and out-of-table states are left to evaluate().
+      scalar += from_melt_state(i, inside, state.melt_energy_volumetric, state.temperature,
+                                state.eta_inv_cbrt)
+                    ? 0
+                    : 1;
     }
   } else {
     // E_m of eq (22), T of eq (25) and eta^(-1/3) of the range's states, from the material's
@@ -137,25 +147,9 @@ MESOSHOCK_HOT_LOOPS void SteinbergGuinan::evaluate_range(std::size_t lo, std::si
                  *inv_cbrt = melt.eta_inv_cbrt;
 #pragma omp simd reduction(+ : scalar)
     for (std::size_t i = lo; i < hi; ++i) {
-      const double eps = eps_p[i];
-      const double E = rho0 * e[i];
-      const double e_melt = melt_energy[i];
-      const double x = -f * std::max(E, 0.0) / (e_melt - E);
-      const double soft = detail::exp_softening_polynomial(x);
-      const bool tabulated = eps > 0.0 && eps < saturated;
-      const double from_table =
-          hardening_from_table(h_value, h_slope, step, inv_step, y_max, tabulated ? eps : 0.0);
-      const double hard = eps <= 0.0 ? unstrained : (eps >= saturated ? y_max : from_table);
-      const double p_scaled = p[i] * inv_cbrt[i];
-      const double thermal = b * (temperature[i] - t_ref);
-      const StrengthState st = moduli(g0, a_g, a_y, hard, p_scaled, thermal, soft);
-      shear[i] = st.shear_modulus;
-      yield[i] = st.yield;
-      // As above, with void (rho <= 0 or NaN) in place of the states outside the tables.
-      const bool simple = rho[i] > 0.0 && E < e_melt && std::abs(x) < detail::kExpPolynomialReach &&
-                          (eps <= 0.0 || eps >= saturated || tabulated);
-      scalar += simple ? 0 : 1;
-      shear[i] = simple ? shear[i] : -1.0;
+      // Void (rho <= 0 or NaN) is left to evaluate().
+      scalar +=
+          from_melt_state(i, rho[i] > 0.0, melt_energy[i], temperature[i], inv_cbrt[i]) ? 0 : 1;
     }
   }
   if (scalar == 0) return;
