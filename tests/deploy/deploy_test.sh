@@ -308,6 +308,10 @@ start_server() {
   exec=${exec//\/var\/lib\/mesoshock/$state}
   local -a argv
   read -r -a argv <<<"$exec"
+  # The logs exist before the server starts: the background job opens them itself, and the
+  # polling below must not race it for the first read.
+  : >"$log.out"
+  : >"$log.err"
   # Later flags win: a free port instead of the config file's 127.0.0.1:50051.
   "${argv[@]}" --listen 127.0.0.1:0 --workers 1 --stats-interval 0 "$@" >"$log.out" 2>"$log.err" &
   SERVER_PID=$!
