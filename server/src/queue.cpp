@@ -624,6 +624,20 @@ void Scheduler::run_job(const std::string& id) {
         fs::remove(fs::path(h5).replace_extension(".xdmf"), ec);
       }
       throw;
+    } catch (const StoreError& e) {
+      // Not a full disk but a row the store refuses (a schema it does not hold, say): running
+      // the job again would end the same way, so it fails with the reason, and its file goes.
+      std::error_code ec;
+      if (!h5.empty()) {
+        fs::remove(h5, ec);
+        fs::remove(fs::path(h5).replace_extension(".xdmf"), ec);
+      }
+      const std::string why =
+          std::string("the run finished but its result could not be recorded, so none is kept: ") +
+          e.what();
+      finish_leader(id, hash, [&] { store_.finish_failed(id, why, now); });
+      log_error("job_state", {{"job", id}, {"state", "failed"}, {"error", why}});
+      return;
     }
     log_info("job_state", {{"job", id},
                            {"state", "succeeded"},

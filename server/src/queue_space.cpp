@@ -112,6 +112,8 @@ bool Scheduler::recover_held() {
       log_info("job_state", {{"job", id},
                              {"state", rec ? state_name(rec->state) : "gone"},
                              {"reason", "disk space available"}});
+      // Back in the queue: a worker waiting for work must see it.
+      work_cv_.notify_all();
       notify(id);
     } catch (const StoreFull& e) {
       enter_out_of_space(db_dir(), e.what());

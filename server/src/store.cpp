@@ -233,6 +233,12 @@ CREATE TABLE slurm_node_failures (
   PRIMARY KEY (job_id, node)
 );
 )sql",
+      // v7 -> v8: e_int_per_mass_kj_kg for the files that reached v3 before v3 gained it. ADD
+      // COLUMN has no IF NOT EXISTS, so Store::migrate adds the column where the table lacks
+      // it (add_column_if_missing); this text itself changes nothing.
+      R"sql(
+SELECT 1;
+)sql",
   };
   return m;
 }
@@ -527,10 +533,24 @@ void Store::migrate() {
   }
   for (int v = version; v < static_cast<int>(migrations.size()); ++v) {
     exec(migrations[static_cast<size_t>(v)]);
+    if (v + 1 == 8) add_column_if_missing("jobs", "e_int_per_mass_kj_kg", "REAL");
     // PRAGMA takes no bound parameters; the version is our own integer.
     exec(("PRAGMA user_version = " + std::to_string(v + 1)).c_str());
   }
   tx.commit();
+}
+
+void Store::add_column_if_missing(const char* table, const char* column, const char* type) {
+  bool present = false;
+  {
+    Stmt s(db_, "SELECT 1 FROM pragma_table_info(?) WHERE name = ?");
+    s.bind(1, std::string(table)).bind(2, std::string(column));
+    present = s.step();
+  }
+  // Table, column and type are this file's own constants, never user input.
+  if (!present) {
+    exec(("ALTER TABLE " + std::string(table) + " ADD COLUMN " + column + " " + type).c_str());
+  }
 }
 
 void Store::add_event(const std::string& id, JobState s, const std::string& message,

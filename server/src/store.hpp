@@ -107,7 +107,7 @@ class StoreFull : public StoreError {
 
 class Store {
  public:
-  static constexpr int kSchemaVersion = 7;
+  static constexpr int kSchemaVersion = 8;
 
   // Opens (creating if needed) and migrates the database at path. Throws StoreError.
   explicit Store(const std::string& path);
@@ -200,6 +200,8 @@ class Store {
   friend class Tx;
   void exec(const char* sql);
   void migrate();
+  // Adds a column an older migration may have left out (see migration v8).
+  void add_column_if_missing(const char* table, const char* column, const char* type);
   void add_event(const std::string& id, JobState s, const std::string& message,
                  const std::string& now);
   bool transition(const std::string& id, JobState from, JobState to, const std::string& message,

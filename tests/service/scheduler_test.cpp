@@ -2,6 +2,7 @@
 // flight run once (the others join and take the same result), a cancelled leader hands its
 // followers on, and every spec's cost is estimated and bounded before it is queued.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <atomic>
 #include <chrono>
@@ -186,6 +187,36 @@ TEST_F(SchedulerTest, JoinedJobsWaitForTheirLeaderAcrossARestart) {
 
 // The case: end_time_us 1e6 on a default powder bed. Refused before anything is stored,
 // RESOURCE_EXHAUSTED (kTooLarge), with the estimate, its factors and the limit in the message.
+// A result the store refuses for a reason other than a full disk (here a column the file lacks)
+// would be refused again on every rerun: the job fails once, with the reason, and the worker
+// goes on to the next job instead of running this one again and again.
+TEST_F(SchedulerTest, AResultTheStoreRefusesFailsTheJobOnceWithTheReason) {
+  {
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(dir.file("jobs.db").c_str(), &raw), SQLITE_OK);
+    char* err = nullptr;
+    const int rc = sqlite3_exec(raw, "ALTER TABLE jobs DROP COLUMN e_int_per_mass_kj_kg", nullptr,
+                                nullptr, &err);
+    const std::string why = err ? err : "";
+    sqlite3_free(err);
+    sqlite3_close(raw);
+    ASSERT_EQ(rc, SQLITE_OK) << why;
+  }
+  Scheduler sched(store, options(1));
+  sched.start();
+  const std::string a = sched.submit(slab(200)).id;
+  const std::string b = sched.submit(slab(240)).id;
+  const JobRecord ra = wait_terminal(a, 60s);
+  EXPECT_EQ(ra.state, JobState::kFailed);
+  EXPECT_NE(ra.error.find("could not be recorded"), std::string::npos) << ra.error;
+  EXPECT_NE(ra.error.find("e_int_per_mass_kj_kg"), std::string::npos) << ra.error;
+  EXPECT_EQ(runs(a), 1);
+  // The worker took the next job: it ends the same way, after one run.
+  EXPECT_EQ(wait_terminal(b, 60s).state, JobState::kFailed);
+  EXPECT_EQ(runs(b), 1);
+  sched.shutdown(ShutdownMode::kRequeue);
+}
+
 TEST_F(SchedulerTest, ASpecAboveTheCostLimitIsRefusedWithItsEstimate) {
   SchedulerOptions o = options(1);
   o.max_cell_updates = 2e11;

@@ -75,11 +75,12 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // Seven migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
+  // Eight migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
   // job and e_int_per_mass_kj_kg, v4 the Slurm job id, v5 the regime labels, v6 the studies,
-  // v7 the Slurm retries), so a new file ends at user_version 7.
-  EXPECT_EQ(store.schema_version(), 7);
-  EXPECT_EQ(Store::kSchemaVersion, 7);
+  // v7 the Slurm retries, v8 e_int_per_mass_kj_kg where v3 missed it), so a new file ends at
+  // user_version 8.
+  EXPECT_EQ(store.schema_version(), 8);
+  EXPECT_EQ(Store::kSchemaVersion, 8);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
@@ -473,6 +474,42 @@ TEST_F(StoreTest, OpensADatabaseCreatedByV2) {
             "1500000000.0");
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM pragma_index_list('jobs') "
                        "WHERE name = 'jobs_by_joined_to'"),
+            "1");
+}
+
+// A file that reached v3 before v3 gained e_int_per_mass_kj_kg (v3's text was edited after it
+// shipped): v8 adds the column, so a succeeded job's row can be written; a file at v3 that has
+// it gains no second one.
+TEST_F(StoreTest, AV3DatabaseWithoutTheSpecificInternalEnergyGainsItAtV8) {
+  {
+    RawDb raw(db);
+    raw.exec(schema_migrations().at(0));
+    raw.exec(schema_migrations().at(1));
+    std::string v3 = schema_migrations().at(2);
+    const std::string line = "ALTER TABLE jobs ADD COLUMN e_int_per_mass_kj_kg REAL;";
+    const auto at = v3.find(line);
+    ASSERT_NE(at, std::string::npos);
+    v3.erase(at, line.size());
+    raw.exec(v3);
+    raw.exec("PRAGMA user_version = 3");
+    EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM pragma_table_info('jobs') WHERE name = "
+                         "'e_int_per_mass_kj_kg'"),
+              "0");
+  }
+  {
+    Store store(db);
+    EXPECT_EQ(store.schema_version(), 8);
+    store.insert_job("j", powder_spec(0.5), "h", "t0");
+    ASSERT_TRUE(store.mark_running("j", "t1"));
+    v1::JobResult r;
+    r.set_e_int_per_mass_kj_kg(12.5);
+    store.finish_succeeded("j", r, "", "t2");
+    EXPECT_EQ(store.get("j")->state, JobState::kSucceeded);
+  }
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("SELECT e_int_per_mass_kj_kg FROM jobs WHERE id = 'j'"), "12.5");
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM pragma_table_info('jobs') WHERE name = "
+                       "'e_int_per_mass_kj_kg'"),
             "1");
 }
 
