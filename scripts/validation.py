@@ -197,6 +197,12 @@ def main():
     lines.append("The same rows over packing seeds 1-8, with the spread of single frames and the paper's own "
                  "spread between rows that differ only in particle size: docs/validation-seeds.md "
                  "(`python3 scripts/seed_spread.py`). What differs from the paper, and what was ruled out: docs/validation-notes.md.\n")
+    # The transition finder's section (scripts/validation_transitions.py) stays as it was.
+    old = open(args.out).read() if os.path.exists(args.out) else ""
+    begin, end = "<!-- transitions: written by scripts/validation_transitions.py -->", "<!-- /transitions -->"
+    a, b = old.find(begin), old.find(end)
+    if a >= 0 and b > a:
+        lines.append(old[a:b + len(end)])
     open(args.out, "w").write("\n".join(lines) + "\n")
     print(f"wrote {args.out}: {agree}/{len(rows)} labels match")
     return 0
