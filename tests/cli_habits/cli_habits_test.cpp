@@ -207,6 +207,23 @@ TEST_F(CliHabits, LocalRunsAreReadBackByTheirIds) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("none.db")));  // reading creates nothing
 }
 
+// An output file whose directory does not exist is refused before the run, naming the flag: a
+// mistyped path costs no run and leaves no record.
+TEST_F(CliHabits, AnOutputPathWithNoDirectoryIsRefusedBeforeTheRun) {
+  const std::string db = dir.file("local.db");
+  const std::string missing = dir.file("no-such-dir");
+  for (const std::string flag : {"--profiles", "--fields", "--png"}) {
+    const CliRun r = run("run --slab --material ni-alloy-1-fluid --velocity 1 --db " + db + " " +
+                         flag + " " + missing + "/out.x");
+    EXPECT_EQ(r.code, 2) << flag;
+    EXPECT_NE(read_text(err()).find(flag + ": cannot write " + missing + "/out.x: " + missing +
+                                    " is not a directory"),
+              std::string::npos)
+        << read_text(err());
+  }
+  EXPECT_FALSE(std::filesystem::exists(db));  // nothing ran, so nothing was recorded
+}
+
 // One statement on a database file (the tests' stand-in for another process's run).
 std::string sql_one(const std::string& db_path, const std::string& sql) {
   sqlite3* db = nullptr;
@@ -265,8 +282,10 @@ TEST_F(CliHabits, ALocalRunGoesThroughTheJobRunnerAndPlotsByItsId) {
   EXPECT_NE(bare.value("particles_not_drawn", "").find("has no fields file"), std::string::npos);
 
   // A fields file that cannot be written fails the run as it fails a server's job: exit 1, the
-  // row failed with the reason, no result kept.
-  const CliRun bad = run(bed + " --fields " + dir.file("missing/dir/f.h5"));
+  // row failed with the reason, no result kept. (Its directory exists, so the check before the
+  // run passes; the name is taken by a directory, so the write fails.)
+  std::filesystem::create_directories(dir.file("taken/f.h5"));
+  const CliRun bad = run(bed + " --fields " + dir.file("taken/f.h5"));
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(read_text(err()).find("its fields file could not be written"), std::string::npos);
   EXPECT_EQ(sql_one(db,

@@ -138,6 +138,21 @@ void write_outputs(const RunOptions& o, const v1::JobSpec& spec, const service::
   }
 }
 
+// A file the run is to write must have a writable directory to go to; checked before the run,
+// so that a mistyped path costs no run. Throws std::invalid_argument naming the flag.
+void check_output_path(const char* flag, const std::string& path) {
+  if (path.empty()) return;
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw std::invalid_argument(std::string(flag) + ": cannot write " + path + ": " + dir.string() +
+                                " is not a directory");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw std::invalid_argument(std::string(flag) + ": cannot write " + path + ": " + dir.string() +
+                                " is not writable");
+}
+
 // A directory of its own for a run that is not recorded (--no-record): its database lives
 // there for the run only.
 class ScratchDir {
@@ -175,6 +190,9 @@ int run_command(RunOptions& o) {
       spec.set_snapshots(o.snapshots);
       spec = service::upgraded_spec(spec);
     }
+    check_output_path("--profiles", o.profiles_csv);
+    check_output_path("--fields", o.fields_h5);
+    check_output_path("--png", o.png_prefix);
     // Every cell advanced every step: the same results, the work of a code without the
     // skipping (the per-cell cost of the benchmarks, docs/performance.md).
     if (o.no_skip_quiet) spec.set_advance_every_cell(true);
@@ -259,7 +277,10 @@ int run_command(RunOptions& o) {
   try {
     write_outputs(o, spec, job, *output);
   } catch (const std::exception& e) {
-    std::cerr << "mesoshock: run failed: " << e.what() << "\n";
+    // The run itself succeeded and its row says so; what is missing is a file of this command.
+    std::cerr << "mesoshock: the run succeeded"
+              << (o.no_record ? "" : " (recorded as " + id + " in " + db + ")")
+              << ", but its output files could not all be written: " << e.what() << "\n";
     return remote::kExitJobFailed;
   }
   nlohmann::json out = std::move(output->engine_json);
