@@ -13,6 +13,7 @@
 #include "mesoshock/theory.hpp"
 #include "mesoshock/units.hpp"
 #include "spec.hpp"
+#include "study_internal.hpp"
 
 namespace mesoshock::service {
 namespace {
@@ -46,6 +47,14 @@ constexpr Quantity kQuantities[] = {
     {"us_km_s", [](const v1::JobResult& r) { return r.us_km_s(); }},
 };
 
+std::vector<v1::Fidelity> fidelities_of(const v1::StudySpec& s) {
+  std::vector<v1::Fidelity> f;
+  for (int v : s.fidelities()) f.push_back(static_cast<v1::Fidelity>(v));
+  return f;
+}
+
+}  // namespace
+
 Regime engine_regime(v1::Regime r) {
   switch (r) {
     case v1::REGIME_QUASISTATIC:
@@ -67,12 +76,6 @@ void require_succeeded(const std::vector<v1::Job>& jobs) {
                                (j.error().empty() ? "" : ": " + j.error()));
 }
 
-std::vector<v1::Fidelity> fidelities_of(const v1::StudySpec& s) {
-  std::vector<v1::Fidelity> f;
-  for (int v : s.fidelities()) f.push_back(static_cast<v1::Fidelity>(v));
-  return f;
-}
-
 v1::StudyBoundary boundary_to_proto(const study::TransitionBoundary& b, v1::Fidelity f) {
   v1::StudyBoundary out;
   out.set_from(regime_to_proto(b.from));
@@ -88,7 +91,33 @@ v1::StudyBoundary boundary_to_proto(const study::TransitionBoundary& b, v1::Fide
   return out;
 }
 
-}  // namespace
+study::StudyRun study_run_of(const v1::Job& j) {
+  study::StudyRun r;
+  r.velocity_km_s = j.spec().powder().velocity_km_s();
+  r.seed = j.spec().powder().seed();
+  r.ratio = j.result().e_mkin_over_e_ds();
+  r.p_st_gpa = j.result().p_st_gpa();
+  r.regime = engine_regime(j.result().regime());
+  return r;
+}
+
+study::TransitionOptions transition_options(const v1::StudySpec& s,
+                                            const v1::NesterenkoCriterion& n, double low_km_s,
+                                            double high_km_s) {
+  study::TransitionOptions o;
+  o.p_c1_gpa = n.p_c1_gpa();
+  o.p_c2_gpa = n.p_c2_gpa();
+  o.u_c1_km_s = n.u_c1_km_s();
+  o.u_c2_km_s = n.u_c2_km_s();
+  o.low_km_s = low_km_s;
+  o.high_km_s = high_km_s;
+  o.min_km_s = env::kVelocityMin;
+  o.max_km_s = env::kVelocityMax;
+  o.seeds_per_velocity = s.seeds();
+  o.rel_width = s.rel_width();
+  o.max_runs = s.max_runs();
+  return o;
+}
 
 std::string regime_key(v1::Regime r) {
   return regime_label(r);  // one spelling with tables, JSON and SQL ("dynamic")
@@ -121,13 +150,29 @@ v1::StudySpec normalise_study(const v1::StudySpec& in) {
     std::sort(s.mutable_porosities()->begin(), s.mutable_porosities()->end());
     std::sort(s.mutable_velocities_km_s()->begin(), s.mutable_velocities_km_s()->end());
     if (s.fidelities_size() > 1) fail("fidelities", "a map runs at one fidelity");
+    if (!v1::StudyMapTransitions_IsValid(s.map_transitions()))
+      fail("map_transitions", "must be STUDY_MAP_TRANSITIONS_FINDER or STUDY_MAP_TRANSITIONS_GRID");
+    if (s.map_transitions() == v1::STUDY_MAP_TRANSITIONS_UNSPECIFIED)
+      s.set_map_transitions(v1::STUDY_MAP_TRANSITIONS_FINDER);
+    // Not part of what a map asks: the finder's bracket comes from the grid, and a grid map
+    // has no finder.
+    s.clear_low_km_s();
+    s.clear_high_km_s();
+    if (s.map_transitions() == v1::STUDY_MAP_TRANSITIONS_GRID) {
+      s.clear_rel_width();
+      s.clear_max_runs();
+    }
   } else {
     check_range(s.base().powder().porosity(), 0.01, env::kPorosityMax, "porosity");
   }
   if (s.kind() == v1::STUDY_KIND_ENSEMBLE)
     check_range(s.base().powder().velocity_km_s(), env::kVelocityMin, env::kVelocityMax,
                 "velocity_km_s");
-  if (s.kind() == v1::STUDY_KIND_TRANSITION) {
+  const bool finder =
+      s.kind() == v1::STUDY_KIND_TRANSITION ||
+      (s.kind() == v1::STUDY_KIND_MAP && s.map_transitions() == v1::STUDY_MAP_TRANSITIONS_FINDER);
+  if (s.kind() != v1::STUDY_KIND_MAP) s.clear_map_transitions();
+  if (finder) {
     if (s.rel_width() == 0) s.set_rel_width(0.05);
     if (s.max_runs() == 0) s.set_max_runs(48);
     check_range(s.rel_width(), 0.001, 1.0, "rel_width");
@@ -135,14 +180,19 @@ v1::StudySpec normalise_study(const v1::StudySpec& in) {
       fail("max_runs", "must be in [3 x seeds = " + std::to_string(3 * s.seeds()) + ", " +
                            std::to_string(kStudyMaxRunsLimit) + "] (got " +
                            std::to_string(s.max_runs()) + ")");
-    if (s.low_km_s() != 0 || s.high_km_s() != 0) {
+    if (s.kind() == v1::STUDY_KIND_TRANSITION && (s.low_km_s() != 0 || s.high_km_s() != 0)) {
       check_range(s.low_km_s(), env::kVelocityMin, env::kVelocityMax, "low_km_s");
       check_range(s.high_km_s(), env::kVelocityMin, env::kVelocityMax, "high_km_s");
       if (!(s.high_km_s() > s.low_km_s())) fail("high_km_s", "must be above low_km_s");
     }
     const MaterialParams m = material_from_ref(s.base().powder().material(), "material");
     if (!m.has_strength())
-      fail("material", "must have strength (Y0 > 0): without it every run is dynamic");
+      fail("material",
+           std::string("must have strength (Y0 > 0): without it every run is dynamic") +
+               (s.kind() == v1::STUDY_KIND_MAP
+                    ? " (a map without the finder: map_transitions STUDY_MAP_TRANSITIONS_GRID, "
+                      "mesoshock map --transitions grid)"
+                    : ""));
   }
   // Every run's spec is checked before anything runs.
   const double phi =
@@ -248,39 +298,13 @@ v1::StudyResult run_study(const v1::StudySpec& in, StudyExecutor& exec,
   }
 
   if (s.kind() == v1::STUDY_KIND_MAP) {
-    const v1::Fidelity f = static_cast<v1::Fidelity>(s.fidelities(0));
-    for (double phi : s.porosities())
-      *result.add_nesterenko_by_porosity() = nesterenko_criterion(s, phi);
-    std::vector<v1::JobSpec> specs;
-    for (double phi : s.porosities())
-      for (double v : s.velocities_km_s())
-        for (int seed = 1; seed <= s.seeds(); ++seed)
-          specs.push_back(study_child_spec(s, phi, v, static_cast<std::uint64_t>(seed), f));
-    check_cancel();
-    const auto jobs = exec.run(specs);
-    const std::size_t k = static_cast<std::size_t>(s.seeds());
-    for (std::size_t c = 0; c * k < jobs.size(); ++c)
-      *result.add_ensembles() = summarise_ensemble(
-          std::vector<v1::Job>(jobs.begin() + c * k, jobs.begin() + (c + 1) * k));
-    result.set_runs(static_cast<int>(jobs.size()));
-    report();
+    run_map_study(s, exec, result, check_cancel, report);
     return result;
   }
 
   // Transition: the finder asks, the executor runs, at each fidelity in turn.
-  const v1::NesterenkoCriterion n = result.nesterenko();
-  study::TransitionOptions o;
-  o.p_c1_gpa = n.p_c1_gpa();
-  o.p_c2_gpa = n.p_c2_gpa();
-  o.u_c1_km_s = n.u_c1_km_s();
-  o.u_c2_km_s = n.u_c2_km_s();
-  o.low_km_s = s.low_km_s();
-  o.high_km_s = s.high_km_s();
-  o.min_km_s = env::kVelocityMin;
-  o.max_km_s = env::kVelocityMax;
-  o.seeds_per_velocity = s.seeds();
-  o.rel_width = s.rel_width();
-  o.max_runs = s.max_runs();
+  const study::TransitionOptions o =
+      transition_options(s, result.nesterenko(), s.low_km_s(), s.high_km_s());
   int runs_before = 0;
   for (v1::Fidelity f : fidelities_of(s)) {
     std::vector<study::StudyRun> runs;
@@ -302,106 +326,11 @@ v1::StudyResult run_study(const v1::StudySpec& in, StudyExecutor& exec,
             study_child_spec(s, s.base().powder().porosity(), q.velocity_km_s, q.seed, f));
       const auto jobs = exec.run(specs);
       require_succeeded(jobs);
-      for (const auto& j : jobs) {
-        study::StudyRun r;
-        r.velocity_km_s = j.spec().powder().velocity_km_s();
-        r.seed = j.spec().powder().seed();
-        r.ratio = j.result().e_mkin_over_e_ds();
-        r.p_st_gpa = j.result().p_st_gpa();
-        r.regime = engine_regime(j.result().regime());
-        runs.push_back(r);
-      }
+      for (const auto& j : jobs) runs.push_back(study_run_of(j));
     }
     runs_before += static_cast<int>(runs.size());
   }
   return result;
-}
-
-std::vector<RegimeMapTransition> map_transitions(const RegimeMapData& d) {
-  // Between neighbouring velocities of one porosity whose median ratios lie on either side of
-  // a threshold: u* where log ratio, interpolated linearly in log u, meets it; the interval is
-  // the two velocities (the grid resolves no more); P_st interpolated alike.
-  std::vector<RegimeMapTransition> out;
-  const RegimeThresholds t;
-  const std::size_t nv = d.velocities_km_s.size();
-  for (std::size_t i = 0; i < d.porosities.size(); ++i)
-    for (std::size_t k = 0; k + 1 < nv; ++k) {
-      const std::size_t a = i * nv + k, b = a + 1;
-      if (b >= d.cells.size()) break;
-      const RegimeMapCell &lo = d.cells[a], &hi = d.cells[b];
-      if (!(lo.ratio_median > 0) || !(hi.ratio_median > 0)) continue;
-      for (auto [th, from, to] :
-           {std::tuple{t.quasistatic_below, Regime::kQuasistatic,
-                       Regime::kQuasistaticDynamicLocally},
-            std::tuple{t.dynamic_from, Regime::kQuasistaticDynamicLocally, Regime::kDynamic}}) {
-        if (!(lo.ratio_median < th && hi.ratio_median >= th)) continue;
-        const double f =
-            std::log(th / lo.ratio_median) / std::log(hi.ratio_median / lo.ratio_median);
-        const double xu =
-            std::log(lo.velocity_km_s) + f * std::log(hi.velocity_km_s / lo.velocity_km_s);
-        RegimeMapTransition tr;
-        tr.porosity = d.porosities[i];
-        tr.from = from;
-        tr.to = to;
-        tr.velocity_km_s = std::exp(xu);
-        tr.low_km_s = lo.velocity_km_s;
-        tr.high_km_s = hi.velocity_km_s;
-        if (lo.p_st_gpa_median > 0 && hi.p_st_gpa_median > 0)
-          tr.p_st_gpa = std::exp(std::log(lo.p_st_gpa_median) +
-                                 f * std::log(hi.p_st_gpa_median / lo.p_st_gpa_median));
-        out.push_back(tr);
-      }
-    }
-  return out;
-}
-
-RegimeMapData regime_map_data(const v1::StudySpec& spec, const v1::StudyResult& r) {
-  RegimeMapData d;
-  // A study from a server comes with its base in the flat form.
-  const v1::JobSpec upgraded = upgraded_spec(spec.base());
-  const v1::PowderJob& base = upgraded.powder();
-  const auto& m = base.material();
-  d.material = m.has_params() ? m.params().name() : m.name();
-  if (!base.sizes().empty()) {
-    d.d_min_um = base.sizes(0).d_min_um();
-    d.d_max_um = base.sizes(0).d_max_um();
-  }
-  d.fidelity = fidelity_key(
-      spec.fidelities().empty() ? base.fidelity() : static_cast<v1::Fidelity>(spec.fidelities(0)));
-  d.porosities.assign(spec.porosities().begin(), spec.porosities().end());
-  d.velocities_km_s.assign(spec.velocities_km_s().begin(), spec.velocities_km_s().end());
-  for (const auto& e : r.ensembles()) {
-    RegimeMapCell c;
-    c.porosity = e.porosity();
-    c.velocity_km_s = e.velocity_km_s();
-    c.runs = e.runs();
-    c.majority = engine_regime(e.majority());
-    c.majority_share = e.majority_share();
-    if (auto it = e.quantities().find("e_mkin_over_e_ds"); it != e.quantities().end())
-      c.ratio_median = it->second.median();
-    if (auto it = e.quantities().find("p_st_gpa"); it != e.quantities().end())
-      c.p_st_gpa_median = it->second.median();
-    d.cells.push_back(c);
-  }
-  for (std::size_t i = 0;
-       i < d.porosities.size() && i < static_cast<std::size_t>(r.nesterenko_by_porosity_size());
-       ++i) {
-    const auto& n = r.nesterenko_by_porosity(static_cast<int>(i));
-    d.nesterenko.push_back(
-        {d.porosities[i], n.p_c1_gpa(), n.p_c2_gpa(), n.u_c1_km_s(), n.u_c2_km_s()});
-  }
-  // Nesterenko's curves over the grid's porosity range, finely enough to draw (24 intervals).
-  if (d.porosities.size() >= 2) {
-    const double lo = *std::min_element(d.porosities.begin(), d.porosities.end());
-    const double hi = *std::max_element(d.porosities.begin(), d.porosities.end());
-    for (int k = 0; k <= 24; ++k) {
-      const double phi = lo + (hi - lo) * k / 24.0;
-      const v1::NesterenkoCriterion n = nesterenko_criterion(spec, phi);
-      d.nesterenko_curve.push_back({phi, n.p_c1_gpa(), n.p_c2_gpa(), n.u_c1_km_s(), n.u_c2_km_s()});
-    }
-  }
-  d.transitions = map_transitions(d);
-  return d;
 }
 
 }  // namespace mesoshock::service

@@ -57,12 +57,16 @@ v1::StudyResult run_study(const v1::StudySpec& spec, StudyExecutor& exec,
 // The ensemble of these jobs (all of one condition, succeeded).
 v1::EnsembleSummary summarise_ensemble(const std::vector<v1::Job>& jobs);
 
-// The map's data for a drawing function (mesoshock/regime_map.hpp), its transitions from
-// map_transitions.
+// Whether a (normalised or stored) map's transition points come from the finder (a transition
+// study at each porosity, in the result's map_boundaries) rather than the grid's crossings.
+bool finder_transitions(const v1::StudySpec& spec);
+
+// The map's data for a drawing function (mesoshock/regime_map.hpp): its transitions the
+// finder's boundaries found, or map_transitions's crossings for a grid map.
 RegimeMapData regime_map_data(const v1::StudySpec& spec, const v1::StudyResult& result);
 // The transition points a map's grid shows: per porosity, where the median classifier ratio of
 // neighbouring velocities crosses a threshold (u* interpolated in log-log, the interval the two
-// velocities).
+// velocities). A finder map's bracket at each porosity.
 std::vector<RegimeMapTransition> map_transitions(const RegimeMapData& d);
 
 // The CLI's --output json of each kind (docs/studies.md lists the keys).

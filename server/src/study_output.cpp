@@ -109,6 +109,31 @@ Json mesh_shift_json(const v1::StudyResult& r) {
   return out;
 }
 
+// A map's transition points as boundaries: the finder's (all, found or not, with the grid
+// velocities around each crossing) or the grid's crossings (found, the interval the two grid
+// velocities).
+std::vector<v1::StudyBoundary> map_points(const v1::StudySpec& spec, const v1::StudyResult& r) {
+  if (finder_transitions(spec)) return {r.map_boundaries().begin(), r.map_boundaries().end()};
+  std::vector<v1::StudyBoundary> out;
+  for (const auto& t : regime_map_data(spec, r).transitions) {
+    v1::StudyBoundary b;
+    b.set_porosity(t.porosity);
+    b.set_from(regime_to_proto(t.from));
+    b.set_to(regime_to_proto(t.to));
+    b.set_velocity_km_s(t.velocity_km_s);
+    b.set_low_km_s(t.low_km_s);
+    b.set_high_km_s(t.high_km_s);
+    b.set_p_st_gpa(t.p_st_gpa);
+    b.set_grid_low_km_s(t.low_km_s);
+    b.set_grid_high_km_s(t.high_km_s);
+    b.set_found(true);
+    b.set_runs(2 * spec.seeds());
+    b.set_note("the grid's crossing: the interval is the two grid velocities");
+    out.push_back(b);
+  }
+  return out;
+}
+
 }  // namespace
 
 nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::StudyResult& r) {
@@ -151,14 +176,21 @@ nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::St
     j["nesterenko"].push_back(n);
   }
   j["transitions"] = Json::array();
-  for (const auto& t : regime_map_data(spec, r).transitions)
-    j["transitions"].push_back({{"porosity", t.porosity},
-                                {"from", regime_key(regime_to_proto(t.from))},
-                                {"to", regime_key(regime_to_proto(t.to))},
-                                {"velocity_km_s", t.velocity_km_s},
-                                {"low_km_s", t.low_km_s},
-                                {"high_km_s", t.high_km_s},
-                                {"p_st_gpa", t.p_st_gpa}});
+  for (const auto& b : map_points(spec, r))
+    j["transitions"].push_back({{"porosity", b.porosity()},
+                                {"from", regime_key(b.from())},
+                                {"to", regime_key(b.to())},
+                                {"velocity_km_s", b.velocity_km_s()},
+                                {"low_km_s", b.low_km_s()},
+                                {"high_km_s", b.high_km_s()},
+                                {"p_st_gpa", b.p_st_gpa()},
+                                {"found", b.found()},
+                                {"converged", b.converged()},
+                                {"grid_low_km_s", b.grid_low_km_s()},
+                                {"grid_high_km_s", b.grid_high_km_s()},
+                                {"runs", b.runs()},
+                                {"note", b.note()}});
+  j["transitions_from"] = finder_transitions(spec) ? "finder" : "grid";
   return j;
 }
 
@@ -220,12 +252,30 @@ std::string study_result_table(const v1::StudySpec& spec, const v1::StudyResult&
     }
     out << "\n";
   }
-  for (const auto& t : regime_map_data(spec, r).transitions)
-    out << "porosity " << num(t.porosity) << ": " << short_regime(regime_to_proto(t.from)) << " -> "
-        << short_regime(regime_to_proto(t.to)) << " near " << num(t.velocity_km_s)
-        << " km/s (between " << num(t.low_km_s) << " and " << num(t.high_km_s) << "), P_st "
-        << num(t.p_st_gpa, 3) << " GPa\n";
-  out << r.runs() << " runs\n";
+  const bool finder = finder_transitions(spec);
+  for (const auto& b : map_points(spec, r)) {
+    out << "porosity " << num(b.porosity()) << ": " << short_regime(b.from()) << " -> "
+        << short_regime(b.to());
+    if (!finder) {
+      out << " near " << num(b.velocity_km_s()) << " km/s (between " << num(b.low_km_s()) << " and "
+          << num(b.high_km_s()) << "), P_st " << num(b.p_st_gpa(), 3) << " GPa\n";
+      continue;
+    }
+    if (b.found()) {
+      out << " at " << num(b.velocity_km_s()) << " km/s (90%: " << num(b.low_km_s()) << " to "
+          << num(b.high_km_s());
+      if (b.grid_low_km_s() > 0)
+        out << "; grid " << num(b.grid_low_km_s()) << " to " << num(b.grid_high_km_s());
+      out << "), P_st " << num(b.p_st_gpa(), 3) << " GPa, " << b.runs() << " runs"
+          << (b.converged() ? ", converged" : "");
+      if (!b.note().empty()) out << (b.converged() ? "; " : ": ") << b.note();
+    } else {
+      out << " not found, " << b.runs() << " runs" << (b.note().empty() ? "" : ": " + b.note());
+    }
+    out << "\n";
+  }
+  out << r.runs() << " runs" << (finder ? " (the grid's and the finder's at each porosity)" : "")
+      << "\n";
   return out.str();
 }
 

@@ -25,7 +25,8 @@ using mesoshock::test::read_png;
 using mesoshock::test::Rgb;
 
 // Two porosities by three velocities of ni-alloy-1 as `mesoshock map` measured them at fast
-// (docs/studies.md), Nesterenko's velocities at each porosity and one transition.
+// (docs/studies.md), Nesterenko's velocities at each porosity and one transition with a
+// finder's interval (narrower than the grid's spacing, clear of the grid's points).
 mesoshock::RegimeMapData example_map() {
   mesoshock::RegimeMapData d;
   d.material = "ni-alloy-1";
@@ -42,7 +43,7 @@ mesoshock::RegimeMapData example_map() {
     for (int k = 0; k < 3; ++k)
       d.cells.push_back({d.porosities[i], d.velocities_km_s[k], 2, label[i][k], share[i][k], 0, 0});
   d.nesterenko = {{0.19, 4.52, 8.54, 0.46, 0.65}, {0.4, 3.17, 6.29, 0.5083, 0.7189}};
-  d.transitions.push_back({0.4, qdl, dyn, 0.668, 0.5, 0.75, 5.82});
+  d.transitions.push_back({0.4, qdl, dyn, 0.668, 0.64, 0.70, 5.82});
   return d;
 }
 
@@ -71,14 +72,21 @@ TEST(RegimeMapFigure, EachPointIsDrawnInItsMajorityColourWhereTheAxesPutIt) {
     ASSERT_TRUE(x > 0 && x < img.width && y > 0 && y < img.height);
     EXPECT_EQ(img.at(x, y), mesoshock::regime_style(c.majority).colour);
   }
-  // The transition's bar: its interval 0.5-0.75 km/s at porosity 0.4, a 1.5 px line, so the
-  // column at the porosity holds its green in the middle of the upper half (between u* and the
-  // QDL point at 0.5 nothing else is drawn there; the column is searched +-1 px for the line).
-  const double y_mid = f.py(0.5 * (0.668 + 0.75));
+  // The transition's bar: its interval 0.64-0.70 km/s at porosity 0.4, a 1.5 px line, so the
+  // column at the porosity holds its green at 0.69 km/s (about 25 px above u*, past the
+  // diamond's 8.4 px half-height, and below the D point at 0.75: nothing else is drawn there;
+  // the column is searched +-1 px for the line). A 1.5 px line whose centre falls between
+  // pixels covers none fully, so a pixel counts as the bar's if it is the bar's green blended
+  // with the white plot: green above red and blue by at least half of the bar's own margin
+  // (0xa0 against 0x2c).
+  const double y_mid = f.py(0.69);
   bool green = false;
-  for (int dx = -1; dx <= 1; ++dx)
-    green |= img.at(static_cast<int>(std::lround(f.px(0.4))) + dx,
-                    static_cast<int>(std::lround(y_mid))) == 0x2ca02c;
+  for (int dx = -1; dx <= 1; ++dx) {
+    const std::uint32_t c =
+        img.at(static_cast<int>(std::lround(f.px(0.4))) + dx, static_cast<int>(std::lround(y_mid)));
+    const int r = (c >> 16) & 0xff, g = (c >> 8) & 0xff, b = c & 0xff;
+    green |= g - r >= 0x3a && g - b >= 0x3a;
+  }
   EXPECT_TRUE(green);
   // The velocity axis holds Nesterenko's u_c1 and u_c2 (the curves are in the axes, not clipped
   // away): both lie inside the plotted range.
@@ -88,12 +96,12 @@ TEST(RegimeMapFigure, EachPointIsDrawnInItsMajorityColourWhereTheAxesPutIt) {
 
 TEST(RegimeMapFigure, PointsSayTheirLabelAndShare) {
   const mesoshock::Chart ch = mesoshock::regime_map_chart(example_map());
-  // One transition (drawn first, under the grid's markers) and six cells; the cell at porosity
+  // Six cells and one transition (drawn last, over the grid's markers); the cell at porosity
   // 0.4, 0.5 km/s is QDL in half of its packings; the transition's text names its boundary
   // and u*.
   ASSERT_EQ(ch.points.size(), 7u);
-  EXPECT_EQ(ch.points[0].text, "QDL→D 0.668");
-  EXPECT_EQ(ch.points[5].text, "QDL 50%");
+  EXPECT_EQ(ch.points[4].text, "QDL 50%");
+  EXPECT_EQ(ch.points[6].text, "QDL→D 0.668");
   EXPECT_FALSE(ch.y_log);
   ASSERT_EQ(ch.curves.size(), 2u);
   EXPECT_DOUBLE_EQ(ch.curves[0].y[1], 0.5083);  // u_c1 at porosity 0.4
@@ -112,12 +120,13 @@ int dark_pixels(const Rgb& img, int x0, int x1, int y0, int y1) {
 }
 
 TEST(RegimeMapFigure, ALabelOnTopOfAnEarlierOneIsLeftOut) {
-  // A transition at 0.507 km/s beside the grid point at 0.5 (porosity 0.4, the right column,
-  // whose texts are written to the left of the markers): about 8 px apart on a 700 px image,
-  // their texts (16 px tall) would overlap. The grid point's text gives way; its marker stays.
+  // A transition at 0.509 km/s beside the grid point at 0.5 (porosity 0.4, the right column,
+  // whose texts are written to the left of the markers): about 10 px apart on a 700 px image,
+  // their texts (16 px tall) would overlap. The grid point's text gives way though the
+  // transition comes after it among the points; its marker stays.
   mesoshock::RegimeMapData d = example_map();
   d.transitions = {
-      {0.4, Regime::kQuasistatic, Regime::kQuasistaticDynamicLocally, 0.507, 0.5, 0.75, 3.7}};
+      {0.4, Regime::kQuasistatic, Regime::kQuasistaticDynamicLocally, 0.509, 0.505, 0.513, 3.7}};
   // Nesterenko's velocities flat and away from 0.5 km/s, so no curve crosses the texts.
   d.nesterenko = {{0.19, 4.0, 7.0, 0.35, 0.72}, {0.4, 4.0, 7.0, 0.35, 0.72}};
   const fs::path dir = fs::path(MESOSHOCK_BINARY_DIR) / "test_output" / "figures";
@@ -131,12 +140,14 @@ TEST(RegimeMapFigure, ALabelOnTopOfAnEarlierOneIsLeftOut) {
   const mesoshock::output::PlotFrame f = mesoshock::output::draw_chart(
       scratch, {0, 0, 1000.0, 700.0}, mesoshock::regime_map_chart(d), 700 / 38.0);
   // The grid point's text ends 0.6 font (11 px) left of its marker and is about 4 font sizes
-  // wide; the rows 3-6 px below its centre are below the transition's text (centred 8 px
+  // wide; the rows 3-6 px below its centre are below the transition's text (centred 10 px
   // higher, its glyphs at most 6 px below its centre), so only the grid point's text inks
-  // them.
+  // them. The transition's diamond (8.4 px half-height) and its bar (down to 0.505 km/s) end
+  // above the grid point's centre pixel.
   const int x = static_cast<int>(std::lround(f.px(0.4)));
   const int y = static_cast<int>(std::lround(f.py(0.5)));
-  ASSERT_GT(y - static_cast<int>(std::lround(f.py(0.507))), 6);
+  ASSERT_GT(y - static_cast<int>(std::lround(f.py(0.509))), 9);
+  ASSERT_GT(y - static_cast<int>(std::lround(f.py(0.505))), 2);
   const int x0 = x - 11 - 60, x1 = x - 12;
   EXPECT_GT(dark_pixels(read_png(raw), x0, x1, y + 3, y + 6), 10);   // the text is there
   EXPECT_EQ(dark_pixels(read_png(fixed), x0, x1, y + 3, y + 6), 0);  // and left out

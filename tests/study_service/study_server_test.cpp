@@ -12,6 +12,8 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "../common/client_run.hpp"
 #include "../service/server_process.hpp"
@@ -100,18 +102,22 @@ TEST(StudyServer, TransitionThroughTheServerMatchesTheLocalRunAndRepeatsFromTheC
   for (const auto& j : cached) EXPECT_TRUE(j.from_cache) << j.id;
 }
 
-TEST(StudyServer, KilledMidStudyResumesWithoutLostOrDoubledRuns) {
-  const fs::path dir = temp_dir("study-kill");
+// Submits the study `command` to a server, kills the server (SIGKILL) once `kill_after` runs
+// are done, restarts it and waits for the study: it must succeed with one job per spec and as
+// many jobs as its answer counts runs. Returns the study as stored.
+service::StudyRecord kill_and_resume(const std::string& command, int port, const std::string& name,
+                                     int kill_after) {
+  const fs::path dir = temp_dir(name);
   const std::string db = (dir / "mesoshock.db").string();
-  const std::vector<std::string> args{"--listen",   "127.0.0.1:" + std::to_string(kPortKilled),
+  const std::vector<std::string> args{"--listen",   "127.0.0.1:" + std::to_string(port),
                                       "--data-dir", dir.string(),
                                       "--workers",  "1"};
   std::string id;
   {
     test::ServerProcess server(args, (dir / "server.log").string());
     const test::Output o =
-        test::run(kTransition + " --server " + server.address() + " --no-wait -o json");
-    ASSERT_EQ(o.status, 0);
+        test::run(command + " --server " + server.address() + " --no-wait -o json");
+    EXPECT_EQ(o.status, 0);
     id = nlohmann::json::parse(o.out)["id"].get<std::string>();
     // Kill it once some runs are done and the study is still running.
     Store store(db);
@@ -120,13 +126,13 @@ TEST(StudyServer, KilledMidStudyResumesWithoutLostOrDoubledRuns) {
     while (std::chrono::steady_clock::now() < deadline) {
       done = 0;
       for (const auto& j : study_jobs(store, id)) done += j.state == service::JobState::kSucceeded;
-      if (done >= 5) break;
+      if (done >= kill_after) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    ASSERT_GE(done, 5);
+    EXPECT_GE(done, kill_after);
     server.signal(SIGKILL);
     EXPECT_EQ(server.wait(), 128 + SIGKILL);
-    ASSERT_EQ(store.get_study(id)->state, StudyState::kRunning);
+    EXPECT_EQ(store.get_study(id)->state, StudyState::kRunning);
   }
   test::ServerProcess restarted(args, (dir / "server.log").string());
   Store store(db);
@@ -135,7 +141,7 @@ TEST(StudyServer, KilledMidStudyResumesWithoutLostOrDoubledRuns) {
          store.get_study(id)->state == StudyState::kRunning)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const auto study = store.get_study(id);
-  ASSERT_EQ(study->state, StudyState::kSucceeded) << study->error;
+  EXPECT_EQ(study->state, StudyState::kSucceeded) << study->error;
 
   // No run doubled: one job per spec; none lost: as many jobs as the answer counts runs.
   const auto jobs = study_jobs(store, id);
@@ -146,13 +152,135 @@ TEST(StudyServer, KilledMidStudyResumesWithoutLostOrDoubledRuns) {
   }
   EXPECT_EQ(hashes.size(), jobs.size());
   EXPECT_EQ(static_cast<int>(jobs.size()), study->result.runs());
+  return *study;
+}
+
+TEST(StudyServer, KilledMidStudyResumesWithoutLostOrDoubledRuns) {
+  const service::StudyRecord study = kill_and_resume(kTransition, kPortKilled, "study-kill", 5);
+  ASSERT_EQ(study.state, StudyState::kSucceeded);
   // And the answer is the uninterrupted one: the same study run locally.
   const nlohmann::json local = run_json(kTransition + " --parallel 2");
-  EXPECT_EQ(local["runs"].get<int>(), study->result.runs());
-  ASSERT_EQ(static_cast<int>(local["boundaries"].size()), study->result.boundaries_size());
-  for (int k = 0; k < study->result.boundaries_size(); ++k)
+  EXPECT_EQ(local["runs"].get<int>(), study.result.runs());
+  ASSERT_EQ(static_cast<int>(local["boundaries"].size()), study.result.boundaries_size());
+  for (int k = 0; k < study.result.boundaries_size(); ++k)
     EXPECT_EQ(local["boundaries"][k]["velocity_km_s"].get<double>(),
-              study->result.boundaries(k).velocity_km_s());
+              study.result.boundaries(k).velocity_km_s());
+}
+
+// A map's transitions from the finder: two porosities of the tiny bed, three grid velocities.
+// The grid velocities around each crossing, read independently from the answer's cells (the
+// median E_mkin/E_ds of each against the classifier's thresholds 0.37 and 0.72), bracket each
+// boundary's 90% interval, or the boundary's note says why not.
+const std::string kMap =
+    "map --material ni-alloy-1 --d-min 0.74 --d-max 0.88 --fidelity fast --particles-across 4 "
+    "--particles-along 3 --seeds 2 --porosities 0.3,0.4 --velocities 0.3,0.5,0.75 "
+    "--max-runs 12 --rel-width 0.1";
+constexpr int kPortMap = 51460, kPortMapKilled = 51461;
+
+// The grid velocities either side of the crossings of the thresholds a boundary stands for
+// (both for a merged quasistatic -> dynamic one) at one porosity; {0, 0} if the grid shows none.
+std::pair<double, double> grid_bracket(const nlohmann::json& map, double porosity,
+                                       const std::string& from, const std::string& to) {
+  std::vector<std::pair<double, double>> cells;  // velocity, median ratio
+  for (const auto& c : map["cells"])
+    if (c["porosity"].get<double>() == porosity)
+      cells.emplace_back(c["velocity_km_s"].get<double>(),
+                         c["quantities"]["e_mkin_over_e_ds"]["median"].get<double>());
+  std::vector<double> thresholds;
+  if (from == "quasistatic") thresholds.push_back(0.37);
+  if (to == "dynamic") thresholds.push_back(0.72);
+  double lo = 0, hi = 0;
+  for (double t : thresholds)
+    for (std::size_t k = 0; k + 1 < cells.size(); ++k)
+      if (cells[k].second < t && cells[k + 1].second >= t) {
+        lo = lo == 0 ? cells[k].first : std::min(lo, cells[k].first);
+        hi = std::max(hi, cells[k + 1].first);
+      }
+  return {lo, hi};
+}
+
+TEST(StudyServer, MapTransitionsFromTheFinderLocallyAndOnTheServerAlike) {
+  const fs::path dir = temp_dir("study-map");
+  test::ServerProcess server({"--listen", "127.0.0.1:" + std::to_string(kPortMap), "--data-dir",
+                              dir.string(), "--workers", "2"},
+                             (dir / "server.log").string());
+  const nlohmann::json local = run_json(kMap + " --parallel 2");
+  const nlohmann::json served = run_json(kMap + " --server " + server.address());
+  const nlohmann::json grid = run_json(kMap + " --transitions grid --parallel 2");
+
+  EXPECT_EQ(local["transitions_from"], "finder");
+  EXPECT_EQ(grid["transitions_from"], "grid");
+  // The grid alone: 2 porosities x 3 velocities x 2 seeds. The finder adds velocities at each
+  // porosity, at most its budget (12) beyond the grid's 6 runs there.
+  EXPECT_EQ(grid["runs"], 12);
+  EXPECT_GT(local["runs"].get<int>(), 12);
+  EXPECT_LE(local["runs"].get<int>(), 12 + 2 * 12);
+  EXPECT_EQ(local["cells"], grid["cells"]);  // the same grid runs either way
+
+  int found = 0, inside_grid = 0;
+  for (const auto& t : local["transitions"]) {
+    SCOPED_TRACE(t.dump());
+    for (const char* k : {"porosity", "velocity_km_s", "low_km_s", "high_km_s", "p_st_gpa",
+                          "grid_low_km_s", "grid_high_km_s", "runs"})
+      ASSERT_TRUE(t[k].is_number()) << k;
+    if (!t["found"].get<bool>()) continue;
+    ++found;
+    const double u = t["velocity_km_s"], lo = t["low_km_s"], hi = t["high_km_s"];
+    EXPECT_LE(lo, u);
+    EXPECT_GE(hi, u);
+    // The answer's grid bracket is the one the cells show.
+    const auto [g_lo, g_hi] = grid_bracket(local, t["porosity"], t["from"].get<std::string>(),
+                                           t["to"].get<std::string>());
+    EXPECT_EQ(t["grid_low_km_s"].get<double>(), g_lo);
+    EXPECT_EQ(t["grid_high_km_s"].get<double>(), g_hi);
+    const bool inside = g_lo > 0 && lo >= g_lo && hi <= g_hi;
+    inside_grid += inside;
+    if (!inside) {
+      EXPECT_NE(t["note"].get<std::string>().find("grid"), std::string::npos);
+    }
+    // The runs at that porosity: the grid's 6 and the finder's, within its budget.
+    EXPECT_GE(t["runs"].get<int>(), 6);
+    EXPECT_LE(t["runs"].get<int>(), 6 + 12);
+  }
+  // ni-alloy-1 at porosity 0.3 and 0.4 crosses both thresholds between 0.3 and 0.75 km/s (the
+  // grid shows it): at least one boundary found per porosity.
+  EXPECT_GE(found, 2);
+  // Most crossings lie well between grid velocities 0.2-0.25 km/s apart, with intervals of a
+  // few percent: at least two of the (usually four) intervals are inside the grid's bracket.
+  EXPECT_GE(inside_grid, 2);
+
+  // The plan is deterministic and reads only the runs: the server ran the same specs and gives
+  // the same transitions to the bit.
+  EXPECT_EQ(served["runs"], local["runs"]);
+  EXPECT_EQ(served["cells"], local["cells"]);
+  EXPECT_EQ(served["transitions"], local["transitions"]);
+  // The finder asked no spec the grid had run: one job per spec, as many as the runs counted.
+  Store store((dir / "mesoshock.db").string());
+  const auto studies = store.list_studies(10);
+  ASSERT_EQ(studies.size(), 1u);
+  const auto jobs = study_jobs(store, studies[0].id);
+  std::set<std::string> hashes;
+  for (const auto& j : jobs) hashes.insert(j.spec_hash);
+  EXPECT_EQ(hashes.size(), jobs.size());
+  EXPECT_EQ(static_cast<int>(jobs.size()), served["runs"].get<int>());
+}
+
+TEST(StudyServer, MapKilledMidStudyResumesItsFinderWithoutLostOrDoubledRuns) {
+  // Killed in the finder's first round: past the grid's 12 runs, before the finder's last.
+  const service::StudyRecord study = kill_and_resume(kMap, kPortMapKilled, "study-map-kill", 14);
+  ASSERT_EQ(study.state, StudyState::kSucceeded);
+  // The uninterrupted answer: the same map run locally, its transitions to the bit.
+  const nlohmann::json local = run_json(kMap + " --parallel 2");
+  EXPECT_EQ(local["runs"].get<int>(), study.result.runs());
+  ASSERT_EQ(static_cast<int>(local["transitions"].size()), study.result.map_boundaries_size());
+  for (int k = 0; k < study.result.map_boundaries_size(); ++k) {
+    const auto& b = study.result.map_boundaries(k);
+    EXPECT_EQ(local["transitions"][k]["porosity"].get<double>(), b.porosity());
+    EXPECT_EQ(local["transitions"][k]["velocity_km_s"].get<double>(), b.velocity_km_s());
+    EXPECT_EQ(local["transitions"][k]["low_km_s"].get<double>(), b.low_km_s());
+    EXPECT_EQ(local["transitions"][k]["high_km_s"].get<double>(), b.high_km_s());
+    EXPECT_EQ(local["transitions"][k]["p_st_gpa"].get<double>(), b.p_st_gpa());
+  }
 }
 
 TEST(StudyServer, CampaignWithSeedsGivesMajorityPerCellAndOneRowPerConditionWhenRerun) {

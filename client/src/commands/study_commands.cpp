@@ -4,6 +4,7 @@
 //   mesoshock transition [condition flags] [--seeds N] [--low U --high U] [--rel-width W]
 //                        [--max-runs N] [--fidelities f,g]
 //   mesoshock map        [condition flags] --porosities a,b --velocities u,v [--seeds N]
+//                        [--transitions finder|grid] [--rel-width W] [--max-runs N] [--png F]
 // Each with [-o|--output table|json] [--parallel N] [--name NAME] [--server ADDR] [--no-wait].
 // Exit codes: 0 done, 1 a run failed, 2 bad input, 3 server unreachable.
 #include <unistd.h>
@@ -46,7 +47,8 @@ struct StudyOptions {
   std::string output = "table";
   ConnectionFlags conn;
   bool no_wait = false;
-  std::string png;  // map: the regime map's PNG
+  std::string png;                     // map: the regime map's PNG
+  std::string transitions = "finder";  // map: where its transition points come from
 };
 
 v1::Fidelity fidelity_of(const std::string& f) {
@@ -70,6 +72,9 @@ v1::StudySpec build_study(const StudyOptions& o) {
   for (double p : o.porosities) s.add_porosities(p);
   for (double v : o.velocities) s.add_velocities_km_s(v);
   s.set_name(o.name);
+  if (o.kind == v1::STUDY_KIND_MAP)
+    s.set_map_transitions(o.transitions == "grid" ? v1::STUDY_MAP_TRANSITIONS_GRID
+                                                  : v1::STUDY_MAP_TRANSITIONS_FINDER);
   return s;
 }
 
@@ -128,7 +133,7 @@ int study_command(const StudyOptions& o) {
   if (!o.conn.server.empty()) return run_remote(o, spec);
   LocalExecutor exec(o.parallel, isatty(STDERR_FILENO) || o.output != "json");
   const v1::StudyResult r = service::run_study(spec, exec, [&](const v1::StudyResult& now) {
-    if (o.kind == v1::STUDY_KIND_TRANSITION)
+    if (o.kind == v1::STUDY_KIND_TRANSITION || service::finder_transitions(spec))
       std::cerr << "mesoshock: " << now.runs() << " runs so far\n";
   });
   print_result(o, spec, r);
@@ -179,7 +184,8 @@ void add_study_commands(CLI::App& app, CliContext& ctx) {
   auto* m = app.add_subcommand(
       "map",
       "the regime map: a porosity x velocity grid of ensembles, each cell's majority label and "
-      "share, with P_c1 and P_c2 per porosity");
+      "share, with P_c1 and P_c2 per porosity and each porosity's transitions (u*, 90% "
+      "interval, P_st) from the transition finder");
   add_study_flags(m, *mp);
   m->add_option("--porosities", mp->porosities, "porosities, e.g. 0.2,0.4")
       ->delimiter(',')
@@ -187,6 +193,14 @@ void add_study_commands(CLI::App& app, CliContext& ctx) {
   m->add_option("--velocities", mp->velocities, "piston velocities, km/s, e.g. 0.3,0.5,0.75")
       ->delimiter(',')
       ->required();
+  m->add_option("--transitions", mp->transitions,
+                "the transition points: finder (default: a transition study at each porosity, "
+                "bracketed by the grid and reading its runs) or grid (the grid's crossings)")
+      ->check(CLI::IsMember({"finder", "grid"}));
+  m->add_option("--rel-width", mp->rel_width,
+                "finder: stop when every interval is this narrow relative to u* (default 0.05)");
+  m->add_option("--max-runs", mp->max_runs,
+                "finder: run budget per porosity beyond the grid's runs there (default 48)");
   m->add_option("--png", mp->png,
                 "write the map as a PNG: porosity x velocity, each point's majority label and "
                 "share, P_c1 and P_c2 as curves, the transitions with their intervals");

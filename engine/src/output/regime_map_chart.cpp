@@ -34,6 +34,8 @@ std::string percent(double share) {
   return b;
 }
 
+constexpr const char* kTransitionLegend = "transition u* (bar: its 90% interval)";
+
 std::string fixed(double v, int decimals) {
   char b[32];
   std::snprintf(b, sizeof b, "%.*f", decimals, v);
@@ -72,8 +74,19 @@ Chart regime_map_chart(const RegimeMapData& d) {
     ch.curves.push_back(c1);
     ch.curves.push_back(c2);
   }
-  // The transitions first: their bars end at the grid's velocities, and each grid point's
-  // marker is drawn over them.
+  for (const RegimeMapCell& c : d.cells) {
+    const RegimeStyle s = regime_style(c.majority);
+    ChartPoint p;
+    p.x = c.porosity;
+    p.y = c.velocity_km_s;
+    p.colour = s.colour;
+    p.marker = s.marker;
+    p.text = std::string(s.abbreviation) + " " + percent(c.majority_share);
+    p.legend = s.legend;
+    ch.points.push_back(p);
+  }
+  // The transitions over the grid's markers: a u* near a grid velocity (the finder's interval
+  // is often narrower than a marker) would otherwise hide under it.
   for (const RegimeMapTransition& t : d.transitions) {
     ChartPoint p;
     p.x = t.porosity;
@@ -84,18 +97,7 @@ Chart regime_map_chart(const RegimeMapData& d) {
     p.marker = 'd';
     p.text = std::string(regime_style(t.from).abbreviation) + "→" +
              regime_style(t.to).abbreviation + " " + fixed(t.velocity_km_s, 3);
-    p.legend = "transition u* (bar: its interval)";
-    ch.points.push_back(p);
-  }
-  for (const RegimeMapCell& c : d.cells) {
-    const RegimeStyle s = regime_style(c.majority);
-    ChartPoint p;
-    p.x = c.porosity;
-    p.y = c.velocity_km_s;
-    p.colour = s.colour;
-    p.marker = s.marker;
-    p.text = std::string(s.abbreviation) + " " + percent(c.majority_share);
-    p.legend = s.legend;
+    p.legend = kTransitionLegend;
     ch.points.push_back(p);
   }
   int runs = 0;
@@ -134,19 +136,25 @@ bool overlap(const output::Rect& a, const output::Rect& b) {
   return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 }
 
-// Clears the text of each point whose box overlaps that of an earlier point's text (the
-// transitions come first, so a grid point's label gives way to a transition's u*; its marker
-// still shows its label). Dropping a text can move the legend and so the frame: the chart is
-// laid out again until no two texts overlap.
+// Clears the text of each point whose box overlaps that of an earlier point's text, the
+// transitions' texts taken first (so a grid point's label gives way to a transition's u*; its
+// marker still shows its label). Dropping a text can move the legend and so the frame: the
+// chart is laid out again until no two texts overlap.
 void drop_overlapping_texts(Chart& ch, int width, int height) {
   const double font_px = height / 38.0;  // as write_chart_png
   for (std::size_t pass = 0; pass <= ch.points.size(); ++pass) {
     output::Canvas scratch(width, height);
     const output::PlotFrame f =
         output::draw_chart(scratch, {0, 0, double(width), double(height)}, ch, font_px);
+    std::vector<ChartPoint*> order;
+    for (ChartPoint& p : ch.points)
+      if (p.legend == kTransitionLegend) order.push_back(&p);
+    for (ChartPoint& p : ch.points)
+      if (p.legend != kTransitionLegend) order.push_back(&p);
     std::vector<output::Rect> kept;
     bool dropped = false;
-    for (ChartPoint& p : ch.points) {
+    for (ChartPoint* pp : order) {
+      ChartPoint& p = *pp;
       if (p.text.empty()) continue;
       const output::Rect box = point_text_box(scratch, f, p, font_px);
       if (std::any_of(kept.begin(), kept.end(),
