@@ -63,9 +63,9 @@ v1::StudyBoundary map_boundary(const study::TransitionBoundary& b, const Porosit
     why = "the grid shows no crossing of this threshold";
   else if ((b.low_km_s < lo || b.high_km_s > hi) &&
            std::min(b.velocity_km_s - lo, hi - b.velocity_km_s) <= width)
-    why =
-        "u* lies within its interval's width of a grid velocity around the grid's crossing, "
-        "and the interval reaches past it";
+    why = "the interval reaches past the grid velocity " +
+          format_number(b.low_km_s < lo ? lo : hi) +
+          " km/s around the grid's crossing: u* is within the interval's width of it";
   else if (b.low_km_s < lo || b.high_km_s > hi)
     why = "the 90% interval is wider than the grid velocities around the grid's crossing";
   if (!why.empty()) out.set_note(out.note().empty() ? why : out.note() + "; " + why);

@@ -34,7 +34,7 @@ std::string percent(double share) {
   return b;
 }
 
-constexpr const char* kTransitionLegend = "transition u* (bar: its 90% interval)";
+constexpr const char* kTransitionLegend = "transition u*, 90% interval";
 
 std::string fixed(double v, int decimals) {
   char b[32];
