@@ -149,6 +149,16 @@ v1::StudySpec normalise_study(const v1::StudySpec& in) {
       check_range(v, env::kVelocityMin, env::kVelocityMax, "velocities_km_s");
     std::sort(s.mutable_porosities()->begin(), s.mutable_porosities()->end());
     std::sort(s.mutable_velocities_km_s()->begin(), s.mutable_velocities_km_s()->end());
+    // A repeated point would repeat its runs' specs (velocities are run rounded to 0.1 m/s).
+    for (int i = 1; i < s.porosities_size(); ++i)
+      if (s.porosities(i) == s.porosities(i - 1))
+        fail("porosities",
+             "must not repeat a porosity (" + format_number(s.porosities(i)) + " is listed twice)");
+    for (int i = 1; i < s.velocities_km_s_size(); ++i)
+      if (study::round_velocity_km_s(s.velocities_km_s(i)) ==
+          study::round_velocity_km_s(s.velocities_km_s(i - 1)))
+        fail("velocities_km_s", "must not repeat a velocity to 0.1 m/s (" +
+                                    format_number(s.velocities_km_s(i)) + " km/s is listed twice)");
     if (s.fidelities_size() > 1) fail("fidelities", "a map runs at one fidelity");
     if (!v1::StudyMapTransitions_IsValid(s.map_transitions()))
       fail("map_transitions", "must be STUDY_MAP_TRANSITIONS_FINDER or STUDY_MAP_TRANSITIONS_GRID");

@@ -60,6 +60,8 @@ v1::EnsembleSummary summarise_ensemble(const std::vector<v1::Job>& jobs);
 // Whether a (normalised or stored) map's transition points come from the finder (a transition
 // study at each porosity, in the result's map_boundaries) rather than the grid's crossings.
 bool finder_transitions(const v1::StudySpec& spec);
+// The same for a map's answer as stored (a map stored before the choice existed has it unset).
+bool finder_transitions(const v1::StudySpec& spec, const v1::StudyResult& result);
 
 // The map's data for a drawing function (mesoshock/regime_map.hpp): its transitions the
 // finder's boundaries found, or map_transitions's crossings for a grid map.

@@ -79,6 +79,14 @@ bool finder_transitions(const v1::StudySpec& spec) {
          spec.map_transitions() == v1::STUDY_MAP_TRANSITIONS_FINDER;
 }
 
+bool finder_transitions(const v1::StudySpec& spec, const v1::StudyResult& r) {
+  // A map stored unspecified before the field existed, resumed since: its result says.
+  return finder_transitions(spec) ||
+         (spec.kind() == v1::STUDY_KIND_MAP &&
+          spec.map_transitions() == v1::STUDY_MAP_TRANSITIONS_UNSPECIFIED &&
+          !r.map_boundaries().empty());
+}
+
 void run_map_study(const v1::StudySpec& s, StudyExecutor& exec, v1::StudyResult& result,
                    const std::function<void()>& check_cancel, const std::function<void()>& report) {
   const v1::Fidelity f = static_cast<v1::Fidelity>(s.fidelities(0));
@@ -237,7 +245,7 @@ RegimeMapData regime_map_data(const v1::StudySpec& spec, const v1::StudyResult& 
       d.nesterenko_curve.push_back({phi, n.p_c1_gpa(), n.p_c2_gpa(), n.u_c1_km_s(), n.u_c2_km_s()});
     }
   }
-  if (finder_transitions(spec)) {
+  if (finder_transitions(spec, r)) {
     for (const auto& b : r.map_boundaries())
       if (b.found())
         d.transitions.push_back({b.porosity(), engine_regime(b.from()), engine_regime(b.to()),

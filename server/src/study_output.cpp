@@ -113,7 +113,7 @@ Json mesh_shift_json(const v1::StudyResult& r) {
 // velocities around each crossing) or the grid's crossings (found, the interval the two grid
 // velocities).
 std::vector<v1::StudyBoundary> map_points(const v1::StudySpec& spec, const v1::StudyResult& r) {
-  if (finder_transitions(spec)) return {r.map_boundaries().begin(), r.map_boundaries().end()};
+  if (finder_transitions(spec, r)) return {r.map_boundaries().begin(), r.map_boundaries().end()};
   std::vector<v1::StudyBoundary> out;
   for (const auto& t : regime_map_data(spec, r).transitions) {
     v1::StudyBoundary b;
@@ -190,7 +190,7 @@ nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::St
                                 {"grid_high_km_s", b.grid_high_km_s()},
                                 {"runs", b.runs()},
                                 {"note", b.note()}});
-  j["transitions_from"] = finder_transitions(spec) ? "finder" : "grid";
+  j["transitions_from"] = finder_transitions(spec, r) ? "finder" : "grid";
   return j;
 }
 
@@ -252,7 +252,7 @@ std::string study_result_table(const v1::StudySpec& spec, const v1::StudyResult&
     }
     out << "\n";
   }
-  const bool finder = finder_transitions(spec);
+  const bool finder = finder_transitions(spec, r);
   for (const auto& b : map_points(spec, r)) {
     out << "porosity " << num(b.porosity()) << ": " << short_regime(b.from()) << " -> "
         << short_regime(b.to());

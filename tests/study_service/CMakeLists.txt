@@ -6,3 +6,7 @@ if(TARGET mesoshock AND TARGET mesoshock-server)
                      TIMEOUT 300)
   add_dependencies(study_server_test mesoshock mesoshock-server)
 endif()
+
+# A map study's spec: its transitions' source, the finder's defaults, bad input (no runs).
+mesoshock_add_test(study_map_spec_test SOURCES map_spec_test.cpp LIBS mesoshock_service
+                   LABELS unit)
