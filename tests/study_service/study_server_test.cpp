@@ -8,6 +8,8 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -153,6 +155,43 @@ service::StudyRecord kill_and_resume(const std::string& command, int port, const
   EXPECT_EQ(hashes.size(), jobs.size());
   EXPECT_EQ(static_cast<int>(jobs.size()), study->result.runs());
   return *study;
+}
+
+// A local study with --db records each run in that job database; the same study again is
+// answered from it run by run, and either way the answer is the unrecorded one to the bit.
+TEST(StudyServer, ALocalStudyWithADatabaseRecordsItsRunsAndIsAnsweredFromThemWhenRepeated) {
+  const fs::path dir = temp_dir("study-local-db");
+  const std::string db = (dir / "local.db").string();
+  const std::string ensemble = "ensemble " + kCondition + " --velocity 0.6 --parallel 2";
+  const nlohmann::json bare = run_json(ensemble);
+  EXPECT_EQ(run_json(ensemble + " --db " + db), bare);
+  Store store(db);
+  auto all = [&] {
+    JobFilter f;
+    f.limit = 1000;
+    return store.list(f);
+  };
+  std::vector<service::JobRecord> first = all();
+  ASSERT_EQ(first.size(), 2u);  // --seeds 2: two packings, one run each
+  for (const auto& j : first) {
+    EXPECT_EQ(j.state, service::JobState::kSucceeded) << j.id << ": " << j.error;
+    EXPECT_FALSE(j.from_cache) << j.id;
+    EXPECT_EQ(j.id.rfind("l-", 0), 0u) << j.id;  // local jobs, as `mesoshock run` names them
+  }
+  EXPECT_EQ(run_json(ensemble + " --db " + db), bare);
+  std::vector<service::JobRecord> again = all();
+  ASSERT_EQ(again.size(), 4u);
+  int stored = 0;
+  for (const auto& j : again) stored += j.from_cache;
+  EXPECT_EQ(stored, 2);  // the repeat ran nothing
+  // --db belongs to a local study: with --server it is refused before anything is sent.
+  const std::string err = (dir / "err.txt").string();
+  const test::Output both = test::run(ensemble + " --db " + db + " --server 127.0.0.1:1", err);
+  EXPECT_EQ(both.status, 2);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("--db records the runs of a local study"), std::string::npos) << text;
+  fs::remove_all(dir);
 }
 
 TEST(StudyServer, KilledMidStudyResumesWithoutLostOrDoubledRuns) {

@@ -64,6 +64,7 @@ struct CampaignOptions {
   std::string output = "table";
   bool local = false;  // run in this process
   int parallel = 1;
+  std::string db;  // with --local: the job database to record the runs in
 };
 
 // The campaign after the file and the flags are merged.
@@ -460,13 +461,13 @@ int campaign_command(const CampaignOptions& o) {
 
   const bool json = o.output == "json";
   if (o.local) {
-    // In this process, --parallel runs at a time; the jobs are not recorded anywhere.
+    // In this process, --parallel runs at a time; recorded only with --db.
     if (!o.conn.server.empty() || o.no_wait)
       throw std::invalid_argument(
           "--local runs in this process: it takes no --server or --no-wait");
     std::cerr << "mesoshock: campaign " << c.name << ": " << jobs.size()
               << " runs in this process\n";
-    LocalExecutor exec(o.parallel, isatty(STDERR_FILENO) || !json);
+    LocalExecutor exec(o.parallel, isatty(STDERR_FILENO) || !json, o.db);
     const std::vector<v1::Job> done = exec.run(specs);
     for (std::size_t k = 0; k < jobs.size(); ++k) {
       jobs[k].job = done[k];
@@ -474,6 +475,9 @@ int campaign_command(const CampaignOptions& o) {
     }
     return finish_campaign(o, c, mats, jobs);
   }
+  if (!o.db.empty())
+    throw std::invalid_argument(
+        "--db records the runs of a --local campaign: give --local with it");
   auto conn = connect(o.conn);
   for (std::size_t k = 0; k < specs.size(); ++k) {
     v1::SubmitJobRequest req;
@@ -575,8 +579,11 @@ void add_campaign_command(CLI::App& app, CliContext& ctx) {
   add_connection_flags(sub, o->conn);
   sub->add_flag("--no-wait", o->no_wait, "submit and print the job ids, do not wait");
   sub->add_flag("--local", o->local,
-                "run the grid in this process instead of on a server (not recorded)");
+                "run the grid in this process instead of on a server (not recorded unless --db)");
   sub->add_option("--parallel", o->parallel, "with --local: runs at once (default 1)");
+  sub->add_option("--db", o->db,
+                  "with --local: record each run in this job database and answer a run stored "
+                  "there from it");
   add_output_flag(sub, o->output);
   sub->callback([o, &ctx] { run_guarded(ctx, [&] { return campaign_command(*o); }); });
 }

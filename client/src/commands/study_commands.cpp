@@ -49,6 +49,7 @@ struct StudyOptions {
   bool no_wait = false;
   std::string png;                     // map: the regime map's PNG
   std::string transitions = "finder";  // map: where its transition points come from
+  std::string db;                      // local: the job database to record the runs in
 };
 
 v1::Fidelity fidelity_of(const std::string& f) {
@@ -130,8 +131,12 @@ int run_remote(const StudyOptions& o, const v1::StudySpec& spec) {
 
 int study_command(const StudyOptions& o) {
   const v1::StudySpec spec = service::normalise_study(build_study(o));
-  if (!o.conn.server.empty()) return run_remote(o, spec);
-  LocalExecutor exec(o.parallel, isatty(STDERR_FILENO) || o.output != "json");
+  if (!o.conn.server.empty()) {
+    if (!o.db.empty())
+      throw std::invalid_argument("--db records the runs of a local study: it takes no --server");
+    return run_remote(o, spec);
+  }
+  LocalExecutor exec(o.parallel, isatty(STDERR_FILENO) || o.output != "json", o.db);
   const v1::StudyResult r = service::run_study(spec, exec, [&](const v1::StudyResult& now) {
     if (o.kind == v1::STUDY_KIND_TRANSITION || service::finder_transitions(spec))
       std::cerr << "mesoshock: " << now.runs() << " runs so far\n";
@@ -147,6 +152,10 @@ void add_study_flags(CLI::App* sub, StudyOptions& o) {
                   "repeat at each mesh preset, e.g. fast,standard,fine (default: --fidelity)")
       ->delimiter(',');
   sub->add_option("--parallel", o.parallel, "local runs at once (default 1)");
+  sub->add_option("--db", o.db,
+                  "local: record each run in this job database (as `mesoshock run` does; list, "
+                  "show and result read it) and answer a run stored there from it (default: "
+                  "not recorded)");
   sub->add_option("--name", o.name, "label the study's runs study_name=NAME");
   sub->add_option("-o,--output", o.output, "output format: table (default) or json")
       ->check(CLI::IsMember({"table", "json"}));
