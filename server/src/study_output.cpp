@@ -112,6 +112,18 @@ Json mesh_shift_json(const v1::StudyResult& r) {
 // A map's transition points as boundaries: the finder's (all, found or not, with the grid
 // velocities around each crossing) or the grid's crossings (found, the interval the two grid
 // velocities).
+// The keys of a boundary that a transition study and a map print alike.
+Json boundary_json(const v1::StudyBoundary& b) {
+  return {{"from", regime_key(b.from())},
+          {"to", regime_key(b.to())},
+          {"velocity_km_s", b.velocity_km_s()},
+          {"low_km_s", b.low_km_s()},
+          {"high_km_s", b.high_km_s()},
+          {"p_st_gpa", b.p_st_gpa()},
+          {"found", b.found()},
+          {"converged", b.converged()}};
+}
+
 std::vector<v1::StudyBoundary> map_points(const v1::StudySpec& spec, const v1::StudyResult& r) {
   if (finder_transitions(spec, r)) return {r.map_boundaries().begin(), r.map_boundaries().end()};
   std::vector<v1::StudyBoundary> out;
@@ -150,17 +162,12 @@ nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::St
   }
   if (spec.kind() == v1::STUDY_KIND_TRANSITION) {
     j["boundaries"] = Json::array();
-    for (const auto& b : r.boundaries())
-      j["boundaries"].push_back({{"from", regime_key(b.from())},
-                                 {"to", regime_key(b.to())},
-                                 {"velocity_km_s", b.velocity_km_s()},
-                                 {"low_km_s", b.low_km_s()},
-                                 {"high_km_s", b.high_km_s()},
-                                 {"p_st_gpa", b.p_st_gpa()},
-                                 {"found", b.found()},
-                                 {"converged", b.converged()},
-                                 {"fidelity", fidelity_key(b.fidelity())},
-                                 {"note", b.note()}});
+    for (const auto& b : r.boundaries()) {
+      Json t = boundary_json(b);
+      t["fidelity"] = fidelity_key(b.fidelity());
+      t["note"] = b.note();
+      j["boundaries"].push_back(std::move(t));
+    }
     j["runs"] = r.runs();
     j["nesterenko"] = nesterenko_json(r.nesterenko());
     if (const Json m = mesh_shift_json(r); !m.empty()) j["mesh"] = m;
@@ -176,20 +183,15 @@ nlohmann::ordered_json study_result_json(const v1::StudySpec& spec, const v1::St
     j["nesterenko"].push_back(n);
   }
   j["transitions"] = Json::array();
-  for (const auto& b : map_points(spec, r))
-    j["transitions"].push_back({{"porosity", b.porosity()},
-                                {"from", regime_key(b.from())},
-                                {"to", regime_key(b.to())},
-                                {"velocity_km_s", b.velocity_km_s()},
-                                {"low_km_s", b.low_km_s()},
-                                {"high_km_s", b.high_km_s()},
-                                {"p_st_gpa", b.p_st_gpa()},
-                                {"found", b.found()},
-                                {"converged", b.converged()},
-                                {"grid_low_km_s", b.grid_low_km_s()},
-                                {"grid_high_km_s", b.grid_high_km_s()},
-                                {"runs", b.runs()},
-                                {"note", b.note()}});
+  for (const auto& b : map_points(spec, r)) {
+    Json t = {{"porosity", b.porosity()}};
+    t.update(boundary_json(b));
+    t["grid_low_km_s"] = b.grid_low_km_s();
+    t["grid_high_km_s"] = b.grid_high_km_s();
+    t["runs"] = b.runs();
+    t["note"] = b.note();
+    j["transitions"].push_back(std::move(t));
+  }
   j["transitions_from"] = finder_transitions(spec, r) ? "finder" : "grid";
   return j;
 }
