@@ -24,6 +24,7 @@ run of this script cost only the runs it lacks):
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -159,7 +160,8 @@ def render(args, series, results):
     p = args.params
     lines.append(
         f"Flags: `--fidelity {p['fidelity']} --bed-sides {p['bed_sides']} --particles-along {p['particles_along']} "
-        f"--seeds {p['seeds']} --rel-width {p['rel_width']} --max-runs {p['max_runs']}`, the bracket from Nesterenko's "
+        f"--seeds {p['seeds']} --rel-width {p['rel_width']} --max-runs {p['max_runs']}` at results revision "
+        f"{p.get('results_revision', '?')}, the bracket from Nesterenko's "
         "criterion (no `--low/--high`), through one server with 2 workers. Every boundary the finder reports is listed "
         "(the finder's notes are in the raw JSON); wall is the study's, runs of a repeated condition come from the "
         "result cache. Raw results: docs/validation-transitions.json.")
@@ -204,6 +206,8 @@ def main():
         if not args.server:
             sys.exit("--server HOST:PORT is needed to run the studies (or --from-json FILE)")
         args.params = {k: getattr(args, k) for k in ("fidelity", "bed_sides", "particles_along", "seeds", "rel_width", "max_runs")}
+        version = subprocess.run([args.mesoshock, "--version"], capture_output=True, text=True).stdout
+        args.params["results_revision"] = int(re.search(r"results revision (\d+)", version).group(1))
         results = {}
         if os.path.exists(args.json):
             saved = json.load(open(args.json))
