@@ -122,7 +122,8 @@ def render(args, series, results):
         "boundaries `mesoshock transition` finds in the validation's beds. u* is the piston "
         "velocity where the fitted E_mkin/E_ds of the study's packings (a line in log u with one "
         "offset per packing, docs/studies.md) crosses the classifier's threshold (0.37 QS->QDL, "
-        "0.72 QDL->D), with its 90% interval (Fieller's); Tables 10 and 11 differ only in the "
+        "0.72 QDL->D), with its 90% interval (Fieller's), and where a packing not in the study "
+        "crosses (90%: the interval widened by the study's packings' spread); Tables 10 and 11 differ only in the "
         "particles' size, which the model does not see (it has no rate or length scale), so they "
         "give the same u* to the last digit; P_st at u* is eq (38) read off the runs; "
         "P_c1 and P_c2 are Nesterenko's criterion (eq 1) on the consistent porous Hugoniot, "
@@ -150,6 +151,8 @@ def render(args, series, results):
             found = "<br>".join(
                 f"{SHORT[b['from']]}->{SHORT[b['to']]} {num(b['velocity_km_s'])} [{num(b['low_km_s'])}, {num(b['high_km_s'])}], "
                 f"{100 * (b['high_km_s'] - b['low_km_s']) / b['velocity_km_s']:.1f}%"
+                + (f"; another packing {num(b['packing_low_km_s'])}-{num(b['packing_high_km_s'])}"
+                   if b.get("packing_low_km_s") else "")
                 + ("" if b.get("converged") else " (not converged)") for b in inside) or "none found"
             pst = "<br>".join(num(b["p_st_gpa"], 2) for b in inside)
             lines.append(
@@ -163,8 +166,8 @@ def render(args, series, results):
         f"--seeds {p['seeds']} --rel-width {p['rel_width']} --max-runs {p['max_runs']}` at results revision "
         f"{p.get('results_revision', '?')}, the bracket from Nesterenko's "
         "criterion (no `--low/--high`), through one server with 2 workers. Every boundary the finder reports is listed "
-        "(the finder's notes are in the raw JSON); wall is the study's, runs of a repeated condition come from the "
-        "result cache. Raw results: docs/validation-transitions.json.")
+        "(the finder's notes are in the raw JSON); wall is the study's when it ran its runs (a study the "
+        "result cache answers whole takes under a second; docs/validation-transitions.json keeps the first). Raw results: docs/validation-transitions.json.")
     lines.append("")
     lines.append(END)
     return "\n".join(lines) + "\n"

@@ -83,6 +83,8 @@ v1::StudyBoundary boundary_to_proto(const study::TransitionBoundary& b, v1::Fide
   out.set_velocity_km_s(b.velocity_km_s);
   out.set_low_km_s(b.low_km_s);
   out.set_high_km_s(b.high_km_s);
+  out.set_packing_low_km_s(b.packing_low_km_s);
+  out.set_packing_high_km_s(b.packing_high_km_s);
   out.set_p_st_gpa(b.p_st_gpa);
   out.set_found(b.found);
   out.set_converged(b.converged);

@@ -112,16 +112,26 @@ Json mesh_shift_json(const v1::StudyResult& r) {
 // A map's transition points as boundaries: the finder's (all, found or not, with the grid
 // velocities around each crossing) or the grid's crossings (found, the interval the two grid
 // velocities).
-// The keys of a boundary that a transition study and a map print alike.
+// The keys of a boundary that a transition study and a map print alike; the packing interval
+// is null where it is not known.
 Json boundary_json(const v1::StudyBoundary& b) {
+  const bool packing = b.packing_low_km_s() > 0;
   return {{"from", regime_key(b.from())},
           {"to", regime_key(b.to())},
           {"velocity_km_s", b.velocity_km_s()},
           {"low_km_s", b.low_km_s()},
           {"high_km_s", b.high_km_s()},
+          {"packing_low_km_s", packing ? Json(b.packing_low_km_s()) : Json(nullptr)},
+          {"packing_high_km_s", packing ? Json(b.packing_high_km_s()) : Json(nullptr)},
           {"p_st_gpa", b.p_st_gpa()},
           {"found", b.found()},
           {"converged", b.converged()}};
+}
+
+// "another packing LOW to HIGH" (km/s) where the packing interval is known, else empty.
+std::string packing_text(const v1::StudyBoundary& b) {
+  if (!(b.packing_low_km_s() > 0)) return "";
+  return "another packing " + num(b.packing_low_km_s()) + " to " + num(b.packing_high_km_s());
 }
 
 std::vector<v1::StudyBoundary> map_points(const v1::StudySpec& spec, const v1::StudyResult& r) {
@@ -207,19 +217,26 @@ std::string study_result_table(const v1::StudySpec& spec, const v1::StudyResult&
   }
   if (spec.kind() == v1::STUDY_KIND_TRANSITION) {
     char line[200];
-    std::snprintf(line, sizeof line, "%-9s %-36s %9s %9s %9s %8s  %s\n", "fidelity", "boundary",
-                  "u* km/s", "low", "high", "P_st GPa", "");
+    std::snprintf(line, sizeof line, "%-9s %-36s %9s %9s %9s %19s %8s  %s\n", "fidelity",
+                  "boundary", "u* km/s", "low", "high", "another packing", "P_st GPa", "");
     out << line;
     for (const auto& b : r.boundaries()) {
       const std::string name = short_regime(b.from()) + " -> " + short_regime(b.to());
-      std::snprintf(
-          line, sizeof line, "%-9s %-36s %9s %9s %9s %8s  %s\n", fidelity_key(b.fidelity()).c_str(),
-          name.c_str(), b.found() ? num(b.velocity_km_s()).c_str() : "-",
-          b.found() ? num(b.low_km_s()).c_str() : "-", b.found() ? num(b.high_km_s()).c_str() : "-",
-          b.found() ? num(b.p_st_gpa(), 3).c_str() : "-",
-          b.converged() ? "converged" : b.note().c_str());
+      const std::string packing =
+          b.found() && b.packing_low_km_s() > 0
+              ? num(b.packing_low_km_s()) + " - " + num(b.packing_high_km_s())
+              : "-";
+      std::snprintf(line, sizeof line, "%-9s %-36s %9s %9s %9s %19s %8s  %s\n",
+                    fidelity_key(b.fidelity()).c_str(), name.c_str(),
+                    b.found() ? num(b.velocity_km_s()).c_str() : "-",
+                    b.found() ? num(b.low_km_s()).c_str() : "-",
+                    b.found() ? num(b.high_km_s()).c_str() : "-", packing.c_str(),
+                    b.found() ? num(b.p_st_gpa(), 3).c_str() : "-",
+                    b.converged() ? "converged" : b.note().c_str());
       out << line;
     }
+    out << "low, high: the 90% interval of u* for the study's packings; another packing: where "
+           "a packing not in the study crosses (90%)\n";
     for (const auto& m : mesh_shift_json(r))
       out << "mesh: " << m["boundary"].get<std::string>() << " u* moves by "
           << num(100 * m["relative_shift"].get<double>(), 3) << "% over the fidelities\n";
@@ -268,6 +285,7 @@ std::string study_result_table(const v1::StudySpec& spec, const v1::StudyResult&
           << num(b.high_km_s());
       if (b.grid_low_km_s() > 0)
         out << "; grid " << num(b.grid_low_km_s()) << " to " << num(b.grid_high_km_s());
+      if (const std::string p = packing_text(b); !p.empty()) out << "; " << p;
       out << "), P_st " << num(b.p_st_gpa(), 3) << " GPa, " << b.runs() << " runs"
           << (b.converged() ? ", converged" : "");
       if (!b.note().empty()) out << (b.converged() ? "; " : ": ") << b.note();

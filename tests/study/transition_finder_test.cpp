@@ -178,6 +178,43 @@ TEST(TransitionFinder, IntervalsCoverTheTruthWithPackingOffsets) {
   EXPECT_GE(covered, 32);
 }
 
+// The crossing of a packing not in the study (seeds 5-8 of the same spread) falls inside the
+// boundary's packing interval about 90% of the time; the study's own interval, which is for
+// its 4 packings' mean, holds far fewer of them. 200 studies x 2 boundaries x 4 new packings.
+// The packing interval is a prediction from 4 packings' spread (Student's t for 3 degrees of
+// freedom), so its coverage varies with the study's draw; over 1600 cases 85-97% allows for the
+// line's and the parabola's own widening (binomial sd at 90% is 0.75%).
+TEST(TransitionFinder, APackingNotInTheStudyCrossesInsideThePackingInterval) {
+  int inside = 0, inside_own = 0, total = 0;
+  for (std::uint64_t salt = 1; salt <= 200; ++salt) {
+    Synthetic s{power_law};
+    s.packing_sigma = 0.10;
+    s.sigma = 0.03;
+    s.salt = salt;
+    const TransitionPlan p = run_study(options(), s);
+    const double thresholds[2] = {0.37, 0.72};
+    for (std::size_t k = 0; k < p.boundaries.size() && k < 2; ++k) {
+      const TransitionBoundary& b = p.boundaries[k];
+      ASSERT_GT(b.packing_low_km_s, 0) << salt;
+      EXPECT_LE(b.packing_low_km_s, b.low_km_s);
+      EXPECT_GE(b.packing_high_km_s, b.high_km_s);
+      for (std::uint64_t seed = 5; seed <= 8; ++seed, ++total) {
+        // power_law(u) + offset = ln t at u = 0.45 exp((ln t - ln 0.37 - offset) / 3).
+        const double u =
+            0.45 * std::exp((std::log(thresholds[k]) - std::log(0.37) - s.offset(seed)) / 3.0);
+        inside += b.packing_low_km_s <= u && u <= b.packing_high_km_s;
+        inside_own += b.low_km_s <= u && u <= b.high_km_s;
+      }
+    }
+  }
+  ASSERT_EQ(total, 1600);
+  EXPECT_GE(inside, 1360) << inside_own;
+  EXPECT_LE(inside, 1552) << inside_own;
+  EXPECT_LT(inside_own, inside);
+  std::printf("new packings inside the packing interval %d / %d, inside the study's %d\n", inside,
+              total, inside_own);
+}
+
 // One row of docs/studies.md's coverage table: 200 packing scatters (salts 1..200) of the
 // model ln 0.37 + 3x + c x^2, x = ln(u / 0.45), 4 seeds, budget 48.
 struct CoverageRow {

@@ -62,6 +62,10 @@ struct TransitionBoundary {
   Regime from = Regime::kQuasistatic, to = Regime::kDynamic;
   double threshold = 0;  // the classifier ratio at the boundary
   double velocity_km_s = 0, low_km_s = 0, high_km_s = 0;
+  // Where another packing's own crossing lies (90%): [low, high] widened by the spread of the
+  // study's packings' offsets over the slope, a prediction for a packing not in the study.
+  // 0, 0 when it is not known (one packing, or no fitted line).
+  double packing_low_km_s = 0, packing_high_km_s = 0;
   double p_st_gpa = 0;     // the runs' P_st (eq 38) fitted in log u, at u*
   bool found = false;      // a crossing was bracketed by runs and fitted
   bool converged = false;  // found, and (high - low) / u* <= rel_width

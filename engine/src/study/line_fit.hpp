@@ -51,10 +51,11 @@ struct OffsetLineFit {
   int n = 0, params = 0;
   double x0 = 0;
   double a = 0, b = 0;
-  double sigma2 = 0;       // residual sum of squares / (n - params); 0 if n <= params
-  Eigen::MatrixXd xtx;     // the design's X^T X (params x params)
-  std::vector<int> seeds;  // the distinct seeds, in the columns' order
-  bool ok = false;         // the design has full rank and residual degrees of freedom
+  double sigma2 = 0;            // residual sum of squares / (n - params); 0 if n <= params
+  Eigen::MatrixXd xtx;          // the design's X^T X (params x params)
+  std::vector<int> seeds;       // the distinct seeds, in the columns' order
+  std::vector<double> offsets;  // each seed's fitted offset, in seeds' order (they sum to zero)
+  bool ok = false;              // the design has full rank and residual degrees of freedom
   int dof() const { return n - params; }
   // The row of the design for (x, seed); seed must be one of seeds.
   Eigen::VectorXd row(double x, int seed) const {
@@ -94,6 +95,15 @@ struct OffsetLineFit {
     *hi = x0 + (qb + root) / qa;
     return true;
   }
+  // The packings' spread: the standard deviation of the fitted offsets over the seeds (K - 1
+  // degrees of freedom); 0 with fewer than two seeds.
+  double offset_sd() const {
+    const int k = static_cast<int>(offsets.size());
+    if (k < 2) return 0;
+    double ss = 0;
+    for (double c : offsets) ss += c * c;
+    return std::sqrt(ss / (k - 1));
+  }
   // The slope's standard error, sigma sqrt([(X^T X)^-1]_bb).
   double slope_se() const {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(params);
@@ -127,6 +137,13 @@ inline OffsetLineFit fit_line_with_offsets(const std::vector<double>& x,
   f.a = coef(0);
   f.b = coef(1);
   f.sigma2 = (design * coef - rhs).squaredNorm() / (f.n - f.params);
+  // Effect coding: seeds 1..K-1 carry their column's coefficient, the last minus their sum.
+  double sum = 0;
+  for (int j = 0; j + 2 < f.params; ++j) {
+    f.offsets.push_back(coef(2 + j));
+    sum += coef(2 + j);
+  }
+  f.offsets.push_back(-sum);
   f.ok = true;
   return f;
 }

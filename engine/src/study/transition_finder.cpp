@@ -178,6 +178,17 @@ BoundaryWork find_boundary(const TransitionOptions& o, const std::vector<StudyRu
     const double widen = bd.note.empty() ? model_gap : 0;  // not past the velocities run
     bd.low_km_s = std::exp(x_lo - widen);
     bd.high_km_s = std::exp(x_hi + widen);
+    // Another packing crosses where the line shifted by its own offset c does, x* - c / b. Its
+    // offset is one more draw of the packings' spread s (K - 1 degrees of freedom), taken from
+    // the mean of the K the study has: 90% of them within t s sqrt(1 + 1/K) / b, added in
+    // quadrature to each side of the interval above.
+    const int k = static_cast<int>(f.offsets.size());
+    if (bd.note.empty() && k >= 2) {
+      const double spread = student_t_90(k - 1) * f.offset_sd() * std::sqrt(1.0 + 1.0 / k) / f.b;
+      const double lo_side = x_star - (x_lo - widen), hi_side = (x_hi + widen) - x_star;
+      bd.packing_low_km_s = std::exp(x_star - std::hypot(lo_side, spread));
+      bd.packing_high_km_s = std::exp(x_star + std::hypot(hi_side, spread));
+    }
   }
   bd.velocity_km_s = std::exp(x_star);
   const LineFit fp = fit_line(xp, yp);
@@ -295,6 +306,10 @@ TransitionPlan plan_transition(const TransitionOptions& o, const std::vector<Stu
     m.velocity_km_s = std::sqrt(b1.boundary.velocity_km_s * b2.boundary.velocity_km_s);
     m.low_km_s = std::min(b1.boundary.low_km_s, b2.boundary.low_km_s);
     m.high_km_s = std::max(b1.boundary.high_km_s, b2.boundary.high_km_s);
+    if (b1.boundary.packing_low_km_s > 0 && b2.boundary.packing_low_km_s > 0) {
+      m.packing_low_km_s = std::min(b1.boundary.packing_low_km_s, b2.boundary.packing_low_km_s);
+      m.packing_high_km_s = std::max(b1.boundary.packing_high_km_s, b2.boundary.packing_high_km_s);
+    }
     m.p_st_gpa = std::sqrt(b1.boundary.p_st_gpa * b2.boundary.p_st_gpa);
     m.found = true;
     m.converged = b1.boundary.converged && b2.boundary.converged;
