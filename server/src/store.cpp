@@ -239,6 +239,35 @@ CREATE TABLE slurm_node_failures (
       R"sql(
 SELECT 1;
 )sql",
+      // v8 -> v9: a map's transition points as rows of study_boundaries, one per porosity, so
+      // the key gains the porosity (a transition study's own; the table is rebuilt, as SQLite
+      // cannot change a primary key), and where a packing not in the study crosses.
+      R"sql(
+CREATE TABLE study_boundaries_v9 (
+  study_id TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
+  fidelity TEXT NOT NULL,
+  porosity REAL NOT NULL,
+  boundary TEXT NOT NULL,
+  u_star_km_s REAL,
+  u_low_km_s REAL,
+  u_high_km_s REAL,
+  p_star_gpa REAL,
+  found INTEGER NOT NULL,
+  converged INTEGER NOT NULL,
+  runs INTEGER NOT NULL,
+  note TEXT,
+  packing_low_km_s REAL,
+  packing_high_km_s REAL,
+  PRIMARY KEY (study_id, fidelity, porosity, boundary)
+);
+INSERT INTO study_boundaries_v9 (study_id, fidelity, porosity, boundary, u_star_km_s, u_low_km_s,
+    u_high_km_s, p_star_gpa, found, converged, runs, note)
+  SELECT b.study_id, b.fidelity, COALESCE(s.porosity, 0), b.boundary, b.u_star_km_s,
+         b.u_low_km_s, b.u_high_km_s, b.p_star_gpa, b.found, b.converged, b.runs, b.note
+  FROM study_boundaries b LEFT JOIN studies s ON s.id = b.study_id;
+DROP TABLE study_boundaries;
+ALTER TABLE study_boundaries_v9 RENAME TO study_boundaries;
+)sql",
   };
   return m;
 }
@@ -1305,23 +1334,39 @@ bool Store::finish_study(const std::string& id, StudyState state, const v1::Stud
   u.bind(9, n.p_c1_gpa()).bind(10, n.p_c2_gpa()).bind(11, n.u_c1_km_s()).bind(12, n.u_c2_km_s());
   u.bind(13, id);
   u.run();
-  for (const auto& b : result.boundaries()) {
-    Stmt ins(db_,
-             "INSERT OR REPLACE INTO study_boundaries (study_id, fidelity, boundary, u_star_km_s, "
-             "u_low_km_s, u_high_km_s, p_star_gpa, found, converged, runs, note) "
-             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    ins.bind(1, id).bind(2, v1::Fidelity_Name(b.fidelity()));
-    ins.bind(3, regime_label(b.from()) + "->" + regime_label(b.to()));
-    if (b.found()) {
-      ins.bind(4, b.velocity_km_s()).bind(5, b.low_km_s()).bind(6, b.high_km_s());
-      ins.bind(7, b.p_st_gpa());
-    } else {
-      ins.bind_null(4).bind_null(5).bind_null(6).bind_null(7);
-    }
-    ins.bind(8, b.found() ? 1 : 0).bind(9, b.converged() ? 1 : 0).bind(10, result.runs());
-    ins.bind_opt(11, b.note());
-    ins.run();
+  // A transition study's boundaries at its own porosity, with the study's runs; a map's, one
+  // set per porosity, each with its porosity's runs.
+  double porosity = 0;
+  {
+    Stmt q(db_, "SELECT porosity FROM studies WHERE id = ?");
+    q.bind(1, id);
+    if (q.step()) porosity = q.real(0);
   }
+  auto insert_boundary = [&](const v1::StudyBoundary& b, double at_porosity, int runs) {
+    Stmt ins(db_,
+             "INSERT OR REPLACE INTO study_boundaries (study_id, fidelity, porosity, boundary, "
+             "u_star_km_s, u_low_km_s, u_high_km_s, p_star_gpa, found, converged, runs, note, "
+             "packing_low_km_s, packing_high_km_s) "
+             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    ins.bind(1, id).bind(2, v1::Fidelity_Name(b.fidelity())).bind(3, at_porosity);
+    ins.bind(4, regime_label(b.from()) + "->" + regime_label(b.to()));
+    if (b.found()) {
+      ins.bind(5, b.velocity_km_s()).bind(6, b.low_km_s()).bind(7, b.high_km_s());
+      ins.bind(8, b.p_st_gpa());
+    } else {
+      ins.bind_null(5).bind_null(6).bind_null(7).bind_null(8);
+    }
+    ins.bind(9, b.found() ? 1 : 0).bind(10, b.converged() ? 1 : 0).bind(11, runs);
+    ins.bind_opt(12, b.note());
+    if (b.found() && b.packing_low_km_s() > 0) {
+      ins.bind(13, b.packing_low_km_s()).bind(14, b.packing_high_km_s());
+    } else {
+      ins.bind_null(13).bind_null(14);
+    }
+    ins.run();
+  };
+  for (const auto& b : result.boundaries()) insert_boundary(b, porosity, result.runs());
+  for (const auto& b : result.map_boundaries()) insert_boundary(b, b.porosity(), b.runs());
   tx.commit();
   return true;
 }

@@ -107,7 +107,7 @@ class StoreFull : public StoreError {
 
 class Store {
  public:
-  static constexpr int kSchemaVersion = 8;
+  static constexpr int kSchemaVersion = 9;
 
   // Opens (creating if needed) and migrates the database at path. Throws StoreError.
   explicit Store(const std::string& path);

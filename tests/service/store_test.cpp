@@ -75,12 +75,12 @@ class StoreTest : public ::testing::Test {
 
 TEST_F(StoreTest, NewDatabaseIsAtTheCurrentSchemaInWalMode) {
   Store store(db);
-  // Eight migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
+  // Nine migrations exist today (v2 adds results_revision, v3 the cost estimate, the joined
   // job and e_int_per_mass_kj_kg, v4 the Slurm job id, v5 the regime labels, v6 the studies,
-  // v7 the Slurm retries, v8 e_int_per_mass_kj_kg where v3 missed it), so a new file ends at
-  // user_version 8.
-  EXPECT_EQ(store.schema_version(), 8);
-  EXPECT_EQ(Store::kSchemaVersion, 8);
+  // v7 the Slurm retries, v8 e_int_per_mass_kj_kg where v3 missed it, v9 the porosity of a
+  // study's boundaries), so a new file ends at user_version 9.
+  EXPECT_EQ(store.schema_version(), 9);
+  EXPECT_EQ(Store::kSchemaVersion, 9);
   RawDb raw(db);
   EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "wal");  // WAL persists in the file header
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN "
@@ -498,7 +498,7 @@ TEST_F(StoreTest, AV3DatabaseWithoutTheSpecificInternalEnergyGainsItAtV8) {
   }
   {
     Store store(db);
-    EXPECT_EQ(store.schema_version(), 8);
+    EXPECT_EQ(store.schema_version(), Store::kSchemaVersion);
     store.insert_job("j", powder_spec(0.5), "h", "t0");
     ASSERT_TRUE(store.mark_running("j", "t1"));
     v1::JobResult r;
@@ -511,6 +511,31 @@ TEST_F(StoreTest, AV3DatabaseWithoutTheSpecificInternalEnergyGainsItAtV8) {
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM pragma_table_info('jobs') WHERE name = "
                        "'e_int_per_mass_kj_kg'"),
             "1");
+}
+
+// A v8 file's study boundaries keep their values at v9 and take their study's porosity, the key's
+// new part (a map's boundaries are one set per porosity).
+TEST_F(StoreTest, AV8StudyBoundaryTakesItsStudysPorosityAtV9) {
+  {
+    RawDb raw(db);
+    for (int v = 0; v < 8; ++v) raw.exec(schema_migrations().at(static_cast<std::size_t>(v)));
+    raw.exec("PRAGMA user_version = 8");
+    raw.exec(
+        "INSERT INTO studies (id, seq, created_at, state, kind, condition_hash, porosity, "
+        "spec_json) VALUES ('s-1', 1, 't', 'succeeded', 'transition', 'c', 0.4, '{}')");
+    raw.exec(
+        "INSERT INTO study_boundaries (study_id, fidelity, boundary, u_star_km_s, u_low_km_s, "
+        "u_high_km_s, p_star_gpa, found, converged, runs, note) VALUES ('s-1', 'FIDELITY_FAST', "
+        "'quasistatic->transitional', 0.5, 0.49, 0.51, 3.1, 1, 1, 40, NULL)");
+  }
+  {
+    Store store(db);
+    EXPECT_EQ(store.schema_version(), 9);
+  }
+  RawDb raw(db);
+  EXPECT_EQ(raw.scalar("SELECT porosity || ' ' || u_star_km_s || ' ' || runs || ' ' || "
+                       "IFNULL(packing_low_km_s, 'null') FROM study_boundaries"),
+            "0.4 0.5 40 null");
 }
 
 // Jobs that joined a leader end with it in its transaction: its result (as a cache answer from

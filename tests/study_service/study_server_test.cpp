@@ -302,6 +302,35 @@ TEST(StudyServer, MapTransitionsFromTheFinderLocallyAndOnTheServerAlike) {
   for (const auto& j : jobs) hashes.insert(j.spec_hash);
   EXPECT_EQ(hashes.size(), jobs.size());
   EXPECT_EQ(static_cast<int>(jobs.size()), served["runs"].get<int>());
+
+  // The map's transition points are rows of study_boundaries, one per porosity and boundary,
+  // with the numbers the JSON prints (SQL: the campaign's transitions without the JSON).
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir / "mesoshock.db").string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT porosity, boundary, u_star_km_s, u_low_km_s, u_high_km_s, "
+                               "runs FROM study_boundaries WHERE study_id = ? ORDER BY rowid",
+                               -1, &st, nullptr),
+            SQLITE_OK);
+  sqlite3_bind_text(st, 1, studies[0].id.c_str(), -1, SQLITE_TRANSIENT);
+  std::size_t row = 0;
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    ASSERT_LT(row, served["transitions"].size());
+    const auto& t = served["transitions"][row++];
+    EXPECT_EQ(sqlite3_column_double(st, 0), t["porosity"].get<double>());
+    EXPECT_EQ(reinterpret_cast<const char*>(sqlite3_column_text(st, 1)),
+              t["from"].get<std::string>() + "->" + t["to"].get<std::string>());
+    if (t["found"].get<bool>()) {
+      EXPECT_EQ(sqlite3_column_double(st, 2), t["velocity_km_s"].get<double>());
+      EXPECT_EQ(sqlite3_column_double(st, 3), t["low_km_s"].get<double>());
+      EXPECT_EQ(sqlite3_column_double(st, 4), t["high_km_s"].get<double>());
+    }
+    EXPECT_EQ(sqlite3_column_int(st, 5), t["runs"].get<int>());
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  EXPECT_EQ(row, served["transitions"].size());
 }
 
 TEST(StudyServer, MapKilledMidStudyResumesItsFinderWithoutLostOrDoubledRuns) {
