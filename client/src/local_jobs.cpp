@@ -23,6 +23,18 @@ service::Store open_existing(const std::string& db_arg) {
 
 }  // namespace
 
+service::SchedulerOptions local_scheduler_options(const std::string& db, int workers,
+                                                  bool write_hdf5) {
+  service::SchedulerOptions so;
+  so.workers = workers;
+  const std::filesystem::path parent = std::filesystem::path(db).parent_path();
+  so.data_dir = parent.empty() ? "." : parent.string();
+  so.adopt_stored_jobs = false;
+  so.id_prefix = "l-";
+  so.write_hdf5 = write_hdf5;
+  return so;
+}
+
 std::string default_local_db() {
   if (const char* e = std::getenv("MESOSHOCK_LOCAL_DB"); e && *e) return e;
   fs::path base;

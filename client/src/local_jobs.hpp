@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mesoshock/v1/mesoshock.pb.h"
+#include "queue.hpp"
 #include "store.hpp"
 
 namespace mesoshock::cli {
@@ -22,6 +23,11 @@ bool is_local_job_id(const std::string& id);
 v1::Job local_job(const std::string& id, const std::string& db = "");
 // The profile frames of the local run `id`, in order.
 std::vector<v1::ProfileFrame> local_frames(const std::string& id, const std::string& db = "");
+// The scheduler of local runs on the job database `db`: `workers` at once, ids "l-...", its
+// data directory beside the database, and no taking over of the queued or running jobs another
+// process left there (a server requeues those; a local command must not).
+service::SchedulerOptions local_scheduler_options(const std::string& db, int workers,
+                                                  bool write_hdf5);
 // The local runs of `db` that pass `filter`, newest first.
 std::vector<v1::Job> local_jobs(const service::JobFilter& filter, const std::string& db = "");
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "local_jobs.hpp"
 #include "log.hpp"
 #include "mesoshock/run.hpp"
 #include "queue.hpp"
@@ -75,13 +76,7 @@ std::vector<v1::Job> LocalExecutor::run_recorded(const std::vector<v1::JobSpec>&
   const fs::path parent = fs::path(db_).parent_path();
   if (!parent.empty()) fs::create_directories(parent);
   service::Store store(db_);
-  service::SchedulerOptions so;
-  so.workers = parallel_;
-  so.data_dir = parent.empty() ? "." : parent.string();
-  so.adopt_stored_jobs = false;  // another process's runs on this file are its own
-  so.id_prefix = "l-";
-  so.write_hdf5 = false;
-  service::Scheduler scheduler(store, so);
+  service::Scheduler scheduler(store, local_scheduler_options(db_, parallel_, false));
   scheduler.start();
   std::vector<std::string> ids(specs.size());
   std::vector<v1::Job> jobs(specs.size());

@@ -220,12 +220,7 @@ int run_command(RunOptions& o) {
   }
   service::set_log_enabled(false);  // the scheduler's log is the server's; the CLI prints its own
   service::Store store(db);
-  service::SchedulerOptions so;
-  so.workers = 1;
-  so.data_dir = fs::path(db).parent_path().empty() ? "." : fs::path(db).parent_path().string();
-  so.adopt_stored_jobs = false;
-  so.id_prefix = "l-";
-  so.write_hdf5 = !o.fields_h5.empty();
+  service::SchedulerOptions so = local_scheduler_options(db, 1, !o.fields_h5.empty());
   // Absolute, so that the record finds the file from any directory.
   const std::string h5 = o.fields_h5.empty() ? "" : fs::absolute(o.fields_h5).string();
   so.fields_path = [h5](const std::string&) { return h5; };
